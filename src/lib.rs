@@ -1,0 +1,37 @@
+//! deepcut composites deep images exactly: merge (seed eq. 2), cutouts (seed eq. 1) and their
+//! ADD identity, for colour and visibility, on point samples.
+//!
+//! Module map:
+//! - [`image`], [`channel`], [`window`]: the deep image and its channels;
+//! - [`flat`]: flat results;
+//! - [`validate`]: the policy for bad sample values;
+//! - [`options`]: volume model, coincidence policy, flattened depth, threads;
+//! - [`math`]: the formulas (coincident-group weights);
+//! - [`ops`]: flatten, merge, cutout, tidy;
+//! - `sweep`, `plan`, `parallel`: the engine behind every operation;
+//! - `capi`: the C ABI (`include/deepcut.h`).
+
+mod alloc;
+pub mod capi;
+pub mod channel;
+pub mod error;
+pub mod flat;
+pub mod image;
+pub mod math;
+pub mod ops;
+pub mod options;
+mod parallel;
+mod plan;
+mod sweep;
+pub mod validate;
+pub mod window;
+
+pub use channel::{Channel, ChannelData, SampleType};
+pub use error::{Error, ErrorKind, Result};
+pub use flat::FlatImage;
+pub use image::DeepImage;
+pub use ops::{cutout, cutout_deep, flatten, merge, merge_flat, tidy};
+pub use options::{Coincidence, DepthMode, Model, Options};
+pub use plan::Part;
+pub use validate::{Report, ValuePolicy};
+pub use window::Window;

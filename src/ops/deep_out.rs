@@ -1,0 +1,171 @@
+//! Deep output of a composite, in two passes: count every pixel's output samples, take the
+//! prefix sum, then fill each row's disjoint slice of the output channels in parallel.
+
+use super::check_inputs;
+use crate::channel::{Channel, SampleType, LANES};
+use crate::error::Result;
+use crate::image::DeepImage;
+use crate::options::Options;
+use crate::parallel;
+use crate::plan::{Part, Plan};
+use crate::sweep::{Scratch, Sweep};
+
+/// Names and types of the float output channels: Z, ZBack?, A, coloured alphas?, colours.
+fn float_channels(plan: &Plan) -> Vec<(String, SampleType)> {
+    let mut out = vec![("Z".to_string(), SampleType::Float)];
+    if plan.has_zback {
+        out.push(("ZBack".into(), SampleType::Float));
+    }
+    out.push(("A".into(), plan.alpha_type));
+    if plan.lanes > 1 {
+        out.extend(plan.coloured_names.iter().map(|n| (n.clone(), plan.alpha_type)));
+    }
+    out.extend(
+        plan.colour_names
+            .iter()
+            .cloned()
+            .zip(plan.colour_types.iter().copied()),
+    );
+    out
+}
+
+/// One row's share of the output channels.
+struct RowOut<'a> {
+    row: usize,
+    floats: Vec<&'a mut [f32]>,
+    uints: Vec<&'a mut [u32]>,
+}
+
+/// Cuts each channel into per-row slices at the row boundaries of `offsets`.
+fn split_rows<'a, T>(
+    channels: &'a mut [Vec<T>],
+    row_ends: &[usize],
+    mut put: impl FnMut(usize, &'a mut [T]),
+) {
+    for v in channels.iter_mut() {
+        let mut rest: &'a mut [T] = v.as_mut_slice();
+        let mut start = 0;
+        for (row, &end) in row_ends.iter().enumerate() {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(end - start);
+            put(row, head);
+            rest = tail;
+            start = end;
+        }
+    }
+}
+
+/// Composites `inputs` to a tidy deep image over the union of their windows. Each output
+/// sample is one group of coincident input samples that holds an element; with holdouts, the
+/// samples are re-expressed against the output's own transmittance so that the result
+/// flattens to the flat cutout.
+pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<DeepImage> {
+    check_inputs(inputs)?;
+    let sweep = Sweep::new(inputs, options)?;
+    let plan = &sweep.plan;
+    let window = plan.window;
+    let width = window.width();
+    let pixels = window.pixel_count()?;
+
+    let mut counts = crate::alloc::filled(pixels, 0usize)?;
+    parallel::for_each_row(
+        options.threads,
+        &mut counts,
+        width,
+        Scratch::default,
+        |scratch, row, out| {
+            let y = window.y_min + row as i32;
+            for (px, n) in out.iter_mut().enumerate() {
+                *n = sweep.count(window.x_min + px as i32, y, scratch);
+            }
+        },
+    );
+    let mut offsets = crate::alloc::with_capacity(pixels + 1)?;
+    offsets.push(0usize);
+    let mut total = 0usize;
+    for n in &counts {
+        total += n;
+        offsets.push(total);
+    }
+    drop(counts);
+
+    let fnames = float_channels(plan);
+    let mut floats = fnames
+        .iter()
+        .map(|_| crate::alloc::filled(total, 0.0f32))
+        .collect::<Result<Vec<_>>>()?;
+    let mut uints = plan
+        .id_names
+        .iter()
+        .map(|_| crate::alloc::filled(total, 0u32))
+        .collect::<Result<Vec<_>>>()?;
+
+    let row_ends: Vec<usize> = (1..=window.height()).map(|r| offsets[r * width]).collect();
+    let mut rows: Vec<RowOut> = (0..window.height())
+        .map(|row| RowOut {
+            row,
+            floats: Vec::with_capacity(floats.len()),
+            uints: Vec::with_capacity(uints.len()),
+        })
+        .collect();
+    split_rows(&mut floats, &row_ends, |r, s| rows[r].floats.push(s));
+    split_rows(&mut uints, &row_ends, |r, s| rows[r].uints.push(s));
+
+    let lanes = plan.lanes;
+    let zback = usize::from(plan.has_zback);
+    let alpha0 = 1 + zback;
+    let colour0 = alpha0 + lanes;
+    parallel::for_each(options.threads, rows, Scratch::default, |scratch, mut out| {
+        let y = window.y_min + out.row as i32;
+        let mut s = 0usize;
+        for px in 0..width {
+            let x = window.x_min + px as i32;
+            let mut own = [1.0f64; LANES];
+            sweep.pixel(x, y, scratch, |g, front| {
+                if !g.elements {
+                    return;
+                }
+                // Without holdouts the output's transmittance is the composite's, so the
+                // rescale is exactly 1; with them, visible increments are re-expressed
+                // against what the output itself has accumulated.
+                let mut rescale = [1.0f64; LANES];
+                if plan.holdouts {
+                    for l in 0..lanes {
+                        rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
+                    }
+                }
+                out.floats[0][s] = g.z;
+                if zback == 1 {
+                    out.floats[1][s] = g.z;
+                }
+                for l in 0..lanes {
+                    let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
+                    own[l] *= 1.0 - a;
+                    out.floats[alpha0 + l][s] = a as f32;
+                }
+                for (ch, c) in g.colour.iter().enumerate() {
+                    out.floats[colour0 + ch][s] = (rescale[plan.colour_lanes[ch]] * c) as f32;
+                }
+                for (o, id) in out.uints.iter_mut().zip(g.ids) {
+                    o[s] = *id;
+                }
+                s += 1;
+            });
+        }
+    });
+
+    let mut channels: Vec<Channel> = fnames
+        .into_iter()
+        .zip(floats)
+        .map(|((name, t), data)| match t {
+            SampleType::Half => Channel::half(name, data),
+            _ => Channel::float(name, data),
+        })
+        .collect();
+    channels.extend(
+        plan.id_names
+            .iter()
+            .zip(uints)
+            .map(|(n, d)| Channel::uint(n.clone(), d)),
+    );
+    DeepImage::from_parts(window, offsets, channels, false)
+}

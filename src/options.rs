@@ -1,0 +1,61 @@
+//! Options every operation takes: volume model, coincidence policy, flattened depth, threads.
+
+/// How the accumulated functions rise inside a volume sample (semantics §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Model {
+    /// Beer–Lambert, constant density: OpenEXR's interpretation; what files assume.
+    #[default]
+    Exponential,
+    /// Linear rise across the span: the seed's piecewise-linear representation.
+    Linear,
+}
+
+/// How a group of samples at exactly the same depth is composited (semantics §3.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Coincidence {
+    /// The symmetric policy of the chosen model: `Midpoint` for linear, `Log` for exponential.
+    #[default]
+    Symmetric,
+    /// Coincident thin linear volumes: weight of step i is `∫₀¹ Π_{j≠i} (1 - α_j t) dt`.
+    Midpoint,
+    /// Coincident thin exponential volumes: OpenEXR's log-weighted merge.
+    Log,
+    /// Over in input order, then stored sample order (OpenEXR `CompositeDeepScanLine`, Nuke).
+    Ordered,
+}
+
+impl Coincidence {
+    /// The concrete policy once `Symmetric` is resolved against `model`.
+    pub fn resolve(self, model: Model) -> Coincidence {
+        match (self, model) {
+            (Coincidence::Symmetric, Model::Exponential) => Coincidence::Log,
+            (Coincidence::Symmetric, Model::Linear) => Coincidence::Midpoint,
+            (other, _) => other,
+        }
+    }
+}
+
+/// Which depth a flattened pixel reports in its `Z` channel. Empty pixels get `+inf`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthMode {
+    /// The front-most depth with visible alpha (the default).
+    #[default]
+    Front,
+    /// The first depth at which the visible alpha reaches 1 (in f32); `+inf` if it never does.
+    Opaque,
+    /// The visible-alpha-weighted mean depth.
+    Weighted,
+}
+
+/// Options of every operation; `Options::default()` is what the documentation calls default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Volume model.
+    pub model: Model,
+    /// Coincident-sample policy.
+    pub coincidence: Coincidence,
+    /// Flattened depth.
+    pub depth: DepthMode,
+    /// Worker threads; 0 uses every core. Results do not depend on it.
+    pub threads: usize,
+}

@@ -1,0 +1,64 @@
+//! The one module that names rayon: row-parallel loops on a pool of the caller's size.
+//! Work is split by rows and every pixel is computed alone, so results do not depend on the
+//! thread count.
+
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Runs `f` on a pool of `threads` workers (0: rayon's global pool, one per core).
+pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    if threads == 0 {
+        return f();
+    }
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pool = {
+        let mut pools = POOLS
+            .get_or_init(Default::default)
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        match pools.get(&threads) {
+            Some(p) => Some(p.clone()),
+            None => match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+                Ok(p) => {
+                    let p = Arc::new(p);
+                    pools.insert(threads, p.clone());
+                    Some(p)
+                }
+                Err(_) => None,
+            },
+        }
+    };
+    match pool {
+        Some(p) => p.install(f),
+        // A pool that cannot be built (no threads left) still gives the right answer.
+        None => f(),
+    }
+}
+
+/// Calls `f(scratch, row, chunk)` for every `row_len`-sized chunk of `out`, in parallel.
+pub(crate) fn for_each_row<T, S, I, F>(threads: usize, out: &mut [T], row_len: usize, init: I, f: F)
+where
+    T: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, usize, &mut [T]) + Sync + Send,
+{
+    if row_len == 0 {
+        return;
+    }
+    install(threads, || {
+        out.par_chunks_mut(row_len)
+            .enumerate()
+            .for_each_init(&init, |s, (row, chunk)| f(s, row, chunk))
+    })
+}
+
+/// Calls `f(scratch, item)` for every item, in parallel.
+pub(crate) fn for_each<T, S, I, F>(threads: usize, items: Vec<T>, init: I, f: F)
+where
+    T: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, T) + Sync + Send,
+{
+    install(threads, || items.into_par_iter().for_each_init(&init, f))
+}
