@@ -12,7 +12,10 @@ pub struct FlatImage {
 
 impl FlatImage {
     pub(crate) fn from_parts(window: Window, channels: Vec<String>, data: Vec<f32>) -> Self {
-        debug_assert_eq!(data.len(), window.width() * window.height() * channels.len());
+        debug_assert_eq!(
+            data.len(),
+            window.width() * window.height() * channels.len()
+        );
         FlatImage {
             window,
             channels,

@@ -15,6 +15,7 @@ mod alloc;
 pub mod capi;
 pub mod channel;
 pub mod error;
+pub mod exr;
 pub mod flat;
 pub mod image;
 pub mod math;
@@ -26,6 +27,7 @@ mod sweep;
 pub mod validate;
 pub mod window;
 
+pub use alloc::{memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
 pub use channel::{Channel, ChannelData, SampleType};
 pub use error::{Error, ErrorKind, Result};
 pub use flat::FlatImage;

@@ -148,9 +148,9 @@ fn input_plan(img: &DeepImage, colours: &[String], ids: &[String]) -> InputPlan 
         }
     }
     let find = |name: &String, want_uint: bool| {
-        img.channels().iter().position(|c| {
-            c.name == *name && matches!(c.data, ChannelData::Uint(_)) == want_uint
-        })
+        img.channels()
+            .iter()
+            .position(|c| c.name == *name && matches!(c.data, ChannelData::Uint(_)) == want_uint)
     };
     InputPlan {
         lanes,

@@ -150,13 +150,11 @@ impl<'a> Sweep<'a> {
         for (k, src) in self.sources.iter().enumerate() {
             if let Some(p) = src.window.index(x, y) {
                 let input = k as u32;
-                keys.extend(
-                    (src.offsets[p]..src.offsets[p + 1]).map(|sample| Key {
-                        z: src.z[sample],
-                        input,
-                        sample,
-                    }),
-                );
+                keys.extend((src.offsets[p]..src.offsets[p + 1]).map(|sample| Key {
+                    z: src.z[sample],
+                    input,
+                    sample,
+                }));
             }
         }
         if !keys.is_sorted_by(|a, b| order(a, b) != Ordering::Greater) {
@@ -294,8 +292,8 @@ impl<'a> Sweep<'a> {
             g.colour = &colour[..];
             g.ids = &ids[..];
             visit(&g, &front);
-            for l in 0..lanes {
-                front[l] *= g.trans[l];
+            for (f, t) in front.iter_mut().zip(&g.trans).take(lanes) {
+                *f *= t;
             }
             i = j;
         }

@@ -127,7 +127,9 @@ pub(crate) fn check_values(
             (&b[0], &mut a[zb])
         };
         let (Some(zs), ChannelData::Float(zbs)) = (lo.data.as_float(), &mut hi.data) else {
-            return Err(Error::invalid_argument("Z and ZBack must be float channels"));
+            return Err(Error::invalid_argument(
+                "Z and ZBack must be float channels",
+            ));
         };
         let zb_name = hi.name.clone();
         for (s, (front, back)) in zs.iter().zip(zbs.iter_mut()).enumerate() {

@@ -12,9 +12,9 @@ use crate::options::Coincidence;
 /// (keeps tiny alphas that `1 - Π(1 - α)` would round to 0) and `T = Π (1 - α)` (keeps tiny
 /// transmittances that `1 - α` would round to 0). OpenEXR's merge formula for alpha.
 pub fn combine(alphas: &[f64]) -> (f64, f64) {
-    alphas.iter().fold((0.0, 1.0), |(a, t), &x| {
-        (a + x - a * x, t * (1.0 - x))
-    })
+    alphas
+        .iter()
+        .fold((0.0, 1.0), |(a, t), &x| (a + x - a * x, t * (1.0 - x)))
 }
 
 /// Scratch for [`weights`]: reused between groups so no call allocates once warm.
@@ -168,7 +168,10 @@ mod tests {
         // = 1 - 7/8 + (1/2 + 1/4 + 1/8)/3 - (1/8)/4 = 1 - 7/8 + 7/24 - 1/32 = 37/96.
         let got = w(Coincidence::Midpoint, &[0.0, 1.0, 0.5, 0.25]);
         // Normalisation scales by α_g / Σ w α, which is 1 up to rounding.
-        assert!((got[0] - 37.0 / 96.0).abs() <= 8.0 * f64::EPSILON, "{got:?}");
+        assert!(
+            (got[0] - 37.0 / 96.0).abs() <= 8.0 * f64::EPSILON,
+            "{got:?}"
+        );
     }
 
     #[test]
@@ -183,10 +186,7 @@ mod tests {
     fn log_weights_follow_openexr() {
         // α = (1/2, 1/4): α_g = 5/8; u = (ln 2, ln 4/3); ŵ_k = (u_k/α_k)·α_g/(u₁+u₂).
         let (u1, u2) = (2f64.ln(), (4.0f64 / 3.0).ln());
-        let expect = [
-            u1 / 0.5 * 0.625 / (u1 + u2),
-            u2 / 0.25 * 0.625 / (u1 + u2),
-        ];
+        let expect = [u1 / 0.5 * 0.625 / (u1 + u2), u2 / 0.25 * 0.625 / (u1 + u2)];
         close(&w(Coincidence::Log, &[0.5, 0.25]), &expect);
         close(&w(Coincidence::Log, &[1.0, 0.5]), &[1.0, 0.0]);
         close(&w(Coincidence::Log, &[1.0, 1.0]), &[0.5, 0.5]);
@@ -195,14 +195,21 @@ mod tests {
 
     #[test]
     fn ordered_is_over() {
-        close(&w(Coincidence::Ordered, &[0.5, 0.25, 1.0]), &[1.0, 0.5, 0.375]);
+        close(
+            &w(Coincidence::Ordered, &[0.5, 0.25, 1.0]),
+            &[1.0, 0.5, 0.375],
+        );
     }
 
     #[test]
     fn every_policy_conserves_alpha() {
         let alphas = [0.3, 0.9, 1e-7, 0.0, 0.6, 1.0, 0.2];
         let (a, _) = combine(&alphas);
-        for p in [Coincidence::Midpoint, Coincidence::Log, Coincidence::Ordered] {
+        for p in [
+            Coincidence::Midpoint,
+            Coincidence::Log,
+            Coincidence::Ordered,
+        ] {
             let ws = w(p, &alphas);
             let visible: f64 = ws.iter().zip(&alphas).map(|(w, a)| w * a).sum();
             assert!((visible - a).abs() <= 8.0 * f64::EPSILON, "{p:?}");

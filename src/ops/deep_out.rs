@@ -18,7 +18,11 @@ fn float_channels(plan: &Plan) -> Vec<(String, SampleType)> {
     }
     out.push(("A".into(), plan.alpha_type));
     if plan.lanes > 1 {
-        out.extend(plan.coloured_names.iter().map(|n| (n.clone(), plan.alpha_type)));
+        out.extend(
+            plan.coloured_names
+                .iter()
+                .map(|n| (n.clone(), plan.alpha_type)),
+        );
     }
     out.extend(
         plan.colour_names
@@ -114,44 +118,49 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
     let zback = usize::from(plan.has_zback);
     let alpha0 = 1 + zback;
     let colour0 = alpha0 + lanes;
-    parallel::for_each(options.threads, rows, Scratch::default, |scratch, mut out| {
-        let y = window.y_min + out.row as i32;
-        let mut s = 0usize;
-        for px in 0..width {
-            let x = window.x_min + px as i32;
-            let mut own = [1.0f64; LANES];
-            sweep.pixel(x, y, scratch, |g, front| {
-                if !g.elements {
-                    return;
-                }
-                // Without holdouts the output's transmittance is the composite's, so the
-                // rescale is exactly 1; with them, visible increments are re-expressed
-                // against what the output itself has accumulated.
-                let mut rescale = [1.0f64; LANES];
-                if plan.holdouts {
-                    for l in 0..lanes {
-                        rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
+    parallel::for_each(
+        options.threads,
+        rows,
+        Scratch::default,
+        |scratch, mut out| {
+            let y = window.y_min + out.row as i32;
+            let mut s = 0usize;
+            for px in 0..width {
+                let x = window.x_min + px as i32;
+                let mut own = [1.0f64; LANES];
+                sweep.pixel(x, y, scratch, |g, front| {
+                    if !g.elements {
+                        return;
                     }
-                }
-                out.floats[0][s] = g.z;
-                if zback == 1 {
-                    out.floats[1][s] = g.z;
-                }
-                for l in 0..lanes {
-                    let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
-                    own[l] *= 1.0 - a;
-                    out.floats[alpha0 + l][s] = a as f32;
-                }
-                for (ch, c) in g.colour.iter().enumerate() {
-                    out.floats[colour0 + ch][s] = (rescale[plan.colour_lanes[ch]] * c) as f32;
-                }
-                for (o, id) in out.uints.iter_mut().zip(g.ids) {
-                    o[s] = *id;
-                }
-                s += 1;
-            });
-        }
-    });
+                    // Without holdouts the output's transmittance is the composite's, so the
+                    // rescale is exactly 1; with them, visible increments are re-expressed
+                    // against what the output itself has accumulated.
+                    let mut rescale = [1.0f64; LANES];
+                    if plan.holdouts {
+                        for l in 0..lanes {
+                            rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
+                        }
+                    }
+                    out.floats[0][s] = g.z;
+                    if zback == 1 {
+                        out.floats[1][s] = g.z;
+                    }
+                    for l in 0..lanes {
+                        let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
+                        own[l] *= 1.0 - a;
+                        out.floats[alpha0 + l][s] = a as f32;
+                    }
+                    for (ch, c) in g.colour.iter().enumerate() {
+                        out.floats[colour0 + ch][s] = (rescale[plan.colour_lanes[ch]] * c) as f32;
+                    }
+                    for (o, id) in out.uints.iter_mut().zip(g.ids) {
+                        o[s] = *id;
+                    }
+                    s += 1;
+                });
+            }
+        },
+    );
 
     let mut channels: Vec<Channel> = fnames
         .into_iter()

@@ -1,0 +1,204 @@
+//! The operations: flatten, merge, cutout, tidy and the general composite.
+
+use super::flat::DeepcutFlat;
+use super::image::DeepcutImage;
+use super::status::{guard, CError, CResult, DeepcutStatus};
+use super::types::{part, DeepcutOptions};
+use super::{need, options, reference, slice, write};
+use crate::image::DeepImage;
+use crate::ops;
+use crate::plan::Part;
+
+/// The images behind an array of handles; every handle must be non-NULL.
+unsafe fn images<'a>(
+    p: *const *const DeepcutImage,
+    n: usize,
+    what: &'static str,
+) -> CResult<Vec<&'a DeepImage>> {
+    unsafe { slice(p, n, what) }?
+        .iter()
+        .map(|&h| unsafe { reference(h, what) }.map(|i| &i.image))
+        .collect()
+}
+
+/// Inputs with their parts (`DeepcutPart` values).
+unsafe fn parts<'a>(
+    p: *const *const DeepcutImage,
+    roles: *const u32,
+    n: usize,
+) -> CResult<Vec<(&'a DeepImage, Part)>> {
+    let imgs = unsafe { images(p, n, "images") }?;
+    let roles = unsafe { slice(roles, n, "parts") }?;
+    imgs.into_iter()
+        .zip(roles)
+        .map(|(i, &r)| Ok((i, part(r)?)))
+        .collect()
+}
+
+unsafe fn put_flat(out: *mut *mut DeepcutFlat, f: crate::Result<crate::FlatImage>) -> CResult<()> {
+    let f = f.map_err(CError::from)?;
+    unsafe { write(out, DeepcutFlat::boxed(f), "out") }
+}
+
+unsafe fn put_deep(out: *mut *mut DeepcutImage, d: crate::Result<DeepImage>) -> CResult<()> {
+    let d = d.map_err(CError::from)?;
+    unsafe { write(out, DeepcutImage::boxed(d), "out") }
+}
+
+/// Flattens one deep image.
+///
+/// # Safety
+/// `image` is a live image; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_flatten(
+    image: *const DeepcutImage,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_flat(out, ops::flatten(&img.image, &o)) }
+    })
+}
+
+/// Merges `count` deep images into one tidy deep image (seed eq. 2).
+///
+/// # Safety
+/// `images` holds `count` live images; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_merge(
+    images: *const *const DeepcutImage,
+    count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let imgs = unsafe { self::images(images, count, "images") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_deep(out, ops::merge(&imgs, &o)) }
+    })
+}
+
+/// Merges `count` deep images straight to a flat image.
+///
+/// # Safety
+/// As `deepcut_merge`.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_merge_flat(
+    images: *const *const DeepcutImage,
+    count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let imgs = unsafe { self::images(images, count, "images") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_flat(out, ops::merge_flat(&imgs, &o)) }
+    })
+}
+
+/// The flat cutout of `image` by `holdout_count` holdout images (seed eq. 1).
+///
+/// # Safety
+/// `image` and the holdouts are live images; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_cutout(
+    image: *const DeepcutImage,
+    holdouts: *const *const DeepcutImage,
+    holdout_count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let hs = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_flat(out, ops::cutout(&img.image, &hs, &o)) }
+    })
+}
+
+/// The deep cutout: a deep image whose accumulated functions are the cutout's; it flattens to
+/// `deepcut_cutout`'s result.
+///
+/// # Safety
+/// As `deepcut_cutout`.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_cutout_deep(
+    image: *const DeepcutImage,
+    holdouts: *const *const DeepcutImage,
+    holdout_count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let hs = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_deep(out, ops::cutout_deep(&img.image, &hs, &o)) }
+    })
+}
+
+/// Sorts every pixel and combines coincident samples by the coincidence policy.
+///
+/// # Safety
+/// `image` is a live image; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_tidy(
+    image: *const DeepcutImage,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_deep(out, ops::tidy(&img.image, &o)) }
+    })
+}
+
+/// The general composite to flat: `parts[i]` (a `DeepcutPart`) says whether `images[i]` is
+/// seen or only holds out.
+///
+/// # Safety
+/// `images` and `parts` hold `count` entries; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_composite(
+    images: *const *const DeepcutImage,
+    parts: *const u32,
+    count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let inputs = unsafe { self::parts(images, parts, count) }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_flat(out, ops::composite_flat(&inputs, &o)) }
+    })
+}
+
+/// The general composite to a deep image (see `deepcut_composite`).
+///
+/// # Safety
+/// As `deepcut_composite`.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_composite_deep(
+    images: *const *const DeepcutImage,
+    parts: *const u32,
+    count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let inputs = unsafe { self::parts(images, parts, count) }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_deep(out, ops::composite_deep(&inputs, &o)) }
+    })
+}

@@ -1,0 +1,126 @@
+//! Status codes, the thread-local last-error message, and the guard every exported function
+//! runs its body in: errors become a status plus a message, panics become
+//! `DEEPCUT_STATUS_PANIC` and never unwind into the caller.
+
+use crate::error::{Error, ErrorKind};
+use std::cell::RefCell;
+use std::ffi::{c_char, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// What a call did. 0 is success; the values are fixed forever.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeepcutStatus {
+    /// Success; out-parameters were written.
+    DEEPCUT_STATUS_OK = 0,
+    /// A required pointer argument was NULL.
+    DEEPCUT_STATUS_NULL_ARGUMENT = 1,
+    /// Arguments do not fit together (sizes, strides, names, enum values).
+    DEEPCUT_STATUS_INVALID_ARGUMENT = 2,
+    /// Sample values break the value policy (NaN, alpha outside [0, 1], Z > ZBack).
+    DEEPCUT_STATUS_INVALID_VALUE = 3,
+    /// A size or byte offset computed from the arguments overflows.
+    DEEPCUT_STATUS_SIZE_OVERFLOW = 4,
+    /// Memory could not be had, or would exceed the memory limit.
+    DEEPCUT_STATUS_OUT_OF_MEMORY = 5,
+    /// The request is valid but not supported by this version.
+    DEEPCUT_STATUS_UNSUPPORTED = 6,
+    /// A file could not be read or written.
+    DEEPCUT_STATUS_IO = 7,
+    /// A file is not a valid deep OpenEXR file.
+    DEEPCUT_STATUS_FORMAT = 8,
+    /// deepcut hit an internal error (a bug); the call had no effect.
+    DEEPCUT_STATUS_PANIC = 9,
+}
+
+use DeepcutStatus::*;
+
+impl From<ErrorKind> for DeepcutStatus {
+    fn from(kind: ErrorKind) -> Self {
+        match kind {
+            ErrorKind::InvalidArgument => DEEPCUT_STATUS_INVALID_ARGUMENT,
+            ErrorKind::InvalidValue => DEEPCUT_STATUS_INVALID_VALUE,
+            ErrorKind::SizeOverflow => DEEPCUT_STATUS_SIZE_OVERFLOW,
+            ErrorKind::OutOfMemory => DEEPCUT_STATUS_OUT_OF_MEMORY,
+            ErrorKind::Unsupported => DEEPCUT_STATUS_UNSUPPORTED,
+            ErrorKind::Io => DEEPCUT_STATUS_IO,
+            ErrorKind::Format => DEEPCUT_STATUS_FORMAT,
+        }
+    }
+}
+
+/// An error at the C boundary: the library's error or a NULL argument.
+pub(crate) enum CError {
+    Lib(Error),
+    Null(&'static str),
+}
+
+impl From<Error> for CError {
+    fn from(e: Error) -> Self {
+        CError::Lib(e)
+    }
+}
+
+pub(crate) type CResult<T> = std::result::Result<T, CError>;
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+fn set_last_error(message: &str) {
+    let c = CString::new(message.replace('\0', " ")).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+}
+
+/// Runs `body`, turning its error or panic into a status and the thread's last-error message.
+pub(crate) fn guard(body: impl FnOnce() -> CResult<()>) -> DeepcutStatus {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(Ok(())) => {
+            set_last_error("");
+            DEEPCUT_STATUS_OK
+        }
+        Ok(Err(CError::Lib(e))) => {
+            set_last_error(e.message());
+            e.kind().into()
+        }
+        Ok(Err(CError::Null(what))) => {
+            set_last_error(&format!("{what} is NULL"));
+            DEEPCUT_STATUS_NULL_ARGUMENT
+        }
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            set_last_error(&format!("internal error (please report): {what}"));
+            DEEPCUT_STATUS_PANIC
+        }
+    }
+}
+
+/// The message of this thread's latest failed call, or "" after a successful one. The pointer
+/// stays valid until the next deepcut call on the same thread.
+#[no_mangle]
+pub extern "C" fn deepcut_last_error() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+/// A static name for a status, such as "DEEPCUT_STATUS_OK"; "unknown status" for other values.
+#[no_mangle]
+pub extern "C" fn deepcut_status_name(status: u32) -> *const c_char {
+    let s: &'static [u8] = match status {
+        0 => b"DEEPCUT_STATUS_OK\0",
+        1 => b"DEEPCUT_STATUS_NULL_ARGUMENT\0",
+        2 => b"DEEPCUT_STATUS_INVALID_ARGUMENT\0",
+        3 => b"DEEPCUT_STATUS_INVALID_VALUE\0",
+        4 => b"DEEPCUT_STATUS_SIZE_OVERFLOW\0",
+        5 => b"DEEPCUT_STATUS_OUT_OF_MEMORY\0",
+        6 => b"DEEPCUT_STATUS_UNSUPPORTED\0",
+        7 => b"DEEPCUT_STATUS_IO\0",
+        8 => b"DEEPCUT_STATUS_FORMAT\0",
+        9 => b"DEEPCUT_STATUS_PANIC\0",
+        _ => b"unknown status\0",
+    };
+    s.as_ptr().cast()
+}

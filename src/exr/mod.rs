@@ -1,0 +1,1 @@
+//! Deep OpenEXR files: reading and writing deep scanline and deep tiled parts.
