@@ -45,10 +45,13 @@ pub fn pixel(samples: &[S]) -> DeepImage {
     image(Window::new(0, 0, 0, 0), &[samples.to_vec()])
 }
 
-/// A one-pixel image with coloured alpha: (z, [ar, ag, ab], [r, g, b]).
-pub fn coloured_pixel(samples: &[(f32, [f32; 3], [f32; 3])]) -> DeepImage {
+/// A coloured-alpha sample: (z, [ar, ag, ab], [r, g, b]).
+pub type Coloured = (f32, [f32; 3], [f32; 3]);
+
+/// A one-pixel image with coloured alpha.
+pub fn coloured_pixel(samples: &[Coloured]) -> DeepImage {
     let n = samples.len();
-    let ch = |name: &str, f: &dyn Fn(&(f32, [f32; 3], [f32; 3])) -> f32| {
+    let ch = |name: &str, f: &dyn Fn(&Coloured) -> f32| {
         Channel::float(name, samples.iter().map(f).collect())
     };
     DeepImage::new(
