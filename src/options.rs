@@ -41,9 +41,10 @@ pub enum DepthMode {
     /// The front-most depth with visible alpha (the default).
     #[default]
     Front,
-    /// The first depth at which the visible alpha reaches 1 (in f32); `+inf` if it never does.
+    /// The first depth by which the visible alpha reaches 1 (in f32): a point's depth, or the
+    /// back of the volume piece where it happens; `+inf` if it never does.
     Opaque,
-    /// The visible-alpha-weighted mean depth.
+    /// The visible-alpha-weighted mean depth (volume pieces count at their middle).
     Weighted,
 }
 

@@ -48,6 +48,8 @@ pub(crate) struct Plan {
     pub colour_lanes: Vec<usize>,
     pub id_names: Vec<String>,
     pub has_zback: bool,
+    /// True when some input holds volume samples.
+    pub has_volumes: bool,
     pub window: Window,
     pub holdouts: bool,
     pub inputs: Vec<InputPlan>,
@@ -127,6 +129,7 @@ impl Plan {
             colour_lanes,
             id_names,
             has_zback: inputs.iter().any(|(i, _)| i.layout().zback.is_some()),
+            has_volumes: inputs.iter().any(|(i, _)| i.has_volumes()),
             window,
             holdouts: inputs.iter().any(|(_, p)| *p == Part::Holdout),
             inputs: plans,

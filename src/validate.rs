@@ -4,7 +4,8 @@
 //! [`ValuePolicy::Reject`] (the default) the first one found is an error naming the channel,
 //! pixel and sample. Under [`ValuePolicy::Sanitise`] alpha is clamped into [0, 1] (NaN → 0),
 //! NaN colour becomes 0, infinite colour becomes ±`f32::MAX`, `ZBack < Z` becomes a point at `Z`,
-//! and the [`Report`] counts each repair. NaN depth is refused under both: it has no place.
+//! and the [`Report`] counts each repair. NaN depth, and volumes (`ZBack > Z`) with an
+//! infinite end, are refused under both: they have no place.
 
 use crate::channel::{Channel, ChannelData, Role};
 use crate::error::{Error, Result};
@@ -143,6 +144,12 @@ pub(crate) fn check_values(
                 *back = *front;
                 report.zback_raised += 1;
             } else if *back > *front {
+                if !front.is_finite() || !back.is_finite() {
+                    let (x, y, i) = locate(window, offsets, s);
+                    return Err(Error::invalid_value(format!(
+                        "pixel ({x}, {y}) sample {i}: a volume needs finite Z and ZBack (Z {front}, ZBack {back})"
+                    )));
+                }
                 volumes = true;
             }
         }

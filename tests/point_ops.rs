@@ -231,16 +231,18 @@ fn errors_are_clear() {
     let a = pixel(&[s(1.0, 0.5, 0.5, 0.0, 0.0)]);
     let e = merge(&[], &Options::default()).unwrap_err();
     assert_eq!(e.kind(), ErrorKind::InvalidArgument);
-    let vol = DeepImage::new(
+    // A volume with an infinite end has no density: refused, naming the sample.
+    let e = DeepImage::new(
         Window::new(0, 0, 0, 0),
         &[1],
         vec![
             Channel::float("Z", vec![1.0]),
-            Channel::float("ZBack", vec![2.0]),
+            Channel::float("ZBack", vec![f32::INFINITY]),
             Channel::float("A", vec![0.5]),
         ],
     )
-    .unwrap();
-    let e = merge_flat(&[&a, &vol], &Options::default()).unwrap_err();
-    assert_eq!(e.kind(), ErrorKind::Unsupported);
+    .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::InvalidValue);
+    assert!(e.message().contains("finite"), "{e}");
+    let _ = a;
 }

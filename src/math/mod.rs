@@ -1,4 +1,5 @@
-//! The formulas, each in one place: coincident-group weights here, span integrals beside them.
+//! The formulas, each in one place: weights of coincident samples, and pieces of volumes.
 
 pub mod coincident;
 pub(crate) mod gauss;
+pub mod split;

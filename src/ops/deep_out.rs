@@ -59,9 +59,9 @@ fn split_rows<'a, T>(
 }
 
 /// Composites `inputs` to a tidy deep image over the union of their windows. Each output
-/// sample is one group of coincident input samples that holds an element; with holdouts, the
-/// samples are re-expressed against the output's own transmittance so that the result
-/// flattens to the flat cutout.
+/// sample is one group of coincident input points, or one span between breakpoints of the open
+/// volumes, that holds an element. With holdouts, samples are re-expressed against the
+/// output's own transmittance so that the result flattens to the flat cutout.
 pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<DeepImage> {
     check_inputs(inputs)?;
     let sweep = Sweep::new(inputs, options)?;
@@ -143,7 +143,7 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
                     }
                     out.floats[0][s] = g.z;
                     if zback == 1 {
-                        out.floats[1][s] = g.z;
+                        out.floats[1][s] = g.zback;
                     }
                     for l in 0..lanes {
                         let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
@@ -176,5 +176,5 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
             .zip(uints)
             .map(|(n, d)| Channel::uint(n.clone(), d)),
     );
-    DeepImage::from_parts(window, offsets, channels, false)
+    DeepImage::from_parts(window, offsets, channels, plan.has_volumes)
 }

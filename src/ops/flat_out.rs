@@ -39,8 +39,10 @@ impl Depth {
         }
     }
 
-    /// Records a group at `z` that added `seen` to lane 0, leaving it at `accumulated`.
-    fn add(&mut self, z: f32, seen: f64, accumulated: f64) {
+    /// Records an event over [`z`, `zback`] (equal for points) that added `seen` to lane 0,
+    /// leaving it at `accumulated`. A volume piece counts at its middle for the weighted mean
+    /// and at its back for the opaque depth (where it has finished covering).
+    fn add(&mut self, z: f32, zback: f32, seen: f64, accumulated: f64) {
         if self.done || seen <= 0.0 {
             return;
         }
@@ -51,12 +53,12 @@ impl Depth {
             }
             DepthMode::Opaque => {
                 if accumulated as f32 >= 1.0 {
-                    self.z = f64::from(z);
+                    self.z = f64::from(zback);
                     self.done = true;
                 }
             }
             DepthMode::Weighted => {
-                self.z += seen * f64::from(z);
+                self.z += seen * (f64::from(z) + f64::from(zback)) / 2.0;
                 self.weight += seen;
             }
         }
@@ -106,7 +108,7 @@ pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
                     for (ch, c) in colour.iter_mut().enumerate() {
                         *c += front[plan.colour_lanes[ch]] * g.colour[ch];
                     }
-                    depth.add(g.z, front[0] * g.visible[0], alpha[0]);
+                    depth.add(g.z, g.zback, front[0] * g.visible[0], alpha[0]);
                 });
                 for (o, c) in pixel.iter_mut().zip(&colour) {
                     *o = *c as f32;

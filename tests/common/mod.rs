@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod oracle;
+pub mod volumes;
 
 use deepcut::{Channel, DeepImage, Window};
 

@@ -1,0 +1,79 @@
+//! Pieces of a volume sample (semantics §2, §4): the alpha of the part of a volume between two
+//! depths, relative to what of the same sample lies in front of it, and the scale of its colour.
+//! Everything is in span-local coordinates (offsets and widths in depth units), never in
+//! absolute depth, so thin spans far from the camera keep their digits.
+
+use crate::options::Model;
+
+/// Alpha of the piece `[Z + offset, Z + offset + width]` of a volume of alpha `alpha` and
+/// length `len` (so `offset + width <= len`).
+///
+/// - Exponential (OpenEXR): `-expm1(width/len · log1p(-α))`, independent of `offset`.
+/// - Linear (seed): the sample's own accumulated alpha is `α·x`, so the piece's relative alpha
+///   is `α·width / (len - α·offset)`.
+#[inline]
+pub fn piece_alpha(model: Model, alpha: f64, len: f64, offset: f64, width: f64) -> f64 {
+    match model {
+        Model::Exponential => {
+            if alpha >= 1.0 {
+                return if width > 0.0 { 1.0 } else { 0.0 };
+            }
+            -(width / len * (-alpha).ln_1p()).exp_m1()
+        }
+        Model::Linear => {
+            let rest = len - alpha * offset;
+            if rest <= 0.0 {
+                // Only reached past the end of an opaque linear volume: nothing is left.
+                return 1.0;
+            }
+            (alpha * width / rest).min(1.0)
+        }
+    }
+}
+
+/// The factor on a sample's premultiplied colour for one of its pieces: colour follows alpha
+/// (`c · α_piece / α`), and an alpha-0 sample emits evenly (`c · width / len`).
+#[inline]
+pub fn colour_scale(alpha: f64, piece_alpha: f64, len: f64, width: f64) -> f64 {
+    if alpha > 0.0 {
+        piece_alpha / alpha
+    } else {
+        width / len
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const E: Model = Model::Exponential;
+    const L: Model = Model::Linear;
+
+    #[test]
+    fn exponential_halves_compose_to_the_whole() {
+        // (1 - a_half)² = 1 - α: each half of α = .75 has alpha 1 - √.25 = .5.
+        assert!((piece_alpha(E, 0.75, 2.0, 0.0, 1.0) - 0.5).abs() < 1e-15);
+        assert!((piece_alpha(E, 0.75, 2.0, 1.0, 1.0) - 0.5).abs() < 1e-15);
+        assert_eq!(piece_alpha(E, 1.0, 2.0, 1.0, 1.0), 1.0);
+        assert_eq!(piece_alpha(E, 0.0, 2.0, 1.0, 1.0), 0.0);
+        // Tiny alphas split in proportion: α·width/len to first order.
+        let a = piece_alpha(E, 1e-30, 4.0, 0.0, 1.0);
+        assert!((a - 0.25e-30).abs() < 1e-45);
+    }
+
+    #[test]
+    fn linear_pieces_follow_the_straight_line() {
+        // α = .5 over [0, 2]: v(1) = .25. The first half's alpha is .25; the second half
+        // takes v from .25 to .5: relative alpha (.5 - .25)/(1 - .25) = 1/3.
+        assert_eq!(piece_alpha(L, 0.5, 2.0, 0.0, 1.0), 0.25);
+        assert!((piece_alpha(L, 0.5, 2.0, 1.0, 1.0) - 1.0 / 3.0).abs() < 1e-16);
+        // An opaque linear volume's last piece is opaque.
+        assert_eq!(piece_alpha(L, 1.0, 2.0, 1.0, 1.0), 1.0);
+    }
+
+    #[test]
+    fn colour_follows_alpha_or_spreads_evenly() {
+        assert_eq!(colour_scale(0.5, 0.25, 2.0, 1.0), 0.5);
+        assert_eq!(colour_scale(0.0, 0.0, 4.0, 1.0), 0.25);
+    }
+}
