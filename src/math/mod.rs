@@ -3,3 +3,4 @@
 pub mod coincident;
 pub(crate) mod gauss;
 pub mod split;
+pub mod sum;

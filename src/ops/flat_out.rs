@@ -5,6 +5,7 @@ use crate::channel::LANES;
 use crate::error::Result;
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
+use crate::math::sum::Sum;
 use crate::options::{DepthMode, Options};
 use crate::parallel;
 use crate::plan::{Part, Plan};
@@ -73,52 +74,110 @@ impl Depth {
     }
 }
 
+/// Composites pixel (`x`, `y`) into `out` (one f64 per flat channel, in [`flat_channels`]
+/// order), summing with compensation so long pixels keep f64 accuracy.
+fn composite_pixel(
+    sweep: &Sweep,
+    x: i32,
+    y: i32,
+    mode: DepthMode,
+    scratch: &mut Scratch,
+    colour: &mut Vec<Sum>,
+    out: &mut [f64],
+) {
+    let plan = &sweep.plan;
+    let (ncol, lanes) = (plan.colour_names.len(), plan.lanes);
+    colour.clear();
+    colour.resize(ncol, Sum::default());
+    let mut alpha = [Sum::default(); LANES];
+    let mut depth = Depth::new(mode);
+    sweep.pixel(x, y, scratch, |g, front| {
+        if !g.elements {
+            return;
+        }
+        for l in 0..lanes {
+            alpha[l].add(front[l] * g.visible[l]);
+        }
+        for (ch, c) in colour.iter_mut().enumerate() {
+            c.add(front[plan.colour_lanes[ch]] * g.colour[ch]);
+        }
+        depth.add(g.z, g.zback, front[0] * g.visible[0], alpha[0].value());
+    });
+    for (o, c) in out.iter_mut().zip(colour.iter()) {
+        *o = c.value();
+    }
+    for l in 0..lanes {
+        out[ncol + l] = alpha[l].value();
+    }
+    let last = out.len() - 1;
+    out[last] = f64::from(depth.value());
+}
+
 /// Composites `inputs` to a flat image over the union of their windows.
 pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
     check_inputs(inputs)?;
     let sweep = Sweep::new(inputs, options)?;
-    let plan = &sweep.plan;
-    let window = plan.window;
-    let names = flat_channels(plan);
+    let window = sweep.plan.window;
+    let names = flat_channels(&sweep.plan);
     let nch = names.len();
-    let ncol = plan.colour_names.len();
-    let lanes = plan.lanes;
     let mut data = crate::alloc::filled(window.pixel_count()? * nch, 0.0f32)?;
     let width = window.width();
     parallel::for_each_row(
         options.threads,
         &mut data,
         width * nch,
-        Scratch::default,
-        |scratch, row, out| {
+        || (Scratch::default(), Vec::new(), vec![0.0f64; nch]),
+        |(scratch, colour, values), row, out| {
             let y = window.y_min + row as i32;
-            let mut colour = vec![0.0f64; ncol];
             for (px, pixel) in out.chunks_exact_mut(nch).enumerate() {
                 let x = window.x_min + px as i32;
-                colour.iter_mut().for_each(|c| *c = 0.0);
-                let mut alpha = [0.0f64; LANES];
-                let mut depth = Depth::new(options.depth);
-                sweep.pixel(x, y, scratch, |g, front| {
-                    if !g.elements {
-                        return;
-                    }
-                    for l in 0..lanes {
-                        alpha[l] += front[l] * g.visible[l];
-                    }
-                    for (ch, c) in colour.iter_mut().enumerate() {
-                        *c += front[plan.colour_lanes[ch]] * g.colour[ch];
-                    }
-                    depth.add(g.z, g.zback, front[0] * g.visible[0], alpha[0]);
-                });
-                for (o, c) in pixel.iter_mut().zip(&colour) {
-                    *o = *c as f32;
+                composite_pixel(&sweep, x, y, options.depth, scratch, colour, values);
+                for (o, v) in pixel.iter_mut().zip(values.iter()) {
+                    *o = *v as f32;
                 }
-                for l in 0..lanes {
-                    pixel[ncol + l] = alpha[l] as f32;
-                }
-                pixel[nch - 1] = depth.value();
             }
         },
     );
     Ok(FlatImage::from_parts(window, names, data))
+}
+
+/// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for
+/// conformance tests and for callers that want the engine's full precision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelValues {
+    /// Channel names, as a flat result would have them.
+    pub channels: Vec<String>,
+    /// One value per channel.
+    pub values: Vec<f64>,
+}
+
+impl PixelValues {
+    /// The value of channel `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let i = self.channels.iter().position(|c| c == name)?;
+        Some(self.values[i])
+    }
+}
+
+/// Composites one pixel of `inputs` in f64 (see [`PixelValues`]).
+pub fn composite_pixel_f64(
+    inputs: &[(&DeepImage, Part)],
+    x: i32,
+    y: i32,
+    options: &Options,
+) -> Result<PixelValues> {
+    check_inputs(inputs)?;
+    let sweep = Sweep::new(inputs, options)?;
+    let channels = flat_channels(&sweep.plan);
+    let mut values = vec![0.0; channels.len()];
+    composite_pixel(
+        &sweep,
+        x,
+        y,
+        options.depth,
+        &mut Scratch::default(),
+        &mut Vec::new(),
+        &mut values,
+    );
+    Ok(PixelValues { channels, values })
 }

@@ -11,7 +11,7 @@ use crate::options::Options;
 use crate::plan::Part;
 
 pub use deep_out::composite_deep;
-pub use flat_out::composite_flat;
+pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 
 fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {
     if !inputs.iter().any(|(_, p)| *p == Part::Element) {
