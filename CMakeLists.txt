@@ -1,0 +1,78 @@
+# deepcut for C and C++ users: builds the Rust static library with cargo, exposes it as the
+# imported target deepcut::deepcut, installs it with a CMake package and a pkg-config file, and
+# (DEEPCUT_BUILD_TESTS) builds the C++ tests against OpenEXR and OpenImageIO.
+cmake_minimum_required(VERSION 3.25)
+
+# The version lives in Cargo.toml; read it from there so the two cannot drift.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml" _deepcut_version_line
+     REGEX "^version = \"[0-9]+\\.[0-9]+\\.[0-9]+\"" LIMIT_COUNT 1)
+string(REGEX REPLACE "^version = \"([0-9.]+)\".*" "\\1" _deepcut_version "${_deepcut_version_line}")
+
+project(deepcut VERSION ${_deepcut_version}
+        DESCRIPTION "Exact compositing of deep images"
+        LANGUAGES C CXX)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ON for a top-level build; a project that add_subdirectory()s deepcut does not get its tests.
+option(DEEPCUT_BUILD_TESTS "Build the C++ tests (needs GoogleTest, OpenEXR, OpenImageIO)"
+       ${PROJECT_IS_TOP_LEVEL})
+set(DEEPCUT_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
+    "Where cargo builds the library (point it at <source>/target to share cargo's own builds)")
+
+find_package(Threads REQUIRED)
+find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
+
+set(DEEPCUT_STATIC_LIB
+    "${DEEPCUT_CARGO_TARGET_DIR}/release/${CMAKE_STATIC_LIBRARY_PREFIX}deepcut${CMAKE_STATIC_LIBRARY_SUFFIX}")
+
+# Always run: cargo knows better than CMake whether the Rust sources changed, and is quick
+# when nothing did.
+add_custom_target(deepcut_cargo
+  COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}"
+          ${CARGO_EXECUTABLE} build --release --locked --lib
+          --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+  BYPRODUCTS "${DEEPCUT_STATIC_LIB}"
+  COMMENT "cargo build --release (libdeepcut)"
+  USES_TERMINAL
+  VERBATIM)
+
+add_library(deepcut STATIC IMPORTED GLOBAL)
+add_library(deepcut::deepcut ALIAS deepcut)
+set_target_properties(deepcut PROPERTIES
+  IMPORTED_LOCATION "${DEEPCUT_STATIC_LIB}"
+  INTERFACE_INCLUDE_DIRECTORIES "${CMAKE_CURRENT_SOURCE_DIR}/include"
+  INTERFACE_LINK_LIBRARIES "Threads::Threads;${CMAKE_DL_LIBS};m")
+add_dependencies(deepcut deepcut_cargo)
+
+# --- install: library, headers, CMake package, pkg-config file ------------------------------
+set(DEEPCUT_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/deepcut")
+install(FILES "${DEEPCUT_STATIC_LIB}" DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+install(FILES include/deepcut.h include/deepcut.hpp DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+
+configure_package_config_file(cmake/deepcutConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/deepcutConfig.cmake"
+  INSTALL_DESTINATION "${DEEPCUT_CMAKE_DIR}"
+  PATH_VARS CMAKE_INSTALL_LIBDIR CMAKE_INSTALL_INCLUDEDIR)
+# 0.x: a new minor version may break the ABI.
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/deepcutConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/deepcutConfig.cmake" "${PROJECT_BINARY_DIR}/deepcutConfigVersion.cmake"
+        DESTINATION "${DEEPCUT_CMAKE_DIR}")
+
+# The .pc file finds its prefix from its own location, so `cmake --install --prefix` anywhere
+# gives a working file.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  message(FATAL_ERROR "deepcut.pc needs CMAKE_INSTALL_LIBDIR and CMAKE_INSTALL_INCLUDEDIR relative to the prefix")
+endif()
+file(RELATIVE_PATH DEEPCUT_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+string(REGEX REPLACE "/$" "" DEEPCUT_PC_TO_PREFIX "${DEEPCUT_PC_TO_PREFIX}")
+configure_file(cmake/deepcut.pc.in "${PROJECT_BINARY_DIR}/deepcut.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/deepcut.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+
+if(DEEPCUT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(cpp_tests)
+endif()
