@@ -1,0 +1,332 @@
+/* deepcut: a thin header-only C++17 wrapper over deepcut.h.
+ *
+ * - deepcut::Image and deepcut::Flat own a handle (move-only, freed on destruction);
+ * - every failing call throws deepcut::Error, carrying the DeepcutStatus and the text of
+ *   deepcut_last_error();
+ * - the operations are free functions taking images by reference and DeepcutOptions by
+ *   value (deepcut::default_options());
+ * - channels read back into std::vector.
+ * Everything else (descriptors, enums, options) is the C API itself. */
+
+#ifndef DEEPCUT_HPP
+#define DEEPCUT_HPP
+
+#include "deepcut.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace deepcut {
+
+/// A failed deepcut call: its status and the library's message.
+class Error : public std::runtime_error {
+ public:
+  Error(DeepcutStatus status, const std::string& message)
+      : std::runtime_error(std::string(deepcut_status_name(static_cast<uint32_t>(status))) + ": " +
+                           message),
+        status_(status),
+        message_(message) {}
+
+  DeepcutStatus status() const noexcept { return status_; }
+  /// deepcut_last_error() at the time of the failure.
+  const std::string& message() const noexcept { return message_; }
+
+ private:
+  DeepcutStatus status_;
+  std::string message_;
+};
+
+/// Throws deepcut::Error unless `status` is DEEPCUT_STATUS_OK.
+inline void check(DeepcutStatus status) {
+  if (status != DEEPCUT_STATUS_OK) throw Error(status, deepcut_last_error());
+}
+
+inline std::string version() { return deepcut_version(); }
+
+inline DeepcutOptions default_options() {
+  DeepcutOptions o{};
+  check(deepcut_options_default(&o));
+  return o;
+}
+
+/// Sets the process-wide limit on one allocation; returns the previous limit.
+inline uint64_t set_memory_limit(uint64_t bytes) {
+  uint64_t previous = 0;
+  check(deepcut_set_memory_limit(bytes, &previous));
+  return previous;
+}
+
+inline std::size_t width(const DeepcutWindow& w) {
+  return w.x_max < w.x_min ? 0 : static_cast<std::size_t>(int64_t(w.x_max) - w.x_min + 1);
+}
+inline std::size_t height(const DeepcutWindow& w) {
+  return w.y_max < w.y_min ? 0 : static_cast<std::size_t>(int64_t(w.y_max) - w.y_min + 1);
+}
+inline std::size_t pixel_count(const DeepcutWindow& w) { return width(w) * height(w); }
+
+/// A channel whose samples are `data + i * sample_stride` (i over every sample of the image,
+/// in pixel order): OpenImageIO DeepData, or one flat array per channel.
+inline DeepcutChannel contiguous_channel(const char* name, DeepcutSampleType type,
+                                         const void* data, std::ptrdiff_t sample_stride = 0) {
+  DeepcutChannel c{};
+  c.name = name;
+  c.sample_type = type;
+  c.layout = DEEPCUT_LAYOUT_CONTIGUOUS;
+  c.data = data;
+  c.sample_stride = sample_stride;
+  return c;
+}
+
+/// A channel given by one pointer per pixel (OpenEXR DeepFrameBuffer); 0 strides mean a
+/// tightly packed row-major table and tightly packed samples.
+inline DeepcutChannel per_pixel_channel(const char* name, DeepcutSampleType type,
+                                        const void* const* pixel_pointers,
+                                        std::ptrdiff_t sample_stride = 0,
+                                        std::ptrdiff_t pointer_x_stride = 0,
+                                        std::ptrdiff_t pointer_y_stride = 0) {
+  DeepcutChannel c{};
+  c.name = name;
+  c.sample_type = type;
+  c.layout = DEEPCUT_LAYOUT_PER_PIXEL;
+  c.sample_stride = sample_stride;
+  c.pixel_pointers = pixel_pointers;
+  c.pointer_x_stride = pointer_x_stride;
+  c.pointer_y_stride = pointer_y_stride;
+  return c;
+}
+
+namespace detail {
+
+/// Owns one handle; move-only.
+template <class T, void (*Free)(T*)>
+class Handle {
+ public:
+  Handle() noexcept = default;
+  explicit Handle(T* p) noexcept : p_(p) {}
+  Handle(Handle&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      Free(p_);
+      p_ = std::exchange(o.p_, nullptr);
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Free(p_); }
+
+  T* get() const noexcept { return p_; }
+  T* release() noexcept { return std::exchange(p_, nullptr); }
+  explicit operator bool() const noexcept { return p_ != nullptr; }
+
+ private:
+  T* p_ = nullptr;
+};
+
+}  // namespace detail
+
+/// A flat image (the result of flatten, merge_flat, cutout, composite).
+class Flat : public detail::Handle<DeepcutFlat, deepcut_flat_free> {
+ public:
+  using Handle::Handle;
+
+  DeepcutWindow window() const {
+    DeepcutWindow w{};
+    check(deepcut_flat_window(get(), &w));
+    return w;
+  }
+
+  std::vector<std::string> channel_names() const {
+    std::size_t n = 0;
+    check(deepcut_flat_channel_count(get(), &n));
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* name = nullptr;
+      check(deepcut_flat_channel_name(get(), i, &name));
+      names.emplace_back(name);
+    }
+    return names;
+  }
+
+  /// Channel `name`, row-major over the window.
+  std::vector<float> read(const std::string& name) const {
+    std::vector<float> v(pixel_count(window()));
+    check(deepcut_flat_read(get(), name.c_str(), v.data(), 0, 0));
+    return v;
+  }
+};
+
+/// A channel's name and stored type.
+struct ChannelInfo {
+  std::string name;
+  DeepcutSampleType type;
+};
+
+/// A deep image.
+class Image : public detail::Handle<DeepcutImage, deepcut_image_free> {
+ public:
+  using Handle::Handle;
+
+  /// Copies the caller's buffers described by `desc`; `report` (may be NULL) receives what
+  /// DEEPCUT_VALUES_SANITISE repaired.
+  static Image create(const DeepcutImageDesc& desc, DeepcutReport* report = nullptr) {
+    DeepcutImage* p = nullptr;
+    check(deepcut_image_new(&desc, report, &p));
+    return Image(p);
+  }
+
+  DeepcutWindow window() const {
+    DeepcutWindow w{};
+    check(deepcut_image_window(get(), &w));
+    return w;
+  }
+
+  uint64_t total_samples() const {
+    uint64_t n = 0;
+    check(deepcut_image_total_samples(get(), &n));
+    return n;
+  }
+
+  /// Per-pixel sample counts, row-major over the window.
+  std::vector<uint32_t> sample_counts() const {
+    std::vector<uint32_t> v(pixel_count(window()));
+    check(deepcut_image_sample_counts(get(), v.data(), v.size()));
+    return v;
+  }
+
+  std::vector<ChannelInfo> channels() const {
+    std::size_t n = 0;
+    check(deepcut_image_channel_count(get(), &n));
+    std::vector<ChannelInfo> out;
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* name = nullptr;
+      uint32_t type = 0;
+      check(deepcut_image_channel_info(get(), i, &name, &type));
+      out.push_back({name, static_cast<DeepcutSampleType>(type)});
+    }
+    return out;
+  }
+
+  /// Every sample of channel `name` in pixel order, as float (float and half channels).
+  std::vector<float> read_float(const std::string& name) const {
+    return read<float>(name, DEEPCUT_TYPE_FLOAT);
+  }
+  /// As read_float, rounded to half (IEEE bits).
+  std::vector<uint16_t> read_half(const std::string& name) const {
+    return read<uint16_t>(name, DEEPCUT_TYPE_HALF);
+  }
+  /// Every sample of a UINT channel.
+  std::vector<uint32_t> read_uint(const std::string& name) const {
+    return read<uint32_t>(name, DEEPCUT_TYPE_UINT);
+  }
+
+ private:
+  template <class T>
+  std::vector<T> read(const std::string& name, DeepcutSampleType type) const {
+    std::vector<T> v(static_cast<std::size_t>(total_samples()));
+    DeepcutChannel c = contiguous_channel(name.c_str(), type, v.data(), sizeof(T));
+    check(deepcut_image_read(get(), &c, 1));
+    return v;
+  }
+};
+
+/// Images passed to an operation, borrowed for the call: `merge({a, b, c})`.
+using Images = std::vector<std::reference_wrapper<const Image>>;
+
+/// One input of a general composite: an image and its DeepcutPart.
+struct Input {
+  std::reference_wrapper<const Image> image;
+  DeepcutPart part;
+};
+
+namespace detail {
+inline std::vector<const DeepcutImage*> handles(const Images& images) {
+  std::vector<const DeepcutImage*> h;
+  h.reserve(images.size());
+  for (const Image& i : images) h.push_back(i.get());
+  return h;
+}
+}  // namespace detail
+
+inline Flat flatten(const Image& image, const DeepcutOptions& opts = default_options()) {
+  DeepcutFlat* out = nullptr;
+  check(deepcut_flatten(image.get(), &opts, &out));
+  return Flat(out);
+}
+
+inline Image merge(const Images& images, const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(images);
+  DeepcutImage* out = nullptr;
+  check(deepcut_merge(h.data(), h.size(), &opts, &out));
+  return Image(out);
+}
+
+inline Flat merge_flat(const Images& images, const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(images);
+  DeepcutFlat* out = nullptr;
+  check(deepcut_merge_flat(h.data(), h.size(), &opts, &out));
+  return Flat(out);
+}
+
+/// What of `image` is seen with `holdouts` in the scene, unseen (flat).
+inline Flat cutout(const Image& image, const Images& holdouts,
+                   const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(holdouts);
+  DeepcutFlat* out = nullptr;
+  check(deepcut_cutout(image.get(), h.data(), h.size(), &opts, &out));
+  return Flat(out);
+}
+
+/// The cutout as a deep image; it flattens to cutout().
+inline Image cutout_deep(const Image& image, const Images& holdouts,
+                         const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(holdouts);
+  DeepcutImage* out = nullptr;
+  check(deepcut_cutout_deep(image.get(), h.data(), h.size(), &opts, &out));
+  return Image(out);
+}
+
+inline Image tidy(const Image& image, const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_tidy(image.get(), &opts, &out));
+  return Image(out);
+}
+
+namespace detail {
+inline void split(const std::vector<Input>& inputs, std::vector<const DeepcutImage*>& h,
+                  std::vector<uint32_t>& parts) {
+  for (const Input& i : inputs) {
+    h.push_back(i.image.get().get());
+    parts.push_back(static_cast<uint32_t>(i.part));
+  }
+}
+}  // namespace detail
+
+inline Flat composite(const std::vector<Input>& inputs,
+                      const DeepcutOptions& opts = default_options()) {
+  std::vector<const DeepcutImage*> h;
+  std::vector<uint32_t> parts;
+  detail::split(inputs, h, parts);
+  DeepcutFlat* out = nullptr;
+  check(deepcut_composite(h.data(), parts.data(), h.size(), &opts, &out));
+  return Flat(out);
+}
+
+inline Image composite_deep(const std::vector<Input>& inputs,
+                            const DeepcutOptions& opts = default_options()) {
+  std::vector<const DeepcutImage*> h;
+  std::vector<uint32_t> parts;
+  detail::split(inputs, h, parts);
+  DeepcutImage* out = nullptr;
+  check(deepcut_composite_deep(h.data(), parts.data(), h.size(), &opts, &out));
+  return Image(out);
+}
+
+}  // namespace deepcut
+
+#endif /* DEEPCUT_HPP */
