@@ -1,0 +1,79 @@
+# C++ tests: deepcut through its C ABI and C++ wrapper, checked against OpenEXR and
+# OpenImageIO on real deep files, plus the installed package as a consumer sees it.
+find_package(GTest REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+include(GoogleTest)
+
+# Debian 12's OpenImageIO package names /usr/include/opencv4 in its targets without depending
+# on OpenCV; CMake refuses targets with missing include directories, so drop those.
+foreach(_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  foreach(_property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(_dirs ${_target} ${_property})
+    if(_dirs)
+      set(_kept "")
+      foreach(_dir IN LISTS _dirs)
+        if(EXISTS "${_dir}" OR _dir MATCHES "\\$<")
+          list(APPEND _kept "${_dir}")
+        endif()
+      endforeach()
+      set_target_properties(${_target} PROPERTIES ${_property} "${_kept}")
+    endif()
+  endforeach()
+endforeach()
+
+add_executable(deepcut_cpp_tests
+  wrapper_test.cpp
+  bad_calls_test.cpp
+  volumes_test.cpp)
+target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
+target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
+# The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.
+target_compile_definitions(deepcut_cpp_tests PRIVATE
+  "DEEPCUT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+target_link_libraries(deepcut_cpp_tests PRIVATE
+  deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
+gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# --- the installed package ------------------------------------------------------------------
+set(DEEPCUT_TEST_PREFIX "${PROJECT_BINARY_DIR}/test-install")
+add_test(NAME install.prefix
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${DEEPCUT_TEST_PREFIX}")
+add_test(NAME install.run
+  COMMAND ${CMAKE_COMMAND} --install "${PROJECT_BINARY_DIR}" --prefix "${DEEPCUT_TEST_PREFIX}"
+          --config $<CONFIG>)
+set_tests_properties(install.prefix PROPERTIES FIXTURES_SETUP deepcut_install_clean)
+set_tests_properties(install.run PROPERTIES
+  FIXTURES_REQUIRED deepcut_install_clean FIXTURES_SETUP deepcut_installed)
+
+set(_strict -Wall -Wextra -Wpedantic -Werror -fsyntax-only -I "${DEEPCUT_TEST_PREFIX}/include")
+add_test(NAME installed_header.c99
+  COMMAND ${CMAKE_C_COMPILER} -std=c99 ${_strict} -x c "${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c")
+add_test(NAME installed_header.cxx17
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 ${_strict} -x c++ "${CMAKE_CURRENT_SOURCE_DIR}/header_alone.c")
+add_test(NAME installed_wrapper.cxx17
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 ${_strict} -x c++ "${CMAKE_CURRENT_SOURCE_DIR}/wrapper_alone.cpp")
+
+add_test(NAME consumer.find_package
+  COMMAND ${CMAKE_CTEST_COMMAND}
+    --build-and-test "${CMAKE_CURRENT_SOURCE_DIR}/consumer" "${CMAKE_CURRENT_BINARY_DIR}/consumer-cmake"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-noclean
+    --build-options
+      "-DCMAKE_PREFIX_PATH=${DEEPCUT_TEST_PREFIX}"
+      "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
+      "-DCMAKE_BUILD_TYPE=Release"
+      "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DDEEPCUT_EXPECT_DIR=${DEEPCUT_TEST_PREFIX}"
+    --test-command "${CMAKE_CURRENT_BINARY_DIR}/consumer-cmake/deepcut_consumer")
+add_test(NAME consumer.pkg_config
+  COMMAND ${CMAKE_COMMAND}
+    "-DPREFIX=${DEEPCUT_TEST_PREFIX}"
+    "-DLIBDIR=${CMAKE_INSTALL_LIBDIR}"
+    "-DCXX=${CMAKE_CXX_COMPILER}"
+    "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/main.cpp"
+    "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/consumer-pkgconfig"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer_pkg_config.cmake")
+set_tests_properties(installed_header.c99 installed_header.cxx17 installed_wrapper.cxx17
+                     consumer.find_package consumer.pkg_config
+  PROPERTIES FIXTURES_REQUIRED deepcut_installed)
