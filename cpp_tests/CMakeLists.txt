@@ -23,8 +23,15 @@ foreach(_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
 endforeach()
 
 add_executable(deepcut_cpp_tests
+  test_data.cpp
+  loaders.cpp
+  peers.cpp
   wrapper_test.cpp
   bad_calls_test.cpp
+  loaders_test.cpp
+  flatten_peers_test.cpp
+  composited_test.cpp
+  cutout_test.cpp
   volumes_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
