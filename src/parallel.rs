@@ -62,3 +62,24 @@ where
 {
     install(threads, || items.into_par_iter().for_each_init(&init, f))
 }
+
+/// Maps every item through `f(scratch, item)` in parallel, keeping the items' order; on
+/// failure returns the error of the first failing item in that order, whatever the threads.
+pub(crate) fn try_map<T, S, R, E, I, F>(
+    threads: usize,
+    items: Vec<T>,
+    init: I,
+    f: F,
+) -> std::result::Result<Vec<R>, E>
+where
+    T: Send,
+    R: Send,
+    E: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, T) -> std::result::Result<R, E> + Sync + Send,
+{
+    let results: Vec<std::result::Result<R, E>> = install(threads, || {
+        items.into_par_iter().map_init(&init, &f).collect()
+    });
+    results.into_iter().collect()
+}

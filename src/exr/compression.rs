@@ -1,0 +1,293 @@
+//! The three deep compressions (NONE, RLE, ZIPS) and the byte transform RLE and ZIPS share
+//! (predictor + interleave), as OpenEXR applies them to count tables and sample data alike.
+
+use super::bytes::format_error;
+use crate::error::{Error, Result};
+
+/// How a deep part's blocks are compressed; deep data allows only these three.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Compression {
+    /// Stored as is.
+    None,
+    /// Run-length encoding of the transformed bytes.
+    Rle,
+    /// zlib of the transformed bytes, one scanline per block.
+    Zips,
+}
+
+impl Compression {
+    /// The compression with OpenEXR id `id`, or an `Unsupported` error for ids deep data
+    /// cannot use (ZIP, PIZ, PXR24, B44, DWA, newer ids).
+    pub fn from_id(id: u8) -> Result<Self> {
+        const NAMES: [&str; 10] = [
+            "NONE", "RLE", "ZIPS", "ZIP", "PIZ", "PXR24", "B44", "B44A", "DWAA", "DWAB",
+        ];
+        match id {
+            0 => Ok(Compression::None),
+            1 => Ok(Compression::Rle),
+            2 => Ok(Compression::Zips),
+            _ => Err(Error::unsupported(match NAMES.get(usize::from(id)) {
+                Some(name) => format!("{name} compression is not allowed for deep data"),
+                None => format!("unknown compression id {id}"),
+            })),
+        }
+    }
+
+    /// The OpenEXR id.
+    pub fn id(self) -> u8 {
+        match self {
+            Compression::None => 0,
+            Compression::Rle => 1,
+            Compression::Zips => 2,
+        }
+    }
+
+    /// The largest unpacked/packed ratio a block can have: bounds sizes claimed by a file.
+    pub(crate) fn max_ratio(self) -> u64 {
+        match self {
+            Compression::None => 1,
+            // One run of 128 bytes costs 2 bytes.
+            Compression::Rle => 64,
+            // deflate's best case is about 1032:1; keep a margin for the zlib wrapper.
+            Compression::Zips => 1100,
+        }
+    }
+}
+
+/// Undoes a packed block into `out` (its exact unpacked size): raw when the sizes are equal,
+/// else decompress, predictor, interleave. `scratch` is reused between calls.
+pub(crate) fn unpack(
+    compression: Compression,
+    packed: &[u8],
+    out: &mut [u8],
+    scratch: &mut Vec<u8>,
+    what: &str,
+) -> Result<()> {
+    if packed.len() == out.len() {
+        out.copy_from_slice(packed);
+        return Ok(());
+    }
+    scratch.clear();
+    scratch.resize(out.len(), 0);
+    match compression {
+        Compression::None => {
+            return Err(format_error(format!(
+                "uncompressed {what} holds {} bytes, expected {}",
+                packed.len(),
+                out.len()
+            )))
+        }
+        Compression::Rle => rle_decode(packed, scratch, what)?,
+        Compression::Zips => {
+            let n = miniz_oxide::inflate::decompress_slice_iter_to_slice(
+                scratch,
+                std::iter::once(packed),
+                true,
+                false,
+            )
+            .map_err(|e| format_error(format!("zlib data of {what} is corrupt ({e:?})")))?;
+            if n != out.len() {
+                return Err(format_error(format!(
+                    "zlib data of {what} inflates to {n} bytes, expected {}",
+                    out.len()
+                )));
+            }
+        }
+    }
+    predict_and_interleave(scratch, out);
+    Ok(())
+}
+
+/// Packs `raw` into `out` (cleared first); stores it raw when compression does not shrink it,
+/// which the reader recognises by equal packed and unpacked sizes.
+pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scratch: &mut Vec<u8>) {
+    out.clear();
+    if compression != Compression::None && !raw.is_empty() {
+        scratch.clear();
+        scratch.resize(raw.len(), 0);
+        split_and_difference(raw, scratch);
+        match compression {
+            Compression::Rle => rle_encode(scratch, out),
+            Compression::Zips => {
+                *out = miniz_oxide::deflate::compress_to_vec_zlib(scratch, ZIP_LEVEL);
+            }
+            Compression::None => {}
+        }
+        if out.len() < raw.len() {
+            return;
+        }
+        out.clear();
+    }
+    out.extend_from_slice(raw);
+}
+
+/// zlib level for ZIPS: OpenEXR's default (`zipCompressionLevel` 4).
+const ZIP_LEVEL: u8 = 4;
+
+/// Decoder side of the transform: `t[i] = t[i-1] + t[i] - 128`, then the first half of the
+/// buffer goes to the even bytes of `out`, the second half to the odd ones.
+fn predict_and_interleave(t: &mut [u8], out: &mut [u8]) {
+    for i in 1..t.len() {
+        t[i] = t[i - 1].wrapping_add(t[i]).wrapping_sub(128);
+    }
+    let (first, second) = t.split_at(t.len().div_ceil(2));
+    for (pair, (&a, b)) in out
+        .chunks_mut(2)
+        .zip(first.iter().zip(second.iter().chain([&0])))
+    {
+        pair[0] = a;
+        if let Some(o) = pair.get_mut(1) {
+            *o = *b;
+        }
+    }
+}
+
+/// Encoder side: even bytes to the first half, odd bytes to the second, then
+/// `t[i] = t[i] - t[i-1] + 128`.
+fn split_and_difference(raw: &[u8], t: &mut [u8]) {
+    let half = raw.len().div_ceil(2);
+    let (first, second) = t.split_at_mut(half);
+    for (i, pair) in raw.chunks(2).enumerate() {
+        first[i] = pair[0];
+        if let Some(&b) = pair.get(1) {
+            second[i] = b;
+        }
+    }
+    for i in (1..t.len()).rev() {
+        t[i] = t[i].wrapping_sub(t[i - 1]).wrapping_add(128);
+    }
+}
+
+/// OpenEXR RLE: a signed count byte; `-n` is followed by `n` literal bytes, `n >= 0` by one
+/// byte repeated `n + 1` times. `out` must be filled exactly.
+fn rle_decode(packed: &[u8], out: &mut [u8], what: &str) -> Result<()> {
+    let bad = || format_error(format!("RLE data of {what} is corrupt"));
+    let (mut i, mut o) = (0usize, 0usize);
+    while i < packed.len() {
+        let c = packed[i] as i8;
+        i += 1;
+        if c < 0 {
+            let n = usize::from(c.unsigned_abs());
+            let src = packed.get(i..i + n).ok_or_else(bad)?;
+            out.get_mut(o..o + n).ok_or_else(bad)?.copy_from_slice(src);
+            i += n;
+            o += n;
+        } else {
+            let n = c as usize + 1;
+            let v = *packed.get(i).ok_or_else(bad)?;
+            out.get_mut(o..o + n).ok_or_else(bad)?.fill(v);
+            i += 1;
+            o += n;
+        }
+    }
+    if o != out.len() {
+        return Err(format_error(format!(
+            "RLE data of {what} unpacks to {o} bytes, expected {}",
+            out.len()
+        )));
+    }
+    Ok(())
+}
+
+/// OpenEXR's `rleCompress`: runs of at least 3 equal bytes (up to 128) become 2 bytes,
+/// everything else is copied in literal groups of up to 127.
+fn rle_encode(data: &[u8], out: &mut Vec<u8>) {
+    const MIN_RUN: usize = 3;
+    const MAX_RUN: usize = 127;
+    let end = data.len();
+    let mut start = 0;
+    let mut run_end = 1;
+    while start < end {
+        while run_end < end && data[start] == data[run_end] && run_end - start - 1 < MAX_RUN {
+            run_end += 1;
+        }
+        if run_end - start >= MIN_RUN {
+            out.push((run_end - start - 1) as u8);
+            out.push(data[start]);
+            start = run_end;
+        } else {
+            while run_end < end
+                && (run_end + 1 >= end
+                    || data[run_end] != data[run_end + 1]
+                    || run_end + 2 >= end
+                    || data[run_end + 1] != data[run_end + 2])
+                && run_end - start < MAX_RUN
+            {
+                run_end += 1;
+            }
+            out.push((-((run_end - start) as i32)) as i8 as u8);
+            out.extend_from_slice(&data[start..run_end]);
+            start = run_end;
+        }
+        run_end += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn round_trip(c: Compression, raw: &[u8]) {
+        let (mut packed, mut scratch) = (Vec::new(), Vec::new());
+        pack(c, raw, &mut packed, &mut scratch);
+        assert!(packed.len() <= raw.len());
+        let mut back = vec![0u8; raw.len()];
+        unpack(c, &packed, &mut back, &mut scratch, "test").unwrap();
+        assert_eq!(back, raw, "{c:?} {}", raw.len());
+    }
+
+    #[test]
+    fn every_compression_round_trips() {
+        let mut state = 12345u32;
+        let mut noise = |n: usize| -> Vec<u8> {
+            (0..n)
+                .map(|_| {
+                    state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (state >> 24) as u8
+                })
+                .collect()
+        };
+        let mut cases: Vec<Vec<u8>> = vec![vec![], vec![7], vec![1, 2, 3], vec![0; 1000]];
+        cases.push(noise(999));
+        cases.push((0..5000u32).map(|i| (i / 300) as u8).collect());
+        let mut mixed = noise(300);
+        mixed.extend([9u8; 400]);
+        mixed.extend(noise(3));
+        cases.push(mixed);
+        for c in [Compression::None, Compression::Rle, Compression::Zips] {
+            for raw in &cases {
+                round_trip(c, raw);
+            }
+        }
+    }
+
+    #[test]
+    fn transform_matches_openexr_on_a_known_block() {
+        // Bytes 0..6: split gives [0,2,4,1,3,5]; differences give [0,130,130,125,130,130].
+        let raw = [0u8, 1, 2, 3, 4, 5];
+        let mut t = [0u8; 6];
+        split_and_difference(&raw, &mut t);
+        assert_eq!(t, [0, 130, 130, 125, 130, 130]);
+        let mut out = [0u8; 6];
+        predict_and_interleave(&mut t, &mut out);
+        assert_eq!(out, raw);
+    }
+
+    #[test]
+    fn corrupt_blocks_are_errors() {
+        let mut s = Vec::new();
+        let mut out = [0u8; 8];
+        assert!(unpack(Compression::Rle, &[5, 1], &mut out, &mut s, "t").is_err());
+        assert!(unpack(Compression::Rle, &[0x80], &mut out, &mut s, "t").is_err());
+        assert!(unpack(Compression::Zips, &[1, 2, 3], &mut out, &mut s, "t").is_err());
+        assert!(unpack(Compression::None, &[1, 2, 3], &mut out, &mut s, "t").is_err());
+        assert_eq!(
+            Compression::from_id(3).unwrap_err().kind(),
+            crate::ErrorKind::Unsupported
+        );
+        assert!(Compression::from_id(200)
+            .unwrap_err()
+            .message()
+            .contains("unknown"));
+    }
+}
