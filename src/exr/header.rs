@@ -1,0 +1,571 @@
+//! Deep part headers: the attributes deepcut needs, parsed with bounds checks from the raw
+//! bytes (the exr crate drops `deepImageState` and unknown compression ids), and written back.
+
+use super::bytes::{format_error, put_f32, put_i32, Cursor};
+use super::compression::Compression;
+use crate::channel::SampleType;
+use crate::error::{Error, Result};
+use crate::window::Window;
+
+/// File version word flags (exr-format.md, Header).
+pub(crate) const FLAG_TILED: u32 = 0x200;
+pub(crate) const FLAG_LONG_NAMES: u32 = 0x400;
+pub(crate) const FLAG_DEEP: u32 = 0x800;
+pub(crate) const FLAG_MULTIPART: u32 = 0x1000;
+pub(crate) const MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+/// How a part stores its pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Storage {
+    /// `deepscanline`: one scanline per chunk.
+    DeepScanline,
+    /// `deeptile`, with its tile description.
+    DeepTiled(TileDescription),
+    /// A flat (`scanlineimage` or `tiledimage`) part of a multipart file: listed, not read.
+    Flat,
+}
+
+/// Tile size and mip/rip levels of a tiled part (only level 0 is read).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TileDescription {
+    pub x_size: u32,
+    pub y_size: u32,
+    pub levels: LevelMode,
+    /// True when level sizes round up (OpenEXR ROUND_UP), false for ROUND_DOWN.
+    pub round_up: bool,
+}
+
+/// Whether a tiled part holds reduced-resolution levels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LevelMode {
+    One,
+    Mip,
+    Rip,
+}
+
+/// The order in which chunks were written (the offset table is always in y order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineOrder {
+    IncreasingY,
+    DecreasingY,
+    RandomY,
+}
+
+/// The optional `deepImageState` claim about sample order; files may lie about it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeepImageState {
+    Messy,
+    Sorted,
+    NonOverlapping,
+    Tidy,
+}
+
+/// One channel as the header lists it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ChannelInfo {
+    pub name: String,
+    pub sample_type: SampleType,
+}
+
+/// The header of one part, with the attributes deep reading and writing need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartHeader {
+    /// `name`; required in multipart files only.
+    pub name: Option<String>,
+    pub storage: Storage,
+    pub compression: Compression,
+    pub line_order: LineOrder,
+    pub data_window: Window,
+    pub display_window: Window,
+    pub pixel_aspect_ratio: f32,
+    pub screen_window_center: [f32; 2],
+    pub screen_window_width: f32,
+    /// `deepImageState` when present (absent means messy).
+    pub deep_image_state: Option<DeepImageState>,
+    /// Channels in name byte order, the order of the sample data.
+    pub channels: Vec<ChannelInfo>,
+    /// Entries of this part's offset table (all chunks, all levels).
+    pub chunk_count: usize,
+}
+
+/// Bytes per sample of a channel type.
+pub(crate) fn type_size(t: SampleType) -> usize {
+    match t {
+        SampleType::Half => 2,
+        SampleType::Uint | SampleType::Float => 4,
+    }
+}
+
+/// The parsed start of a file: flags, part headers, and where the offset tables begin.
+pub(crate) struct FileHeader {
+    pub multipart: bool,
+    pub parts: Vec<PartHeader>,
+    pub tables_start: usize,
+}
+
+/// Largest data window coordinate OpenEXR accepts (it keeps sizes within int range).
+const MAX_COORD: i32 = i32::MAX / 2;
+
+/// Parses magic, version and every part header of `bytes`.
+pub(crate) fn read_file_header(bytes: &[u8]) -> Result<FileHeader> {
+    let mut c = Cursor::new(bytes, 0);
+    if c.take(4, "magic number")? != MAGIC {
+        return Err(format_error("not an OpenEXR file (bad magic number)"));
+    }
+    let version = c.u32("version")?;
+    if version & 0xff != 2 {
+        return Err(Error::unsupported(format!(
+            "OpenEXR file format version {} (deep data needs version 2)",
+            version & 0xff
+        )));
+    }
+    let flags = version & !0xff;
+    if flags & !(FLAG_TILED | FLAG_LONG_NAMES | FLAG_DEEP | FLAG_MULTIPART) != 0 {
+        return Err(Error::unsupported(format!(
+            "unknown file feature flags {:#x}",
+            flags
+        )));
+    }
+    let multipart = flags & FLAG_MULTIPART != 0;
+    let deep = flags & FLAG_DEEP != 0;
+    if flags & FLAG_TILED != 0 && (deep || multipart) {
+        return Err(format_error(
+            "the single-part tiled flag cannot be combined with deep or multipart",
+        ));
+    }
+    if !deep && !multipart {
+        return Err(Error::unsupported(
+            "a flat (not deep) OpenEXR file; deep reading needs deep data",
+        ));
+    }
+    let mut parts = Vec::new();
+    if multipart {
+        loop {
+            if c.remaining() == 0 {
+                return Err(format_error("file ends inside the header list"));
+            }
+            if bytes[c.pos()] == 0 {
+                c.take(1, "header list end")?;
+                break;
+            }
+            parts.push(read_part_header(&mut c, true)?);
+        }
+        if parts.is_empty() {
+            return Err(format_error("multipart file without parts"));
+        }
+    } else {
+        parts.push(read_part_header(&mut c, false)?);
+    }
+    Ok(FileHeader {
+        multipart,
+        parts,
+        tables_start: c.pos(),
+    })
+}
+
+fn utf8(b: &[u8], what: &str) -> Result<String> {
+    String::from_utf8(b.to_vec()).map_err(|_| format_error(format!("{what} is not UTF-8")))
+}
+
+fn read_window(v: &[u8], name: &str) -> Result<Window> {
+    let mut c = Cursor::new(v, 0);
+    let w = Window::new(c.i32(name)?, c.i32(name)?, c.i32(name)?, c.i32(name)?);
+    let ok = |v: i32| (-MAX_COORD..=MAX_COORD).contains(&v);
+    if w.is_empty() || ![w.x_min, w.y_min, w.x_max, w.y_max].into_iter().all(ok) {
+        return Err(format_error(format!(
+            "invalid {name} ({}, {}) - ({}, {})",
+            w.x_min, w.y_min, w.x_max, w.y_max
+        )));
+    }
+    Ok(w)
+}
+
+fn read_channels(v: &[u8]) -> Result<Vec<ChannelInfo>> {
+    let mut c = Cursor::new(v, 0);
+    let mut out: Vec<ChannelInfo> = Vec::new();
+    loop {
+        let name = c.cstr(255, "channel name")?;
+        if name.is_empty() {
+            break;
+        }
+        let name = utf8(name, "channel name")?;
+        let sample_type = match c.i32("channel type")? {
+            0 => SampleType::Uint,
+            1 => SampleType::Half,
+            2 => SampleType::Float,
+            t => {
+                return Err(format_error(format!(
+                    "channel {name}: unknown pixel type {t}"
+                )))
+            }
+        };
+        c.take(4, "channel flags")?;
+        let (xs, ys) = (c.i32("x sampling")?, c.i32("y sampling")?);
+        if xs != 1 || ys != 1 {
+            return Err(format_error(format!(
+                "channel {name}: deep channels need x/y sampling 1, found {xs}/{ys}"
+            )));
+        }
+        out.push(ChannelInfo { name, sample_type });
+    }
+    out.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
+    if let Some(w) = out.windows(2).find(|w| w[0].name == w[1].name) {
+        return Err(format_error(format!(
+            "channel {} is listed twice",
+            w[0].name
+        )));
+    }
+    Ok(out)
+}
+
+/// Reads one header (attributes up to the terminating 0 byte).
+fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
+    let mut name = None;
+    let mut kind = None;
+    let mut tiles = None;
+    let mut compression = None;
+    let mut line_order = LineOrder::IncreasingY;
+    let mut data_window = None;
+    let mut display_window = None;
+    let mut pixel_aspect_ratio = 1.0;
+    let mut screen_window_center = [0.0, 0.0];
+    let mut screen_window_width = 1.0;
+    let mut deep_image_state = None;
+    let mut channels = None;
+    let mut chunk_count = None;
+    loop {
+        let attr = c.cstr(255, "attribute name")?;
+        if attr.is_empty() {
+            break;
+        }
+        let ty = c.cstr(255, "attribute type")?;
+        let size = c.i32("attribute size")?;
+        let size = usize::try_from(size)
+            .map_err(|_| format_error(format!("attribute size {size} is negative")))?;
+        let v = c.take(size, "an attribute value")?;
+        let mut vc = Cursor::new(v, 0);
+        let label = String::from_utf8_lossy(attr).into_owned();
+        match (attr, ty) {
+            (b"channels", b"chlist") => channels = Some(read_channels(v)?),
+            (b"compression", b"compression") => compression = Some(vc.u8(&label)?),
+            (b"dataWindow", b"box2i") => data_window = Some(read_window(v, "dataWindow")?),
+            (b"displayWindow", b"box2i") => display_window = Some(read_window(v, "displayWindow")?),
+            (b"lineOrder", b"lineOrder") => {
+                line_order = match vc.u8(&label)? {
+                    0 => LineOrder::IncreasingY,
+                    1 => LineOrder::DecreasingY,
+                    2 => LineOrder::RandomY,
+                    o => return Err(format_error(format!("unknown line order {o}"))),
+                }
+            }
+            (b"pixelAspectRatio", b"float") => pixel_aspect_ratio = vc.f32(&label)?,
+            (b"screenWindowCenter", b"v2f") => {
+                screen_window_center = [vc.f32(&label)?, vc.f32(&label)?]
+            }
+            (b"screenWindowWidth", b"float") => screen_window_width = vc.f32(&label)?,
+            (b"type", b"string") => kind = Some(v.to_vec()),
+            (b"name", b"string") => name = Some(utf8(v, "part name")?),
+            (b"chunkCount", b"int") => chunk_count = Some(vc.i32(&label)?),
+            (b"tiles", b"tiledesc") => {
+                let (x_size, y_size, mode) = (vc.u32(&label)?, vc.u32(&label)?, vc.u8(&label)?);
+                let levels = match mode & 0xf {
+                    0 => LevelMode::One,
+                    1 => LevelMode::Mip,
+                    2 => LevelMode::Rip,
+                    m => return Err(format_error(format!("unknown tile level mode {m}"))),
+                };
+                if mode >> 4 > 1 {
+                    return Err(format_error(format!(
+                        "unknown tile rounding mode {}",
+                        mode >> 4
+                    )));
+                }
+                let max = (MAX_COORD as u32) + 1;
+                if x_size == 0 || y_size == 0 || x_size > max || y_size > max {
+                    return Err(format_error(format!(
+                        "invalid tile size {x_size} × {y_size}"
+                    )));
+                }
+                tiles = Some(TileDescription {
+                    x_size,
+                    y_size,
+                    levels,
+                    round_up: mode >> 4 == 1,
+                });
+            }
+            (b"deepImageState", b"deepImageState") => {
+                deep_image_state = Some(match vc.u8(&label)? {
+                    0 => DeepImageState::Messy,
+                    1 => DeepImageState::Sorted,
+                    2 => DeepImageState::NonOverlapping,
+                    3 => DeepImageState::Tidy,
+                    s => return Err(format_error(format!("unknown deepImageState {s}"))),
+                })
+            }
+            _ => {}
+        }
+    }
+    let missing = |what: &str| format_error(format!("the header has no {what} attribute"));
+    let data_window = data_window.ok_or_else(|| missing("dataWindow"))?;
+    let display_window = display_window.unwrap_or(data_window);
+    let channels = channels.ok_or_else(|| missing("channels"))?;
+    let compression_id = compression.ok_or_else(|| missing("compression"))?;
+    let storage = match kind.as_deref() {
+        Some(b"deepscanline") => Storage::DeepScanline,
+        Some(b"deeptile") => Storage::DeepTiled(tiles.ok_or_else(|| missing("tiles"))?),
+        Some(b"scanlineimage") | Some(b"tiledimage") if multipart => Storage::Flat,
+        Some(other) => {
+            return Err(format_error(format!(
+                "part type {:?} is not deepscanline or deeptile",
+                String::from_utf8_lossy(other)
+            )))
+        }
+        None if multipart => return Err(missing("type")),
+        None => return Err(missing("type")),
+    };
+    if multipart && name.is_none() {
+        return Err(missing("name (required in multipart files)"));
+    }
+    let compression = match storage {
+        // A flat part may use any compression; it is never decoded here.
+        Storage::Flat => Compression::from_id(compression_id).unwrap_or(Compression::None),
+        _ => Compression::from_id(compression_id)?,
+    };
+    let computed = match storage {
+        Storage::DeepScanline => Some(data_window.height()),
+        Storage::DeepTiled(t) => Some(tile_chunk_count(&data_window, &t)?),
+        Storage::Flat => None,
+    };
+    let chunk_count = match (chunk_count, computed) {
+        (Some(n), Some(m)) if usize::try_from(n).ok() != Some(m) => {
+            return Err(format_error(format!(
+                "chunkCount {n} does not match the {m} chunks of the data window"
+            )))
+        }
+        (_, Some(m)) => m,
+        (Some(n), None) => {
+            usize::try_from(n).map_err(|_| format_error(format!("chunkCount {n} is negative")))?
+        }
+        (None, None) => return Err(missing("chunkCount (required in multipart files)")),
+    };
+    Ok(PartHeader {
+        name,
+        storage,
+        compression,
+        line_order,
+        data_window,
+        display_window,
+        pixel_aspect_ratio,
+        screen_window_center,
+        screen_window_width,
+        deep_image_state,
+        channels,
+        chunk_count,
+    })
+}
+
+/// Size of level `l` of an axis of `full` pixels (OpenEXR levelSize).
+fn level_size(full: u64, l: u32, round_up: bool) -> u64 {
+    let d = 1u64 << l;
+    let s = if round_up { full.div_ceil(d) } else { full / d };
+    s.max(1)
+}
+
+/// Number of levels of an axis of `full` pixels (OpenEXR roundLog2 + 1).
+fn level_count(full: u64, round_up: bool) -> u32 {
+    let floor = 63 - full.leading_zeros();
+    let log = if round_up && !full.is_power_of_two() {
+        floor + 1
+    } else {
+        floor
+    };
+    log + 1
+}
+
+/// The number of tiles of level (`lx`, `ly`) as (x count, y count).
+pub(crate) fn tiles_in_level(w: &Window, t: &TileDescription, lx: u32, ly: u32) -> (u64, u64) {
+    let lw = level_size(w.width() as u64, lx, t.round_up);
+    let lh = level_size(w.height() as u64, ly, t.round_up);
+    (
+        lw.div_ceil(u64::from(t.x_size)),
+        lh.div_ceil(u64::from(t.y_size)),
+    )
+}
+
+/// The offset-table length of a deep tiled part: tiles of every level.
+fn tile_chunk_count(w: &Window, t: &TileDescription) -> Result<usize> {
+    let (wx, wy) = (w.width() as u64, w.height() as u64);
+    let mut total = 0u64;
+    let mut add = |lx, ly| {
+        let (nx, ny) = tiles_in_level(w, t, lx, ly);
+        total = total.saturating_add(nx.saturating_mul(ny));
+    };
+    match t.levels {
+        LevelMode::One => add(0, 0),
+        LevelMode::Mip => {
+            for l in 0..level_count(wx.max(wy), t.round_up) {
+                add(l, l)
+            }
+        }
+        LevelMode::Rip => {
+            for ly in 0..level_count(wy, t.round_up) {
+                for lx in 0..level_count(wx, t.round_up) {
+                    add(lx, ly)
+                }
+            }
+        }
+    }
+    usize::try_from(total).map_err(|_| Error::overflow("tile count"))
+}
+
+/// Appends one attribute: name, type, size, value.
+fn put_attr(out: &mut Vec<u8>, name: &str, ty: &str, value: &[u8]) {
+    out.extend_from_slice(name.as_bytes());
+    out.push(0);
+    out.extend_from_slice(ty.as_bytes());
+    out.push(0);
+    put_i32(out, value.len() as i32);
+    out.extend_from_slice(value);
+}
+
+fn window_bytes(w: &Window) -> Vec<u8> {
+    let mut v = Vec::with_capacity(16);
+    for x in [w.x_min, w.y_min, w.x_max, w.y_max] {
+        put_i32(&mut v, x);
+    }
+    v
+}
+
+/// The bytes of a single-part deep scanline file up to the offset table: magic, version
+/// word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
+pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
+    let chunk_count = i32::try_from(h.chunk_count)
+        .map_err(|_| Error::invalid_argument("too many scanlines for an OpenEXR file"))?;
+    let mut long = false;
+    let mut chlist = Vec::new();
+    for ch in &h.channels {
+        let n = ch.name.len();
+        if n == 0 || n > 255 || ch.name.as_bytes().contains(&0) {
+            return Err(Error::invalid_argument(format!(
+                "channel name {:?} cannot be stored (1 to 255 bytes, no NUL)",
+                ch.name
+            )));
+        }
+        long |= n > 31;
+        chlist.extend_from_slice(ch.name.as_bytes());
+        chlist.push(0);
+        put_i32(
+            &mut chlist,
+            match ch.sample_type {
+                SampleType::Uint => 0,
+                SampleType::Half => 1,
+                SampleType::Float => 2,
+            },
+        );
+        chlist.extend_from_slice(&[0, 0, 0, 0]);
+        put_i32(&mut chlist, 1);
+        put_i32(&mut chlist, 1);
+    }
+    chlist.push(0);
+    let int = |v: i32| v.to_le_bytes().to_vec();
+    let float = |v: f32| v.to_le_bytes().to_vec();
+    let mut center = Vec::new();
+    put_f32(&mut center, h.screen_window_center[0]);
+    put_f32(&mut center, h.screen_window_center[1]);
+    let line_order = match h.line_order {
+        LineOrder::IncreasingY => 0u8,
+        LineOrder::DecreasingY => 1,
+        LineOrder::RandomY => 2,
+    };
+    let mut attrs: Vec<(&str, &str, Vec<u8>)> = vec![
+        ("channels", "chlist", chlist),
+        ("chunkCount", "int", int(chunk_count)),
+        ("compression", "compression", vec![h.compression.id()]),
+        ("dataWindow", "box2i", window_bytes(&h.data_window)),
+        ("displayWindow", "box2i", window_bytes(&h.display_window)),
+        ("lineOrder", "lineOrder", vec![line_order]),
+        ("pixelAspectRatio", "float", float(h.pixel_aspect_ratio)),
+        ("screenWindowCenter", "v2f", center),
+        ("screenWindowWidth", "float", float(h.screen_window_width)),
+        ("type", "string", b"deepscanline".to_vec()),
+        ("version", "int", int(1)),
+    ];
+    if let Some(s) = h.deep_image_state {
+        let v = match s {
+            DeepImageState::Messy => 0,
+            DeepImageState::Sorted => 1,
+            DeepImageState::NonOverlapping => 2,
+            DeepImageState::Tidy => 3,
+        };
+        attrs.push(("deepImageState", "deepImageState", vec![v]));
+    }
+    if let Some(n) = &h.name {
+        long |= n.len() > 31;
+        attrs.push(("name", "string", n.as_bytes().to_vec()));
+    }
+    attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+    let mut out = MAGIC.to_vec();
+    let flags = 2 | FLAG_DEEP | if long { FLAG_LONG_NAMES } else { 0 };
+    out.extend_from_slice(&flags.to_le_bytes());
+    for (name, ty, value) in &attrs {
+        put_attr(&mut out, name, ty, value);
+    }
+    out.push(0);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn level_counts_follow_openexr() {
+        assert_eq!(level_count(1, false), 1);
+        assert_eq!(level_count(8, false), 4);
+        assert_eq!(level_count(9, false), 4);
+        assert_eq!(level_count(9, true), 5);
+        assert_eq!(level_size(9, 1, false), 4);
+        assert_eq!(level_size(9, 1, true), 5);
+        assert_eq!(level_size(9, 10, true), 1);
+        let t = TileDescription {
+            x_size: 4,
+            y_size: 4,
+            levels: LevelMode::Mip,
+            round_up: false,
+        };
+        // 10 × 6: levels 10×6 (3×2 tiles), 5×3 (2×1), 2×1 (1×1), 1×1 (1×1).
+        assert_eq!(tile_chunk_count(&Window::new(0, 0, 9, 5), &t).unwrap(), 10);
+    }
+
+    #[test]
+    fn written_headers_parse_back() {
+        let h = PartHeader {
+            name: None,
+            storage: Storage::DeepScanline,
+            compression: Compression::Zips,
+            line_order: LineOrder::IncreasingY,
+            data_window: Window::new(-2, 3, 5, 9),
+            display_window: Window::new(0, 0, 9, 9),
+            pixel_aspect_ratio: 1.0,
+            screen_window_center: [0.0, 0.0],
+            screen_window_width: 1.0,
+            deep_image_state: Some(DeepImageState::Tidy),
+            channels: vec![
+                ChannelInfo {
+                    name: "A".into(),
+                    sample_type: SampleType::Half,
+                },
+                ChannelInfo {
+                    name: "Z".into(),
+                    sample_type: SampleType::Float,
+                },
+            ],
+            chunk_count: 7,
+        };
+        let bytes = write_single_part_header(&h).unwrap();
+        let f = read_file_header(&bytes).unwrap();
+        assert!(!f.multipart);
+        assert_eq!(f.tables_start, bytes.len());
+        assert_eq!(f.parts, vec![h]);
+    }
+}

@@ -1,0 +1,383 @@
+//! Reading deep parts: offset table → chunk headers → count tables (parallel) → offsets →
+//! sample data (parallel, straight into the channel vectors), all sized from checked numbers.
+
+use super::bytes::{format_error, Cursor};
+use super::chunk::{
+    decode_counts, decode_samples, locate, ChunkRef, Expected, OutSlice, PartData, Scratch,
+};
+use super::header::{read_file_header, tiles_in_level, type_size, PartHeader, Storage};
+use crate::alloc::{filled, with_capacity};
+use crate::channel::{Channel, ChannelData, SampleType};
+use crate::error::{Error, ErrorKind, Result};
+use crate::image::DeepImage;
+use crate::validate::{Report, ValuePolicy};
+use crate::window::Window;
+use std::path::Path;
+
+/// Which part of a file to read.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub enum PartSelector {
+    /// The first deep part (the only one of a single-part file).
+    #[default]
+    FirstDeep,
+    /// The part at this index in the file (0-based, flat parts counted).
+    Index(usize),
+    /// The part with this `name` attribute.
+    Name(String),
+}
+
+/// One decoded deep part: its header, cumulative sample offsets and every channel (in name
+/// order), whatever the channels are; [`DeepPart::to_image`] checks they make a deep image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeepPart {
+    index: usize,
+    header: PartHeader,
+    offsets: Vec<usize>,
+    channels: Vec<Channel>,
+}
+
+impl DeepPart {
+    /// The part's index in its file.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// The part's header attributes.
+    pub fn header(&self) -> &PartHeader {
+        &self.header
+    }
+
+    /// The data window.
+    pub fn window(&self) -> Window {
+        self.header.data_window
+    }
+
+    /// Cumulative sample offsets, one per pixel (row-major) plus the total.
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// Per-pixel sample counts, row-major.
+    pub fn counts(&self) -> impl Iterator<Item = usize> + '_ {
+        self.offsets.windows(2).map(|w| w[1] - w[0])
+    }
+
+    /// Total number of samples.
+    pub fn total_samples(&self) -> usize {
+        *self.offsets.last().unwrap_or(&0)
+    }
+
+    /// The channels in name byte order (the file's order), HALF values widened to f32.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// A deep image of this part, refusing bad values (needs `Z` and an alpha).
+    pub fn to_image(self) -> Result<DeepImage> {
+        self.to_image_with(ValuePolicy::Reject).map(|(img, _)| img)
+    }
+
+    /// A deep image of this part under `policy`, with the report of repaired values.
+    pub fn to_image_with(self, policy: ValuePolicy) -> Result<(DeepImage, Report)> {
+        let names: Vec<&str> = self.channels.iter().map(|c| c.name.as_str()).collect();
+        let label = self.label();
+        let names = names.join(", ");
+        DeepImage::from_offsets(self.header.data_window, self.offsets, self.channels, policy)
+            .map_err(|e| {
+                Error::new(
+                    e.kind(),
+                    format!("{label} (channels {names}) is not a deep image: {e}"),
+                )
+            })
+    }
+
+    fn label(&self) -> String {
+        match &self.header.name {
+            Some(n) => format!("part {} ({n})", self.index),
+            None => format!("part {}", self.index),
+        }
+    }
+}
+
+/// Every deep part of a file, in file order; flat parts of a multipart file are skipped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeepFile {
+    pub parts: Vec<DeepPart>,
+}
+
+/// Reads a whole file, refusing files larger than the memory limit.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    let io = |e: std::io::Error| Error::new(ErrorKind::Io, format!("{}: {e}", path.display()));
+    let len = std::fs::metadata(path).map_err(io)?.len();
+    if len > crate::memory_limit() {
+        return Err(Error::new(
+            ErrorKind::OutOfMemory,
+            format!(
+                "{}: {len} bytes exceed the memory limit of {} bytes",
+                path.display(),
+                crate::memory_limit()
+            ),
+        ));
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// The headers of every part of an in-memory file, without decoding any pixel.
+pub fn read_headers(bytes: &[u8]) -> Result<Vec<PartHeader>> {
+    Ok(read_file_header(bytes)?.parts)
+}
+
+/// Decodes every deep part of an in-memory file on `threads` workers (0: all cores).
+pub fn read_deep_file_bytes(bytes: &[u8], threads: usize) -> Result<DeepFile> {
+    let file = read_file_header(bytes)?;
+    let tables = table_starts(bytes, &file.parts, file.tables_start)?;
+    let mut parts = Vec::new();
+    for (i, h) in file.parts.iter().enumerate() {
+        if h.storage != Storage::Flat {
+            let part = file.multipart.then_some(i as i32);
+            parts.push(decode_part(bytes, i, h.clone(), tables[i], part, threads)?);
+        }
+    }
+    Ok(DeepFile { parts })
+}
+
+/// Decodes the selected deep part of an in-memory file on `threads` workers (0: all cores).
+pub fn read_deep_part_bytes(
+    bytes: &[u8],
+    selector: &PartSelector,
+    threads: usize,
+) -> Result<DeepPart> {
+    let file = read_file_header(bytes)?;
+    let tables = table_starts(bytes, &file.parts, file.tables_start)?;
+    let index = match selector {
+        PartSelector::FirstDeep => file
+            .parts
+            .iter()
+            .position(|h| h.storage != Storage::Flat)
+            .ok_or_else(|| Error::unsupported("the file has no deep part"))?,
+        PartSelector::Index(i) if *i < file.parts.len() => *i,
+        PartSelector::Index(i) => {
+            return Err(Error::invalid_argument(format!(
+                "part {i} requested, the file has {}",
+                file.parts.len()
+            )))
+        }
+        PartSelector::Name(n) => file
+            .parts
+            .iter()
+            .position(|h| h.name.as_deref() == Some(n.as_str()))
+            .ok_or_else(|| Error::invalid_argument(format!("the file has no part named {n:?}")))?,
+    };
+    let h = file.parts[index].clone();
+    if h.storage == Storage::Flat {
+        return Err(Error::unsupported(format!(
+            "part {index} is a flat image, not deep"
+        )));
+    }
+    let part = file.multipart.then_some(index as i32);
+    decode_part(bytes, index, h, tables[index], part, threads)
+}
+
+/// Where each part's offset table starts, after checking all tables fit in the file.
+fn table_starts(bytes: &[u8], parts: &[PartHeader], start: usize) -> Result<Vec<usize>> {
+    let mut at = start;
+    let mut out = Vec::with_capacity(parts.len());
+    for h in parts {
+        out.push(at);
+        at = h
+            .chunk_count
+            .checked_mul(8)
+            .and_then(|n| n.checked_add(at))
+            .filter(|&end| end <= bytes.len())
+            .ok_or_else(|| {
+                format_error(format!(
+                    "the offset table of {} chunks does not fit in the file",
+                    h.chunk_count
+                ))
+            })?;
+    }
+    Ok(out)
+}
+
+/// The chunks of level 0, grouped in bands of whole rows: one scanline, or one row of tiles.
+fn locate_chunks(
+    bytes: &[u8],
+    h: &PartHeader,
+    table: usize,
+    part: Option<i32>,
+) -> Result<(Vec<Vec<ChunkRef>>, usize)> {
+    let w = h.data_window;
+    let (width, height) = (w.width(), w.height());
+    let mut c = Cursor::new(bytes, table);
+    match h.storage {
+        Storage::DeepScanline => {
+            let mut bands = with_capacity(height)?;
+            for row in 0..height {
+                let offset = c.u64("offset table")?;
+                let want = Expected {
+                    part,
+                    coords: vec![w.y_min + row as i32],
+                    x0: 0,
+                    y0: row,
+                    width,
+                    height: 1,
+                };
+                bands.push(vec![locate(bytes, offset, want, h.compression)?]);
+            }
+            Ok((bands, 1))
+        }
+        Storage::DeepTiled(t) => {
+            let (nx, ny) = tiles_in_level(&w, &t, 0, 0);
+            let (nx, ny) = (nx as usize, ny as usize);
+            let (tw, th) = (t.x_size as usize, t.y_size as usize);
+            let mut bands = with_capacity(ny)?;
+            for ty in 0..ny {
+                let mut band = with_capacity(nx)?;
+                for tx in 0..nx {
+                    let offset = c.u64("offset table")?;
+                    let (x0, y0) = (tx * tw, ty * th);
+                    let want = Expected {
+                        part,
+                        coords: vec![tx as i32, ty as i32, 0, 0],
+                        x0,
+                        y0,
+                        width: tw.min(width - x0),
+                        height: th.min(height - y0),
+                    };
+                    band.push(locate(bytes, offset, want, h.compression)?);
+                }
+                bands.push(band);
+            }
+            Ok((bands, th))
+        }
+        Storage::Flat => Err(Error::unsupported("a flat part cannot be read as deep")),
+    }
+}
+
+fn decode_part(
+    bytes: &[u8],
+    index: usize,
+    header: PartHeader,
+    table: usize,
+    part: Option<i32>,
+    threads: usize,
+) -> Result<DeepPart> {
+    let (bands, band_rows) = locate_chunks(bytes, &header, table, part)?;
+    let w = header.data_window;
+    let width = w.width();
+    let pixels = w.pixel_count()?;
+    let ctx = PartData {
+        bytes,
+        compression: header.compression,
+        channels: &header.channels,
+        bytes_per_sample: header
+            .channels
+            .iter()
+            .map(|c| type_size(c.sample_type))
+            .sum(),
+    };
+
+    // Pass 1: count tables, band by band, into one row-major count array.
+    let mut counts = filled(pixels, 0u32)?;
+    let items: Vec<_> = counts.chunks_mut(band_rows * width).zip(&bands).collect();
+    crate::parallel::try_map(threads, items, Scratch::default, |s, (counts, band)| {
+        for chunk in band {
+            decode_counts(&ctx, chunk, counts, width, s)?;
+        }
+        Ok::<(), Error>(())
+    })?;
+    let mut offsets = with_capacity(pixels + 1)?;
+    offsets.push(0usize);
+    let mut total = 0usize;
+    for &n in &counts {
+        total = total
+            .checked_add(n as usize)
+            .ok_or_else(|| Error::overflow("total sample count"))?;
+        offsets.push(total);
+    }
+    drop(counts);
+
+    // Pass 2: sample data, each band writing its own slice of every channel.
+    let mut data: Vec<ChannelData> = Vec::with_capacity(header.channels.len());
+    for c in &header.channels {
+        data.push(match c.sample_type {
+            SampleType::Uint => ChannelData::Uint(filled(total, 0u32)?),
+            _ => ChannelData::Float(filled(total, 0f32)?),
+        });
+    }
+    let band_pixels = band_rows * width;
+    let bounds: Vec<usize> = (0..=bands.len())
+        .map(|b| offsets[(b * band_pixels).min(pixels)])
+        .collect();
+    let mut outs: Vec<Vec<OutSlice>> = bands.iter().map(|_| Vec::new()).collect();
+    for d in data.iter_mut() {
+        match d {
+            ChannelData::Float(v) => split(v, &bounds, &mut outs, OutSlice::Float),
+            ChannelData::Uint(v) => split(v, &bounds, &mut outs, OutSlice::Uint),
+        }
+    }
+    let items: Vec<_> = outs.into_iter().zip(&bands).zip(&bounds).collect();
+    let offs = &offsets;
+    crate::parallel::try_map(
+        threads,
+        items,
+        Scratch::default,
+        |s, ((mut out, band), &base)| {
+            for chunk in band {
+                decode_samples(&ctx, chunk, offs, width, base, &mut out, s)?;
+            }
+            Ok::<(), Error>(())
+        },
+    )?;
+    let channels = header
+        .channels
+        .iter()
+        .zip(data)
+        .map(|(info, data)| Channel {
+            name: info.name.clone(),
+            sample_type: info.sample_type,
+            data,
+        })
+        .collect();
+    Ok(DeepPart {
+        index,
+        header,
+        offsets,
+        channels,
+    })
+}
+
+/// Splits `v` at `bounds` (band starts plus the end) and appends each piece to its band.
+fn split<'a, T>(
+    mut v: &'a mut [T],
+    bounds: &[usize],
+    outs: &mut [Vec<OutSlice<'a>>],
+    wrap: fn(&'a mut [T]) -> OutSlice<'a>,
+) {
+    for (b, out) in outs.iter_mut().enumerate() {
+        let (piece, rest) = std::mem::take(&mut v).split_at_mut(bounds[b + 1] - bounds[b]);
+        out.push(wrap(piece));
+        v = rest;
+    }
+}
+
+/// Reads the selected part of the file at `path` as a deep image.
+pub fn read_deep(path: impl AsRef<Path>, selector: PartSelector) -> Result<DeepImage> {
+    let bytes = read_bytes(path.as_ref())?;
+    read_deep_part_bytes(&bytes, &selector, 0)?.to_image()
+}
+
+/// Reads the selected part of an in-memory file as a deep image.
+pub fn read_deep_bytes(bytes: &[u8], selector: PartSelector) -> Result<DeepImage> {
+    read_deep_part_bytes(bytes, &selector, 0)?.to_image()
+}
+
+/// Reads the selected deep part of the file at `path`, whatever its channels.
+pub fn read_deep_part(path: impl AsRef<Path>, selector: PartSelector) -> Result<DeepPart> {
+    read_deep_part_bytes(&read_bytes(path.as_ref())?, &selector, 0)
+}
+
+/// Reads every deep part of the file at `path`.
+pub fn read_deep_file(path: impl AsRef<Path>) -> Result<DeepFile> {
+    read_deep_file_bytes(&read_bytes(path.as_ref())?, 0)
+}
