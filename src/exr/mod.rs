@@ -1,1 +1,27 @@
-//! Deep OpenEXR files: reading and writing deep scanline and deep tiled parts.
+//! Deep OpenEXR files: reading deep scanline and deep tiled parts (single or multipart; NONE,
+//! RLE, ZIPS; HALF, FLOAT, UINT), writing deep scanline files, and flat output via `exr`.
+//!
+//! Hostile files give errors, never panics: every size is checked against the file length,
+//! what the compression can unpack, and [`crate::memory_limit`]. Deep tiled parts are read at
+//! level 0 only (mip/rip levels are skipped).
+
+mod bytes;
+mod chunk;
+mod compression;
+mod flat;
+mod header;
+mod read;
+mod write;
+
+pub use compression::Compression;
+pub use flat::{write_flat, write_flat_to_vec, FlatType};
+pub use header::{
+    ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage, TileDescription,
+};
+pub use read::{
+    read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
+    read_deep_part_bytes, read_headers, DeepFile, DeepPart, PartSelector,
+};
+pub use write::{
+    write_deep, write_deep_part, write_deep_part_to_vec, write_deep_to_vec, WriteOptions,
+};

@@ -1,0 +1,224 @@
+//! Writing single-part deep scanline files: header, offset table and one chunk per scanline,
+//! the chunks encoded in parallel; channels in name byte order, each in its own type.
+
+use super::bytes::{put_i32, put_u64};
+use super::compression::{pack, Compression};
+use super::header::{
+    type_size, write_single_part_header, ChannelInfo, DeepImageState, LineOrder, PartHeader,
+    Storage,
+};
+use super::read::DeepPart;
+use crate::channel::{Channel, ChannelData, SampleType};
+use crate::error::{Error, ErrorKind, Result};
+use crate::image::DeepImage;
+use crate::window::Window;
+use std::path::Path;
+
+/// How to write a deep file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WriteOptions {
+    pub compression: Compression,
+    /// `displayWindow`; the data window when `None`.
+    pub display_window: Option<Window>,
+    /// `deepImageState` to record (only claim what is true), none when `None`.
+    pub deep_image_state: Option<DeepImageState>,
+    /// Worker threads for encoding (0: all cores); the bytes do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            compression: Compression::Zips,
+            display_window: None,
+            deep_image_state: None,
+            threads: 0,
+        }
+    }
+}
+
+/// Writes `image` to `path` as a single-part deep scanline file.
+pub fn write_deep(path: impl AsRef<Path>, image: &DeepImage, options: &WriteOptions) -> Result<()> {
+    save(path.as_ref(), &write_deep_to_vec(image, options)?)
+}
+
+/// The bytes of `image` as a single-part deep scanline file.
+pub fn write_deep_to_vec(image: &DeepImage, options: &WriteOptions) -> Result<Vec<u8>> {
+    let w = image.window();
+    let header = base_header(w, None, options);
+    encode(header, image.offsets(), image.channels(), options)
+}
+
+/// The bytes of a decoded part (any channels) as a single-part deep scanline file, keeping
+/// its name, windows and screen attributes; `options` choose compression and state.
+pub fn write_deep_part_to_vec(part: &DeepPart, options: &WriteOptions) -> Result<Vec<u8>> {
+    let h = part.header();
+    let mut header = base_header(part.window(), h.name.clone(), options);
+    header.display_window = options.display_window.unwrap_or(h.display_window);
+    header.pixel_aspect_ratio = h.pixel_aspect_ratio;
+    header.screen_window_center = h.screen_window_center;
+    header.screen_window_width = h.screen_window_width;
+    encode(header, part.offsets(), part.channels(), options)
+}
+
+/// Writes a decoded part to `path` (see [`write_deep_part_to_vec`]).
+pub fn write_deep_part(
+    path: impl AsRef<Path>,
+    part: &DeepPart,
+    options: &WriteOptions,
+) -> Result<()> {
+    save(path.as_ref(), &write_deep_part_to_vec(part, options)?)
+}
+
+fn save(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes)
+        .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))
+}
+
+fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader {
+    PartHeader {
+        name,
+        storage: Storage::DeepScanline,
+        compression: o.compression,
+        line_order: LineOrder::IncreasingY,
+        data_window: w,
+        display_window: o.display_window.unwrap_or(w),
+        pixel_aspect_ratio: 1.0,
+        screen_window_center: [0.0, 0.0],
+        screen_window_width: 1.0,
+        deep_image_state: o.deep_image_state,
+        channels: Vec::new(),
+        chunk_count: w.height(),
+    }
+}
+
+/// Encodes header, offset table and chunks; `channels` in any order (sorted here).
+fn encode(
+    mut header: PartHeader,
+    offsets: &[usize],
+    channels: &[Channel],
+    options: &WriteOptions,
+) -> Result<Vec<u8>> {
+    let w = header.data_window;
+    if w.is_empty() {
+        return Err(Error::invalid_argument(
+            "OpenEXR cannot store an empty data window",
+        ));
+    }
+    let mut sorted: Vec<&Channel> = channels.iter().collect();
+    sorted.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
+    if let Some(p) = sorted.windows(2).find(|p| p[0].name == p[1].name) {
+        return Err(Error::invalid_argument(format!(
+            "channel {} appears twice",
+            p[0].name
+        )));
+    }
+    for c in &sorted {
+        let ok = matches!(
+            (c.sample_type, &c.data),
+            (SampleType::Uint, ChannelData::Uint(_))
+                | (SampleType::Half | SampleType::Float, ChannelData::Float(_))
+        );
+        if !ok || c.data.len() != *offsets.last().unwrap_or(&0) {
+            return Err(Error::invalid_argument(format!(
+                "channel {}: data do not match its type or the sample counts",
+                c.name
+            )));
+        }
+    }
+    header.channels = sorted
+        .iter()
+        .map(|c| ChannelInfo {
+            name: c.name.clone(),
+            sample_type: c.sample_type,
+        })
+        .collect();
+    let head = write_single_part_header(&header)?;
+    let width = w.width();
+    let compression = header.compression;
+    let rows: Vec<usize> = (0..w.height()).collect();
+    let chunks = crate::parallel::try_map(
+        options.threads,
+        rows,
+        || (Vec::new(), Vec::new(), Vec::new()),
+        |(raw, packed, scratch), row| {
+            let px = &offsets[row * width..=(row + 1) * width];
+            let y = w.y_min + row as i32;
+            encode_row(y, px, &sorted, compression, raw, packed, scratch)
+        },
+    )?;
+    let table_len = chunks.len() * 8;
+    let body: usize = chunks.iter().map(Vec::len).sum();
+    let mut out = Vec::new();
+    out.try_reserve_exact(head.len() + table_len + body)
+        .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
+    out.extend_from_slice(&head);
+    let mut at = (head.len() + table_len) as u64;
+    for c in &chunks {
+        put_u64(&mut out, at);
+        at += c.len() as u64;
+    }
+    for c in &chunks {
+        out.extend_from_slice(c);
+    }
+    Ok(out)
+}
+
+/// One scanline chunk: y, the three sizes, the packed count table and packed sample data.
+fn encode_row(
+    y: i32,
+    px: &[usize],
+    channels: &[&Channel],
+    compression: Compression,
+    raw: &mut Vec<u8>,
+    packed: &mut Vec<u8>,
+    scratch: &mut Vec<u8>,
+) -> Result<Vec<u8>> {
+    let (first, last) = (px[0], px[px.len() - 1]);
+    let n = last - first;
+    let bps: usize = channels.iter().map(|c| type_size(c.sample_type)).sum();
+    let too_big = || {
+        Error::unsupported(format!(
+            "row {y} holds more sample data than an OpenEXR chunk can (INT32_MAX bytes)"
+        ))
+    };
+    let data_len = n.checked_mul(bps).filter(|&b| b <= i32::MAX as usize);
+    let data_len = data_len.ok_or_else(too_big)?;
+    raw.clear();
+    for &o in &px[1..] {
+        put_i32(raw, (o - first) as i32);
+    }
+    pack(compression, raw, packed, scratch);
+    let mut chunk = Vec::with_capacity(28 + packed.len() + data_len / 2);
+    put_i32(&mut chunk, y);
+    put_u64(&mut chunk, packed.len() as u64);
+    let sizes_at = chunk.len();
+    put_u64(&mut chunk, 0);
+    put_u64(&mut chunk, data_len as u64);
+    chunk.extend_from_slice(packed);
+    raw.clear();
+    raw.reserve(data_len);
+    for c in channels {
+        match (&c.data, c.sample_type) {
+            (ChannelData::Float(v), SampleType::Half) => {
+                for &x in &v[first..last] {
+                    raw.extend_from_slice(&half::f16::from_f32(x).to_bits().to_le_bytes());
+                }
+            }
+            (ChannelData::Float(v), _) => {
+                for &x in &v[first..last] {
+                    raw.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+            (ChannelData::Uint(v), _) => {
+                for &x in &v[first..last] {
+                    raw.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+        }
+    }
+    pack(compression, raw, packed, scratch);
+    chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());
+    chunk.extend_from_slice(packed);
+    Ok(chunk)
+}
