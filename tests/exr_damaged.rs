@@ -1,0 +1,59 @@
+//! Hostile files: every file of openexr-images/Damaged is refused with an error, quickly,
+//! under a low memory limit, and never panics.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("DEEPCUT_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        println!(
+            "test data not found at {} (set DEEPCUT_DATA): skipped",
+            dir.display()
+        );
+        None
+    }
+}
+
+#[test]
+fn damaged_files_are_refused_quickly_without_panics() {
+    let Some(dir) = data_dir() else { return };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("openexr-images/Damaged"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 19);
+    let previous = deepcut::set_memory_limit(256 << 20);
+    let mut failures = Vec::new();
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let bytes = std::fs::read(path).unwrap();
+        let start = Instant::now();
+        let outcome = std::panic::catch_unwind(|| {
+            (
+                deepcut::exr::read_deep_file_bytes(&bytes, 0).map(|_| ()),
+                deepcut::exr::read_deep_bytes(&bytes, deepcut::exr::PartSelector::FirstDeep)
+                    .map(|_| ()),
+                deepcut::exr::read_headers(&bytes).map(|_| ()),
+            )
+        });
+        let elapsed = start.elapsed();
+        match outcome {
+            Err(_) => failures.push(format!("{name}: panicked")),
+            Ok((file, image, _headers)) => match (&file, &image) {
+                (Err(a), Err(b)) => println!("{name}: {:?}: {a} / {b}", a.kind()),
+                _ => failures.push(format!("{name}: accepted ({file:?}, {image:?})")),
+            },
+        }
+        if elapsed > Duration::from_millis(500) {
+            failures.push(format!("{name}: took {elapsed:?}"));
+        }
+    }
+    deepcut::set_memory_limit(previous);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
