@@ -227,7 +227,7 @@ fn lowres_throughput() {
         let t = start.elapsed().as_secs_f64();
         println!(
             "write {compression:?}: {:.1} MB/s unpacked, {:.1} MB/s of file, {:.1} M samples/s",
-            (raw / rounds * rounds) as f64 / rounds as f64 * rounds as f64 / t / 1e6,
+            raw as f64 / t / 1e6,
             written as f64 / t / 1e6,
             samples as f64 / t / 1e6
         );

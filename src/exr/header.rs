@@ -320,7 +320,6 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
                 String::from_utf8_lossy(other)
             )))
         }
-        None if multipart => return Err(missing("type")),
         None => return Err(missing("type")),
     };
     if multipart && name.is_none() {
