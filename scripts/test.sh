@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The project's one test command: system packages, Rust formatting, lints and tests, then the
+# CMake build (Release) and every ctest (C++ tests against OpenEXR and OpenImageIO, the
+# installed package, the installed headers).
+#
+#   bash scripts/test.sh [build-dir]     (default: build/, or $DEEPCUT_BUILD_DIR)
+#
+# Environment: DEEPCUT_JOBS (default 2), DEEPCUT_DATA (test data folder, default
+# ../shared/data), CARGO_TARGET_DIR (default <build-dir>/cargo, shared by every cargo step).
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+ROOT="$(pwd)"
+BUILD_DIR="${1:-${DEEPCUT_BUILD_DIR:-build}}"
+mkdir -p "$BUILD_DIR"
+BUILD_DIR="$(cd "$BUILD_DIR" && pwd)"
+JOBS="${DEEPCUT_JOBS:-2}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$BUILD_DIR/cargo}"
+export CARGO_BUILD_JOBS="$JOBS"
+
+START=$SECONDS
+step() { printf '\n===== %s [%ss] =====\n' "$*" "$((SECONDS - START))"; }
+
+step "System packages"
+PACKAGES=(libopenexr-dev libopenimageio-dev openimageio-tools libgtest-dev cmake pkg-config g++)
+if command -v dpkg >/dev/null 2>&1; then
+  MISSING=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg -s "$p" >/dev/null 2>&1 || MISSING+=("$p")
+  done
+  if ((${#MISSING[@]})); then
+    echo "installing: ${MISSING[*]}"
+    SUDO=()
+    if [ "$(id -u)" -ne 0 ]; then SUDO=(sudo); fi
+    "${SUDO[@]}" apt-get update
+    "${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y "${MISSING[@]}"
+  else
+    echo "all present: ${PACKAGES[*]}"
+  fi
+else
+  echo "no dpkg: assuming ${PACKAGES[*]} (or equivalents) are installed"
+fi
+command -v cargo >/dev/null 2>&1 || { echo "cargo not found: install Rust (rustup) first" >&2; exit 1; }
+cargo --version
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy -D warnings"
+cargo clippy --all-targets --locked -- -D warnings
+
+step "cargo test"
+cargo test --locked
+
+step "CMake configure (Release) in $BUILD_DIR"
+cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release \
+  "-DDEEPCUT_CARGO_TARGET_DIR=$CARGO_TARGET_DIR"
+
+step "CMake build (-j$JOBS)"
+cmake --build "$BUILD_DIR" -j "$JOBS"
+
+step "ctest"
+JUNIT="$BUILD_DIR/ctest-results.xml"
+(cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" --output-junit "$JUNIT")
+
+step "Measured figures"
+# Every test's output is kept in the JUnit file; the figures are its [figures] lines.
+grep -o '\[figures\][^<]*' "$JUNIT" |
+  sed -e 's/&lt;/</g' -e 's/&gt;/>/g' -e 's/&quot;/"/g' -e "s/&apos;/'/g" -e 's/&amp;/\&/g' || true
+
+step "All green in $((SECONDS - START)) s"
