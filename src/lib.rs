@@ -19,6 +19,7 @@ pub mod exr;
 pub mod flat;
 pub mod image;
 pub mod math;
+mod media;
 pub mod ops;
 pub mod options;
 mod parallel;

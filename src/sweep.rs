@@ -7,6 +7,7 @@ use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::math::{coincident, split};
+use crate::media::{Layer, Media};
 use crate::options::{Coincidence, Model, Options};
 use crate::plan::{LaneSource, Part, Plan};
 use crate::window::Window;
@@ -81,6 +82,14 @@ pub(crate) struct Scratch {
     ends: Vec<(f32, usize)>,
     /// Indices into `keys` of the volumes open at the current depth.
     open: Vec<usize>,
+    /// Position in `open` of each key (for O(1) removal).
+    slot: Vec<usize>,
+    /// Open volumes that are elements.
+    open_elements: usize,
+    /// Running sums of the open exponential volumes.
+    media: Media,
+    layer_alphas: Vec<f64>,
+    layer_colours: Vec<f64>,
     /// Members of the current event (indices into `keys`).
     members: Vec<usize>,
     alphas: Vec<f64>,
@@ -119,6 +128,8 @@ pub(crate) struct Sweep<'a> {
     pub plan: Plan,
     policy: Coincidence,
     model: Model,
+    /// Exponential spans from running sums (true) or from their pieces (a cross-check).
+    media_spans: bool,
 }
 
 impl<'a> Sweep<'a> {
@@ -165,6 +176,7 @@ impl<'a> Sweep<'a> {
             plan,
             policy: options.coincidence.resolve(options.model),
             model: options.model,
+            media_spans: true,
         })
     }
 
@@ -207,8 +219,15 @@ impl<'a> Sweep<'a> {
     /// `scratch.members` holding the event's members: every group of coincident points, and
     /// every span between consecutive breakpoints across which volumes are open (their pieces).
     fn walk(&self, scratch: &mut Scratch, mut event: impl FnMut(&mut Scratch, Event)) {
-        scratch.open.clear();
         let n = scratch.keys.len();
+        scratch.open.clear();
+        scratch.open_elements = 0;
+        scratch.slot.clear();
+        scratch.slot.resize(n, usize::MAX);
+        let exponential = self.model == Model::Exponential && self.media_spans;
+        if exponential {
+            scratch.media.reset(self.plan.colour_names.len());
+        }
         let (mut i, mut e) = (0, 0);
         let mut at = f32::NEG_INFINITY;
         while i < n || e < scratch.ends.len() {
@@ -220,24 +239,26 @@ impl<'a> Sweep<'a> {
                 next_end
             };
             if !scratch.open.is_empty() && next > at {
+                // Exponential spans are evaluated from the running sums; linear spans need
+                // every open piece.
                 scratch.members.clear();
-                let Scratch { open, members, .. } = &mut *scratch;
-                members.extend_from_slice(open);
+                if !exponential {
+                    let Scratch { open, members, .. } = &mut *scratch;
+                    members.extend_from_slice(open);
+                }
                 event(scratch, Event::Span(at, next));
             }
             at = next;
             while e < scratch.ends.len() && scratch.ends[e].0 == at {
                 let k = scratch.ends[e].1;
-                if let Some(p) = scratch.open.iter().position(|&o| o == k) {
-                    scratch.open.swap_remove(p);
-                }
+                self.close(scratch, k, exponential);
                 e += 1;
             }
             scratch.members.clear();
             let mut j = i;
             while j < n && scratch.keys[j].z == at {
                 if scratch.keys[j].is_volume() {
-                    scratch.open.push(j);
+                    self.open(scratch, j, exponential);
                 } else {
                     scratch.members.push(j);
                 }
@@ -250,17 +271,69 @@ impl<'a> Sweep<'a> {
         }
     }
 
+    fn is_element(&self, key: &Key) -> bool {
+        !self.sources[key.input as usize].holdout
+    }
+
+    fn open(&self, s: &mut Scratch, k: usize, exponential: bool) {
+        s.slot[k] = s.open.len();
+        s.open.push(k);
+        s.open_elements += usize::from(self.is_element(&s.keys[k]));
+        if exponential {
+            self.update_media(s, k, 1.0);
+        }
+    }
+
+    fn close(&self, s: &mut Scratch, k: usize, exponential: bool) {
+        let p = s.slot[k];
+        if p == usize::MAX {
+            return;
+        }
+        s.open.swap_remove(p);
+        if let Some(&moved) = s.open.get(p) {
+            s.slot[moved] = p;
+        }
+        s.slot[k] = usize::MAX;
+        s.open_elements -= usize::from(self.is_element(&s.keys[k]));
+        if exponential {
+            self.update_media(s, k, -1.0);
+        }
+    }
+
+    /// Adds or removes volume `k` in the running sums.
+    fn update_media(&self, s: &mut Scratch, k: usize, sign: f64) {
+        let key = s.keys[k];
+        let src = &self.sources[key.input as usize];
+        s.layer_alphas.clear();
+        s.layer_alphas
+            .extend((0..self.plan.lanes).map(|l| src.lanes[l].at(key.sample)));
+        s.layer_colours.clear();
+        s.layer_colours.extend(
+            src.colours
+                .iter()
+                .map(|c| c.map_or(0.0, |c| f64::from(c[key.sample]))),
+        );
+        let layer = Layer {
+            alphas: &s.layer_alphas,
+            len: f64::from(key.zb) - f64::from(key.z),
+            element: !src.holdout,
+            colours: &s.layer_colours,
+            lanes_of: &self.plan.colour_lanes,
+        };
+        s.media.apply(&layer, sign);
+    }
+
     /// The number of events of pixel (`x`, `y`) that hold an element: the sample count of a
     /// deep output.
     pub fn count(&self, x: i32, y: i32, scratch: &mut Scratch) -> usize {
         self.gather(x, y, scratch);
         let mut n = 0;
-        self.walk(scratch, |s, _| {
-            n += usize::from(
-                s.members
-                    .iter()
-                    .any(|&m| !self.sources[s.keys[m].input as usize].holdout),
-            );
+        self.walk(scratch, |s, ev| {
+            let element = match ev {
+                Event::Span(..) => s.open_elements > 0,
+                Event::Points(_) => s.members.iter().any(|&m| self.is_element(&s.keys[m])),
+            };
+            n += usize::from(element);
         });
         n
     }
@@ -288,6 +361,11 @@ impl<'a> Sweep<'a> {
 
     /// Alphas, colour scales and weights of the current event's members, and what they add.
     fn evaluate<'s>(&self, s: &'s mut Scratch, ev: Event) -> Group<'s> {
+        if let (Event::Span(from, to), Model::Exponential, true) =
+            (ev, self.model, self.media_spans)
+        {
+            return self.evaluate_media(s, from, to);
+        }
         let lanes = self.plan.lanes;
         let ncol = self.plan.colour_names.len();
         let Scratch {
@@ -383,5 +461,117 @@ impl<'a> Sweep<'a> {
         g.colour = &colour[..];
         g.ids = &ids[..];
         g
+    }
+
+    /// An exponential span from the running sums: O(1) in the number of open volumes.
+    /// Ids in a span come from the first open element (volumes rarely carry ids).
+    fn evaluate_media<'s>(&self, s: &'s mut Scratch, from: f32, to: f32) -> Group<'s> {
+        let ncol = self.plan.colour_names.len();
+        s.colour.clear();
+        s.colour.resize(ncol, 0.0);
+        let width = f64::from(to) - f64::from(from);
+        let m = s.media.span(
+            self.plan.lanes,
+            width,
+            &self.plan.colour_lanes,
+            &mut s.colour,
+        );
+        s.ids.clear();
+        s.ids.resize(self.plan.id_names.len(), 0);
+        let first = if self.plan.id_names.is_empty() {
+            None
+        } else {
+            s.open
+                .iter()
+                .copied()
+                .find(|&k| self.is_element(&s.keys[k]))
+        };
+        if let Some(k) = first {
+            let key = s.keys[k];
+            let src = &self.sources[key.input as usize];
+            for (d, c) in s.ids.iter_mut().zip(&src.ids) {
+                *d = c.map_or(0, |c| c[key.sample]);
+            }
+        }
+        Group {
+            z: from,
+            zback: to,
+            alpha: m.alpha,
+            trans: m.trans,
+            visible: m.visible,
+            colour: &s.colour[..],
+            ids: &s.ids[..],
+            id_weight: m.visible[0],
+            elements: s.open_elements > 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::channel::Channel;
+    use crate::window::Window;
+
+    /// `n` overlapping exponential volumes and a few points in one pixel, with coloured alpha.
+    fn crowd(n: usize, seed: u64) -> DeepImage {
+        let mut x = seed;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut cols: Vec<Vec<f32>> = vec![Vec::new(); 8];
+        for i in 0..n {
+            let z = next() * 10.0;
+            let len = if i % 5 == 0 { 0.0 } else { next() * 4.0 };
+            let vals = [z, z + len, next(), next(), next(), next(), next(), next()];
+            for (c, v) in cols.iter_mut().zip(vals) {
+                c.push(v);
+            }
+        }
+        if n > 3 {
+            cols[2][1] = 1.0; // an opaque lane
+        }
+        let names = ["Z", "ZBack", "AR", "AG", "AB", "R", "G", "B"];
+        let channels = names
+            .iter()
+            .zip(cols)
+            .map(|(n, c)| Channel::float(*n, c))
+            .collect();
+        DeepImage::new(Window::new(0, 0, 0, 0), &[n as u32], channels).unwrap()
+    }
+
+    #[test]
+    fn running_sums_agree_with_the_piecewise_log_merge() {
+        for (n, seed) in [(1, 1), (2, 2), (7, 3), (40, 4), (200, 5)] {
+            let a = crowd(n, seed);
+            let h = crowd(n / 2 + 1, seed + 100);
+            let inputs = [(&a, Part::Element), (&h, Part::Holdout)];
+            let fast = Sweep::new(&inputs, &Options::default()).unwrap();
+            let mut slow = Sweep::new(&inputs, &Options::default()).unwrap();
+            slow.media_spans = false;
+            let run = |s: &Sweep| {
+                let mut out = Vec::new();
+                s.pixel(0, 0, &mut Scratch::default(), |g, front| {
+                    out.push((
+                        g.z,
+                        g.zback,
+                        g.visible[1] * front[1],
+                        g.colour[0] * front[1],
+                    ));
+                });
+                out
+            };
+            let (f, p) = (run(&fast), run(&slow));
+            assert_eq!(f.len(), p.len());
+            for (a, b) in f.iter().zip(&p) {
+                assert_eq!((a.0, a.1), (b.0, b.1));
+                // Both are f64 evaluations of the same closed form, summed in other orders.
+                assert!((a.2 - b.2).abs() <= 1e-12, "{n}: {a:?} {b:?}");
+                assert!((a.3 - b.3).abs() <= 1e-12, "{n}: {a:?} {b:?}");
+            }
+        }
     }
 }

@@ -85,8 +85,18 @@ fn log_weighted(alphas: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Nodes of the bounded composite rule: 8-point Gauss on each of `B` equal pieces.
+const COMPOSITE_NODES: usize = 8;
+
 /// Coincident thin linear volumes: `w_i = ∫₀¹ Π_{j≠i} (1 - α_j t) dt`. Closed forms for two
-/// and three members; Gauss–Legendre with ⌈n/2⌉ nodes (exact for this degree) beyond.
+/// and three members; beyond, Gauss–Legendre on [0, 1], with positive weights and integrands
+/// so nothing cancels:
+/// - either the exact rule, ⌈n/2⌉ nodes (the integrand has degree n - 1): O(n²);
+/// - or, when cheaper, 8-node rules on `s = ⌈Σα⌉` equal pieces. On a piece of width `h` the
+///   2k-th derivative of the integrand is at most `Σγ·(Σα)^{2k}` (each factor is in [0, 1]
+///   with slope α_j), so with `h·Σα ≤ 1` the Gauss error bound
+///   `h^{2k+1}(k!)⁴ / ((2k+1)((2k)!)³) · max|f^{(2k)}|` is below `1.7e-23·h` for k = 8: far
+///   under f64 rounding. This is O(n · ⌈Σα⌉), O(n) for the thin pieces of a span.
 fn midpoint(alphas: &[f64], out: &mut [f64], scratch: &mut Scratch) {
     let n = alphas.len();
     match n {
@@ -101,27 +111,42 @@ fn midpoint(alphas: &[f64], out: &mut [f64], scratch: &mut Scratch) {
             }
         }
         _ => {
-            let m = n.div_ceil(2);
-            let rule = gauss::rule(m, &mut scratch.rule);
             out.iter_mut().for_each(|w| *w = 0.0);
-            scratch.products.clear();
-            for &(t, q) in rule {
-                // Π_{j≠i} by prefix and suffix products: no division, so an opaque member
-                // (1 - t = small) costs no accuracy.
-                let products = &mut scratch.products;
-                products.clear();
-                let mut prefix = 1.0;
-                for &a in alphas {
-                    products.push(prefix);
-                    prefix *= 1.0 - a * t;
+            let exact = n.div_ceil(2);
+            let pieces = alphas.iter().sum::<f64>().ceil().max(1.0) as usize;
+            let Scratch { rule, products } = scratch;
+            if exact <= COMPOSITE_NODES * pieces {
+                let r = gauss::rule(exact, rule);
+                for &(t, q) in r {
+                    accumulate(alphas, t, q, out, products);
                 }
-                let mut suffix = 1.0;
-                for i in (0..n).rev() {
-                    out[i] += q * products[i] * suffix;
-                    suffix *= 1.0 - alphas[i] * t;
+            } else {
+                let r = gauss::rule(COMPOSITE_NODES, rule);
+                let h = 1.0 / pieces as f64;
+                for p in 0..pieces {
+                    for &(t, q) in r {
+                        accumulate(alphas, (p as f64 + t) * h, q * h, out, products);
+                    }
                 }
             }
         }
+    }
+}
+
+/// Adds `q · Π_{j≠i} (1 - α_j t)` to every `out[i]`, by prefix and suffix products: no
+/// division, so an opaque member (a factor near 0) costs no accuracy.
+#[inline]
+fn accumulate(alphas: &[f64], t: f64, q: f64, out: &mut [f64], products: &mut Vec<f64>) {
+    products.clear();
+    let mut prefix = 1.0;
+    for &a in alphas {
+        products.push(prefix);
+        prefix *= 1.0 - a * t;
+    }
+    let mut suffix = 1.0;
+    for i in (0..alphas.len()).rev() {
+        out[i] += q * products[i] * suffix;
+        suffix *= 1.0 - alphas[i] * t;
     }
 }
 
@@ -213,6 +238,28 @@ mod tests {
             let ws = w(p, &alphas);
             let visible: f64 = ws.iter().zip(&alphas).map(|(w, a)| w * a).sum();
             assert!((visible - a).abs() <= 8.0 * f64::EPSILON, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn the_composite_rule_agrees_with_the_exact_rule() {
+        // 60 thin members (Σα = 0.9): the composite rule (8 nodes) is chosen over the exact
+        // one (30 nodes); compare against the exact rule computed directly.
+        let alphas: Vec<f64> = (0..60)
+            .map(|i| 0.015 * (1.0 + (i % 3) as f64) / 2.0)
+            .collect();
+        let got = w(Coincidence::Midpoint, &alphas);
+        let mut exact = vec![0.0; alphas.len()];
+        let mut rule = Vec::new();
+        let mut products = Vec::new();
+        for &(t, q) in gauss::rule(30, &mut rule).to_vec().iter() {
+            accumulate(&alphas, t, q, &mut exact, &mut products);
+        }
+        let (a, _) = combine(&alphas);
+        let visible: f64 = exact.iter().zip(&alphas).map(|(w, a)| w * a).sum();
+        for (g, e) in got.iter().zip(&exact) {
+            // got is normalised by α/Σwα (1 up to rounding); both are sums of ~60 terms.
+            assert!((g - e * a / visible).abs() <= 1e-14, "{g} vs {e}");
         }
     }
 

@@ -5,31 +5,23 @@
 use std::sync::OnceLock;
 
 /// Largest rule kept in the shared table; larger rules are computed into caller scratch.
-const TABLE_MAX: usize = 32;
+const TABLE_MAX: usize = 512;
 
-/// The rules for 1..=TABLE_MAX nodes, computed once.
-fn table() -> &'static [Vec<(f64, f64)>] {
-    static TABLE: OnceLock<Vec<Vec<(f64, f64)>>> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        (1..=TABLE_MAX)
-            .map(|m| {
-                let mut v = Vec::with_capacity(m);
-                compute(m, &mut v);
-                v
-            })
-            .collect()
-    })
-}
-
-/// The m-node rule as (node, weight) pairs on [0, 1], borrowed from the table or computed
-/// into `scratch`.
+/// The m-node rule as (node, weight) pairs on [0, 1]: from a table filled once per size on
+/// first use, or (past the table) computed into `scratch`, which keeps the last size asked.
 pub(crate) fn rule(m: usize, scratch: &mut Vec<(f64, f64)>) -> &[(f64, f64)] {
+    static TABLE: [OnceLock<Vec<(f64, f64)>>; TABLE_MAX] = [const { OnceLock::new() }; TABLE_MAX];
     if (1..=TABLE_MAX).contains(&m) {
-        &table()[m - 1]
-    } else {
-        compute(m, scratch);
-        scratch
+        return TABLE[m - 1].get_or_init(|| {
+            let mut v = Vec::with_capacity(m);
+            compute(m, &mut v);
+            v
+        });
     }
+    if scratch.len() != m {
+        compute(m, scratch);
+    }
+    scratch
 }
 
 /// Newton's method on the Legendre polynomial P_m from the Chebyshev-like first guess.

@@ -42,6 +42,38 @@ pub fn colour_scale(alpha: f64, piece_alpha: f64, len: f64, width: f64) -> f64 {
     }
 }
 
+/// Optical density of an exponential volume (per unit depth): `-log1p(-α) / len`;
+/// infinite for `α = 1`.
+#[inline]
+pub fn density(alpha: f64, len: f64) -> f64 {
+    -(-alpha).ln_1p() / len
+}
+
+/// Colour emitted per unit depth per unit of premultiplied colour, at the front of an
+/// exponential volume: `density / α` (so that the whole volume emits `c`), `1 / len` at α = 0.
+#[inline]
+pub fn emission(alpha: f64, len: f64) -> f64 {
+    if alpha > 0.0 {
+        density(alpha, len) / alpha
+    } else {
+        1.0 / len
+    }
+}
+
+/// A span of width `width` through exponential media of total density `total`:
+/// (alpha `-expm1(-total·width)`, transmittance, and the factor `alpha / total` — `width` when
+/// `total` is 0 — that turns summed emission into colour). This is OpenEXR's log-weighted
+/// merge of the overlapping pieces in closed form, O(1) however many are open.
+#[inline]
+pub fn media_span(total: f64, width: f64) -> (f64, f64, f64) {
+    if total <= 0.0 {
+        return (0.0, 1.0, width);
+    }
+    let u = total * width;
+    let alpha = -(-u).exp_m1();
+    (alpha, (-u).exp(), alpha / total)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,6 +101,20 @@ mod tests {
         assert!((piece_alpha(L, 0.5, 2.0, 1.0, 1.0) - 1.0 / 3.0).abs() < 1e-16);
         // An opaque linear volume's last piece is opaque.
         assert_eq!(piece_alpha(L, 1.0, 2.0, 1.0, 1.0), 1.0);
+    }
+
+    #[test]
+    fn media_spans_agree_with_pieces() {
+        // One medium: the span's alpha is the piece's alpha; emission·factor is the colour
+        // scale of the piece.
+        let (alpha, len, width) = (0.6, 3.0, 1.25);
+        let (a, t, k) = media_span(density(alpha, len), width);
+        let piece = piece_alpha(E, alpha, len, 0.5, width);
+        assert!((a - piece).abs() < 1e-15);
+        assert!((t - (1.0 - piece)).abs() < 1e-15);
+        let scale = colour_scale(alpha, piece, len, width);
+        assert!((emission(alpha, len) * k - scale).abs() < 1e-15);
+        assert_eq!(media_span(0.0, 2.0), (0.0, 1.0, 2.0));
     }
 
     #[test]

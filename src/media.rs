@@ -1,0 +1,140 @@
+//! Running sums over the open exponential volumes of a pixel: total optical density per alpha
+//! lane (all layers, and elements only) and emitted colour per channel. Opening or closing a
+//! volume is O(1), so a span costs O(1) however many volumes overlap (architecture note).
+//! Sums are compensated so removals do not leave drift behind; they restart at exactly zero
+//! whenever nothing is open.
+
+use crate::channel::LANES;
+use crate::math::split;
+use crate::math::sum::Sum;
+
+/// The open media of one pixel.
+#[derive(Default, Debug)]
+pub(crate) struct Media {
+    density: [Sum; LANES],
+    element_density: [Sum; LANES],
+    /// Open layers that are opaque (α = 1, infinite density) per lane, all and elements.
+    opaque: [i64; LANES],
+    opaque_elements: [i64; LANES],
+    /// Per colour channel: `Σ c · emission` over open finite elements, and `Σ c` over open
+    /// opaque elements of the channel's lane.
+    emission: Vec<Sum>,
+    opaque_colour: Vec<Sum>,
+    open: usize,
+}
+
+/// One layer's part in the sums.
+pub(crate) struct Layer<'a> {
+    pub alphas: &'a [f64],
+    pub len: f64,
+    pub element: bool,
+    /// Premultiplied colour per output channel and the lane of each channel.
+    pub colours: &'a [f64],
+    pub lanes_of: &'a [usize],
+}
+
+/// What the open media do across a span, relative to the transmittance in front of it.
+pub(crate) struct MediaSpan {
+    pub alpha: [f64; LANES],
+    pub trans: [f64; LANES],
+    pub visible: [f64; LANES],
+}
+
+impl Media {
+    /// Forgets everything (a new pixel), sized for `colours` channels.
+    pub fn reset(&mut self, colours: usize) {
+        self.density = Default::default();
+        self.element_density = Default::default();
+        self.opaque = [0; LANES];
+        self.opaque_elements = [0; LANES];
+        self.open = 0;
+        for v in [&mut self.emission, &mut self.opaque_colour] {
+            v.clear();
+            v.resize(colours, Sum::default());
+        }
+    }
+
+    /// Adds (`sign` = 1) or removes (`sign` = -1) a layer.
+    pub fn apply(&mut self, layer: &Layer, sign: f64) {
+        for (l, &a) in layer.alphas.iter().enumerate() {
+            if a >= 1.0 {
+                self.opaque[l] += sign as i64;
+                if layer.element {
+                    self.opaque_elements[l] += sign as i64;
+                }
+            } else {
+                let d = split::density(a, layer.len);
+                self.density[l].add(sign * d);
+                if layer.element {
+                    self.element_density[l].add(sign * d);
+                }
+            }
+        }
+        if layer.element {
+            for (ch, &c) in layer.colours.iter().enumerate() {
+                let a = layer.alphas[layer.lanes_of[ch]];
+                if a >= 1.0 {
+                    self.opaque_colour[ch].add(sign * c);
+                } else {
+                    self.emission[ch].add(sign * c * split::emission(a, layer.len));
+                }
+            }
+        }
+        if sign > 0.0 {
+            self.open += 1;
+        } else {
+            self.open -= 1;
+            if self.open == 0 {
+                let n = self.emission.len();
+                self.reset(n);
+            }
+        }
+    }
+
+    /// The span of width `width` for `lanes` lanes; colours go to `colour`.
+    // One lane indexes five per-lane arrays at once: a range loop reads best.
+    #[allow(clippy::needless_range_loop)]
+    pub fn span(
+        &self,
+        lanes: usize,
+        width: f64,
+        lanes_of: &[usize],
+        colour: &mut [f64],
+    ) -> MediaSpan {
+        let mut s = MediaSpan {
+            alpha: [0.0; LANES],
+            trans: [1.0; LANES],
+            visible: [0.0; LANES],
+        };
+        let mut factor = [0.0; LANES];
+        for l in 0..lanes {
+            if self.opaque[l] > 0 {
+                // Opaque media at the span's front hide the rest and share it equally.
+                s.alpha[l] = 1.0;
+                s.trans[l] = 0.0;
+                s.visible[l] = self.opaque_elements[l] as f64 / self.opaque[l] as f64;
+                factor[l] = f64::NAN;
+                continue;
+            }
+            let total = self.density[l].value().max(0.0);
+            let (a, t, k) = split::media_span(total, width);
+            s.alpha[l] = a;
+            s.trans[l] = t;
+            s.visible[l] = if total > 0.0 {
+                a * (self.element_density[l].value().max(0.0) / total).min(1.0)
+            } else {
+                0.0
+            };
+            factor[l] = k;
+        }
+        for (ch, c) in colour.iter_mut().enumerate() {
+            let l = lanes_of[ch];
+            *c = if self.opaque[l] > 0 {
+                self.opaque_colour[ch].value() / self.opaque[l] as f64
+            } else {
+                self.emission[ch].value() * factor[l]
+            };
+        }
+        s
+    }
+}
