@@ -269,6 +269,35 @@ typedef uint32_t DeepcutPart;
 #endif // __cplusplus
 
 /**
+ * Compression of a written deep file (`deepcut_write_exr`).
+ */
+enum DeepcutCompression
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * Stored as is.
+   */
+  DEEPCUT_COMPRESSION_NONE = 0,
+  /**
+   * Run-length encoding.
+   */
+  DEEPCUT_COMPRESSION_RLE = 1,
+  /**
+   * zlib, one scanline per block (the default of deep files).
+   */
+  DEEPCUT_COMPRESSION_ZIPS = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutCompression DeepcutCompression;
+#else
+typedef uint32_t DeepcutCompression;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * An immutable flat image.
  */
 typedef struct DeepcutFlat DeepcutFlat;
@@ -306,6 +335,28 @@ typedef struct DeepcutOptions {
    */
   uint32_t threads;
 } DeepcutOptions;
+
+/**
+ * What sanitising changed when an image was created.
+ */
+typedef struct DeepcutReport {
+  /**
+   * Alpha values clamped into [0, 1] (NaN alpha counted here, set to 0).
+   */
+  uint64_t alpha_clamped;
+  /**
+   * NaN colour values set to 0.
+   */
+  uint64_t colour_nan_zeroed;
+  /**
+   * Infinite colour values set to ±FLT_MAX.
+   */
+  uint64_t colour_inf_clamped;
+  /**
+   * Samples with ZBack < Z made points at Z.
+   */
+  uint64_t zback_raised;
+} DeepcutReport;
 
 /**
  * A data window with inclusive bounds (OpenEXR's `dataWindow`).
@@ -392,28 +443,6 @@ typedef struct DeepcutImageDesc {
   uint32_t value_policy;
 } DeepcutImageDesc;
 
-/**
- * What sanitising changed when an image was created.
- */
-typedef struct DeepcutReport {
-  /**
-   * Alpha values clamped into [0, 1] (NaN alpha counted here, set to 0).
-   */
-  uint64_t alpha_clamped;
-  /**
-   * NaN colour values set to 0.
-   */
-  uint64_t colour_nan_zeroed;
-  /**
-   * Infinite colour values set to ±FLT_MAX.
-   */
-  uint64_t colour_inf_clamped;
-  /**
-   * Samples with ZBack < Z made points at Z.
-   */
-  uint64_t zback_raised;
-} DeepcutReport;
-
 
 
 #ifdef __cplusplus
@@ -442,6 +471,46 @@ enum DeepcutStatus deepcut_options_default(struct DeepcutOptions *out);
  * `previous` is NULL or writable.
  */
 enum DeepcutStatus deepcut_set_memory_limit(uint64_t bytes, uint64_t *previous);
+
+/**
+ * Reads one deep part of an OpenEXR file (deep scanline or deep tiled, level 0) into an image.
+ * The part is the one called `part_name` when it is not NULL, else the one at `part_index`
+ * when it is ≥ 0, else the first deep part. Bad values follow `value_policy`
+ * (`DeepcutValuePolicy`); repairs are counted in `*report` (may be NULL). Errors:
+ * `DEEPCUT_STATUS_IO` (cannot read), `DEEPCUT_STATUS_FORMAT` (not a valid deep file),
+ * `DEEPCUT_STATUS_UNSUPPORTED`, `DEEPCUT_STATUS_OUT_OF_MEMORY` (beyond the memory limit).
+ *
+ * # Safety
+ * `path` and `part_name` are NULL or NUL-terminated; `report` is NULL or writable; `out` is
+ * writable.
+ */
+enum DeepcutStatus deepcut_read_exr(const char *path,
+                                    const char *part_name,
+                                    int64_t part_index,
+                                    uint32_t value_policy,
+                                    struct DeepcutReport *report,
+                                    struct DeepcutImage **out);
+
+/**
+ * Writes an image as a single-part deep scanline OpenEXR file, each channel in its own type.
+ *
+ * # Safety
+ * `image` is a live image; `path` is NUL-terminated.
+ */
+enum DeepcutStatus deepcut_write_exr(const struct DeepcutImage *image,
+                                     const char *path,
+                                     uint32_t compression,
+                                     uint32_t threads);
+
+/**
+ * Writes a flat result as a scanline OpenEXR file, as half floats (`as_half` ≠ 0) or floats.
+ *
+ * # Safety
+ * `flat` is a live flat image; `path` is NUL-terminated.
+ */
+enum DeepcutStatus deepcut_write_flat_exr(const struct DeepcutFlat *flat,
+                                          const char *path,
+                                          uint32_t as_half);
 
 /**
  * Frees a flat image; NULL is a no-op.
@@ -662,6 +731,25 @@ enum DeepcutStatus deepcut_composite_deep(const struct DeepcutImage *const *imag
                                           size_t count,
                                           const struct DeepcutOptions *opts,
                                           struct DeepcutImage **out);
+
+/**
+ * Composites one pixel in double precision, before any rounding to float: for conformance
+ * tests and callers that want the engine's full precision. `names[i]` (a flat channel name:
+ * a colour, `A`, `AR`, `AG`, `AB` or `Z`) goes to `values[i]`.
+ *
+ * # Safety
+ * `images` and `parts` hold `count` entries; `names` and `values` hold `name_count` entries;
+ * `opts` is NULL or valid.
+ */
+enum DeepcutStatus deepcut_composite_pixel(const struct DeepcutImage *const *images,
+                                           const uint32_t *parts,
+                                           size_t count,
+                                           int32_t x,
+                                           int32_t y,
+                                           const struct DeepcutOptions *opts,
+                                           const char *const *names,
+                                           size_t name_count,
+                                           double *values);
 
 /**
  * The message of this thread's latest failed call, or "" after a successful one. The pointer

@@ -8,12 +8,14 @@
 
 #![allow(non_camel_case_types)]
 
+mod files;
 mod flat;
 mod image;
 mod ops;
 mod status;
 mod types;
 
+pub use files::*;
 pub use flat::*;
 pub use image::*;
 pub use ops::*;

@@ -202,3 +202,46 @@ pub unsafe extern "C" fn deepcut_composite_deep(
         unsafe { put_deep(out, ops::composite_deep(&inputs, &o)) }
     })
 }
+
+/// Composites one pixel in double precision, before any rounding to float: for conformance
+/// tests and callers that want the engine's full precision. `names[i]` (a flat channel name:
+/// a colour, `A`, `AR`, `AG`, `AB` or `Z`) goes to `values[i]`.
+///
+/// # Safety
+/// `images` and `parts` hold `count` entries; `names` and `values` hold `name_count` entries;
+/// `opts` is NULL or valid.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_composite_pixel(
+    images: *const *const DeepcutImage,
+    parts: *const u32,
+    count: usize,
+    x: i32,
+    y: i32,
+    opts: *const DeepcutOptions,
+    names: *const *const std::ffi::c_char,
+    name_count: usize,
+    values: *mut f64,
+) -> DeepcutStatus {
+    guard(|| {
+        if name_count > 0 {
+            need(values, "values")?;
+        }
+        let inputs = unsafe { self::parts(images, parts, count) }?;
+        let o = unsafe { options(opts) }?;
+        let names = unsafe { slice(names, name_count, "names") }?;
+        let px = ops::composite_pixel_f64(&inputs, x, y, &o)?;
+        let mut got = Vec::with_capacity(names.len());
+        for &n in names {
+            let name = unsafe { super::text(n, "name") }?;
+            got.push(px.get(name).ok_or_else(|| {
+                crate::Error::invalid_argument(format!("the composite has no channel {name}"))
+            })?);
+        }
+        if got.is_empty() {
+            return Ok(());
+        }
+        let out = unsafe { std::slice::from_raw_parts_mut(values, got.len()) };
+        out.copy_from_slice(&got);
+        Ok(())
+    })
+}
