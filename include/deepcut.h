@@ -308,12 +308,6 @@ typedef struct DeepcutFlat DeepcutFlat;
 typedef struct DeepcutImage DeepcutImage;
 
 /**
- * A rectangle of pixels with inclusive bounds, as OpenEXR's `dataWindow`.
- * A window with `x_max < x_min` or `y_max < y_min` is empty.
- */
-typedef struct Window Window;
-
-/**
  * Options of every operation. Fill with `deepcut_options_default` and change fields; a NULL
  * options pointer means the defaults.
  */

@@ -69,7 +69,9 @@ fn compile(compiler: &Path, args: &[&str], source: &str, ext: &str) {
     );
 }
 
-const USE: &str = "#include \"deepcut.h\"\nint main(void) { DeepcutOptions o; return (int)deepcut_options_default(&o); }\n";
+/// Uses the header after X11's `typedef unsigned long Window;`, which a generic type name in
+/// the header would collide with.
+const USE: &str = "typedef unsigned long Window;\n#include \"deepcut.h\"\nint main(void) { DeepcutOptions o; return (int)deepcut_options_default(&o); }\n";
 
 #[test]
 fn header_compiles_as_c99_and_cxx17() {
