@@ -57,13 +57,14 @@ def f32_text(x):
     above = None if math.isinf(above_f) else Fraction(above_f)
     for n in range(1, 10):
         s = "%.*g" % (n, ax)
+        if f32(float(s)) != ax:
+            continue
         d = Fraction(s)
         if abs(d - exact) >= abs(d - below):
             continue
         if above is not None and abs(d - exact) >= abs(d - above):
             continue
-        if f32(float(s)) == ax:
-            return sign + s
+        return sign + s
     return sign + repr(ax)
 
 
@@ -121,6 +122,7 @@ def layers_of(inputs, lanes):
     for inp in inputs:
         ch = inp["channels"]
         for row in inp["samples"]:
+            assert len(row) == len(ch), ("row width", ch, row)
             d = dict(zip(ch, row))
             z = d["Z"]
             zb = d.get("ZBack", z)
@@ -163,7 +165,7 @@ def midpoint_weights_quad(alphas):
                 v *= (1 - b * t) ** (k - 1 if b == ma else k)
             return v
 
-        val, err = mpmath.quad(f, [0, 1], error=True)
+        val, err = mpmath.quad(f, [0, 1], method="gauss-legendre", error=True)
         assert err <= abs(val) * mpf(10) ** -40 + mpf(10) ** -70, (err, val)
         cache[a] = val
     return [cache[a] for a in alphas]
@@ -328,13 +330,28 @@ class Lane:
             mlo, h = mpf(lo), mpf(hi) - mpf(lo)
             xj0 = (mlo - L.mz) / span
 
-            def f(t, active=active, h=h, xj0=xj0):
-                v = dens0 if rate is None else dens0 * mpmath.exp((xj0 + t * h / span) * rate)
-                for k, x0, kspan in active:
-                    v *= self.vol_t_local(k, x0 + t * h / kspan)
-                return v
+            if self.model == "linear":
 
-            val, err = mpmath.quad(f, [0, 1], error=True)
+                def f(t, active=active, h=h):
+                    v = dens0
+                    for k, x0, kspan in active:
+                        v *= 1 - self.a[k] * (x0 + t * h / kspan)
+                    return v
+
+            else:
+                # Every factor is an exponential in t: one exp of the summed exponents.
+                if any(self.a[k] == 1 for k, _, _ in active):
+                    continue
+                terms = [(x0, h / kspan, self.la[k]) for k, x0, kspan in active]
+                if rate is not None:
+                    terms.append((xj0, h / span, rate))
+
+                def f(t, terms=terms):
+                    return dens0 * mpmath.exp(mpmath.fsum((x0 + t * dx) * r for x0, dx, r in terms))
+
+            # Gauss-Legendre converges fast on these analytic integrands (and agrees with
+            # tanh-sinh to every written digit on this corpus).
+            val, err = mpmath.quad(f, [0, 1], method="gauss-legendre", error=True)
             assert err <= abs(val) * mpf(10) ** -40 + mpf(10) ** -70, (err, val)
             total += const * val * h
         return total
@@ -378,13 +395,14 @@ def composite(model, coincidence, inputs):
     lanes = 4 if coloured else 1
     layers = layers_of(inputs, lanes)
     policy = resolve(coincidence, model)
+    present = {c for i in inputs if i["part"] == "element" for c in i["channels"]}
     out = {}
     for lane in range(lanes):
         w = Lane(layers, lane, model).weights(policy)
         elems = [i for i, L in enumerate(layers) if L.element]
         alpha = mpmath.fsum(layers[i].alphas[lane] * w[i] for i in elems)
         names = ["R", "G", "B"] if lanes == 1 else [[], ["R"], ["G"], ["B"]][lane]
-        for c in names:
+        for c in (c for c in names if c in present):
             out[c] = mpmath.fsum(layers[i].colours[c] * w[i] for i in elems)
         out[["A", "AR", "AG", "AB"][lane]] = alpha
     order = ["R", "G", "B", "A", "AR", "AG", "AB"]
@@ -497,7 +515,7 @@ def build():
     case("coloured_alpha_one_lane_opaque", "AR = 1, AG = AB = 0: red is hidden, green and blue add",
          E, "symmetric",
          [el([[1.0, 1 / 3, 1.0, 0.0, 0.0, 0.5, 0.1, 0.2]], CPT),
-          el([[2.0, 0.5, 0.5, 0.5, 0.5, 0.3, 0.4, 0.5]])])
+          el([[2.0, 0.5, 0.5, 0.5, 0.5, 0.3, 0.4, 0.5]], CPT)])
     case("coloured_alpha_without_A", "an input with only AR, AG, AB: A is their mean", E,
          "symmetric",
          [el([[1.0, 0.9, 0.3, 0.6, 0.4, 0.2, 0.3]], ["Z", "AR", "AG", "AB", "R", "G", "B"]),
@@ -630,6 +648,48 @@ def build():
     both("coincident_points_inside_volume", "a coincident pair inside a fog", "symmetric",
          [el([[1.0, 3.0, 0.5, 0.2, 0.2, 0.2]], VOL),
           el([[2.0, 0.5, 0.5, 0.0, 0.0], [2.0, 0.3, 0.0, 0.3, 0.0]])])
+
+    # More coincidence and overlap.
+    case("coincident_coloured_log", "a log group per lane: opaque in red only", E, "log",
+         [el([[1.0, 0.6, 1.0, 0.4, 0.4, 0.5, 0.1, 0.1]], CPT),
+          el([[1.0, 0.5, 0.5, 0.5, 0.5, 0.25, 0.25, 0.25]], CPT), el([[0.5, 0.2, 0.1, 0.1, 0.1]])])
+    case("coincident_coloured_midpoint", "a midpoint group per lane, A the mean of AR, AG, AB",
+         L, "midpoint",
+         [el([[1.0, 1.0, 0.2, 0.0, 0.5, 0.1, 0.0]], ["Z", "AR", "AG", "AB", "R", "G", "B"]),
+          el([[1.0, 0.5, 0.25, 0.25, 0.25]]), ho([[1.0, 0.3]], ["Z", "A"])])
+    case("coincident_ordered_stored_order", "ordered follows stored index, not depth order", E,
+         "ordered",
+         [el([[2.0, 0.5, 0.0, 0.5, 0.0], [1.0, 0.25, 0.25, 0.0, 0.0], [2.0, 0.8, 0.8, 0.0, 0.0]]),
+          ho([[2.0, 0.5]], ["Z", "A"]), el([[2.0, 0.4, 0.0, 0.0, 0.4]])])
+    both("points_at_abutting_volume_boundary", "coincident points where one fog ends, the next begins",
+         "symmetric",
+         [el([[1.0, 2.0, 0.5, 0.2, 0.1, 0.0], [2.0, 3.0, 0.5, 0.0, 0.1, 0.2]], VOL),
+          el([[2.0, 0.3, 0.3, 0.0, 0.0], [2.0, 0.6, 0.0, 0.6, 0.0]])])
+    both("point_at_front_of_opaque_volume", "a point exactly at an opaque fog's front is in front",
+         "symmetric",
+         [el([[1.0, 2.0, 1.0, 0.5, 0.5, 0.5]], VOL), el([[1.0, 0.5, 0.0, 0.5, 0.0]])])
+    both("many_overlapping_volumes_12", "12 volumes over one span: a degree-11 integrand",
+         "symmetric",
+         [el([[1.0, 2.0, f32(0.05 + 0.07 * i), 0.03 * i, 0.02, 0.01 * (i % 3)] for i in range(12)],
+             VOL)])
+    both("many_overlapping_volumes_24", "24 staggered overlapping volumes and two holdout fogs",
+         "symmetric",
+         [el([[1.0 + 0.125 * i, 3.0 + 0.25 * i, f32(0.02 + 0.023 * i), 0.01 * (i % 4),
+               0.005 * i, 0.02] for i in range(24)], VOL),
+          ho([[0.0, 6.0, 0.3], [4.0, 14.0, 0.9]], ["Z", "ZBack", "A"])],
+         bound=growth(26, "26 overlapping layers: products of 26 transmittances"))
+    both("extreme_alpha_overlap", "fogs of α = 1 - 2^-24 and 1e-30 overlapping, with a point",
+         "symmetric",
+         [el([[1.0, 3.0, 1 - 2.0**-24, 0.5, 0.0, 0.0]], VOL), el([[2.0, 4.0, 1e-30, 0.0, 1e-30, 0.0]],
+                                                             VOL),
+          el([[0.5, 1.5, 1e-30, 0.0, 0.0, 1e-30]], VOL)], bound=TINY)
+    both("linear_opaque_volume_overlaps", "an opaque linear volume overlapped by a fog",
+         "symmetric",
+         [el([[1.0, 3.0, 1.0, 0.6, 0.3, 0.0]], VOL), el([[2.0, 4.0, 0.5, 0.0, 0.3, 0.6]], VOL)])
+    both("thin_volume_at_1e7_nearly_opaque", "one-ulp span at 1e7 of α = 1 - 2^-24 over a point",
+         "symmetric",
+         [el([[1e7, 1e7 + 1, 1 - 2.0**-24, 0.25, 0.5, 0.0]], VOL),
+          el([[1e7 + 1, 1.0, 1.0, 1.0, 1.0]]), ho([[1e7 - 1, 1e7 + 2, 0.25]], ["Z", "ZBack", "A"])])
 
     # Depth scale.
     z6, q6 = 1e6, 0.0625
