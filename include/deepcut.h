@@ -328,6 +328,11 @@ typedef struct DeepcutOptions {
    * Worker threads; 0 uses every core. Results do not depend on it.
    */
   uint32_t threads;
+  /**
+   * Deep outputs: the largest error allowed inside a stored volume sample; spans are
+   * subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
+   */
+  double tolerance;
 } DeepcutOptions;
 
 /**
@@ -744,6 +749,21 @@ enum DeepcutStatus deepcut_composite_pixel(const struct DeepcutImage *const *ima
                                            const char *const *names,
                                            size_t name_count,
                                            double *values);
+
+/**
+ * As `deepcut_composite_deep`, also writing to `*bound` the largest proven error inside any
+ * stored volume sample (0 where the result is exact), which `opts->tolerance` keeps below the
+ * tolerance by subdividing spans where f32 depths allow.
+ *
+ * # Safety
+ * As `deepcut_composite_deep`; `bound` is writable.
+ */
+enum DeepcutStatus deepcut_composite_deep_bounded(const struct DeepcutImage *const *images,
+                                                  const uint32_t *parts,
+                                                  size_t count,
+                                                  const struct DeepcutOptions *opts,
+                                                  struct DeepcutImage **out,
+                                                  double *bound);
 
 /**
  * The message of this thread's latest failed call, or "" after a successful one. The pointer

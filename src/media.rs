@@ -91,6 +91,38 @@ impl Media {
         }
     }
 
+    /// A bound on how far a re-expressed (cutout) exponential span of width `width` can be,
+    /// inside, from the true cut functions: both are exponential rises with optical depth at
+    /// most `U` through the same end values `G`; each deviates from the straight line between
+    /// them by at most `G·min(1, U²/(8(1 - e^-U)))` (the `h²/8·max|f''|` interpolation bound).
+    /// Opaque media make both a step at the front: exact.
+    pub fn cut_bound(&self, lanes: usize, width: f64, lanes_of: &[usize]) -> f64 {
+        let mut worst = 0.0f64;
+        let shape = |u: f64| {
+            if u <= 0.0 {
+                0.0
+            } else {
+                (u * u / (8.0 * -(-u).exp_m1())).min(1.0)
+            }
+        };
+        for l in 0..lanes {
+            if self.opaque[l] > 0 {
+                continue;
+            }
+            let u = self.density[l].value().max(0.0) * width;
+            worst = worst.max(2.0 * -(-u).exp_m1() * shape(u));
+        }
+        for (ch, e) in self.emission.iter().enumerate() {
+            let l = lanes_of[ch];
+            if self.opaque[l] > 0 {
+                continue;
+            }
+            let u = self.density[l].value().max(0.0) * width;
+            worst = worst.max(2.0 * (e.value() * width).abs() * shape(u));
+        }
+        worst
+    }
+
     /// The span of width `width` for `lanes` lanes; colours go to `colour`.
     // One lane indexes five per-lane arrays at once: a range loop reads best.
     #[allow(clippy::needless_range_loop)]

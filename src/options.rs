@@ -49,7 +49,7 @@ pub enum DepthMode {
 }
 
 /// Options of every operation; `Options::default()` is what the documentation calls default.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
     /// Volume model.
     pub model: Model,
@@ -59,4 +59,22 @@ pub struct Options {
     pub depth: DepthMode,
     /// Worker threads; 0 uses every core. Results do not depend on it.
     pub threads: usize,
+    /// Deep outputs only: the largest error allowed inside a stored volume sample (absolute,
+    /// in alpha and premultiplied-colour units). Where the composite inside a span is not of
+    /// the model's own shape (linear merges are quadratic; cutouts are re-expressed), the span
+    /// is subdivided until a proven bound is below this. 0 disables subdivision (the bound is
+    /// still reported). Values at stored breakpoints and flat results are exact regardless.
+    pub tolerance: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            model: Model::default(),
+            coincidence: Coincidence::default(),
+            depth: DepthMode::default(),
+            threads: 0,
+            tolerance: 1e-4,
+        }
+    }
 }

@@ -41,6 +41,9 @@ impl Lane<'_> {
     }
 }
 
+/// How many times a span may be halved for a deep output's tolerance (at most 4096 pieces).
+const MAX_HALVINGS: u32 = 12;
+
 /// A sample's place in the front-to-back order: depth, then input, then stored index.
 /// `zb > z` marks a volume over `[z, zb]`.
 #[derive(Clone, Copy, Debug)]
@@ -90,6 +93,8 @@ pub(crate) struct Scratch {
     media: Media,
     layer_alphas: Vec<f64>,
     layer_colours: Vec<f64>,
+    /// The largest interior-error bound of the spans walked so far (deep outputs).
+    pub bound: f64,
     /// Members of the current event (indices into `keys`).
     members: Vec<usize>,
     alphas: Vec<f64>,
@@ -130,9 +135,17 @@ pub(crate) struct Sweep<'a> {
     model: Model,
     /// Exponential spans from running sums (true) or from their pieces (a cross-check).
     media_spans: bool,
+    /// Deep outputs: bound the interior error of spans, subdividing to this tolerance.
+    subdivide: Option<f64>,
 }
 
 impl<'a> Sweep<'a> {
+    /// Makes the walk bound (and to `tolerance`, when positive, subdivide) the spans of a
+    /// deep output.
+    pub fn bound_spans(&mut self, tolerance: f64) {
+        self.subdivide = Some(tolerance);
+    }
+
     /// Resolves `inputs` against their plan.
     pub fn new(inputs: &[(&'a DeepImage, Part)], options: &Options) -> Result<Self> {
         let plan = Plan::new(inputs)?;
@@ -177,6 +190,7 @@ impl<'a> Sweep<'a> {
             policy: options.coincidence.resolve(options.model),
             model: options.model,
             media_spans: true,
+            subdivide: None,
         })
     }
 
@@ -246,7 +260,7 @@ impl<'a> Sweep<'a> {
                     let Scratch { open, members, .. } = &mut *scratch;
                     members.extend_from_slice(open);
                 }
-                event(scratch, Event::Span(at, next));
+                self.span_events(scratch, at, next, &mut event);
             }
             at = next;
             while e < scratch.ends.len() && scratch.ends[e].0 == at {
@@ -269,6 +283,105 @@ impl<'a> Sweep<'a> {
                 event(scratch, Event::Points(at));
             }
         }
+    }
+
+    /// Emits the span [`from`, `to`], cut into pieces when a deep output needs its interior
+    /// error below the tolerance; records the largest bound achieved in `scratch.bound`.
+    fn span_events(
+        &self,
+        s: &mut Scratch,
+        from: f32,
+        to: f32,
+        event: &mut impl FnMut(&mut Scratch, Event),
+    ) {
+        let Some(tolerance) = self.subdivide else {
+            event(s, Event::Span(from, to));
+            return;
+        };
+        self.bounded_span(s, from, to, tolerance, 0, event);
+    }
+
+    /// Emits [`from`, `to`] whole when its bound is within `tolerance` (or it cannot be cut
+    /// finer in f32, or it is cut deep enough), else its two halves, recursively.
+    fn bounded_span(
+        &self,
+        s: &mut Scratch,
+        from: f32,
+        to: f32,
+        tolerance: f64,
+        depth: u32,
+        event: &mut impl FnMut(&mut Scratch, Event),
+    ) {
+        let bound = self.span_bound(s, from, to);
+        let mid = ((f64::from(from) + f64::from(to)) / 2.0) as f32;
+        if tolerance <= 0.0
+            || bound <= tolerance
+            || depth >= MAX_HALVINGS
+            || mid <= from
+            || mid >= to
+        {
+            s.bound = s.bound.max(bound);
+            event(s, Event::Span(from, to));
+            return;
+        }
+        self.bounded_span(s, from, mid, tolerance, depth + 1, event);
+        self.bounded_span(s, mid, to, tolerance, depth + 1, event);
+    }
+
+    /// A bound on the interior error of [`from`, `to`] stored as one deep sample.
+    fn span_bound(&self, s: &mut Scratch, from: f32, to: f32) -> f64 {
+        let width = f64::from(to) - f64::from(from);
+        let lanes = self.plan.lanes;
+        match self.model {
+            Model::Exponential if !self.plan.holdouts => 0.0,
+            Model::Exponential => s.media.cut_bound(lanes, width, &self.plan.colour_lanes),
+            Model::Linear => {
+                // The composite inside is ∫ Σ_j γ_j Π_{k≠j} r_k: its slope changes by at most
+                // Σ_j p_j (A - a_j) over the span (each r_k falls by a_k), so it is within
+                // Σ_j p_j (A - a_j) / 8 of the straight line the stored sample reads back as.
+                let mut worst = 0.0f64;
+                for l in 0..lanes {
+                    let mut total = 0.0;
+                    for &k in &s.open {
+                        let key = &s.keys[k];
+                        total += self.piece(key, l, from, to).0;
+                    }
+                    let mut alpha_bound = 0.0;
+                    for &k in &s.open {
+                        let key = &s.keys[k];
+                        if !self.is_element(key) {
+                            continue;
+                        }
+                        let (a, scale) = self.piece(key, l, from, to);
+                        alpha_bound += a * (total - a);
+                        let src = &self.sources[key.input as usize];
+                        for (ch, c) in src.colours.iter().enumerate() {
+                            if let (Some(c), true) = (c, self.plan.colour_lanes[ch] == l) {
+                                let p = (scale * f64::from(c[key.sample])).abs();
+                                worst = worst.max(p * (total - a) / 8.0);
+                            }
+                        }
+                    }
+                    worst = worst.max(alpha_bound / 8.0);
+                }
+                worst
+            }
+        }
+    }
+
+    /// Alpha and colour scale of the piece [`from`, `to`] of volume `key` in lane `l`.
+    fn piece(&self, key: &Key, l: usize, from: f32, to: f32) -> (f64, f64) {
+        let a = self.sources[key.input as usize].lanes[l].at(key.sample);
+        let len = f64::from(key.zb) - f64::from(key.z);
+        let width = f64::from(to) - f64::from(from);
+        let p = split::piece_alpha(
+            self.model,
+            a,
+            len,
+            f64::from(from) - f64::from(key.z),
+            width,
+        );
+        (p, split::colour_scale(a, p, len, width))
     }
 
     fn is_element(&self, key: &Key) -> bool {
@@ -399,21 +512,12 @@ impl<'a> Sweep<'a> {
         for l in 0..lanes {
             for &m in members.iter() {
                 let k = &keys[m];
-                let a = self.sources[k.input as usize].lanes[l].at(k.sample);
-                match ev {
-                    Event::Points(_) => {
-                        alphas.push(a);
-                        scales.push(1.0);
-                    }
-                    Event::Span(from, to) => {
-                        let len = f64::from(k.zb) - f64::from(k.z);
-                        let offset = f64::from(from) - f64::from(k.z);
-                        let width = f64::from(to) - f64::from(from);
-                        let p = split::piece_alpha(self.model, a, len, offset, width);
-                        alphas.push(p);
-                        scales.push(split::colour_scale(a, p, len, width));
-                    }
-                }
+                let (a, scale) = match ev {
+                    Event::Points(_) => (self.sources[k.input as usize].lanes[l].at(k.sample), 1.0),
+                    Event::Span(from, to) => self.piece(k, l, from, to),
+                };
+                alphas.push(a);
+                scales.push(scale);
             }
         }
         weights.resize(n * lanes, 0.0);

@@ -245,3 +245,29 @@ pub unsafe extern "C" fn deepcut_composite_pixel(
         Ok(())
     })
 }
+
+/// As `deepcut_composite_deep`, also writing to `*bound` the largest proven error inside any
+/// stored volume sample (0 where the result is exact), which `opts->tolerance` keeps below the
+/// tolerance by subdividing spans where f32 depths allow.
+///
+/// # Safety
+/// As `deepcut_composite_deep`; `bound` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_composite_deep_bounded(
+    images: *const *const DeepcutImage,
+    parts: *const u32,
+    count: usize,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+    bound: *mut f64,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        need(bound, "bound")?;
+        let inputs = unsafe { self::parts(images, parts, count) }?;
+        let o = unsafe { options(opts) }?;
+        let (image, b) = ops::composite_deep_bounded(&inputs, &o)?;
+        unsafe { write(bound, b, "bound") }?;
+        unsafe { write(out, DeepcutImage::boxed(image), "out") }
+    })
+}

@@ -121,7 +121,7 @@ impl From<DeepcutWindow> for Window {
 /// Options of every operation. Fill with `deepcut_options_default` and change fields; a NULL
 /// options pointer means the defaults.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct DeepcutOptions {
     /// A `DeepcutModel` value.
     pub model: u32,
@@ -131,6 +131,27 @@ pub struct DeepcutOptions {
     pub depth: u32,
     /// Worker threads; 0 uses every core. Results do not depend on it.
     pub threads: u32,
+    /// Deep outputs: the largest error allowed inside a stored volume sample; spans are
+    /// subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
+    pub tolerance: f64,
+}
+
+impl Default for DeepcutOptions {
+    fn default() -> Self {
+        DeepcutOptions {
+            model: 0,
+            coincidence: 0,
+            depth: 0,
+            threads: 0,
+            tolerance: crate::Options::default().tolerance,
+        }
+    }
+}
+
+fn bad_tolerance(v: f64) -> Error {
+    Error::invalid_argument(format!(
+        "options.tolerance = {v} must be finite and non-negative"
+    ))
 }
 
 fn bad(field: &str, v: u32) -> Error {
@@ -159,6 +180,11 @@ impl DeepcutOptions {
                 v => return Err(bad("options.depth", v).into()),
             },
             threads: self.threads as usize,
+            tolerance: if self.tolerance.is_finite() && self.tolerance >= 0.0 {
+                self.tolerance
+            } else {
+                return Err(bad_tolerance(self.tolerance).into());
+            },
         })
     }
 }

@@ -9,6 +9,7 @@ use crate::options::Options;
 use crate::parallel;
 use crate::plan::{Part, Plan};
 use crate::sweep::{Scratch, Sweep};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Names and types of the float output channels: Z, ZBack?, A, coloured alphas?, colours.
 fn float_channels(plan: &Plan) -> Vec<(String, SampleType)> {
@@ -63,8 +64,20 @@ fn split_rows<'a, T>(
 /// volumes, that holds an element. With holdouts, samples are re-expressed against the
 /// output's own transmittance so that the result flattens to the flat cutout.
 pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<DeepImage> {
+    composite_deep_bounded(inputs, options).map(|(image, _)| image)
+}
+
+/// As [`composite_deep`], also returning the largest interior-error bound of the stored
+/// volume samples (0 where the output is exact: points, and exponential merges), which
+/// [`Options::tolerance`] keeps below the tolerance where f32 depths allow.
+pub fn composite_deep_bounded(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+) -> Result<(DeepImage, f64)> {
     check_inputs(inputs)?;
-    let sweep = Sweep::new(inputs, options)?;
+    let mut sweep = Sweep::new(inputs, options)?;
+    sweep.bound_spans(options.tolerance);
+    let bound = AtomicU64::new(0);
     let plan = &sweep.plan;
     let window = plan.window;
     let width = window.width();
@@ -159,6 +172,8 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
                     s += 1;
                 });
             }
+            // Bounds are non-negative, so their bit patterns order like the values.
+            bound.fetch_max(scratch.bound.to_bits(), Ordering::Relaxed);
         },
     );
 
@@ -176,5 +191,6 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
             .zip(uints)
             .map(|(n, d)| Channel::uint(n.clone(), d)),
     );
-    DeepImage::from_parts(window, offsets, channels, plan.has_volumes)
+    let image = DeepImage::from_parts(window, offsets, channels, plan.has_volumes)?;
+    Ok((image, f64::from_bits(bound.into_inner())))
 }

@@ -10,7 +10,7 @@ use crate::image::DeepImage;
 use crate::options::Options;
 use crate::plan::Part;
 
-pub use deep_out::composite_deep;
+pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 
 fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {
