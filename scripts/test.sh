@@ -43,6 +43,15 @@ fi
 command -v cargo >/dev/null 2>&1 || { echo "cargo not found: install Rust (rustup) first" >&2; exit 1; }
 cargo --version
 
+step "Python oracle (mpmath, pinned)"
+# The conformance test regenerates tests/vectors from scripts/oracle.py and compares.
+PINNED="$(sed -n 's/^mpmath==//p' scripts/requirements-oracle.txt)"
+if ! python3 -c "import mpmath, sys; sys.exit(mpmath.__version__ != '$PINNED')" >/dev/null 2>&1; then
+  python3 -m pip install -q -r scripts/requirements-oracle.txt ||
+    python3 -m pip install -q --break-system-packages -r scripts/requirements-oracle.txt
+fi
+python3 -c "import mpmath; print('mpmath', mpmath.__version__)"
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
