@@ -1,5 +1,6 @@
 //! The built-in demo scene, rendered as separate deep passes: opaque spheres, a cloud of
-//! semi-transparent particles, and a sphere that is only a holdout (a cutout object).
+//! semi-transparent particles, a slab of exponential fog (one volume sample per pixel), and a
+//! sphere that is only a holdout (a cutout object).
 
 use deepcut::{Channel, DeepImage, Result, Window};
 
@@ -10,8 +11,9 @@ struct Sphere {
     colour: [f32; 3],
 }
 
-/// One sample for a pass: depth, alpha, premultiplied colour.
-type Hit = (f32, f32, [f32; 3]);
+/// One sample for a pass: front depth, back depth (equal for a point), alpha, premultiplied
+/// colour.
+type Hit = (f32, f32, f32, [f32; 3]);
 
 /// Front hit of `s` at pixel centre (x, y) with an antialiased edge (alpha from the distance
 /// to the silhouette, one pixel wide), shaded by a fixed light.
@@ -28,22 +30,26 @@ fn hit(s: &Sphere, x: f32, y: f32) -> Option<Hit> {
     let light = [-0.4f32, -0.5, -0.77];
     let lambert = (n[0] * light[0] + n[1] * light[1] + n[2] * light[2]).max(0.0) * 0.85 + 0.15;
     let c = s.colour.map(|c| c * lambert * alpha);
-    Some((s.centre[2] - h, alpha, c))
+    let z = s.centre[2] - h;
+    Some((z, z, alpha, c))
 }
 
-/// A deep pass from a per-pixel sample function.
+/// A deep pass from a per-pixel sample function; it gets a `ZBack` channel when some sample
+/// is a volume.
 fn pass(size: u32, f: impl Fn(f32, f32, &mut Vec<Hit>)) -> Result<DeepImage> {
     let window = Window::from_origin(0, 0, size, size)?;
     let mut counts = Vec::new();
-    let (mut z, mut a, mut r, mut g, mut b) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut z, mut zb, mut a) = (vec![], vec![], vec![]);
+    let (mut r, mut g, mut b) = (vec![], vec![], vec![]);
     let mut hits = Vec::new();
     for py in 0..size {
         for px in 0..size {
             hits.clear();
             f(px as f32 + 0.5, py as f32 + 0.5, &mut hits);
             counts.push(hits.len() as u32);
-            for &(hz, ha, hc) in &hits {
+            for &(hz, hzb, ha, hc) in &hits {
                 z.push(hz);
+                zb.push(hzb);
                 a.push(ha);
                 r.push(hc[0]);
                 g.push(hc[1]);
@@ -51,17 +57,18 @@ fn pass(size: u32, f: impl Fn(f32, f32, &mut Vec<Hit>)) -> Result<DeepImage> {
             }
         }
     }
-    DeepImage::new(
-        window,
-        &counts,
-        vec![
-            Channel::float("Z", z),
-            Channel::half("A", a),
-            Channel::half("R", r),
-            Channel::half("G", g),
-            Channel::half("B", b),
-        ],
-    )
+    let volumes = z.iter().zip(&zb).any(|(f, b)| b > f);
+    let mut channels = vec![Channel::float("Z", z)];
+    if volumes {
+        channels.push(Channel::float("ZBack", zb));
+    }
+    channels.extend([
+        Channel::half("A", a),
+        Channel::half("R", r),
+        Channel::half("G", g),
+        Channel::half("B", b),
+    ]);
+    DeepImage::new(window, &counts, channels)
 }
 
 /// A small deterministic generator (xorshift), so the scene is the same on every machine.
@@ -112,15 +119,23 @@ pub fn render(size: u32) -> Result<Vec<(&'static str, DeepImage, bool)>> {
             particles
                 .iter()
                 .filter_map(|p| hit(p, x, y))
-                .map(|(z, a, c)| (z, a * 0.35, c.map(|c| c * 0.35))),
+                .map(|(z, zb, a, c)| (z, zb, a * 0.35, c.map(|c| c * 0.35))),
         )
     })?;
     let cut = pass(size, |x, y, out| {
-        out.extend(hit(&holdout, x, y).map(|(z, a, _)| (z, a, [0.0; 3])))
+        out.extend(hit(&holdout, x, y).map(|(z, zb, a, _)| (z, zb, a, [0.0; 3])))
+    })?;
+    // Fog filling the depths of the spheres and particles, denser towards the bottom:
+    // optical depth 0.15 at the top to 0.9 at the bottom across the slab.
+    let fog = pass(size, |_, y, out| {
+        let alpha = 1.0 - (-(0.15 + 0.75 * y / s)).exp();
+        let colour = [0.55, 0.6, 0.7].map(|c| c * alpha);
+        out.push((9.6 * s, 10.6 * s, alpha, colour));
     })?;
     Ok(vec![
         ("surfaces", surfaces, false),
         ("particles", cloud, false),
+        ("fog", fog, false),
         ("holdout", cut, true),
     ])
 }
