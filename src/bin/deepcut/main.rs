@@ -1,152 +1,226 @@
-//! The `deepcut` command: thin over the library. `deepcut demo` renders the built-in scene
-//! as deep passes, merges them, cuts them out by each other and by a holdout, checks the ADD
-//! identity and reports timings and errors.
+//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out and tidy
+//! deep OpenEXR files, and `deepcut demo` on a built-in scene.
 
+mod args;
+mod commands;
+mod demo;
+mod preview;
+mod progress;
 mod scene;
+mod stats;
 
-use deepcut::{cutout, merge, merge_flat, FlatImage, Options, Part};
+use args::{parse, Failure};
 use std::process::ExitCode;
-use std::time::Instant;
 
-const USAGE: &str = "usage: deepcut demo [--size N] [--threads N]";
+const COMMON: &str = "\
+  --model linear|exponential       how volume samples rise (default exponential)
+  --coincident midpoint|log|ordered|symmetric
+                                   samples at equal depth (default symmetric: the model's own)
+  --depth front|opaque|weighted    depth of a flattened pixel (default front)
+  --part INDEX|NAME                which part of each input (default the first deep part)
+  --sanitise                       repair bad sample values instead of refusing the file
+  --threads N                      worker threads, 0 = every core (results do not depend on it)
+  --quiet, -q                      no summary, no progress";
 
-struct Args {
-    size: u32,
-    threads: usize,
+const DEEP_OUT: &str =
+    "  --compression none|rle|zips      compression of deep outputs (default zips)";
+
+const FLAT_OUT: &str =
+    "  --float                          write flat outputs as FLOAT (default HALF)";
+
+struct Command {
+    name: &'static str,
+    synopsis: &'static str,
+    about: &'static str,
+    allowed: &'static [&'static str],
+    run: fn(&args::Parsed) -> Result<(), Failure>,
 }
 
-fn parse(mut it: impl Iterator<Item = String>) -> Result<Args, String> {
-    let mut args = Args {
-        size: 512,
-        threads: 0,
-    };
-    match it.next().as_deref() {
-        Some("demo") => {}
-        Some("--help" | "-h") | None => return Err(USAGE.into()),
-        Some(other) => return Err(format!("unknown command {other}\n{USAGE}")),
+const COMMANDS: &[Command] = &[
+    Command {
+        name: "info",
+        synopsis: "deepcut info FILE... [--part INDEX|NAME] [--threads N]",
+        about: "Per file and part: type, compression, channels, data window, sample statistics \
+                (total, max and mean per pixel, volume share) and whether the samples are tidy \
+                (sorted, non-overlapping), computed from the data, beside the file's \
+                deepImageState.",
+        allowed: &["--part", "--threads", "--quiet"],
+        run: commands::info,
+    },
+    Command {
+        name: "flatten",
+        synopsis: "deepcut flatten IN.exr -o OUT.exr [--float] [options]",
+        about: "Composites a deep image to a flat EXR (colour, A, Z).",
+        allowed: &[
+            "-o", "--float", "--model", "--coincident", "--depth", "--part", "--sanitise",
+            "--threads", "--quiet",
+        ],
+        run: commands::flatten,
+    },
+    Command {
+        name: "merge",
+        synopsis: "deepcut merge IN1.exr IN2.exr [...] -o OUT.exr [--flat FLAT.exr] [options]",
+        about: "Merges deep images into one tidy deep image over the union of their windows; \
+                --flat also writes the flattened merge.",
+        allowed: &[
+            "-o", "--flat", "--float", "--compression", "--model", "--coincident", "--depth",
+            "--part", "--sanitise", "--threads", "--quiet",
+        ],
+        run: commands::merge,
+    },
+    Command {
+        name: "cutout",
+        synopsis: "deepcut cutout IN.exr --by HOLDOUT.exr [--by ...] -o OUT.exr [--deep DEEP.exr] [options]",
+        about: "What of IN is seen when the holdouts stand in the scene unseen, as a flat EXR; \
+                --deep also writes the deep cutout (it flattens to the flat one, and the cutouts \
+                of a scene's images by each other add up to the merge).",
+        allowed: &[
+            "-o", "--by", "--deep", "--float", "--compression", "--model", "--coincident",
+            "--depth", "--part", "--sanitise", "--threads", "--quiet",
+        ],
+        run: commands::cutout,
+    },
+    Command {
+        name: "tidy",
+        synopsis: "deepcut tidy IN.exr -o OUT.exr [options]",
+        about: "Sorts every pixel and combines coincident and overlapping samples into a tidy \
+                deep image.",
+        allowed: &[
+            "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
+            "--threads", "--quiet",
+        ],
+        run: commands::tidy,
+    },
+    Command {
+        name: "demo",
+        synopsis: "deepcut demo [--out DIR] [--size N] [--threads N]",
+        about: "Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep \
+                passes, merges them, cuts each out by the others and the scene by the holdout, \
+                checks the ADD identity, and writes the passes, results and PNG previews to DIR \
+                (default ./deepcut-demo).",
+        allowed: &["--out", "--size", "--threads"],
+        run: demo::demo,
+    },
+];
+
+fn help(cmd: &Command) -> String {
+    let mut s = format!("usage: {}\n\n{}\n", cmd.synopsis, wrap(cmd.about));
+    let has = |o: &str| cmd.allowed.contains(&o);
+    if cmd.name == "demo" {
+        s += "\n  --out DIR                        where to write (default ./deepcut-demo)\n";
+        s += "  --size N                         image size in pixels (default 512)\n";
+        s += "  --threads N                      worker threads, 0 = every core\n";
+        return s;
     }
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or_else(|| format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--size" => args.size = value()?.parse().map_err(|e| format!("--size: {e}"))?,
-            "--threads" => {
-                args.threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?
-            }
-            _ => return Err(format!("unknown option {flag}\n{USAGE}")),
+    if cmd.name == "info" {
+        s += "\n  --part INDEX|NAME                describe only this part\n";
+        s += "  --threads N                      decoding threads, 0 = every core\n";
+        s += "  --quiet, -q                      no progress\n";
+        return s;
+    }
+    s += "\noptions:\n";
+    for line in COMMON.lines() {
+        let flag = line.split_whitespace().next().unwrap_or("");
+        let flag = flag.trim_end_matches(',');
+        if has(flag) || !flag.starts_with('-') {
+            s += line;
+            s.push('\n');
         }
     }
-    if args.size == 0 || args.size > 8192 {
-        return Err("--size must be between 1 and 8192".into());
+    if has("--compression") {
+        s += DEEP_OUT;
+        s.push('\n');
     }
-    Ok(args)
+    if has("--float") {
+        s += FLAT_OUT;
+        s.push('\n');
+    }
+    s
 }
 
-/// Largest absolute difference over colour and alpha channels (Z excluded).
-fn gap(sum: &[f32], reference: &FlatImage) -> f32 {
-    let n = reference.channel_names().len();
-    sum.iter()
-        .zip(reference.data())
-        .enumerate()
-        .filter(|(i, _)| i % n != n - 1)
-        .map(|(_, (a, b))| (a - b).abs())
-        .fold(0.0, f32::max)
+/// Wraps a paragraph at 90 columns.
+fn wrap(text: &str) -> String {
+    let mut out = String::new();
+    let mut line = 0;
+    for word in text.split_whitespace() {
+        if line > 0 && line + word.len() + 1 > 90 {
+            out.push('\n');
+            line = 0;
+        } else if line > 0 {
+            out.push(' ');
+            line += 1;
+        }
+        out += word;
+        line += word.len();
+    }
+    out
 }
 
-fn demo(args: &Args) -> deepcut::Result<()> {
-    let options = Options {
-        threads: args.threads,
-        ..Options::default()
+fn overview() -> String {
+    let mut s = String::from(
+        "deepcut: exact compositing of deep OpenEXR images\n\nusage: deepcut COMMAND [ARGS]\n\n",
+    );
+    for c in COMMANDS {
+        s += &format!("  {}\n", c.synopsis);
+    }
+    s += "\n`deepcut COMMAND --help` describes a command and its options.\n";
+    s
+}
+
+fn run(argv: &[String]) -> Result<(), Failure> {
+    let Some(first) = argv.first() else {
+        return Err(Failure::Usage(
+            "no command given (see deepcut --help)".into(),
+        ));
     };
-    let t = Instant::now();
-    let passes = scene::render(args.size)?;
-    println!(
-        "rendered {} passes at {}x{} in {:.1} ms",
-        passes.len(),
-        args.size,
-        args.size,
-        ms(t)
-    );
-    for (name, img, holdout) in &passes {
-        println!(
-            "  {name:<10} {:>9} samples{}",
-            img.total_samples(),
-            if *holdout { "  (holdout)" } else { "" }
-        );
+    if matches!(first.as_str(), "--help" | "-h" | "help") {
+        print!("{}", overview());
+        return Ok(());
     }
-    let elements: Vec<_> = passes.iter().filter(|p| !p.2).map(|p| &p.1).collect();
-    let holdouts: Vec<_> = passes.iter().filter(|p| p.2).map(|p| &p.1).collect();
-
-    let t = Instant::now();
-    let deep = merge(&elements, &options)?;
-    println!(
-        "merge (deep)          {:>8.2} ms  {} samples",
-        ms(t),
-        deep.total_samples()
-    );
-    let t = Instant::now();
-    let flat = merge_flat(&elements, &options)?;
-    println!("merge (flat)          {:>8.2} ms", ms(t));
-
-    // Cut every element by the other elements: the cutouts ADD up to the merge.
-    let t = Instant::now();
-    let mut sum = vec![0.0f32; flat.data().len()];
-    for (i, e) in elements.iter().enumerate() {
-        let others: Vec<_> = elements
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != i)
-            .map(|(_, o)| *o)
-            .collect();
-        let c = cutout(e, &others, &options)?;
-        sum.iter_mut().zip(c.data()).for_each(|(s, v)| *s += v);
+    let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
+        return Err(Failure::Usage(format!(
+            "unknown command {first:?} (see deepcut --help)"
+        )));
+    };
+    let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
+    if parsed.help {
+        print!("{}", help(cmd));
+        return Ok(());
     }
-    println!("cutouts of each by the rest {:>8.2} ms", ms(t));
-    println!(
-        "ADD identity: max |sum of cutouts - merge| = {:.3e}",
-        gap(&sum, &flat)
-    );
-
-    // The whole scene with the holdout object cut out of it.
-    let t = Instant::now();
-    let mut inputs: Vec<_> = elements.iter().map(|e| (*e, Part::Element)).collect();
-    inputs.extend(holdouts.iter().map(|h| (*h, Part::Holdout)));
-    let held = deepcut::ops::composite_flat(&inputs, &options)?;
-    let a = held.channel_index("A").expect("alpha");
-    let coverage: f64 = held
-        .data()
-        .chunks(held.channel_names().len())
-        .map(|p| f64::from(p[a]))
-        .sum();
-    println!(
-        "scene cut by the holdout {:>8.2} ms  mean alpha {:.4} (uncut {:.4})",
-        ms(t),
-        coverage / (args.size as f64).powi(2),
-        flat.data()
-            .chunks(flat.channel_names().len())
-            .map(|p| f64::from(p[a]))
-            .sum::<f64>()
-            / (args.size as f64).powi(2)
-    );
-    Ok(())
-}
-
-fn ms(t: Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
+    (cmd.run)(&parsed)
 }
 
 fn main() -> ExitCode {
-    let args = match parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("deepcut: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    match demo(&args) {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    match run(&argv) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("deepcut: {e}");
+        Err(Failure::Usage(m)) => {
+            eprintln!("deepcut: {}", m.replace('\n', "; "));
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(m)) => {
+            if !m.is_empty() {
+                eprintln!("deepcut: {}", m.replace('\n', "; "));
+            }
             ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_command_has_help_listing_its_options() {
+        for c in COMMANDS {
+            let h = help(c);
+            assert!(h.starts_with("usage: deepcut"), "{h}");
+            for o in c.allowed {
+                if *o != "-o" && *o != "--by" && *o != "--flat" && *o != "--deep" {
+                    assert!(h.contains(o), "{} help lacks {o}", c.name);
+                }
+            }
         }
     }
 }

@@ -1,0 +1,244 @@
+//! Hand-rolled argument parsing: each command names the options it accepts, anything else
+//! is a usage error (exit 2) with a one-line message.
+
+use deepcut::exr::{Compression, PartSelector};
+use deepcut::{Coincidence, DepthMode, Model, Options};
+
+/// Why the command stopped: a usage error (exit 2) or a failure of the work (exit 1).
+#[derive(Debug)]
+pub enum Failure {
+    Usage(String),
+    Run(String),
+}
+
+impl From<deepcut::Error> for Failure {
+    fn from(e: deepcut::Error) -> Self {
+        Failure::Run(e.to_string())
+    }
+}
+
+/// Options every command may accept, resolved to library types.
+#[derive(Clone, Debug)]
+pub struct Common {
+    pub options: Options,
+    pub quiet: bool,
+    pub part: PartSelector,
+    pub compression: Compression,
+    pub sanitise: bool,
+}
+
+/// Everything a command line can say; each command reads the fields it allows.
+#[derive(Debug)]
+pub struct Parsed {
+    pub common: Common,
+    pub inputs: Vec<String>,
+    pub output: Option<String>,
+    pub flat: Option<String>,
+    pub deep: Option<String>,
+    pub by: Vec<String>,
+    pub float: bool,
+    pub out_dir: Option<String>,
+    pub size: Option<u32>,
+    pub help: bool,
+}
+
+/// Options that take a value, with their canonical spelling.
+const VALUED: &[(&str, &str)] = &[
+    ("-o", "-o"),
+    ("--output", "-o"),
+    ("--flat", "--flat"),
+    ("--deep", "--deep"),
+    ("--by", "--by"),
+    ("--model", "--model"),
+    ("--coincident", "--coincident"),
+    ("--depth", "--depth"),
+    ("--threads", "--threads"),
+    ("--part", "--part"),
+    ("--compression", "--compression"),
+    ("--out", "--out"),
+    ("--size", "--size"),
+];
+
+/// Switches, with their canonical spelling.
+const SWITCHES: &[(&str, &str)] = &[
+    ("--float", "--float"),
+    ("--quiet", "--quiet"),
+    ("-q", "--quiet"),
+    ("--sanitise", "--sanitise"),
+    ("--sanitize", "--sanitise"),
+    ("--help", "--help"),
+    ("-h", "--help"),
+];
+
+/// Parses `args` for command `cmd`, accepting only the canonical options in `allowed`
+/// (`--help` is always accepted).
+pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Failure> {
+    let usage = |m: String| Failure::Usage(format!("{cmd}: {m} (see deepcut {cmd} --help)"));
+    let mut p = Parsed {
+        common: Common {
+            options: Options::default(),
+            quiet: false,
+            part: PartSelector::FirstDeep,
+            compression: Compression::Zips,
+            sanitise: false,
+        },
+        inputs: Vec::new(),
+        output: None,
+        flat: None,
+        deep: None,
+        by: Vec::new(),
+        float: false,
+        out_dir: None,
+        size: None,
+        help: false,
+    };
+    let mut it = args.iter();
+    let mut only_positional = false;
+    while let Some(arg) = it.next() {
+        if only_positional || !arg.starts_with('-') || arg == "-" {
+            p.inputs.push(arg.clone());
+            continue;
+        }
+        if arg == "--" {
+            only_positional = true;
+            continue;
+        }
+        let (flag, inline) = match arg.split_once('=') {
+            Some((f, v)) if f.starts_with("--") => (f, Some(v.to_string())),
+            _ => (arg.as_str(), None),
+        };
+        if let Some(&(_, canon)) = SWITCHES.iter().find(|(s, _)| *s == flag) {
+            if canon != "--help" && !allowed.contains(&canon) {
+                return Err(usage(format!("option {flag} does not apply here")));
+            }
+            if inline.is_some() {
+                return Err(usage(format!("{flag} takes no value")));
+            }
+            match canon {
+                "--float" => p.float = true,
+                "--quiet" => p.common.quiet = true,
+                "--sanitise" => p.common.sanitise = true,
+                _ => p.help = true,
+            }
+            continue;
+        }
+        let Some(&(_, canon)) = VALUED.iter().find(|(s, _)| *s == flag) else {
+            return Err(usage(format!("unknown option {flag}")));
+        };
+        if !allowed.contains(&canon) {
+            return Err(usage(format!("option {flag} does not apply here")));
+        }
+        let value = match inline.or_else(|| it.next().cloned()) {
+            Some(v) => v,
+            None => return Err(usage(format!("{flag} needs a value"))),
+        };
+        let bad = |what: &str| usage(format!("{flag} {value:?}: expected {what}"));
+        let o = &mut p.common.options;
+        match canon {
+            "-o" => p.output = Some(value),
+            "--flat" => p.flat = Some(value),
+            "--deep" => p.deep = Some(value),
+            "--by" => p.by.push(value),
+            "--out" => p.out_dir = Some(value),
+            "--model" => {
+                o.model = match value.as_str() {
+                    "linear" => Model::Linear,
+                    "exponential" => Model::Exponential,
+                    _ => return Err(bad("linear or exponential")),
+                }
+            }
+            "--coincident" => {
+                o.coincidence = match value.as_str() {
+                    "midpoint" => Coincidence::Midpoint,
+                    "log" => Coincidence::Log,
+                    "ordered" => Coincidence::Ordered,
+                    "symmetric" => Coincidence::Symmetric,
+                    _ => return Err(bad("midpoint, log, ordered or symmetric")),
+                }
+            }
+            "--depth" => {
+                o.depth = match value.as_str() {
+                    "front" => DepthMode::Front,
+                    "opaque" => DepthMode::Opaque,
+                    "weighted" => DepthMode::Weighted,
+                    _ => return Err(bad("front, opaque or weighted")),
+                }
+            }
+            "--threads" => {
+                o.threads = value
+                    .parse()
+                    .map_err(|_| bad("a number of threads (0: every core)"))?
+            }
+            "--part" => {
+                p.common.part = match value.parse::<usize>() {
+                    Ok(i) => PartSelector::Index(i),
+                    Err(_) if !value.is_empty() => PartSelector::Name(value),
+                    Err(_) => return Err(bad("a part index or name")),
+                }
+            }
+            "--compression" => {
+                p.common.compression = match value.as_str() {
+                    "none" => Compression::None,
+                    "rle" => Compression::Rle,
+                    "zips" => Compression::Zips,
+                    _ => return Err(bad("none, rle or zips")),
+                }
+            }
+            "--size" => {
+                let n: u32 = value.parse().map_err(|_| bad("a size in pixels"))?;
+                if n == 0 || n > 8192 {
+                    return Err(usage("--size must be between 1 and 8192".into()));
+                }
+                p.size = Some(n);
+            }
+            _ => unreachable!("every valued option is matched"),
+        }
+    }
+    Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strings(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn options_and_positionals() {
+        let p = parse(
+            "merge",
+            &["-o", "--flat", "--model", "--part", "--threads"],
+            &strings(&[
+                "a.exr",
+                "--model=linear",
+                "b.exr",
+                "-o",
+                "x.exr",
+                "--part",
+                "2",
+            ]),
+        )
+        .unwrap();
+        assert_eq!(p.inputs, ["a.exr", "b.exr"]);
+        assert_eq!(p.output.as_deref(), Some("x.exr"));
+        assert_eq!(p.common.options.model, Model::Linear);
+        assert_eq!(p.common.part, PartSelector::Index(2));
+    }
+
+    #[test]
+    fn unknown_and_misplaced_options_are_usage_errors() {
+        for a in [
+            &["--bogus"][..],
+            &["--flat", "x"],
+            &["--model", "cubic"],
+            &["-o"],
+        ] {
+            match parse("tidy", &["-o", "--model"], &strings(a)) {
+                Err(Failure::Usage(m)) => assert!(!m.contains('\n'), "{m}"),
+                other => panic!("{a:?}: {other:?}"),
+            }
+        }
+    }
+}

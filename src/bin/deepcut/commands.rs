@@ -1,0 +1,476 @@
+//! The file commands: info, flatten, merge, cutout, tidy. Each reads deep EXR parts, calls
+//! one library operation and writes deep or flat EXR files.
+
+use crate::args::{Common, Failure, Parsed};
+use crate::progress::Progress;
+use crate::stats::{self, Stats};
+use deepcut::exr::{
+    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep, write_flat, Compression,
+    DeepImageState, DeepPart, FlatType, LevelMode, PartHeader, Storage, WriteOptions,
+};
+use deepcut::{DeepImage, FlatImage, SampleType, ValuePolicy, Window};
+use std::time::Instant;
+
+/// Reads a whole file, refusing one larger than the library's memory limit.
+fn read_file(path: &str) -> Result<Vec<u8>, Failure> {
+    let io = |e: std::io::Error| Failure::Run(format!("{path}: {e}"));
+    let len = std::fs::metadata(path).map_err(io)?.len();
+    if len > deepcut::memory_limit() {
+        return Err(Failure::Run(format!(
+            "{path}: {len} bytes exceed the memory limit of {} bytes",
+            deepcut::memory_limit()
+        )));
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// Prefixes a library error with the file it concerns.
+fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
+    move |e| Failure::Run(format!("{path}: {e}"))
+}
+
+/// One input: the deep image of the selected part and its header.
+struct Input {
+    image: DeepImage,
+    header: PartHeader,
+}
+
+fn read_input(path: &str, common: &Common, progress: &Progress) -> Result<Input, Failure> {
+    progress.stage(format!("reading {path}"));
+    let bytes = read_file(path)?;
+    let part = read_deep_part_bytes(&bytes, &common.part, common.options.threads)
+        .map_err(in_file(path))?;
+    let header = part.header().clone();
+    let policy = if common.sanitise {
+        ValuePolicy::Sanitise
+    } else {
+        ValuePolicy::Reject
+    };
+    let (image, report) = part.to_image_with(policy).map_err(in_file(path))?;
+    if !report.is_clean() && !common.quiet {
+        eprintln!(
+            "deepcut: {path}: repaired {} alpha, {} NaN colour, {} infinite colour, {} ZBack < Z",
+            report.alpha_clamped,
+            report.colour_nan_zeroed,
+            report.colour_inf_clamped,
+            report.zback_raised
+        );
+    }
+    Ok(Input { image, header })
+}
+
+fn read_inputs(
+    paths: &[String],
+    common: &Common,
+    progress: &Progress,
+) -> Result<Vec<Input>, Failure> {
+    paths
+        .iter()
+        .map(|p| read_input(p, common, progress))
+        .collect()
+}
+
+/// Statistics of an in-memory image (for the state a written file may claim).
+fn image_stats(image: &DeepImage) -> Stats {
+    stats::compute(image.offsets(), image.float("Z"), image.float("ZBack"))
+}
+
+/// Writes a deep result, claiming in `deepImageState` only what its data show.
+fn save_deep(
+    path: &str,
+    image: &DeepImage,
+    display: Option<Window>,
+    common: &Common,
+    progress: &Progress,
+) -> Result<(), Failure> {
+    progress.stage(format!("writing {path}"));
+    let st = image_stats(image);
+    let state = if st.tidy() {
+        Some(DeepImageState::Tidy)
+    } else if st.sorted() {
+        Some(DeepImageState::Sorted)
+    } else {
+        None
+    };
+    let options = WriteOptions {
+        compression: common.compression,
+        display_window: display,
+        deep_image_state: state,
+        threads: common.options.threads,
+    };
+    write_deep(path, image, &options).map_err(in_file(path))
+}
+
+fn save_flat(
+    path: &str,
+    image: &FlatImage,
+    float: bool,
+    progress: &Progress,
+) -> Result<(), Failure> {
+    progress.stage(format!("writing {path}"));
+    let ty = if float {
+        FlatType::Float
+    } else {
+        FlatType::Half
+    };
+    write_flat(path, image, ty).map_err(in_file(path))
+}
+
+fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
+    p.output.clone().ok_or_else(|| {
+        Failure::Usage(format!(
+            "{cmd}: -o OUT.exr is required (see deepcut {cmd} --help)"
+        ))
+    })
+}
+
+fn need_inputs(p: &Parsed, cmd: &str, min: usize, max: usize, what: &str) -> Result<(), Failure> {
+    let n = p.inputs.len();
+    if n < min || n > max {
+        return Err(Failure::Usage(format!(
+            "{cmd}: expected {what}, got {n} (see deepcut {cmd} --help)"
+        )));
+    }
+    Ok(())
+}
+
+/// The one-line summary of a finished command, unless `--quiet`.
+fn done(common: &Common, t: Instant, what: String) {
+    if !common.quiet {
+        println!("{what} in {:.2} s", t.elapsed().as_secs_f64());
+    }
+}
+
+pub fn flatten(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "flatten", 1, 1, "one input file")?;
+    let out = need_output(p, "flatten")?;
+    let t = Instant::now();
+    let progress = Progress::new(p.common.quiet);
+    let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    progress.stage("flattening");
+    let flat = deepcut::flatten(&input.image, &p.common.options)?;
+    save_flat(&out, &flat, p.float, &progress)?;
+    drop(progress);
+    done(
+        &p.common,
+        t,
+        format!(
+            "flattened {} samples into {out}",
+            input.image.total_samples()
+        ),
+    );
+    Ok(())
+}
+
+pub fn merge(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "merge", 2, usize::MAX, "at least two input files")?;
+    let out = need_output(p, "merge")?;
+    let t = Instant::now();
+    let progress = Progress::new(p.common.quiet);
+    let inputs = read_inputs(&p.inputs, &p.common, &progress)?;
+    let images: Vec<&DeepImage> = inputs.iter().map(|i| &i.image).collect();
+    progress.stage(format!("merging {} images", images.len()));
+    let deep = deepcut::merge(&images, &p.common.options)?;
+    let display = Some(inputs[0].header.display_window);
+    save_deep(&out, &deep, display, &p.common, &progress)?;
+    if let Some(flat_path) = &p.flat {
+        progress.stage(format!("merging {} images to flat", images.len()));
+        let flat = deepcut::merge_flat(&images, &p.common.options)?;
+        save_flat(flat_path, &flat, p.float, &progress)?;
+    }
+    drop(progress);
+    let total: usize = images.iter().map(|i| i.total_samples()).sum();
+    done(
+        &p.common,
+        t,
+        format!(
+            "merged {} images ({total} samples) into {out} ({} samples){}",
+            images.len(),
+            deep.total_samples(),
+            p.flat
+                .as_ref()
+                .map(|f| format!(" and {f}"))
+                .unwrap_or_default()
+        ),
+    );
+    Ok(())
+}
+
+pub fn cutout(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "cutout", 1, 1, "one input file")?;
+    if p.by.is_empty() {
+        return Err(Failure::Usage(
+            "cutout: at least one --by HOLDOUT is required (see deepcut cutout --help)".into(),
+        ));
+    }
+    let out = need_output(p, "cutout")?;
+    let t = Instant::now();
+    let progress = Progress::new(p.common.quiet);
+    let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    let holdouts = read_inputs(&p.by, &p.common, &progress)?;
+    let by: Vec<&DeepImage> = holdouts.iter().map(|i| &i.image).collect();
+    progress.stage("cutting out");
+    let flat = deepcut::cutout(&input.image, &by, &p.common.options)?;
+    save_flat(&out, &flat, p.float, &progress)?;
+    if let Some(deep_path) = &p.deep {
+        progress.stage("cutting out (deep)");
+        let deep = deepcut::cutout_deep(&input.image, &by, &p.common.options)?;
+        let display = Some(input.header.display_window);
+        save_deep(deep_path, &deep, display, &p.common, &progress)?;
+    }
+    drop(progress);
+    done(
+        &p.common,
+        t,
+        format!(
+            "cut {} out by {} holdout(s) into {out}{}",
+            p.inputs[0],
+            by.len(),
+            p.deep
+                .as_ref()
+                .map(|f| format!(" and {f}"))
+                .unwrap_or_default()
+        ),
+    );
+    Ok(())
+}
+
+pub fn tidy(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "tidy", 1, 1, "one input file")?;
+    let out = need_output(p, "tidy")?;
+    let t = Instant::now();
+    let progress = Progress::new(p.common.quiet);
+    let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    progress.stage("tidying");
+    let tidy = deepcut::tidy(&input.image, &p.common.options)?;
+    let display = Some(input.header.display_window);
+    save_deep(&out, &tidy, display, &p.common, &progress)?;
+    drop(progress);
+    done(
+        &p.common,
+        t,
+        format!(
+            "tidied {} samples into {out} ({} samples)",
+            input.image.total_samples(),
+            tidy.total_samples()
+        ),
+    );
+    Ok(())
+}
+
+fn type_name(t: SampleType) -> &'static str {
+    match t {
+        SampleType::Uint => "uint",
+        SampleType::Half => "half",
+        SampleType::Float => "float",
+    }
+}
+
+fn compression_name(c: Compression) -> &'static str {
+    match c {
+        Compression::None => "none",
+        Compression::Rle => "rle",
+        Compression::Zips => "zips",
+    }
+}
+
+fn storage_name(s: &Storage) -> String {
+    match s {
+        Storage::DeepScanline => "deepscanline".into(),
+        Storage::DeepTiled(t) => {
+            let levels = match t.levels {
+                LevelMode::One => "",
+                LevelMode::Mip => ", mipmap (level 0 read)",
+                LevelMode::Rip => ", ripmap (level 0 read)",
+            };
+            format!("deeptile {}x{}{levels}", t.x_size, t.y_size)
+        }
+        Storage::Flat => "flat".into(),
+    }
+}
+
+fn window_text(w: &Window) -> String {
+    format!(
+        "({}, {}) - ({}, {}), {} x {}",
+        w.x_min,
+        w.y_min,
+        w.x_max,
+        w.y_max,
+        w.width(),
+        w.height()
+    )
+}
+
+/// Describes one part; the statistics only for deep parts that were decoded.
+fn describe(index: usize, h: &PartHeader, part: Option<&DeepPart>) -> String {
+    let mut s = String::new();
+    let name = h
+        .name
+        .as_deref()
+        .map(|n| format!(" {n:?}"))
+        .unwrap_or_default();
+    s += &format!(
+        "  part {index}{name}: {}, {}\n",
+        storage_name(&h.storage),
+        compression_name(h.compression)
+    );
+    let channels: Vec<String> = h
+        .channels
+        .iter()
+        .map(|c| format!("{} ({})", c.name, type_name(c.sample_type)))
+        .collect();
+    s += &format!("    channels: {}\n", channels.join(", "));
+    s += &format!("    data window: {}\n", window_text(&h.data_window));
+    if h.display_window != h.data_window {
+        s += &format!("    display window: {}\n", window_text(&h.display_window));
+    }
+    let state = match h.deep_image_state {
+        Some(DeepImageState::Messy) => "messy",
+        Some(DeepImageState::Sorted) => "sorted",
+        Some(DeepImageState::NonOverlapping) => "non-overlapping",
+        Some(DeepImageState::Tidy) => "tidy",
+        None => "absent",
+    };
+    let Some(part) = part else {
+        return s;
+    };
+    let float = |n: &str| {
+        part.channels()
+            .iter()
+            .find(|c| c.name == n)
+            .and_then(|c| c.data.as_float())
+    };
+    let st = stats::compute(part.offsets(), float("Z"), float("ZBack"));
+    s += &format!(
+        "    samples: {} total, max {} per pixel, mean {:.3} per pixel over {} pixels\n",
+        st.total,
+        st.max,
+        st.mean(),
+        st.pixels
+    );
+    let share = if st.total == 0 {
+        0.0
+    } else {
+        100.0 * st.volumes as f64 / st.total as f64
+    };
+    s += &format!(
+        "    volume samples (ZBack > Z): {} ({share:.2}%)\n",
+        st.volumes
+    );
+    if st.has_depth {
+        let verdict = if st.tidy() { "yes" } else { "no" };
+        s += &format!(
+            "    tidy: {verdict} ({} pixels unsorted, {} overlapping, {} with coincident Z); deepImageState: {state}\n",
+            st.unsorted, st.overlapping, st.coincident
+        );
+    } else {
+        s += &format!("    tidy: unknown (no Z channel); deepImageState: {state}\n");
+    }
+    s
+}
+
+/// True for a single-part file whose version field has neither the deep nor the multipart flag.
+fn is_flat_file(bytes: &[u8]) -> bool {
+    let magic = [0x76, 0x2f, 0x31, 0x01];
+    bytes.len() >= 8 && bytes[..4] == magic && bytes[5] & 0x18 == 0
+}
+
+/// Describes a flat single-part file through the `exr` crate (deepcut reads deep data only).
+fn describe_flat(path: &str, bytes: &[u8]) -> Result<String, Failure> {
+    let meta = ::exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(|e| Failure::Run(format!("{path}: {e}")))?;
+    let mut s = format!("{path}: {} part(s)\n", meta.headers.len());
+    for (i, h) in meta.headers.iter().enumerate() {
+        let storage = if h.blocks == ::exr::meta::BlockDescription::ScanLines {
+            "scanlineimage"
+        } else {
+            "tiledimage"
+        };
+        let name = h
+            .own_attributes
+            .layer_name
+            .as_ref()
+            .map(|n| format!(" {:?}", n.to_string()))
+            .unwrap_or_default();
+        let compression = match format!("{:?}", h.compression).to_lowercase().as_str() {
+            "uncompressed" => "none".to_string(),
+            "zip1" => "zips".to_string(),
+            "zip16" => "zip".to_string(),
+            other => other.to_string(),
+        };
+        s += &format!("  part {i}{name}: flat {storage}, {compression}\n");
+        let channels: Vec<String> = h
+            .channels
+            .list
+            .iter()
+            .map(|c| {
+                let t = match c.sample_type {
+                    ::exr::meta::attribute::SampleType::U32 => "uint",
+                    ::exr::meta::attribute::SampleType::F16 => "half",
+                    ::exr::meta::attribute::SampleType::F32 => "float",
+                };
+                format!("{} ({t})", c.name)
+            })
+            .collect();
+        s += &format!("    channels: {}\n", channels.join(", "));
+        let d = h.data_window();
+        let w = Window::new(
+            d.position.x(),
+            d.position.y(),
+            d.position.x() + d.size.width() as i32 - 1,
+            d.position.y() + d.size.height() as i32 - 1,
+        );
+        s += &format!("    data window: {}\n", window_text(&w));
+        s += "    no deep samples\n";
+    }
+    Ok(s)
+}
+
+fn info_one(path: &str, common: &Common) -> Result<String, Failure> {
+    let bytes = read_file(path)?;
+    if is_flat_file(&bytes) {
+        return describe_flat(path, &bytes);
+    }
+    let headers = read_headers(&bytes).map_err(in_file(path))?;
+    let threads = common.options.threads;
+    let parts: Vec<DeepPart> = match &common.part {
+        deepcut::exr::PartSelector::FirstDeep => {
+            read_deep_file_bytes(&bytes, threads)
+                .map_err(in_file(path))?
+                .parts
+        }
+        sel => vec![read_deep_part_bytes(&bytes, sel, threads).map_err(in_file(path))?],
+    };
+    let mut s = format!("{path}: {} part(s)\n", headers.len());
+    for (i, h) in headers.iter().enumerate() {
+        let part = parts.iter().find(|p| p.index() == i);
+        let selected =
+            matches!(common.part, deepcut::exr::PartSelector::FirstDeep) || part.is_some();
+        if selected {
+            s += &describe(i, h, part);
+        }
+    }
+    Ok(s)
+}
+
+pub fn info(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "info", 1, usize::MAX, "at least one file")?;
+    let progress = Progress::new(p.common.quiet);
+    let mut failed = None;
+    for path in &p.inputs {
+        progress.stage(format!("reading {path}"));
+        match info_one(path, &p.common) {
+            Ok(s) => print!("{s}"),
+            Err(Failure::Run(m) | Failure::Usage(m)) => {
+                eprintln!("deepcut: {}", m.replace('\n', "; "));
+                failed = Some(m);
+            }
+        }
+    }
+    drop(progress);
+    match failed {
+        // Already reported per file; the caller only needs the exit status.
+        Some(_) => Err(Failure::Run(String::new())),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,181 @@
+//! `deepcut demo`: renders the built-in scene as deep passes, merges them, cuts each element
+//! out by the others and the scene by the holdout, checks the ADD identity, and writes the
+//! passes, results and PNG previews to a folder with a short report.
+
+use crate::args::{Failure, Parsed};
+use crate::preview::write_png;
+use crate::scene;
+use deepcut::exr::{write_deep, write_flat, DeepImageState, FlatType, WriteOptions};
+use deepcut::{cutout, merge, merge_flat, DeepImage, FlatImage, Options, Part};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Largest absolute difference over colour and alpha channels (Z excluded).
+fn gap(sum: &[f32], reference: &FlatImage) -> f32 {
+    let n = reference.channel_names().len();
+    let z = reference.channel_index("Z");
+    sum.iter()
+        .zip(reference.data())
+        .enumerate()
+        .filter(|(i, _)| Some(i % n) != z)
+        .map(|(_, (a, b))| (a - b).abs())
+        .fold(0.0, f32::max)
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Mean of channel `A` over the image.
+fn mean_alpha(img: &FlatImage) -> f64 {
+    let n = img.channel_names().len();
+    let Some(a) = img.channel_index("A") else {
+        return 0.0;
+    };
+    let px = img.data().len() / n.max(1);
+    let sum: f64 = img.data().chunks(n).map(|p| f64::from(p[a])).sum();
+    sum / px.max(1) as f64
+}
+
+/// Files written, for the report.
+struct Written {
+    dir: PathBuf,
+    files: Vec<String>,
+}
+
+impl Written {
+    fn path(&mut self, name: &str) -> PathBuf {
+        self.files.push(name.to_string());
+        self.dir.join(name)
+    }
+
+    fn deep(
+        &mut self,
+        name: &str,
+        img: &DeepImage,
+        tidy: bool,
+        threads: usize,
+    ) -> Result<(), Failure> {
+        let path = self.path(name);
+        let options = WriteOptions {
+            deep_image_state: tidy.then_some(DeepImageState::Tidy),
+            threads,
+            ..WriteOptions::default()
+        };
+        write_deep(&path, img, &options).map_err(|e| at(&path, e))
+    }
+
+    fn flat(&mut self, name: &str, img: &FlatImage) -> Result<(), Failure> {
+        let path = self.path(&format!("{name}.exr"));
+        write_flat(&path, img, FlatType::Half).map_err(|e| at(&path, e))?;
+        let png = self.path(&format!("{name}.png"));
+        write_png(&png, img)
+    }
+}
+
+fn at(path: &Path, e: deepcut::Error) -> Failure {
+    Failure::Run(format!("{}: {e}", path.display()))
+}
+
+pub fn demo(p: &Parsed) -> Result<(), Failure> {
+    if !p.inputs.is_empty() {
+        return Err(Failure::Usage(format!(
+            "demo: unexpected argument {} (see deepcut demo --help)",
+            p.inputs[0]
+        )));
+    }
+    let size = p.size.unwrap_or(512);
+    let dir = PathBuf::from(p.out_dir.as_deref().unwrap_or("deepcut-demo"));
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::Run(format!("{}: {e}", dir.display())))?;
+    let options = Options {
+        threads: p.common.options.threads,
+        ..Options::default()
+    };
+    let threads = options.threads;
+    let mut out = Written {
+        dir: dir.clone(),
+        files: Vec::new(),
+    };
+
+    let t = Instant::now();
+    let passes = scene::render(size)?;
+    println!(
+        "rendered {} passes at {size}x{size} in {:.1} ms",
+        passes.len(),
+        ms(t)
+    );
+    for (name, img, holdout) in &passes {
+        let volumes = if img.has_volumes() { "  (volumes)" } else { "" };
+        let role = if *holdout { "  (holdout)" } else { "" };
+        println!(
+            "  {name:<10} {:>9} samples{volumes}{role}",
+            img.total_samples()
+        );
+    }
+    let elements: Vec<_> = passes.iter().filter(|p| !p.2).collect();
+    let holdouts: Vec<_> = passes.iter().filter(|p| p.2).map(|p| &p.1).collect();
+    let element_images: Vec<&DeepImage> = elements.iter().map(|p| &p.1).collect();
+
+    let t = Instant::now();
+    let deep = merge(&element_images, &options)?;
+    println!(
+        "merge (deep)                {:>9.2} ms  {} samples",
+        ms(t),
+        deep.total_samples()
+    );
+    let t = Instant::now();
+    let flat = merge_flat(&element_images, &options)?;
+    println!("merge (flat)                {:>9.2} ms", ms(t));
+
+    // Cut every element by the other elements: the cutouts ADD up to the merge.
+    let t = Instant::now();
+    let mut sum = vec![0.0f32; flat.data().len()];
+    let mut cutouts = Vec::new();
+    for (i, e) in element_images.iter().enumerate() {
+        let others: Vec<&DeepImage> = element_images
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .map(|(_, o)| *o)
+            .collect();
+        let c = cutout(e, &others, &options)?;
+        sum.iter_mut().zip(c.data()).for_each(|(s, v)| *s += v);
+        cutouts.push((elements[i].0, c));
+    }
+    println!("cutouts of each by the rest {:>9.2} ms", ms(t));
+    let add_error = gap(&sum, &flat);
+
+    // The whole scene with the holdout object cut out of it.
+    let t = Instant::now();
+    let mut inputs: Vec<_> = element_images.iter().map(|e| (*e, Part::Element)).collect();
+    inputs.extend(holdouts.iter().map(|h| (*h, Part::Holdout)));
+    let held = deepcut::ops::composite_flat(&inputs, &options)?;
+    println!(
+        "scene cut by the holdout    {:>9.2} ms  mean alpha {:.4} (uncut {:.4})",
+        ms(t),
+        mean_alpha(&held),
+        mean_alpha(&flat)
+    );
+    println!("ADD identity: max |sum of cutouts - merge| = {add_error:.3e}");
+
+    let t = Instant::now();
+    for (name, img, _) in &passes {
+        out.deep(&format!("{name}.exr"), img, false, threads)?;
+    }
+    out.deep("merge.exr", &deep, true, threads)?;
+    out.flat("merge-flat", &flat)?;
+    for (name, c) in &cutouts {
+        out.flat(&format!("cutout-{name}"), c)?;
+    }
+    out.flat("scene-cut-by-holdout", &held)?;
+    println!(
+        "wrote {} files to {} in {:.1} ms:",
+        out.files.len(),
+        dir.display(),
+        ms(t)
+    );
+    for f in &out.files {
+        println!("  {f}");
+    }
+    Ok(())
+}
