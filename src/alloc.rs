@@ -31,8 +31,8 @@ fn check<T>(len: usize) -> Result<()> {
     Ok(())
 }
 
-/// A vector of `len` copies of `value`, or an error if the memory cannot be had.
-pub(crate) fn filled<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
+/// An empty vector with room for `len` elements, or an error if the memory cannot be had.
+pub(crate) fn with_capacity<T>(len: usize) -> Result<Vec<T>> {
     check::<T>(len)?;
     let mut v = Vec::new();
     v.try_reserve_exact(len).map_err(|_| {
@@ -44,22 +44,12 @@ pub(crate) fn filled<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
             ),
         )
     })?;
-    v.resize(len, value);
     Ok(v)
 }
 
-/// An empty vector with room for `len` elements, or an error.
-pub(crate) fn with_capacity<T>(len: usize) -> Result<Vec<T>> {
-    check::<T>(len)?;
-    let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| {
-        Error::new(
-            ErrorKind::OutOfMemory,
-            format!(
-                "cannot reserve {len} elements of {} bytes",
-                std::mem::size_of::<T>()
-            ),
-        )
-    })?;
+/// A vector of `len` copies of `value`, or an error if the memory cannot be had.
+pub(crate) fn filled<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
+    let mut v = with_capacity(len)?;
+    v.resize(len, value);
     Ok(v)
 }
