@@ -3,6 +3,7 @@
 find_package(GTest REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 include(GoogleTest)
 
 # Debian 12's OpenImageIO package names /usr/include/opencv4 in its targets without depending
@@ -32,14 +33,17 @@ add_executable(deepcut_cpp_tests
   flatten_peers_test.cpp
   composited_test.cpp
   cutout_test.cpp
-  volumes_test.cpp)
+  volumes_test.cpp
+  vectors.cpp
+  conformance_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.
 target_compile_definitions(deepcut_cpp_tests PRIVATE
   "DEEPCUT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 target_link_libraries(deepcut_cpp_tests PRIVATE
-  deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main)
+  deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main
+  nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # --- the installed package ------------------------------------------------------------------

@@ -22,7 +22,7 @@ START=$SECONDS
 step() { printf '\n===== %s [%ss] =====\n' "$*" "$((SECONDS - START))"; }
 
 step "System packages"
-PACKAGES=(libopenexr-dev libopenimageio-dev openimageio-tools libgtest-dev cmake pkg-config g++)
+PACKAGES=(libopenexr-dev libopenimageio-dev openimageio-tools libgtest-dev nlohmann-json3-dev cmake pkg-config g++)
 if command -v dpkg >/dev/null 2>&1; then
   MISSING=()
   for p in "${PACKAGES[@]}"; do
