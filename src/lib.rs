@@ -24,6 +24,7 @@ pub mod ops;
 pub mod options;
 mod parallel;
 mod plan;
+pub mod render;
 mod sweep;
 pub mod validate;
 pub mod window;
