@@ -298,6 +298,11 @@ typedef uint32_t DeepcutCompression;
 #endif // __cplusplus
 
 /**
+ * A streaming compositor. Unlike images it is mutable: one thread at a time may use it.
+ */
+typedef struct DeepcutCompositor DeepcutCompositor;
+
+/**
  * An immutable flat image.
  */
 typedef struct DeepcutFlat DeepcutFlat;
@@ -764,6 +769,73 @@ enum DeepcutStatus deepcut_composite_deep_bounded(const struct DeepcutImage *con
                                                   const struct DeepcutOptions *opts,
                                                   struct DeepcutImage **out,
                                                   double *bound);
+
+/**
+ * Makes a compositor for `width`×`height` pixels of `subpixels`² subpixels with the named
+ * premultiplied colour channels. `unsorted` ≠ 0: fragments may come in any order (they are
+ * kept and sorted at the end); `record` ≠ 0: keep every fragment for
+ * `deepcut_compositor_finish_deep`.
+ *
+ * # Safety
+ * `colour_names` holds `colour_count` NUL-terminated strings; `out` is writable.
+ */
+enum DeepcutStatus deepcut_compositor_new(uint32_t width,
+                                          uint32_t height,
+                                          uint32_t subpixels,
+                                          const char *const *colour_names,
+                                          size_t colour_count,
+                                          uint32_t unsorted,
+                                          uint32_t record,
+                                          struct DeepcutCompositor **out);
+
+/**
+ * Adds a fragment at subpixel (`sx`, `sy`) of pixel (`x`, `y`): depth, `colour_count`
+ * premultiplied colours, `alpha_count` alphas (1: mono, 3: R, G, B), and `cutout` ≠ 0 for a
+ * fragment that only holds out.
+ *
+ * # Safety
+ * `compositor` is live; `colour` and `alpha` hold their counts.
+ */
+enum DeepcutStatus deepcut_compositor_add(struct DeepcutCompositor *compositor,
+                                          uint32_t x,
+                                          uint32_t y,
+                                          uint32_t sx,
+                                          uint32_t sy,
+                                          float z,
+                                          const float *colour,
+                                          size_t colour_count,
+                                          const float *alpha,
+                                          size_t alpha_count,
+                                          uint32_t cutout);
+
+/**
+ * Finishes into a flat image (colours, `A`, `AR`, `AG`, `AB`); the compositor stays usable
+ * for `deepcut_compositor_finish_deep`.
+ *
+ * # Safety
+ * `compositor` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_compositor_finish(struct DeepcutCompositor *compositor,
+                                             struct DeepcutFlat **out);
+
+/**
+ * The recorded fragments as deep images at subpixel resolution: the elements and the
+ * holdouts, so the cutout can be redone with `deepcut_cutout` (needs `record`).
+ *
+ * # Safety
+ * `compositor` is live; `elements` and `holdouts` are writable.
+ */
+enum DeepcutStatus deepcut_compositor_finish_deep(const struct DeepcutCompositor *compositor,
+                                                  struct DeepcutImage **elements,
+                                                  struct DeepcutImage **holdouts);
+
+/**
+ * Frees a compositor; NULL is a no-op.
+ *
+ * # Safety
+ * `compositor` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_compositor_free(struct DeepcutCompositor *compositor);
 
 /**
  * The message of this thread's latest failed call, or "" after a successful one. The pointer

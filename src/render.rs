@@ -216,10 +216,12 @@ impl Compositor {
             let mut kept = std::mem::take(&mut self.kept);
             for (i, frags) in kept.iter_mut().enumerate() {
                 frags.sort_by(|a, b| a.z.total_cmp(&b.z));
+                let pool = std::mem::take(&mut self.pool);
                 for f in frags.iter() {
-                    let colour = self.pool[f.colour..f.colour + self.colours.len()].to_vec();
-                    self.composite(i, f.alpha, f.cutout, &colour);
+                    let colour = &pool[f.colour..f.colour + self.colours.len()];
+                    self.composite(i, f.alpha, f.cutout, colour);
                 }
+                self.pool = pool;
             }
             self.kept = kept;
             self.arrival = Arrival::FrontToBack;
@@ -231,9 +233,10 @@ impl Compositor {
         let s = self.subpixels;
         let share = 1.0 / (s * s) as f64;
         let mut data = crate::alloc::filled(self.width * self.height * nch, 0.0f32)?;
+        let mut acc = vec![0.0f64; nch];
         for y in 0..self.height {
             for x in 0..self.width {
-                let mut acc = vec![0.0f64; nch];
+                acc.iter_mut().for_each(|a| *a = 0.0);
                 for sy in 0..s {
                     for sx in 0..s {
                         let sp = &self.state[((y * s + sy) * self.width * s) + x * s + sx];

@@ -12,6 +12,7 @@ mod files;
 mod flat;
 mod image;
 mod ops;
+mod render;
 mod status;
 mod types;
 
@@ -19,6 +20,7 @@ pub use files::*;
 pub use flat::*;
 pub use image::*;
 pub use ops::*;
+pub use render::*;
 pub use status::*;
 pub use types::*;
 
