@@ -48,6 +48,12 @@ target_link_libraries(deepcut_cpp_tests PRIVATE
   nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
+add_executable(bench_io bench_io.cpp)
+target_compile_features(bench_io PRIVATE cxx_std_17)
+target_compile_options(bench_io PRIVATE -Wall -Wextra)
+target_link_libraries(bench_io PRIVATE deepcut::deepcut OpenEXR::OpenEXR)
+
 # --- the installed package ------------------------------------------------------------------
 set(DEEPCUT_TEST_PREFIX "${PROJECT_BINARY_DIR}/test-install")
 add_test(NAME install.prefix
