@@ -25,6 +25,7 @@ pub mod options;
 mod parallel;
 mod plan;
 pub mod render;
+pub mod shadow;
 mod sweep;
 pub mod validate;
 pub mod window;

@@ -472,6 +472,36 @@ impl<'a> Sweep<'a> {
         });
     }
 
+    /// The transmittance of pixel (`x`, `y`) at `depth`, per lane: `1 - v(depth)` with
+    /// everything beyond `depth` discarded (seed §1) and points at `depth` kept; a volume
+    /// that straddles `depth` counts up to it. This is a deep shadow map's lookup.
+    pub fn transmittance_at(
+        &self,
+        x: i32,
+        y: i32,
+        depth: f32,
+        scratch: &mut Scratch,
+    ) -> [f64; LANES] {
+        self.gather(x, y, scratch);
+        let mut front = [1.0f64; LANES];
+        let lanes = self.plan.lanes;
+        self.walk(scratch, |s, ev| {
+            let ev = match ev {
+                Event::Points(z) if z <= depth => ev,
+                Event::Span(a, b) if a < depth => Event::Span(a, b.min(depth)),
+                _ => return,
+            };
+            let g = self.evaluate(s, ev);
+            for (f, t) in front.iter_mut().zip(&g.trans).take(lanes) {
+                *f *= t;
+            }
+        });
+        if lanes == 1 {
+            front = [front[0]; LANES];
+        }
+        front
+    }
+
     /// Alphas, colour scales and weights of the current event's members, and what they add.
     fn evaluate<'s>(&self, s: &'s mut Scratch, ev: Event) -> Group<'s> {
         if let (Event::Span(from, to), Model::Exponential, true) =
