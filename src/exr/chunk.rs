@@ -19,6 +19,8 @@ pub(crate) struct ChunkRef {
     pub y0: usize,
     pub width: usize,
     pub height: usize,
+    /// Pixels of a whole chunk (a full tile), which an uncompressed count table may hold.
+    pub full_pixels: usize,
 }
 
 /// Where a chunk should be, as the offset table says, and what it must claim to be.
@@ -30,6 +32,8 @@ pub(crate) struct Expected {
     pub y0: usize,
     pub width: usize,
     pub height: usize,
+    /// Pixels of a whole chunk of this part (the tile size, or one scanline).
+    pub full_pixels: usize,
 }
 
 /// Largest blob size OpenEXR accepts.
@@ -101,6 +105,7 @@ pub(crate) fn locate(
         y0: want.y0,
         width: want.width,
         height: want.height,
+        full_pixels: want.full_pixels,
     })
 }
 
@@ -130,10 +135,20 @@ pub(crate) fn decode_counts(
 ) -> Result<u64> {
     let (at, bytes_per_sample) = (chunk.x0, part.bytes_per_sample);
     s.raw.clear();
-    s.raw.resize(chunk.width * chunk.height * 4, 0);
+    let needed = chunk.width * chunk.height * 4;
+    s.raw.resize(needed, 0);
+    let mut table = &part.bytes[chunk.table.clone()];
+    // OpenEXR stores an uncompressed partial tile's count table at the full tile's size, its
+    // own rows first: read those.
+    if part.compression == Compression::None
+        && table.len() > needed
+        && table.len() <= chunk.full_pixels * 4
+    {
+        table = &table[..needed];
+    }
     unpack(
         part.compression,
-        &part.bytes[chunk.table.clone()],
+        table,
         &mut s.raw,
         &mut s.tmp,
         "a sample-count table",

@@ -221,6 +221,7 @@ fn locate_chunks(
                     y0: row,
                     width,
                     height: 1,
+                    full_pixels: width,
                 };
                 bands.push(vec![locate(bytes, offset, want, h.compression)?]);
             }
@@ -243,6 +244,7 @@ fn locate_chunks(
                         y0,
                         width: tw.min(width - x0),
                         height: th.min(height - y0),
+                        full_pixels: tw.saturating_mul(th),
                     };
                     band.push(locate(bytes, offset, want, h.compression)?);
                 }
