@@ -206,6 +206,45 @@ proptest! {
     }
 
     #[test]
+    fn deep_cutouts_add_up_to_the_merge_at_every_depth(a in pixels(), b in pixels(), zc in 0.0f32..8.0) {
+        // The accumulated functions at depth zc are the flatten of what lies at or in front
+        // of zc (seed §1). The deep cutouts' functions add up to the merge's there too.
+        let o = Options::default();
+        let (ia, ib) = (img(&a), img(&b));
+        let cut_ab = cutout_deep(&ia, &[&ib], &o).unwrap();
+        let cut_ba = cutout_deep(&ib, &[&ia], &o).unwrap();
+        let front = |p: &[Vec<S>]| -> Vec<Vec<S>> {
+            p.iter().map(|px| px.iter().filter(|s| s.z <= zc).copied().collect()).collect()
+        };
+        let merged = merge_flat(&[&img(&front(&a)), &img(&front(&b))], &o).unwrap();
+        let parts = [&cut_ab, &cut_ba].map(|d| {
+            let px: Vec<Vec<S>> = (0..W * H)
+                .map(|p| {
+                    let (x, y) = (p % W, p / W);
+                    let r = d.samples_at(x, y);
+                    let ch = |n: &str| d.float(n).unwrap()[r.clone()].to_vec();
+                    let (z, al, rr, g, bb) = (ch("Z"), ch("A"), ch("R"), ch("G"), ch("B"));
+                    (0..z.len())
+                        .map(|i| S { z: z[i], a: al[i], rgb: [rr[i], g[i], bb[i]] })
+                        .filter(|s| s.z <= zc)
+                        .collect()
+                })
+                .collect();
+            flatten(&img(&px), &o).unwrap()
+        });
+        for y in 0..H {
+            for x in 0..W {
+                for ch in ["R", "G", "B", "A"] {
+                    let sum = parts[0].value(x, y, ch).unwrap() + parts[1].value(x, y, ch).unwrap();
+                    let want = merged.value(x, y, ch).unwrap();
+                    // Stored f32 samples re-flattened (≤ 10 of values ≤ 2): 1e-5.
+                    prop_assert!((sum - want).abs() <= 1e-5, "{ch} at {zc}: {sum} vs {want}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn thread_count_does_not_change_a_bit(a in pixels(), b in pixels()) {
         let (a, b) = (img(&a), img(&b));
         let one = Options { threads: 1, ..Options::default() };
