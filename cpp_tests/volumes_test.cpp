@@ -1,5 +1,5 @@
 // Volume samples (ZBack > Z) under the default exponential model, through the C++ API, on the
-// case OpenEXR's CompositeDeepScanLine gets wrong (design/peers.md): a red volume [1, 3) and a
+// case OpenEXR's CompositeDeepScanLine gets wrong: a red volume [1, 3) and a
 // green volume [2, 4), each alpha .5, in two images.
 #include <deepcut.hpp>
 

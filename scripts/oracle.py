@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent 50-digit reference for single-pixel deep composites, written from the definitions
-(semantics.md §1-3) by numerical integration, so deepcut can be checked against it.
+(the accumulated-function definitions) by numerical integration, so deepcut can be checked against it.
 
 Writes tests/vectors/conformance.json; `--check` regenerates it in memory and exits 1 if the
 checked-in file differs.

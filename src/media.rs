@@ -1,6 +1,6 @@
 //! Running sums over the open exponential volumes of a pixel: total optical density per alpha
 //! lane (all layers, and elements only) and emitted colour per channel. Opening or closing a
-//! volume is O(1), so a span costs O(1) however many volumes overlap (architecture note).
+//! volume is O(1), so a span costs O(1) however many volumes overlap.
 //! Sums are compensated so removals do not leave drift behind; they restart at exactly zero
 //! whenever nothing is open.
 

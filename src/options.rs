@@ -1,6 +1,6 @@
 //! Options every operation takes: volume model, coincidence policy, flattened depth, threads.
 
-/// How the accumulated functions rise inside a volume sample (semantics §2).
+/// How the accumulated functions rise inside a volume sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Model {
     /// Beer–Lambert, constant density: OpenEXR's interpretation; what files assume.
@@ -10,7 +10,7 @@ pub enum Model {
     Linear,
 }
 
-/// How a group of samples at exactly the same depth is composited (semantics §3.5).
+/// How a group of samples at exactly the same depth is composited.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Coincidence {
     /// The symmetric policy of the chosen model: `Midpoint` for linear, `Log` for exponential.

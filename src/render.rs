@@ -1,8 +1,8 @@
 //! Cutouts generated during rendering (seed §6): a streaming compositor for renderers.
 //! Fragments arrive per subpixel, front to back (or in any order, sorted at the end), each
-//! with premultiplied colour, mono or coloured alpha and a cutout flag. Accumulation is exact
-//! (semantics §3.3): every fragment, element or cutout, attenuates what is behind it, and an
-//! element is seen through all of them, `weight = Π (1 - α)` over the fragments in front —
+//! with premultiplied colour, mono or coloured alpha and a cutout flag. Accumulation is exact:
+//! every fragment, element or cutout, attenuates what is behind it, and an element is seen
+//! through all of them, `weight = Π (1 - α)` over the fragments in front —
 //! not the seed's literal loop, which is wrong for three or more layers. Subpixels are box
 //! filtered to pixels. The result agrees with the deep path: the fragments, recorded as
 //! deep images of elements and holdouts, cut out by [`crate::cutout`], give the same pixels.

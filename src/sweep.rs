@@ -1,4 +1,4 @@
-//! The one engine behind every operation (see the architecture note): per pixel, gather the
+//! The one engine behind every operation: per pixel, gather the
 //! samples of every input, sort them front to back, and walk the groups of coincident samples
 //! keeping the transmittance in front. Consumers (flat and deep outputs) see each group's
 //! combined alpha, transmittance, and what its elements add; holdouts only attenuate.

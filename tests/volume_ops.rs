@@ -24,7 +24,7 @@ fn model(m: Model) -> Options {
 
 #[test]
 fn partially_overlapping_exponential_volumes() {
-    // Red [1,3] α=.5 R=.5, green [2,4] α=.5 G=.5 (design/peers.md: R .4697 G .2803).
+    // Red [1,3] α=.5 R=.5, green [2,4] α=.5 G=.5 (OpenEXR CompositeDeepScanLine gives R .5000 G .2500).
     // σ = ln2/2 each. [1,2]: red alone, piece alpha 1-√.5, R += .5·(1-√.5)/.5.
     // [2,3]: both, density ln2, span alpha .5, each takes half: R += √.5·.25, G += √.5·.25.
     // [3,4]: green alone from T = √.5·.5: G += √.5·.5·(1-√.5).
@@ -59,7 +59,7 @@ fn partially_overlapping_linear_volumes() {
 
 #[test]
 fn an_opaque_point_inside_a_volume() {
-    // Red [0,10] α=.9 R=.9 and an opaque green point at 5 (peers.md: R .6838 G .3162).
+    // Red [0,10] α=.9 R=.9 and an opaque green point at 5 (OpenEXR gives R .900 G .100).
     // Exponential: R = 1 - .1^½, G = .1^½. Linear: R = .9·.5 = .45, G = 1 - .45.
     let red = volume_pixel(&[v(0.0, 10.0, 0.9, 0.9, 0.0, 0.0)]);
     let green = volume_pixel(&[v(5.0, 5.0, 1.0, 0.0, 1.0, 0.0)]);

@@ -135,7 +135,7 @@ proptest! {
     fn exponential_merge_is_associative(a in pixels(), b in pixels(), c in pixels()) {
         // Exact in arithmetic except where two or more opaque samples start at one depth (an
         // opaque exponential volume is opaque at its front face): their colours average,
-        // which is not associative (semantics §4), so the check skips those pixels.
+        // which is not associative (documented), so the check skips those pixels.
         let o = model(Model::Exponential);
         let (a, b, c) = (img(&a), img(&b), img(&c));
         let left = flatten(&merge(&[&merge(&[&a, &b], &o).unwrap(), &c], &o).unwrap(), &o).unwrap();

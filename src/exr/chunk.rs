@@ -1,5 +1,5 @@
 //! Deep chunks: locating them through the offset table, checking their sizes against the file,
-//! and decoding a chunk's sample-count table and sample data (exr-format.md, chunks).
+//! and decoding a chunk's sample-count table and sample data (OpenEXR deep chunk layout).
 
 use super::bytes::{format_error, Cursor};
 use super::compression::{unpack, Compression};

@@ -7,7 +7,7 @@ use crate::channel::SampleType;
 use crate::error::{Error, Result};
 use crate::window::Window;
 
-/// File version word flags (exr-format.md, Header).
+/// File version word flags (OpenEXR file layout).
 pub(crate) const FLAG_TILED: u32 = 0x200;
 pub(crate) const FLAG_LONG_NAMES: u32 = 0x400;
 pub(crate) const FLAG_DEEP: u32 = 0x800;

@@ -1,4 +1,4 @@
-//! Weights of a group of samples at one depth (semantics §3.5, §4).
+//! Weights of a group of samples at one depth (coincident steps as thin layers; OpenEXR merge).
 //!
 //! A weight `ŵ_j` multiplies member j's premultiplied colour and alpha; the group then adds
 //! `T · Σ ŵ_j c_j` to the pixel, where `T` is the transmittance in front of the group. Every

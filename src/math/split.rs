@@ -1,5 +1,6 @@
-//! Pieces of a volume sample (semantics §2, §4): the alpha of the part of a volume between two
-//! depths, relative to what of the same sample lies in front of it, and the scale of its colour.
+//! Pieces of a volume sample (OpenEXR's exponential model, the seed's linear one): the alpha
+//! of the part of a volume between two depths, relative to what of the same sample lies in
+//! front of it, and the scale of its colour.
 //! Everything is in span-local coordinates (offsets and widths in depth units), never in
 //! absolute depth, so thin spans far from the camera keep their digits.
 
