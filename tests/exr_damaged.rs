@@ -19,6 +19,10 @@ fn data_dir() -> Option<PathBuf> {
     }
 }
 
+/// Damaged files that OpenEXR itself reads without error (checked with DeepTiledInputPart
+/// reading every tile): deepcut may read them as deep files too, but not as images.
+const READ_BY_OPENEXR: &[&str] = &["imf_test_deep_tile_file_fuzz_broken_exr"];
+
 #[test]
 fn damaged_files_are_refused_quickly_without_panics() {
     let Some(dir) = data_dir() else { return };
@@ -47,6 +51,11 @@ fn damaged_files_are_refused_quickly_without_panics() {
             Err(_) => failures.push(format!("{name}: panicked")),
             Ok((file, image, _headers)) => match (&file, &image) {
                 (Err(a), Err(b)) => println!("{name}: {:?}: {a} / {b}", a.kind()),
+                // OpenEXR 3.1.5 reads this one whole (its uncompressed partial tiles store
+                // count tables at the full tile size); it is refused as an image (no Z).
+                (Ok(()), Err(b)) if READ_BY_OPENEXR.contains(&name.as_str()) => {
+                    println!("{name}: read as a deep file, as OpenEXR does; as an image: {b}")
+                }
                 _ => failures.push(format!("{name}: accepted ({file:?}, {image:?})")),
             },
         }
