@@ -2,6 +2,9 @@
 //! back through `deepcut::exr`, bad input refused with one line and the right exit code, and
 //! the demo's files and report.
 
+mod common;
+
+use common::data::data_dir;
 use deepcut::exr::{read_deep, PartSelector};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -9,13 +12,6 @@ use std::process::{Command, Output};
 const BIN: &str = env!("CARGO_BIN_EXE_deepcut");
 
 /// The shared data folder: `$DEEPCUT_DATA` or `<repo>/../shared/data`, if present.
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEEPCUT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    dir.is_dir().then_some(dir)
-}
-
 fn data_or_skip(test: &str) -> Option<PathBuf> {
     let d = data_dir();
     if d.is_none() {

@@ -2,19 +2,15 @@
 //! real files, on the pixels where the semantics agree: point samples, stored sorted, no two
 //! at the same depth (OIIO composites in stored order and assumes tidy input).
 
+mod common;
+
+use common::data::data_dir;
 use deepcut::exr::{read_deep, PartSelector};
 use deepcut::DeepImage;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_deepcut");
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEEPCUT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    dir.is_dir().then_some(dir)
-}
 
 /// The shared data and a working `oiiotool`, or a skip line saying which is missing.
 fn setup(test: &str) -> Option<PathBuf> {

@@ -1,23 +1,11 @@
 //! Hostile files: every file of openexr-images/Damaged is refused with an error, quickly,
 //! under a low memory limit, and never panics.
 
+mod common;
+
+use common::data::data_dir;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEEPCUT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!(
-            "test data not found at {} (set DEEPCUT_DATA): skipped",
-            dir.display()
-        );
-        None
-    }
-}
 
 /// Damaged files that OpenEXR itself reads without error (checked with DeepTiledInputPart
 /// reading every tile): deepcut may read them as deep files too, but not as images.

@@ -1,26 +1,14 @@
 //! Deep EXR reading and round trips on real files that deepcut did not write.
 
+mod common;
+
+use common::data::data_dir;
 use deepcut::exr::{
     read_deep_file_bytes, read_deep_part_bytes, write_deep_part_to_vec, write_deep_to_vec,
     Compression, DeepPart, PartSelector, Storage, WriteOptions,
 };
 use deepcut::{ChannelData, ErrorKind, SampleType};
 use std::path::PathBuf;
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("DEEPCUT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!(
-            "test data not found at {} (set DEEPCUT_DATA): skipped",
-            dir.display()
-        );
-        None
-    }
-}
 
 /// The deep files of the data set, with the folder they come from.
 fn deep_files(dir: &std::path::Path) -> Vec<PathBuf> {
