@@ -5,6 +5,7 @@
 mod common;
 
 use common::data::data_dir;
+use common::tmp::Tmp;
 use deepcut::exr::{read_deep, PartSelector};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -18,28 +19,6 @@ fn data_or_skip(test: &str) -> Option<PathBuf> {
         println!("skipped {test}: shared data not found (set DEEPCUT_DATA)");
     }
     d
-}
-
-/// A temporary folder removed when dropped.
-struct Tmp(PathBuf);
-
-impl Tmp {
-    fn new(tag: &str) -> Tmp {
-        let p = std::env::temp_dir().join(format!("deepcut-cli-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        Tmp(p)
-    }
-
-    fn file(&self, name: &str) -> String {
-        self.0.join(name).to_string_lossy().into_owned()
-    }
-}
-
-impl Drop for Tmp {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 fn run<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {

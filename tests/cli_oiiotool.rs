@@ -5,6 +5,7 @@
 mod common;
 
 use common::data::data_dir;
+use common::tmp::Tmp;
 use deepcut::exr::{read_deep, PartSelector};
 use deepcut::DeepImage;
 use std::path::{Path, PathBuf};
@@ -24,27 +25,6 @@ fn setup(test: &str) -> Option<PathBuf> {
             println!("skipped {test}: oiiotool not found (Debian: openimageio-tools)");
             None
         }
-    }
-}
-
-struct Tmp(PathBuf);
-
-impl Tmp {
-    fn new(tag: &str) -> Tmp {
-        let p = std::env::temp_dir().join(format!("deepcut-oiio-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        Tmp(p)
-    }
-
-    fn file(&self, name: &str) -> String {
-        self.0.join(name).to_string_lossy().into_owned()
-    }
-}
-
-impl Drop for Tmp {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
     }
 }
 

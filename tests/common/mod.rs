@@ -3,6 +3,7 @@
 
 pub mod data;
 pub mod oracle;
+pub mod tmp;
 pub mod volumes;
 
 use deepcut::{Channel, DeepImage, Window};
