@@ -8,6 +8,7 @@
 //! - [`options`]: volume model, coincidence policy, flattened depth, threads;
 //! - [`math`]: the formulas (coincident-group weights);
 //! - [`ops`]: flatten, merge, cutout, tidy;
+//! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - `sweep`, `plan`, `parallel`: the engine behind every operation;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
@@ -24,6 +25,7 @@ pub mod ops;
 pub mod options;
 mod parallel;
 mod plan;
+pub mod reduction;
 pub mod render;
 pub mod shadow;
 mod sweep;
@@ -38,5 +40,6 @@ pub use image::DeepImage;
 pub use ops::{cutout, cutout_deep, flatten, merge, merge_flat, tidy};
 pub use options::{Coincidence, DepthMode, Model, Options};
 pub use plan::Part;
+pub use reduction::Reduction;
 pub use validate::{Report, ValuePolicy};
 pub use window::Window;

@@ -291,3 +291,26 @@ impl From<Report> for DeepcutReport {
         }
     }
 }
+
+/// What an approximating operation (compress, cull, drop, consolidate) saved and cost.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DeepcutReduction {
+    /// Samples in the input.
+    pub samples_in: u64,
+    /// Samples in the output.
+    pub samples_out: u64,
+    /// Largest absolute error introduced (see each operation for the function it is
+    /// measured on).
+    pub max_error: f64,
+}
+
+impl From<crate::reduction::Reduction> for DeepcutReduction {
+    fn from(r: crate::reduction::Reduction) -> Self {
+        DeepcutReduction {
+            samples_in: r.samples_in,
+            samples_out: r.samples_out,
+            max_error: r.max_error,
+        }
+    }
+}
