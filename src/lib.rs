@@ -9,12 +9,14 @@
 //! - [`math`]: the formulas (coincident-group weights);
 //! - [`ops`]: flatten, merge, cutout, tidy;
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
+//! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
 //! - `sweep`, `plan`, `parallel`: the engine behind every operation;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
 mod alloc;
 pub mod capi;
 pub mod channel;
+mod compress;
 pub mod error;
 pub mod exr;
 pub mod flat;
@@ -34,6 +36,7 @@ pub mod window;
 
 pub use alloc::{memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
 pub use channel::{Channel, ChannelData, SampleType};
+pub use compress::compress;
 pub use error::{Error, ErrorKind, Result};
 pub use flat::FlatImage;
 pub use image::DeepImage;

@@ -1,0 +1,289 @@
+//! Error-bounded compression of deep pixels: a one-pass piecewise-linear fit of every pixel's
+//! accumulated functions (after Lokovic and Veach's deep shadow maps), written back as samples
+//! of the **linear** model. The output is sorted and non-overlapping, volumes for ramps and
+//! `Z == ZBack` points for steps, and is meant to be read with [`Model::Linear`].
+//!
+//! The guarantee, at every f32 depth: each alpha lane is within `tolerance` of the input's
+//! accumulated alpha (under the caller's model and coincidence policy), and each colour (and
+//! other float) channel within `tolerance · max(1, max_z |C(z)|)` of its accumulated
+//! premultiplied colour: relative for HDR colour, where f32 could not hold an absolute bound,
+//! absolute for colour at most 1. The reported [`Reduction::max_error`] is in these units: the
+//! largest, over pixels, of the verified f32 error plus the chord bound of densified
+//! exponential pieces plus the interior bound of overlapping linear volumes.
+//!
+//! UINT channels keep, for each output sample, the ids of the input sample seen most (largest
+//! visible alpha) among those it replaces.
+
+mod fit;
+mod polyline;
+mod samples;
+
+use crate::channel::Channel;
+use crate::error::{Error, Result};
+use crate::image::DeepImage;
+use crate::options::{Model, Options};
+use crate::parallel;
+use crate::plan::Part;
+use crate::reduction::Reduction;
+use crate::sweep::{Scratch, Sweep};
+use fit::Fit;
+use polyline::{Polyline, Rises, Shape};
+use samples::{max_gap, Samples};
+
+/// Each retry fits with a quarter of the previous tolerance; after the last, every vertex is
+/// kept.
+const RETRIES: u32 = 3;
+
+/// Per-thread working memory.
+#[derive(Default)]
+struct Work {
+    sweep: Scratch,
+    rises: Rises,
+    poly: Polyline,
+    fit: Fit,
+    samples: Samples,
+    tol: Vec<f64>,
+    scale: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+/// One row of output, sample-interleaved.
+#[derive(Default)]
+struct Row {
+    counts: Vec<usize>,
+    z: Vec<f32>,
+    zback: Vec<f32>,
+    alpha: Vec<f32>,
+    colour: Vec<f32>,
+    ids: Vec<u32>,
+    report: Reduction,
+}
+
+/// What stays fixed over an image.
+struct Job<'a> {
+    sweep: Sweep<'a>,
+    image: &'a DeepImage,
+    tolerance: f64,
+    lanes: usize,
+    lane_of: Vec<usize>,
+    ids: usize,
+    linear: bool,
+}
+
+/// Compresses `image` to within `tolerance` (finite, > 0) of its accumulated functions, read
+/// under `options.model` and `options.coincidence`; the result is to be read with
+/// [`Model::Linear`]. Returns it with the samples in and out and the verified error (see the
+/// module documentation for the units). All float output channels are stored as FLOAT, since
+/// HALF would break the bound.
+pub fn compress(
+    image: &DeepImage,
+    tolerance: f64,
+    options: &Options,
+) -> Result<(DeepImage, Reduction)> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(Error::invalid_argument(format!(
+            "compression tolerance must be finite and positive, not {tolerance}"
+        )));
+    }
+    let inputs = [(image, Part::Element)];
+    let mut sweep = Sweep::new(&inputs, options)?;
+    // Overlapping linear volumes are quadratic inside: tidy them to a quarter of the budget.
+    sweep.bound_spans(tolerance / 4.0);
+    let plan = &sweep.plan;
+    let lanes = plan.lanes;
+    let lane_of: Vec<usize> = (0..lanes)
+        .chain(plan.colour_lanes.iter().copied())
+        .collect();
+    let ids = plan.id_names.len();
+    let window = plan.window;
+    let mut names: Vec<String> = vec!["Z".into(), "ZBack".into(), "A".into()];
+    if lanes > 1 {
+        names.extend(plan.coloured_names.iter().cloned());
+    }
+    names.extend(plan.colour_names.iter().cloned());
+    let id_names = plan.id_names.clone();
+    let job = Job {
+        sweep,
+        image,
+        tolerance,
+        lanes,
+        lane_of,
+        ids,
+        linear: options.model == Model::Linear,
+    };
+    let rows: Vec<usize> = (0..window.height()).collect();
+    let rows = parallel::try_map(options.threads, rows, Work::default, |w, row| {
+        job.row(row, w)
+    })?;
+
+    let pixels = window.pixel_count()?;
+    let mut offsets = crate::alloc::with_capacity(pixels + 1)?;
+    offsets.push(0usize);
+    let mut report = Reduction::default();
+    for r in &rows {
+        for n in &r.counts {
+            offsets.push(offsets.last().copied().unwrap_or(0) + n);
+        }
+        report = report.combine(r.report);
+    }
+    let total = offsets.last().copied().unwrap_or(0);
+    let ncol = job.lane_of.len() - lanes;
+    let mut floats: Vec<Vec<f32>> = (0..names.len())
+        .map(|_| crate::alloc::with_capacity(total))
+        .collect::<Result<_>>()?;
+    let mut uints: Vec<Vec<u32>> = (0..ids)
+        .map(|_| crate::alloc::with_capacity(total))
+        .collect::<Result<_>>()?;
+    for r in &rows {
+        floats[0].extend_from_slice(&r.z);
+        floats[1].extend_from_slice(&r.zback);
+        for l in 0..lanes {
+            floats[2 + l].extend(r.alpha.iter().skip(l).step_by(lanes));
+        }
+        for c in 0..ncol {
+            floats[2 + lanes + c].extend(r.colour.iter().skip(c).step_by(ncol));
+        }
+        for (i, u) in uints.iter_mut().enumerate() {
+            u.extend(r.ids.iter().skip(i).step_by(ids));
+        }
+    }
+    let has_volumes = floats[0].iter().zip(&floats[1]).any(|(z, zb)| zb > z);
+    let mut channels: Vec<Channel> = names
+        .into_iter()
+        .zip(floats)
+        .map(|(n, d)| Channel::float(n, d))
+        .collect();
+    channels.extend(
+        id_names
+            .into_iter()
+            .zip(uints)
+            .map(|(n, d)| Channel::uint(n, d)),
+    );
+    let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?;
+    Ok((out, report))
+}
+
+impl Job<'_> {
+    fn row(&self, row: usize, w: &mut Work) -> Result<Row> {
+        let window = self.sweep.plan.window;
+        let y = window.y_min + row as i32;
+        let mut out = Row::default();
+        for px in 0..window.width() {
+            let x = window.x_min + px as i32;
+            let before = out.z.len();
+            let err = self.pixel(x, y, w, &mut out)?;
+            out.counts.push(out.z.len() - before);
+            out.report = out.report.combine(Reduction {
+                samples_in: self.image.sample_count(x, y) as u64,
+                samples_out: (out.z.len() - before) as u64,
+                max_error: err,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Gathers the rises of pixel (`x`, `y`) from the tidy walk, in f64.
+    fn rises(&self, x: i32, y: i32, w: &mut Work) -> Result<()> {
+        let Work { sweep, rises, .. } = w;
+        rises.clear();
+        sweep.bound = 0.0;
+        let lanes = self.lanes;
+        let mut finite = true;
+        self.sweep.pixel(x, y, sweep, |g, front| {
+            let (z, zb) = (f64::from(g.z), f64::from(g.zback));
+            finite &= z.is_finite() && zb.is_finite();
+            rises.z.push(z);
+            rises.zback.push(zb);
+            for l in 0..lanes {
+                let shape = if zb <= z || g.alpha[l] >= 1.0 {
+                    Shape::Step
+                } else if self.linear {
+                    Shape::Linear
+                } else {
+                    let u = -(-g.alpha[l]).ln_1p();
+                    if u > 0.0 {
+                        Shape::Exp(u)
+                    } else {
+                        Shape::Linear
+                    }
+                };
+                rises.shape.push(shape);
+                rises.amount.push((front[l] * g.visible[l]).max(0.0));
+            }
+            for (c, v) in g.colour.iter().enumerate() {
+                rises.amount.push(front[self.lane_of[lanes + c]] * v);
+            }
+            rises.weight.push(front[0] * g.id_weight);
+            rises.ids.extend_from_slice(g.ids);
+        });
+        if !finite {
+            return Err(Error::invalid_value(format!(
+                "pixel ({x}, {y}): compression needs finite depths"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Compresses one pixel into `out`; returns its error bound.
+    fn pixel(&self, x: i32, y: i32, w: &mut Work, out: &mut Row) -> Result<f64> {
+        self.rises(x, y, w)?;
+        let m = self.lane_of.len();
+        let lanes = self.lanes;
+        // Colour tolerances scale with the largest |C| the pixel reaches (at least 1).
+        w.scale.clear();
+        w.scale.resize(m, 1.0);
+        w.acc.clear();
+        w.acc.resize(m, 0.0);
+        for r in 0..w.rises.len() {
+            for c in lanes..m {
+                w.acc[c] += w.rises.amount[r * m + c];
+                w.scale[c] = w.scale[c].max(w.acc[c].abs());
+            }
+        }
+        let eps = self.tolerance / 4.0;
+        w.poly.build(&w.rises, lanes, &self.lane_of, &w.scale, eps);
+        let extra = w.poly.chord + w.sweep.bound;
+        let mut t = (self.tolerance - extra) / 2.0;
+        let mut err = f64::INFINITY;
+        for attempt in 0..=RETRIES {
+            if attempt == RETRIES || t <= 0.0 {
+                w.fit.exact(&w.poly.depth, &w.poly.values);
+            } else {
+                w.tol.clear();
+                w.tol.extend(w.scale.iter().map(|s| t * s));
+                w.fit.fit(&w.poly.depth, &w.poly.values, m, lanes, &w.tol);
+            }
+            w.samples
+                .from_fit(&w.fit, &w.poly.depth, lanes, &self.lane_of);
+            let gap = max_gap(
+                (&w.poly.depth, &w.poly.values),
+                (&w.samples.depth, &w.samples.values),
+                &w.scale,
+            );
+            err = gap + extra;
+            if err <= self.tolerance || attempt == RETRIES || t <= 0.0 {
+                break;
+            }
+            t /= 4.0;
+        }
+        let s = &w.samples;
+        out.z.extend_from_slice(&s.z);
+        out.zback.extend_from_slice(&s.zback);
+        out.alpha.extend_from_slice(&s.alpha);
+        out.colour.extend_from_slice(&s.colour);
+        if self.ids > 0 {
+            for &(i0, i1) in &s.covers {
+                let mut best = w.poly.rise[i1];
+                for i in i0 + 1..=i1 {
+                    let r = w.poly.rise[i];
+                    if w.rises.weight[r] > w.rises.weight[best] {
+                        best = r;
+                    }
+                }
+                out.ids
+                    .extend_from_slice(&w.rises.ids[best * self.ids..(best + 1) * self.ids]);
+            }
+        }
+        Ok(err)
+    }
+}
