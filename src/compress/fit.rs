@@ -125,6 +125,8 @@ impl Fit {
     /// Ends the open segment at vertex `last` (true values `f_last`): flat where every channel
     /// allows it (the segment then costs no sample), else aimed at the true end values,
     /// clamped into each channel's interval.
+    // One channel indexes the anchor, the interval and the true values at once.
+    #[allow(clippy::needless_range_loop)]
     fn close(
         &mut self,
         depth: &[f64],

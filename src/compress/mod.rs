@@ -194,7 +194,7 @@ impl Job<'_> {
             finite &= z.is_finite() && zb.is_finite();
             rises.z.push(z);
             rises.zback.push(zb);
-            for l in 0..lanes {
+            for (l, t) in front.iter().enumerate().take(lanes) {
                 let shape = if zb <= z || g.alpha[l] >= 1.0 {
                     Shape::Step
                 } else if self.linear {
@@ -208,7 +208,7 @@ impl Job<'_> {
                     }
                 };
                 rises.shape.push(shape);
-                rises.amount.push((front[l] * g.visible[l]).max(0.0));
+                rises.amount.push((t * g.visible[l]).max(0.0));
             }
             for (c, v) in g.colour.iter().enumerate() {
                 rises.amount.push(front[self.lane_of[lanes + c]] * v);
@@ -253,8 +253,7 @@ impl Job<'_> {
                 w.tol.extend(w.scale.iter().map(|s| t * s));
                 w.fit.fit(&w.poly.depth, &w.poly.values, m, lanes, &w.tol);
             }
-            w.samples
-                .from_fit(&w.fit, &w.poly.depth, lanes, &self.lane_of);
+            w.samples.write(&w.fit, &w.poly.depth, lanes, &self.lane_of);
             let gap = max_gap(
                 (&w.poly.depth, &w.poly.values),
                 (&w.samples.depth, &w.samples.values),

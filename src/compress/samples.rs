@@ -26,7 +26,9 @@ impl Samples {
     /// values from what the samples before it read back as (not at the fit's increments), so
     /// f32 rounding does not accumulate from sample to sample. A lane already opaque takes no
     /// more (nothing behind it is seen).
-    pub fn from_fit(&mut self, fit: &Fit, depth: &[f64], lanes: usize, lane_of: &[usize]) {
+    // One channel indexes the fit, the transmittances and the sums at once.
+    #[allow(clippy::needless_range_loop)]
+    pub fn write(&mut self, fit: &Fit, depth: &[f64], lanes: usize, lane_of: &[usize]) {
         let m = lane_of.len();
         self.z.clear();
         self.zback.clear();

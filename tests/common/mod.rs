@@ -1,6 +1,7 @@
 //! Builders shared by the integration tests: images from per-pixel sample lists.
 #![allow(dead_code)]
 
+pub mod accumulate;
 pub mod data;
 pub mod oracle;
 pub mod tmp;
