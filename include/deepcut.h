@@ -341,6 +341,25 @@ typedef struct DeepcutOptions {
 } DeepcutOptions;
 
 /**
+ * What an approximating operation (compress, cull, drop, consolidate) saved and cost.
+ */
+typedef struct DeepcutReduction {
+  /**
+   * Samples in the input.
+   */
+  uint64_t samples_in;
+  /**
+   * Samples in the output.
+   */
+  uint64_t samples_out;
+  /**
+   * Largest absolute error introduced (see each operation for the function it is
+   * measured on).
+   */
+  double max_error;
+} DeepcutReduction;
+
+/**
  * What sanitising changed when an image was created.
  */
 typedef struct DeepcutReport {
@@ -475,6 +494,23 @@ enum DeepcutStatus deepcut_options_default(struct DeepcutOptions *out);
  * `previous` is NULL or writable.
  */
 enum DeepcutStatus deepcut_set_memory_limit(uint64_t bytes, uint64_t *previous);
+
+/**
+ * Compresses `image` to within `tolerance` (finite, > 0) of its accumulated functions read
+ * under `options` (NULL: defaults): per alpha lane absolutely, per colour channel relative to
+ * `max(1, max |C|)` of the pixel, at every float depth. The result is sorted and
+ * non-overlapping and is to be read with the LINEAR model (volumes for ramps, points for
+ * steps). `report` (may be NULL) receives the samples in and out and the verified error.
+ *
+ * # Safety
+ * `image` is a live image; `options` is NULL or valid; `out` is writable; `report` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_compress(const struct DeepcutImage *image,
+                                    const struct DeepcutOptions *options,
+                                    double tolerance,
+                                    struct DeepcutImage **out,
+                                    struct DeepcutReduction *report);
 
 /**
  * Reads one deep part of an OpenEXR file (deep scanline or deep tiled, level 0) into an image.

@@ -297,6 +297,16 @@ inline Image tidy(const Image& image, const DeepcutOptions& opts = default_optio
   return Image(out);
 }
 
+/// Error-bounded compression (deepcut_compress): the result is to be read with the LINEAR
+/// model; `report`, when given, receives the samples in and out and the verified error.
+inline Image compress(const Image& image, double tolerance,
+                      const DeepcutOptions& opts = default_options(),
+                      DeepcutReduction* report = nullptr) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_compress(image.get(), &opts, tolerance, &out, report));
+  return Image(out);
+}
+
 namespace detail {
 inline void split(const std::vector<Input>& inputs, std::vector<const DeepcutImage*>& h,
                   std::vector<uint32_t>& parts) {

@@ -8,6 +8,7 @@
 
 #![allow(non_camel_case_types)]
 
+mod compress;
 mod files;
 mod flat;
 mod image;
@@ -16,6 +17,7 @@ mod render;
 mod status;
 mod types;
 
+pub use compress::*;
 pub use files::*;
 pub use flat::*;
 pub use image::*;
