@@ -7,7 +7,7 @@
 //! - [`validate`]: the policy for bad sample values;
 //! - [`options`]: volume model, coincidence policy, flattened depth, threads;
 //! - [`math`]: the formulas (coincident-group weights);
-//! - [`ops`]: flatten, merge, cutout, tidy;
+//! - [`ops`]: flatten, merge, cutout, tidy; cull, drop and consolidate (approximating);
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - `sweep`, `plan`, `parallel`: the engine behind every operation;
 //! - `capi`: the C ABI (`include/deepcut.h`).
@@ -37,7 +37,9 @@ pub use channel::{Channel, ChannelData, SampleType};
 pub use error::{Error, ErrorKind, Result};
 pub use flat::FlatImage;
 pub use image::DeepImage;
-pub use ops::{cutout, cutout_deep, flatten, merge, merge_flat, tidy};
+pub use ops::{
+    consolidate, cull, cutout, cutout_deep, drop_transparent, flatten, merge, merge_flat, tidy,
+};
 pub use options::{Coincidence, DepthMode, Model, Options};
 pub use plan::Part;
 pub use reduction::Reduction;

@@ -25,15 +25,27 @@ struct Source<'a> {
     holdout: bool,
 }
 
+/// Where one alpha lane of an input is read: a channel, or the mean of the coloured alphas.
 #[derive(Clone, Copy)]
-enum Lane<'a> {
+pub(crate) enum Lane<'a> {
     One(&'a [f32]),
     Mean([&'a [f32]; 3]),
 }
 
-impl Lane<'_> {
+impl<'a> Lane<'a> {
+    /// The lane of `img` that `source` names.
+    pub fn of(img: &'a DeepImage, source: &LaneSource) -> Self {
+        match *source {
+            LaneSource::Channel(c) => Lane::One(img.float_at(c)),
+            LaneSource::Mean([r, g, b]) => {
+                Lane::Mean([img.float_at(r), img.float_at(g), img.float_at(b)])
+            }
+        }
+    }
+
+    /// The lane's alpha of sample `i`.
     #[inline]
-    fn at(&self, i: usize) -> f64 {
+    pub fn at(&self, i: usize) -> f64 {
         match self {
             Lane::One(a) => f64::from(a[i]),
             Lane::Mean([r, g, b]) => (f64::from(r[i]) + f64::from(g[i]) + f64::from(b[i])) / 3.0,
@@ -153,12 +165,7 @@ impl<'a> Sweep<'a> {
             .iter()
             .zip(&plan.inputs)
             .map(|((img, part), ip)| {
-                let lane = |s: &LaneSource| match *s {
-                    LaneSource::Channel(c) => Lane::One(img.float_at(c)),
-                    LaneSource::Mean([r, g, b]) => {
-                        Lane::Mean([img.float_at(r), img.float_at(g), img.float_at(b)])
-                    }
-                };
+                let lane = |s: &LaneSource| Lane::of(img, s);
                 Source {
                     window: img.window(),
                     offsets: img.offsets(),

@@ -1,8 +1,15 @@
 //! The operations: flatten, merge, cutout and tidy, to flat and to deep results. All of them
-//! are one composite of inputs that are elements or holdouts (see [`crate::sweep`]).
+//! are one composite of inputs that are elements or holdouts (see [`crate::sweep`]). Beside
+//! them, the approximating operations that keep only what a scene needs (cull, drop,
+//! consolidate), each reporting the error it introduces.
 
+mod consolidate;
+mod cull;
 mod deep_out;
+mod drop;
 mod flat_out;
+mod rebuild;
+mod samples;
 
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
@@ -10,7 +17,10 @@ use crate::image::DeepImage;
 use crate::options::Options;
 use crate::plan::Part;
 
+pub use consolidate::consolidate;
+pub use cull::cull;
 pub use deep_out::{composite_deep, composite_deep_bounded};
+pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 
 fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {

@@ -1,0 +1,120 @@
+//! Dropping nearly transparent samples: every sample whose alpha is below a threshold in every
+//! lane goes, with a bound on what that changes in the flattened pixel.
+
+use super::rebuild::{rebuild, Counted, Rule, Sink};
+use super::samples::Samples;
+use crate::channel::LANES;
+use crate::error::{Error, Result};
+use crate::image::DeepImage;
+use crate::options::Options;
+use crate::reduction::Reduction;
+use std::ops::Range;
+
+struct Drop<'a> {
+    samples: Samples<'a>,
+    threshold: f64,
+}
+
+impl Drop<'_> {
+    fn drops(&self, i: usize) -> bool {
+        (0..self.samples.lanes).all(|l| self.samples.alpha(l, i) < self.threshold)
+    }
+}
+
+/// Per-thread memory: the absolute colour of the kept and of the dropped samples.
+#[derive(Default)]
+struct DropScratch {
+    kept: Vec<f64>,
+    dropped: Vec<f64>,
+}
+
+impl Rule for Drop<'_> {
+    type Scratch = DropScratch;
+    type Memo = ();
+
+    fn scratch(&self) -> DropScratch {
+        DropScratch::default()
+    }
+
+    fn count(&self, s: &mut DropScratch, _: i32, _: i32, range: Range<usize>) -> Counted<()> {
+        let lanes = self.samples.lanes;
+        let ncol = self.samples.colours.len();
+        s.kept.clear();
+        s.kept.resize(ncol, 0.0);
+        s.dropped.clear();
+        s.dropped.resize(ncol, 0.0);
+        // Transmittance of the kept samples and combined alpha of the dropped ones, per lane
+        // (OpenEXR's `a + x - a x`, which keeps tiny alphas).
+        let mut t_kept = [1.0f64; LANES];
+        let mut a_dropped = [0.0f64; LANES];
+        let mut kept = 0;
+        for i in range {
+            let drop = self.drops(i);
+            kept += usize::from(!drop);
+            for l in 0..lanes {
+                let a = self.samples.alpha(l, i);
+                if drop {
+                    a_dropped[l] += a - a_dropped[l] * a;
+                } else {
+                    t_kept[l] *= 1.0 - a;
+                }
+            }
+            let sums = if drop { &mut s.dropped } else { &mut s.kept };
+            for (sum, (_, c, _)) in sums.iter_mut().zip(&self.samples.colours) {
+                *sum += f64::from(c[i]).abs();
+            }
+        }
+        // Flat alpha is 1 - Π(1 - α) whatever the order, so it changes by exactly
+        // T_kept · α_dropped. A colour changes by what the dropped samples showed (at most
+        // their colour) plus what they hid of the kept ones (at most α_dropped of theirs).
+        let mut error = 0.0f64;
+        for l in 0..lanes {
+            error = error.max(t_kept[l] * a_dropped[l]);
+        }
+        for (ch, (_, _, l)) in self.samples.colours.iter().enumerate() {
+            error = error.max(s.dropped[ch] + a_dropped[*l] * s.kept[ch]);
+        }
+        Counted {
+            samples: kept,
+            error,
+            memo: (),
+        }
+    }
+
+    fn fill<S: Sink>(
+        &self,
+        _: &mut DropScratch,
+        _: i32,
+        _: i32,
+        range: Range<usize>,
+        _: (),
+        sink: &mut S,
+    ) {
+        for i in range.filter(|&i| !self.drops(i)) {
+            sink.copy(i);
+        }
+    }
+}
+
+/// Drops every sample whose alpha is below `alpha_threshold` (in `[0, 1]`) in every lane; 0
+/// drops nothing. Alpha-0 emitters (additive glow) go too and their light with them.
+///
+/// `max_error` bounds the change of the flattened pixel over every colour channel and alpha:
+/// exact for alpha (`T_kept · α_dropped`, to f64 rounding), and for colour a proven upper bound
+/// (the dropped samples' colour plus `α_dropped` times the kept samples' colour).
+pub fn drop_transparent(
+    image: &DeepImage,
+    alpha_threshold: f64,
+    options: &Options,
+) -> Result<(DeepImage, Reduction)> {
+    if !(0.0..=1.0).contains(&alpha_threshold) {
+        return Err(Error::invalid_argument(format!(
+            "alpha threshold {alpha_threshold} is outside [0, 1]"
+        )));
+    }
+    let rule = Drop {
+        samples: Samples::new(image)?,
+        threshold: alpha_threshold,
+    };
+    rebuild(image, &rule, options.threads)
+}
