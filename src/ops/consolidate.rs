@@ -179,6 +179,10 @@ impl Consolidate<'_> {
 
     /// Emits pixel `range`'s output samples into `sink`; returns the error introduced.
     fn pixel<S: Sink>(&self, s: &mut ConsolidateScratch, range: Range<usize>, sink: &mut S) -> f64 {
+        if self.depth_tolerance <= 0.0 {
+            range.for_each(|i| sink.copy(i));
+            return 0.0;
+        }
         let ncol = self.samples.colours.len();
         let z = self.samples.z;
         s.points.clear();
@@ -196,12 +200,6 @@ impl Consolidate<'_> {
             } else {
                 s.points.push(i);
             }
-        }
-        if self.depth_tolerance <= 0.0 {
-            for &i in &s.points {
-                sink.copy(i);
-            }
-            return 0.0;
         }
         let by_depth = |a: &usize, b: &usize| z[*a].total_cmp(&z[*b]).then(a.cmp(b));
         if !s.points.is_sorted_by(|a, b| by_depth(a, b).is_le()) {
