@@ -447,6 +447,25 @@ typedef struct DeepcutImageDesc {
   uint32_t value_policy;
 } DeepcutImageDesc;
 
+/**
+ * What an approximating operation (compress, cull, drop, consolidate) saved and cost.
+ */
+typedef struct DeepcutReduction {
+  /**
+   * Samples in the input.
+   */
+  uint64_t samples_in;
+  /**
+   * Samples in the output.
+   */
+  uint64_t samples_out;
+  /**
+   * Largest absolute error introduced (see each operation for the function it is
+   * measured on).
+   */
+  double max_error;
+} DeepcutReduction;
+
 
 
 #ifdef __cplusplus
@@ -769,6 +788,49 @@ enum DeepcutStatus deepcut_composite_deep_bounded(const struct DeepcutImage *con
                                                   const struct DeepcutOptions *opts,
                                                   struct DeepcutImage **out,
                                                   double *bound);
+
+/**
+ * Occlusion culling: drops every sample that lies entirely behind the depth at which the
+ * accumulated alpha reaches `alpha_threshold` (in [0, 1]) in every lane; 1 drops only what is
+ * fully hidden and changes nothing in the flattened image.
+ *
+ * # Safety
+ * `image` is a live image; `opts` is NULL or valid; `out` is writable; `report` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_cull(const struct DeepcutImage *image,
+                                const struct DeepcutOptions *opts,
+                                double alpha_threshold,
+                                struct DeepcutImage **out,
+                                struct DeepcutReduction *report);
+
+/**
+ * Drops every sample whose alpha is below `alpha_threshold` (in [0, 1]) in every lane,
+ * alpha-0 emitters included.
+ *
+ * # Safety
+ * As `deepcut_cull`.
+ */
+enum DeepcutStatus deepcut_drop_transparent(const struct DeepcutImage *image,
+                                            const struct DeepcutOptions *opts,
+                                            double alpha_threshold,
+                                            struct DeepcutImage **out,
+                                            struct DeepcutReduction *report);
+
+/**
+ * Combines runs of point samples less than `depth_tolerance` (0 or more) behind the run's
+ * front into their exact composite at the front; `alpha_tolerance` (in [0, 1]) bounds the
+ * change of the accumulated alpha at any depth.
+ *
+ * # Safety
+ * As `deepcut_cull`.
+ */
+enum DeepcutStatus deepcut_consolidate(const struct DeepcutImage *image,
+                                       const struct DeepcutOptions *opts,
+                                       double depth_tolerance,
+                                       double alpha_tolerance,
+                                       struct DeepcutImage **out,
+                                       struct DeepcutReduction *report);
 
 /**
  * Makes a compositor for `width`×`height` pixels of `subpixels`² subpixels with the named

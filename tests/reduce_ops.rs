@@ -68,7 +68,7 @@ fn coloured() -> impl Strategy<Value = DeepImage> {
         |p| {
             let counts: Vec<u32> = p.iter().map(|s| s.len() as u32).collect();
             let all: Vec<_> = p.into_iter().flatten().collect();
-            let ch = |n: &str, f: &dyn Fn(&(f32, f32, [f32; 3], [f32; 3])) -> f32| {
+            let ch = |n: &str, f: &dyn Fn(&Coloured) -> f32| {
                 Channel::float(n, all.iter().map(f).collect())
             };
             DeepImage::new(
@@ -90,6 +90,12 @@ fn coloured() -> impl Strategy<Value = DeepImage> {
         },
     )
 }
+
+/// One run of an operation on fixed inputs, under the given options.
+type Run<'a> = &'a dyn Fn(&Options) -> (DeepImage, Reduction);
+
+/// A coloured sample: depth, length, coloured alpha, colour.
+type Coloured = (f32, f32, [f32; 3], [f32; 3]);
 
 fn options() -> impl Strategy<Value = Options> {
     (
@@ -273,8 +279,7 @@ proptest! {
         };
         for px in 0..(W * H) as usize {
             let z = img.float("Z").unwrap();
-            for k in img.offsets()[px]..img.offsets()[px + 1] {
-                let d = z[k];
+            for &d in &z[img.offsets()[px]..img.offsets()[px + 1]] {
                 // f32 storage of the combined alpha: 2⁻²⁴ relative, plus f64 products.
                 let change = (v(&img, px, d) - v(&out, px, d)).abs();
                 prop_assert!(change <= da + 1e-6, "{change} > {da}");
@@ -286,7 +291,7 @@ proptest! {
     fn with_coloured_alpha_every_report_bounds_the_change(
         img in coloured(), o in options(), t in 0.0f64..=1.0, dz in 0.0f64..4.0,
     ) {
-        let runs: [(&str, &dyn Fn(&Options) -> (DeepImage, Reduction)); 3] = [
+        let runs: [(&str, Run); 3] = [
             ("cull", &|o| cull(&img, t, o).unwrap()),
             ("drop", &|o| drop_transparent(&img, t * 0.2, o).unwrap()),
             ("consolidate", &|o| consolidate(&img, dz, t, o).unwrap()),
@@ -303,7 +308,7 @@ proptest! {
         p in pixels(true), o in options(), t in 0.0f64..=1.0, dz in 0.0f64..4.0,
     ) {
         let img = volume_image(window(), &p);
-        let runs: [&dyn Fn(&Options) -> (DeepImage, Reduction); 3] = [
+        let runs: [Run; 3] = [
             &|o| cull(&img, t, o).unwrap(),
             &|o| drop_transparent(&img, t * 0.2, o).unwrap(),
             &|o| consolidate(&img, dz, t, o).unwrap(),
