@@ -327,6 +327,39 @@ inline Image composite_deep(const std::vector<Input>& inputs,
   return Image(out);
 }
 
+/// An approximated image beside what it saved and the error it introduced.
+struct Reduced {
+  Image image;
+  DeepcutReduction report;
+};
+
+/// Drops every sample entirely behind the depth where alpha reaches `alpha_threshold`.
+inline Reduced cull(const Image& image, double alpha_threshold,
+                    const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_cull(image.get(), &opts, alpha_threshold, &out, &r));
+  return Reduced{Image(out), r};
+}
+
+/// Drops every sample whose alpha is below `alpha_threshold` in every lane.
+inline Reduced drop_transparent(const Image& image, double alpha_threshold,
+                                const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_drop_transparent(image.get(), &opts, alpha_threshold, &out, &r));
+  return Reduced{Image(out), r};
+}
+
+/// Combines runs of near-coincident point samples into their exact composite.
+inline Reduced consolidate(const Image& image, double depth_tolerance, double alpha_tolerance,
+                           const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_consolidate(image.get(), &opts, depth_tolerance, alpha_tolerance, &out, &r));
+  return Reduced{Image(out), r};
+}
+
 }  // namespace deepcut
 
 #endif /* DEEPCUT_HPP */
