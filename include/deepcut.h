@@ -466,25 +466,6 @@ typedef struct DeepcutImageDesc {
   uint32_t value_policy;
 } DeepcutImageDesc;
 
-/**
- * What an approximating operation (compress, cull, drop, consolidate) saved and cost.
- */
-typedef struct DeepcutReduction {
-  /**
-   * Samples in the input.
-   */
-  uint64_t samples_in;
-  /**
-   * Samples in the output.
-   */
-  uint64_t samples_out;
-  /**
-   * Largest absolute error introduced (see each operation for the function it is
-   * measured on).
-   */
-  double max_error;
-} DeepcutReduction;
-
 
 
 #ifdef __cplusplus
