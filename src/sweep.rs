@@ -474,7 +474,9 @@ impl<'a> Sweep<'a> {
 
     /// The transmittance of pixel (`x`, `y`) at `depth`, per lane: `1 - v(depth)` with
     /// everything beyond `depth` discarded (seed §1) and points at `depth` kept; a volume
-    /// that straddles `depth` counts up to it. This is a deep shadow map's lookup.
+    /// that straddles `depth` counts up to it: the reference a deep shadow map's index is
+    /// checked against.
+    #[cfg(test)]
     pub fn transmittance_at(
         &self,
         x: i32,

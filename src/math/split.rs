@@ -32,6 +32,19 @@ pub fn piece_alpha(model: Model, alpha: f64, len: f64, offset: f64, width: f64) 
     }
 }
 
+/// Transmittance through the front `width` of a volume of alpha `alpha` and length `len`
+/// (`0 < width < len`): `(1 - α)^(width/len)` (OpenEXR, as `exp(x·log1p(-α))`), or
+/// `1 - α·width/len` (seed, linear). A deep shadow map's lookup inside a volume.
+#[inline]
+pub fn front_transmittance(model: Model, alpha: f64, len: f64, width: f64) -> f64 {
+    let x = width / len;
+    match model {
+        Model::Exponential if alpha >= 1.0 => 0.0,
+        Model::Exponential => (x * (-alpha).ln_1p()).exp(),
+        Model::Linear => (1.0 - alpha * x).max(0.0),
+    }
+}
+
 /// The factor on a sample's premultiplied colour for one of its pieces: colour follows alpha
 /// (`c · α_piece / α`), and an alpha-0 sample emits evenly (`c · width / len`).
 #[inline]
