@@ -313,6 +313,12 @@ typedef struct DeepcutFlat DeepcutFlat;
 typedef struct DeepcutImage DeepcutImage;
 
 /**
+ * A deep shadow map and the options (volume model) it is read with. Immutable: lookups may
+ * run on many threads at once.
+ */
+typedef struct DeepcutShadowMap DeepcutShadowMap;
+
+/**
  * Options of every operation. Fill with `deepcut_options_default` and change fields; a NULL
  * options pointer means the defaults.
  */
@@ -836,6 +842,120 @@ enum DeepcutStatus deepcut_compositor_finish_deep(const struct DeepcutCompositor
  * `compositor` is NULL or came from deepcut and is not used again.
  */
 void deepcut_compositor_free(struct DeepcutCompositor *compositor);
+
+/**
+ * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is
+ * dropped. `options` (NULL: defaults) holds the volume model lookups use.
+ *
+ * # Safety
+ * `image` is a live image; `options` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_from_image(const struct DeepcutImage *image,
+                                             const struct DeepcutOptions *options,
+                                             struct DeepcutShadowMap **out);
+
+/**
+ * A map from an image that already holds visibility (a shadow map read back with
+ * `deepcut_read_exr`), taken as it is. Files do not record the volume model: pass the one
+ * the map was made with in `options`.
+ *
+ * # Safety
+ * `image` is a live image; `options` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_from_visibility(const struct DeepcutImage *image,
+                                                  const struct DeepcutOptions *options,
+                                                  struct DeepcutShadowMap **out);
+
+/**
+ * The map of every fragment a compositor made with `record` ≠ 0 was fed (elements and
+ * holdouts alike occlude the light), at subpixel resolution.
+ *
+ * # Safety
+ * `compositor` is live; `options` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_from_compositor(const struct DeepcutCompositor *compositor,
+                                                  const struct DeepcutOptions *options,
+                                                  struct DeepcutShadowMap **out);
+
+/**
+ * Merges `count` ≥ 1 maps: transmittances multiply at every depth.
+ *
+ * # Safety
+ * `maps` holds `count` live maps; `options` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_merge(const struct DeepcutShadowMap *const *maps,
+                                        size_t count,
+                                        const struct DeepcutOptions *options,
+                                        struct DeepcutShadowMap **out);
+
+/**
+ * Transmittance (R, G, B; equal for a mono map) at depth `z` through pixel (`x`, `y`) into
+ * `out_rgb[0..3]`: 1 outside the window; points at `z` count. A NaN `z` is
+ * DEEPCUT_STATUS_INVALID_VALUE.
+ *
+ * # Safety
+ * `map` is live; `out_rgb` has room for 3 values.
+ */
+enum DeepcutStatus deepcut_shadow_transmittance(const struct DeepcutShadowMap *map,
+                                                int32_t x,
+                                                int32_t y,
+                                                float z,
+                                                double *out_rgb);
+
+/**
+ * Bilinear (percentage-closer) lookup at continuous coordinates (`u`, `v`), pixel (x, y)
+ * covering [x, x+1) × [y, y+1), into `out_rgb[0..3]`. Non-finite `u`, `v` or NaN `z` is
+ * DEEPCUT_STATUS_INVALID_VALUE.
+ *
+ * # Safety
+ * `map` is live; `out_rgb` has room for 3 values.
+ */
+enum DeepcutStatus deepcut_shadow_filtered(const struct DeepcutShadowMap *map,
+                                           double u,
+                                           double v,
+                                           float z,
+                                           double *out_rgb);
+
+/**
+ * `count` lookups at (`x[i]`, `y[i]`, `z[i]`) in parallel (the map's `threads`), R, G, B of
+ * lookup i into `out_rgb[3i..3i+3]`. Nothing is written when some `z[i]` is NaN.
+ *
+ * # Safety
+ * `map` is live; `x`, `y`, `z` hold `count` values; `out_rgb` has room for `3 * count`.
+ */
+enum DeepcutStatus deepcut_shadow_lookup_many(const struct DeepcutShadowMap *map,
+                                              const int32_t *x,
+                                              const int32_t *y,
+                                              const float *z,
+                                              size_t count,
+                                              double *out_rgb);
+
+/**
+ * A copy of the map's visibility as a deep image (Z, ZBack when present, A or AR/AG/AB), for
+ * `deepcut_write_exr`.
+ *
+ * # Safety
+ * `map` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_image(const struct DeepcutShadowMap *map,
+                                        struct DeepcutImage **out);
+
+/**
+ * The map's pixel window.
+ *
+ * # Safety
+ * `map` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_shadow_window(const struct DeepcutShadowMap *map,
+                                         struct DeepcutWindow *out);
+
+/**
+ * Frees a map; NULL is a no-op.
+ *
+ * # Safety
+ * `map` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_shadow_free(struct DeepcutShadowMap *map);
 
 /**
  * The message of this thread's latest failed call, or "" after a successful one. The pointer

@@ -1,6 +1,6 @@
 /* deepcut: a thin header-only C++17 wrapper over deepcut.h.
  *
- * - deepcut::Image and deepcut::Flat own a handle (move-only, freed on destruction);
+ * - deepcut::Image, deepcut::Flat and deepcut::ShadowMap own a handle (move-only, freed on destruction);
  * - every failing call throws deepcut::Error, carrying the DeepcutStatus and the text of
  *   deepcut_last_error();
  * - the operations are free functions taking images by reference and DeepcutOptions by
@@ -13,6 +13,7 @@
 
 #include "deepcut.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -326,6 +327,84 @@ inline Image composite_deep(const std::vector<Input>& inputs,
   check(deepcut_composite_deep(h.data(), parts.data(), h.size(), &opts, &out));
   return Image(out);
 }
+
+/// A deep shadow map: transmittance at (x, y, z) through what a light sees.
+class ShadowMap : public detail::Handle<DeepcutShadowMap, deepcut_shadow_free> {
+ public:
+  using Handle::Handle;
+  using Rgb = std::array<double, 3>;
+
+  /// The visibility of a deep image, tidied; `opts.model` is how lookups read volumes.
+  static ShadowMap from_image(const Image& image, const DeepcutOptions& opts = default_options()) {
+    DeepcutShadowMap* p = nullptr;
+    check(deepcut_shadow_from_image(image.get(), &opts, &p));
+    return ShadowMap(p);
+  }
+
+  /// A map read back from a file, as it is (pass the model it was made with).
+  static ShadowMap from_visibility(const Image& image,
+                                   const DeepcutOptions& opts = default_options()) {
+    DeepcutShadowMap* p = nullptr;
+    check(deepcut_shadow_from_visibility(image.get(), &opts, &p));
+    return ShadowMap(p);
+  }
+
+  /// Every fragment a recording compositor was fed, at subpixel resolution.
+  static ShadowMap from_compositor(const DeepcutCompositor* compositor,
+                                   const DeepcutOptions& opts = default_options()) {
+    DeepcutShadowMap* p = nullptr;
+    check(deepcut_shadow_from_compositor(compositor, &opts, &p));
+    return ShadowMap(p);
+  }
+
+  /// Transmittances multiply.
+  static ShadowMap merge(const std::vector<std::reference_wrapper<const ShadowMap>>& maps,
+                         const DeepcutOptions& opts = default_options()) {
+    std::vector<const DeepcutShadowMap*> h;
+    h.reserve(maps.size());
+    for (const ShadowMap& m : maps) h.push_back(m.get());
+    DeepcutShadowMap* p = nullptr;
+    check(deepcut_shadow_merge(h.data(), h.size(), &opts, &p));
+    return ShadowMap(p);
+  }
+
+  Rgb transmittance(int32_t x, int32_t y, float z) const {
+    Rgb t{};
+    check(deepcut_shadow_transmittance(get(), x, y, z, t.data()));
+    return t;
+  }
+
+  /// Bilinear between pixel centres; pixel (x, y) covers [x, x+1) x [y, y+1).
+  Rgb filtered(double u, double v, float z) const {
+    Rgb t{};
+    check(deepcut_shadow_filtered(get(), u, v, z, t.data()));
+    return t;
+  }
+
+  /// Many lookups at once, in parallel.
+  std::vector<Rgb> lookup_many(const std::vector<int32_t>& x, const std::vector<int32_t>& y,
+                               const std::vector<float>& z) const {
+    if (x.size() != y.size() || x.size() != z.size())
+      throw Error(DEEPCUT_STATUS_INVALID_ARGUMENT, "x, y and z differ in length");
+    std::vector<Rgb> out(x.size());
+    check(deepcut_shadow_lookup_many(get(), x.data(), y.data(), z.data(), x.size(),
+                                     out.empty() ? nullptr : out[0].data()));
+    return out;
+  }
+
+  /// A copy of the visibility, e.g. to write as a deep EXR.
+  Image image() const {
+    DeepcutImage* p = nullptr;
+    check(deepcut_shadow_image(get(), &p));
+    return Image(p);
+  }
+
+  DeepcutWindow window() const {
+    DeepcutWindow w{};
+    check(deepcut_shadow_window(get(), &w));
+    return w;
+  }
+};
 
 }  // namespace deepcut
 

@@ -13,6 +13,7 @@ mod flat;
 mod image;
 mod ops;
 mod render;
+mod shadow;
 mod status;
 mod types;
 
@@ -21,6 +22,7 @@ pub use flat::*;
 pub use image::*;
 pub use ops::*;
 pub use render::*;
+pub use shadow::*;
 pub use status::*;
 pub use types::*;
 

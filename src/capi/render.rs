@@ -10,7 +10,7 @@ use crate::render::{Alpha, Arrival, Compositor};
 use std::ffi::c_char;
 
 /// A streaming compositor. Unlike images it is mutable: one thread at a time may use it.
-pub struct DeepcutCompositor(Compositor);
+pub struct DeepcutCompositor(pub(crate) Compositor);
 
 /// Makes a compositor for `width`×`height` pixels of `subpixels`² subpixels with the named
 /// premultiplied colour channels. `unsorted` ≠ 0: fragments may come in any order (they are
