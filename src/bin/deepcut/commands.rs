@@ -30,12 +30,16 @@ fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
 }
 
 /// One input: the deep image of the selected part and its header.
-struct Input {
-    image: DeepImage,
-    header: PartHeader,
+pub(crate) struct Input {
+    pub image: DeepImage,
+    pub header: PartHeader,
 }
 
-fn read_input(path: &str, common: &Common, progress: &Progress) -> Result<Input, Failure> {
+pub(crate) fn read_input(
+    path: &str,
+    common: &Common,
+    progress: &Progress,
+) -> Result<Input, Failure> {
     progress.stage(format!("reading {path}"));
     let bytes = read_file(path)?;
     let part = read_deep_part_bytes(&bytes, &common.part, common.options.threads)
@@ -59,7 +63,7 @@ fn read_input(path: &str, common: &Common, progress: &Progress) -> Result<Input,
     Ok(Input { image, header })
 }
 
-fn read_inputs(
+pub(crate) fn read_inputs(
     paths: &[String],
     common: &Common,
     progress: &Progress,
@@ -76,7 +80,7 @@ fn image_stats(image: &DeepImage) -> Stats {
 }
 
 /// Writes a deep result, claiming in `deepImageState` only what its data show.
-fn save_deep(
+pub(crate) fn save_deep(
     path: &str,
     image: &DeepImage,
     display: Option<Window>,
@@ -116,7 +120,7 @@ fn save_flat(
     write_flat(path, image, ty).map_err(in_file(path))
 }
 
-fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
+pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
     p.output.clone().ok_or_else(|| {
         Failure::Usage(format!(
             "{cmd}: -o OUT.exr is required (see deepcut {cmd} --help)"
@@ -124,7 +128,13 @@ fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
     })
 }
 
-fn need_inputs(p: &Parsed, cmd: &str, min: usize, max: usize, what: &str) -> Result<(), Failure> {
+pub(crate) fn need_inputs(
+    p: &Parsed,
+    cmd: &str,
+    min: usize,
+    max: usize,
+    what: &str,
+) -> Result<(), Failure> {
     let n = p.inputs.len();
     if n < min || n > max {
         return Err(Failure::Usage(format!(
@@ -135,7 +145,7 @@ fn need_inputs(p: &Parsed, cmd: &str, min: usize, max: usize, what: &str) -> Res
 }
 
 /// The one-line summary of a finished command, unless `--quiet`.
-fn done(common: &Common, t: Instant, what: String) {
+pub(crate) fn done(common: &Common, t: Instant, what: String) {
     if !common.quiet {
         println!("{what} in {:.2} s", t.elapsed().as_secs_f64());
     }

@@ -1,5 +1,6 @@
 //! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out and tidy
-//! deep OpenEXR files, and `deepcut demo` on a built-in scene.
+//! deep OpenEXR files, make and look up deep shadow maps, and `deepcut demo` on a built-in
+//! scene.
 
 mod args;
 mod commands;
@@ -7,6 +8,7 @@ mod demo;
 mod preview;
 mod progress;
 mod scene;
+mod shadow;
 mod stats;
 
 use args::{parse, Failure};
@@ -90,6 +92,26 @@ const COMMANDS: &[Command] = &[
             "--threads", "--quiet",
         ],
         run: commands::tidy,
+    },
+    Command {
+        name: "shadow",
+        synopsis: "deepcut shadow IN.exr [IN2.exr ...] -o SHADOW.exr [options]",
+        about: "Makes a deep shadow map: the visibility of the inputs (seen from a light), \
+                merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). The file \
+                does not record --model: look it up with the same one.",
+        allowed: &[
+            "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
+            "--threads", "--quiet",
+        ],
+        run: shadow::shadow,
+    },
+    Command {
+        name: "lookup",
+        synopsis: "deepcut lookup SHADOW.exr X Y Z [--model linear|exponential]",
+        about: "Prints the transmittance R G B of a deep shadow map at pixel (X, Y) and depth Z \
+                (points at Z count; 1 outside the map). Put -- before negative numbers.",
+        allowed: &["--model", "--part", "--sanitise", "--threads", "--quiet"],
+        run: shadow::lookup,
     },
     Command {
         name: "demo",
