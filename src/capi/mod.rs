@@ -8,6 +8,7 @@
 
 #![allow(non_camel_case_types)]
 
+mod compress;
 mod files;
 mod flat;
 mod image;
@@ -17,6 +18,7 @@ mod shadow;
 mod status;
 mod types;
 
+pub use compress::*;
 pub use files::*;
 pub use flat::*;
 pub use image::*;
