@@ -1,4 +1,4 @@
-//! The file commands: info, flatten, merge, cutout, tidy. Each reads deep EXR parts, calls
+//! The file commands: info, flatten, merge, cutout, tidy, compress. Each reads deep EXR parts, calls
 //! one library operation and writes deep or flat EXR files.
 
 use crate::args::{Common, Failure, Parsed};
@@ -253,6 +253,37 @@ pub fn tidy(p: &Parsed) -> Result<(), Failure> {
             "tidied {} samples into {out} ({} samples)",
             input.image.total_samples(),
             tidy.total_samples()
+        ),
+    );
+    Ok(())
+}
+
+pub fn compress(p: &Parsed) -> Result<(), Failure> {
+    need_inputs(p, "compress", 1, 1, "one input file")?;
+    let out = need_output(p, "compress")?;
+    let tolerance = p.tolerance.ok_or_else(|| {
+        Failure::Usage("compress: --tolerance T is required (see deepcut compress --help)".into())
+    })?;
+    let t = Instant::now();
+    let progress = Progress::new(p.common.quiet);
+    let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    progress.stage("compressing");
+    let (small, r) = deepcut::compress(&input.image, tolerance, &p.common.options)?;
+    let display = Some(input.header.display_window);
+    save_deep(&out, &small, display, &p.common, &progress)?;
+    drop(progress);
+    let kept = if r.samples_in > 0 {
+        100.0 * r.samples_out as f64 / r.samples_in as f64
+    } else {
+        100.0
+    };
+    done(
+        &p.common,
+        t,
+        format!(
+            "compressed {} samples into {out}: {} samples ({kept:.1}% kept), max error {:.3e} \
+             (tolerance {tolerance:e}); read {out} with --model linear",
+            r.samples_in, r.samples_out, r.max_error
         ),
     );
     Ok(())

@@ -1,5 +1,5 @@
-//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out and tidy
-//! deep OpenEXR files, and `deepcut demo` on a built-in scene.
+//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out, tidy and
+//! compress deep OpenEXR files, and `deepcut demo` on a built-in scene.
 
 mod args;
 mod commands;
@@ -92,6 +92,19 @@ const COMMANDS: &[Command] = &[
         run: commands::tidy,
     },
     Command {
+        name: "compress",
+        synopsis: "deepcut compress IN.exr -o OUT.exr --tolerance T [options]",
+        about: "Compresses every pixel to within T of its accumulated alpha (absolutely) and \
+                colour (relative to max(1, the pixel's largest |colour|)) at every float depth, \
+                with a one-pass piecewise-linear fit. OUT is sorted and non-overlapping and is \
+                to be read with --model linear.",
+        allowed: &[
+            "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
+            "--sanitise", "--threads", "--quiet",
+        ],
+        run: commands::compress,
+    },
+    Command {
         name: "demo",
         synopsis: "deepcut demo [--out DIR] [--size N] [--threads N]",
         about: "Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep \
@@ -126,6 +139,9 @@ fn help(cmd: &Command) -> String {
             s += line;
             s.push('\n');
         }
+    }
+    if has("--tolerance") {
+        s += "  --tolerance T                    the error allowed (required)\n";
     }
     if has("--compression") {
         s += DEEP_OUT;

@@ -1,0 +1,128 @@
+//! `deepcut compress` end to end: a fog slab written to a file shrinks within the tolerance and
+//! the summary says how to read the result; bad tolerances and missing files are refused with
+//! one line and the right exit code.
+
+mod common;
+
+use common::accumulate::{colour_names, max_error, pixel};
+use common::data::data_dir;
+use common::tmp::Tmp;
+use common::volumes::{v, volume_image, V};
+use deepcut::exr::{read_deep, write_deep, PartSelector, WriteOptions};
+use deepcut::Window;
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_deepcut");
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("deepcut runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Four pixels of an exponential slab cut into 100 thin samples each.
+fn fog() -> deepcut::DeepImage {
+    let pixels: Vec<Vec<V>> = (0..4)
+        .map(|p| {
+            (0..100)
+                .map(|i| {
+                    let z = 5.0 + i as f32 * 0.1;
+                    v(z, z + 0.1, 0.01 * (p + 1) as f32, 0.005, 0.004, 0.003)
+                })
+                .collect()
+        })
+        .collect();
+    volume_image(Window::new(0, 0, 1, 1), &pixels)
+}
+
+#[test]
+fn a_fog_file_shrinks_within_the_tolerance() {
+    let tmp = Tmp::new("cli-compress");
+    let (inp, out) = (tmp.file("fog.exr"), tmp.file("small.exr"));
+    let img = fog();
+    write_deep(&inp, &img, &WriteOptions::default()).unwrap();
+    let res = run(&[
+        "compress",
+        &inp,
+        "-o",
+        &out,
+        "--tolerance",
+        "1e-3",
+        "--threads",
+        "1",
+    ]);
+    let said = text(&res.stdout);
+    assert!(res.status.success(), "{}", text(&res.stderr));
+    assert!(said.contains("400 samples"), "{said}");
+    assert!(said.contains("--model linear"), "{said}");
+    assert!(said.contains("% kept"), "{said}");
+    let small = read_deep(&out, PartSelector::FirstDeep).unwrap();
+    assert!(small.total_samples() < 100, "{}", small.total_samples());
+    let names = colour_names(&img);
+    for y in 0..2 {
+        for x in 0..2 {
+            let err = max_error(&pixel(&img, x, y, &names), &pixel(&small, x, y, &names), 8);
+            // Both evaluations are f64 closed forms of the same f32 values: 1e-12 covers
+            // their different summation orders.
+            assert!(err <= 1e-3 + 1e-12, "({x}, {y}): {err}");
+        }
+    }
+    // --quiet prints nothing.
+    let q = run(&["compress", &inp, "-o", &out, "--tolerance", "1e-3", "-q"]);
+    assert!(q.status.success() && q.stdout.is_empty());
+}
+
+#[test]
+fn bad_arguments_are_refused_with_one_line() {
+    let tmp = Tmp::new("cli-compress-bad");
+    let out = tmp.file("o.exr");
+    for (args, code) in [
+        (vec!["compress", "x.exr", "-o", &out, "--tolerance", "0"], 2),
+        (
+            vec!["compress", "x.exr", "-o", &out, "--tolerance", "nan"],
+            2,
+        ),
+        (
+            vec!["compress", "x.exr", "-o", &out, "--tolerance", "-1"],
+            2,
+        ),
+        (vec!["compress", "x.exr", "-o", &out], 2),
+        (vec!["compress", "x.exr", "--tolerance", "1e-3"], 2),
+        (
+            vec!["compress", "missing.exr", "-o", &out, "--tolerance", "1e-3"],
+            1,
+        ),
+    ] {
+        let res = run(&args);
+        let err = text(&res.stderr);
+        assert_eq!(res.status.code(), Some(code), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("deepcut: ") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_real_file_compresses() {
+    let Some(dir) = data_dir() else { return };
+    let tmp = Tmp::new("cli-compress-real");
+    let inp = dir.join("openexr-images/v2/LowResLeftView/Balls.exr");
+    let out = tmp.file("balls.exr");
+    let res = run(&[
+        "compress",
+        inp.to_str().unwrap(),
+        "-o",
+        &out,
+        "--tolerance",
+        "1e-2",
+    ]);
+    assert!(res.status.success(), "{}", text(&res.stderr));
+    let small = read_deep(&out, PartSelector::FirstDeep).unwrap();
+    let orig = read_deep(&inp, PartSelector::FirstDeep).unwrap();
+    assert!(small.total_samples() <= orig.total_samples());
+    assert_eq!(small.window(), orig.window());
+}
