@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::accumulate::{colour_names, max_error, pixel, Pixel};
+use common::accumulate::{colour_names, grid, input_at, input_on, max_error, pixel, Pixel};
 use common::data::data_dir;
 use common::volumes::{v, volume_image, volume_pixel, V};
 use deepcut::exr::{read_deep_part_bytes, PartSelector};
@@ -125,6 +125,23 @@ proptest! {
     ) {
         let tol = [1e-4, 1e-3, 1e-2, 1e-1][t];
         check_bound(&volume_pixel(&samples), tol)?;
+    }
+
+    #[test]
+    fn the_one_walk_reference_agrees_with_the_pointwise_one(
+        samples in prop::collection::vec(sample(), 0..10),
+    ) {
+        // Same closed forms, same order of operations per slab: they agree to f64 rounding.
+        let img = volume_pixel(&samples);
+        let p = pixel(&img, 0, 0, &colour_names(&img));
+        let ds = grid(&p, &p, 5);
+        for (d, (l, r)) in ds.iter().zip(input_on(&p, &ds)) {
+            for (got, want) in [(l, input_at(&p, *d, false)), (r, input_at(&p, *d, true))] {
+                for (g, w) in got.iter().zip(&want) {
+                    prop_assert!((g - w).abs() <= F64_ALLOWANCE * w.abs().max(1.0), "{d}: {got:?} {want:?}");
+                }
+            }
+        }
     }
 
     #[test]

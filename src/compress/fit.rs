@@ -103,14 +103,26 @@ impl Fit {
                 k += 1;
                 continue;
             }
-            // Vertex k does not fit: close the segment at `last` and retry k from there. A
-            // fresh interval always admits one vertex, so this makes progress.
-            self.close(depth, f(last), from, last, m, alphas);
+            if last == from {
+                // A fresh interval admits any one vertex in exact arithmetic; should rounding
+                // say otherwise, go straight to it: nothing lies between to be missed.
+                self.anchor.copy_from_slice(fk);
+                let a = std::mem::take(&mut self.anchor);
+                self.push(k, &a);
+                self.anchor = a;
+                from = k;
+                last = k;
+                k += 1;
+                self.reset(m, alphas);
+                continue;
+            }
+            // Vertex k does not fit: close the segment at `last` and retry k from there.
+            self.close(depth, f(last), tol, from, last, m, alphas);
             from = last;
             self.reset(m, alphas);
         }
         if depth[last] > depth[from] {
-            self.close(depth, f(last), from, last, m, alphas);
+            self.close(depth, f(last), tol, from, last, m, alphas);
         }
     }
 
@@ -126,11 +138,12 @@ impl Fit {
     /// allows it (the segment then costs no sample), else aimed at the true end values,
     /// clamped into each channel's interval.
     // One channel indexes the anchor, the interval and the true values at once.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
     fn close(
         &mut self,
         depth: &[f64],
         f_last: &[f64],
+        tol: &[f64],
         from: usize,
         last: usize,
         m: usize,
@@ -141,7 +154,9 @@ impl Fit {
         if !flat {
             for c in 0..m {
                 let aim = ((f_last[c] - self.anchor[c]) / dz).clamp(self.lo[c], self.hi[c]);
-                let mut v = self.anchor[c] + aim * dz;
+                // Within tolerance of the end by construction; the clamp only undoes rounding.
+                let end = f_last[c];
+                let mut v = (self.anchor[c] + aim * dz).clamp(end - tol[c], end + tol[c]);
                 if c < alphas {
                     v = v.clamp(self.anchor[c], 1.0);
                 }

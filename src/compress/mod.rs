@@ -243,7 +243,10 @@ impl Job<'_> {
         let eps = self.tolerance / 4.0;
         w.poly.build(&w.rises, lanes, &self.lane_of, &w.scale, eps);
         let extra = w.poly.chord + w.sweep.bound;
-        let mut t = (self.tolerance - extra) / 2.0;
+        // The fit may use all that is left but a thousandth, which f32 rounding of the
+        // samples (a few ulps, each aimed at the fit's absolute values) stays well inside for
+        // tolerances above 1e-5; below that, or if it does not, the retries take over.
+        let mut t = (self.tolerance - extra) * (1.0 - 1e-3);
         let mut err = f64::INFINITY;
         for attempt in 0..=RETRIES {
             if attempt == RETRIES || t <= 0.0 {

@@ -292,3 +292,143 @@ pub fn max_error(input: &Pixel, output: &Pixel, per_gap: usize) -> f64 {
     }
     worst
 }
+
+/// As [`input_at`] at every depth of `ds` (sorted), both sides, in one walk: (left, right)
+/// values per depth. For dense pixels, where the point-wise form is too slow.
+pub fn input_on(p: &Pixel, ds: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let ncol = p.lane_of.len();
+    let m = p.lanes + ncol;
+    let mut out = vec![(vec![0.0; m], vec![0.0; m]); ds.len()];
+    let mut bounds: Vec<f64> = p.samples.iter().flat_map(|s| [s.z, s.zb]).collect();
+    bounds.sort_by(f64::total_cmp);
+    bounds.dedup();
+    for l in 0..p.lanes {
+        let chans: Vec<usize> = (0..ncol).filter(|&k| p.lane_of[k] == l).collect();
+        let put = |o: &mut Vec<f64>, t: f64, c: &[f64]| {
+            o[l] = 1.0 - t;
+            for &k in &chans {
+                o[p.lanes + k] = c[k];
+            }
+        };
+        let mut t = 1.0f64;
+        let mut c = vec![0.0f64; ncol];
+        let mut q = 0;
+        // Queries in front of everything see nothing (already zero).
+        while q < ds.len() && bounds.first().is_some_and(|&b| ds[q] < b) {
+            q += 1;
+        }
+        for (i, &at) in bounds.iter().enumerate() {
+            let (t_left, c_left) = (t, c.clone());
+            let pts: Vec<&Sample> = p
+                .samples
+                .iter()
+                .filter(|s| s.z == at && s.zb == at)
+                .collect();
+            if !pts.is_empty() {
+                let alphas: Vec<f64> = pts.iter().map(|s| s.alpha[l]).collect();
+                let (a, w) = log_merge(&alphas);
+                for &k in &chans {
+                    c[k] += t * pts
+                        .iter()
+                        .zip(&w)
+                        .map(|(s, w)| w * s.colour[k])
+                        .sum::<f64>();
+                }
+                t *= 1.0 - a;
+            }
+            let opaque: Vec<&Sample> = p
+                .samples
+                .iter()
+                .filter(|s| s.z == at && s.zb > at && s.alpha[l] >= 1.0)
+                .collect();
+            if !opaque.is_empty() {
+                for &k in &chans {
+                    c[k] +=
+                        t * opaque.iter().map(|s| s.colour[k]).sum::<f64>() / opaque.len() as f64;
+                }
+                t = 0.0;
+            }
+            while q < ds.len() && ds[q] == at {
+                put(&mut out[q].0, t_left, &c_left);
+                put(&mut out[q].1, t, &c);
+                q += 1;
+            }
+            let Some(&next) = bounds.get(i + 1) else {
+                break;
+            };
+            let open: Vec<&Sample> = p
+                .samples
+                .iter()
+                .filter(|s| s.z <= at && s.zb >= next && s.zb > s.z && s.alpha[l] < 1.0)
+                .collect();
+            let sigma: f64 = open
+                .iter()
+                .map(|s| -(-s.alpha[l]).ln_1p() / (s.zb - s.z))
+                .sum();
+            let e: Vec<f64> = (0..ncol)
+                .map(|k| {
+                    open.iter()
+                        .map(|s| {
+                            let len = s.zb - s.z;
+                            if s.alpha[l] > 0.0 {
+                                s.colour[k] * (-(-s.alpha[l]).ln_1p() / len) / s.alpha[l]
+                            } else {
+                                s.colour[k] / len
+                            }
+                        })
+                        .sum()
+                })
+                .collect();
+            let slab = |w: f64, t: f64, c: &[f64]| {
+                let g = if sigma > 0.0 {
+                    -(-sigma * w).exp_m1() / sigma
+                } else {
+                    w
+                };
+                let mut c = c.to_vec();
+                for &k in &chans {
+                    c[k] += t * e[k] * g;
+                }
+                (t * (-sigma * w).exp(), c)
+            };
+            while q < ds.len() && ds[q] < next {
+                let (tq, cq) = slab(ds[q] - at, t, &c);
+                put(&mut out[q].0, tq, &cq);
+                put(&mut out[q].1, tq, &cq);
+                q += 1;
+            }
+            let (tn, cn) = slab(next - at, t, &c);
+            t = tn;
+            c = cn;
+        }
+        while q < ds.len() {
+            put(&mut out[q].0, t, &c);
+            put(&mut out[q].1, t, &c);
+            q += 1;
+        }
+    }
+    out
+}
+
+/// As [`max_error`], with the input evaluated by [`input_on`].
+pub fn max_error_fast(input: &Pixel, output: &Pixel, per_gap: usize) -> f64 {
+    let ds = grid(input, output, per_gap);
+    let m = input.lanes + input.lane_of.len();
+    let refs = input_on(input, &ds);
+    let mut scale = vec![1.0f64; m];
+    for (a, b) in &refs {
+        for c in input.lanes..m {
+            scale[c] = scale[c].max(a[c].abs()).max(b[c].abs());
+        }
+    }
+    let mut worst = 0.0f64;
+    for (i, &d) in ds.iter().enumerate() {
+        for (right, r) in [(false, &refs[i].0), (true, &refs[i].1)] {
+            let got = linear_at(output, d, right);
+            for c in 0..m {
+                worst = worst.max((got[c] - r[c]).abs() / scale[c]);
+            }
+        }
+    }
+    worst
+}
