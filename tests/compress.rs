@@ -296,3 +296,30 @@ fn real_files_shrink_as_the_tolerance_grows_and_stay_within_it() {
         }
     }
 }
+
+#[test]
+fn ids_come_from_the_sample_seen_most() {
+    // Eight points a thousandth apart, one of them (id 42) five times the alpha of the others:
+    // at tolerance .01 they merge into fewer samples, and the one that replaces id 42's point
+    // carries its id, since it is seen most among those it replaces.
+    let n = 8;
+    let z: Vec<f32> = (0..n).map(|i| 1.0 + i as f32 * 1e-3).collect();
+    let a: Vec<f32> = (0..n).map(|i| if i == 5 { 0.02 } else { 0.004 }).collect();
+    let ids: Vec<u32> = (0..n).map(|i| if i == 5 { 42 } else { i as u32 }).collect();
+    let img = DeepImage::new(
+        Window::new(0, 0, 0, 0),
+        &[n as u32],
+        vec![
+            Channel::float("Z", z),
+            Channel::float("A", a),
+            Channel::float("R", vec![0.0; n]),
+            Channel::uint("id", ids.clone()),
+        ],
+    )
+    .unwrap();
+    let (out, _) = compress(&img, 0.01, &options(1)).unwrap();
+    let got = out.channel("id").unwrap().data.as_uint().unwrap();
+    assert!(got.iter().all(|i| ids.contains(i)), "{got:?}");
+    assert!(out.total_samples() < n, "{}", out.total_samples());
+    assert!(got.contains(&42), "{got:?}");
+}

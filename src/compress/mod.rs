@@ -1,18 +1,9 @@
 //! Error-bounded compression of deep pixels: a one-pass piecewise-linear fit of every pixel's
 //! accumulated functions (after Lokovic and Veach's deep shadow maps), written back as samples
-//! of the **linear** model. The output is sorted and non-overlapping, volumes for ramps and
-//! `Z == ZBack` points for steps, and is meant to be read with [`Model::Linear`].
-//!
-//! The guarantee, at every f32 depth: each alpha lane is within `tolerance` of the input's
-//! accumulated alpha (under the caller's model and coincidence policy), and each colour (and
-//! other float) channel within `tolerance · max(1, max_z |C(z)|)` of its accumulated
-//! premultiplied colour: relative for HDR colour, where f32 could not hold an absolute bound,
-//! absolute for colour at most 1. The reported [`Reduction::max_error`] is in these units: the
-//! largest, over pixels, of the verified f32 error plus the chord bound of densified
-//! exponential pieces plus the interior bound of overlapping linear volumes.
-//!
-//! UINT channels keep, for each output sample, the ids of the input sample seen most (largest
-//! visible alpha) among those it replaces.
+//! of the linear model. Per pixel: the tidy walk in f64 (`polyline`), the slope-interval fit
+//! (`fit`), f32 samples and the exact check of what they read back as (`samples`), and, if
+//! rounding broke the bound, a refit with a quarter of the tolerance (three times, then every
+//! vertex is kept).
 
 mod fit;
 mod polyline;
@@ -71,10 +62,22 @@ struct Job<'a> {
 }
 
 /// Compresses `image` to within `tolerance` (finite, > 0) of its accumulated functions, read
-/// under `options.model` and `options.coincidence`; the result is to be read with
-/// [`Model::Linear`]. Returns it with the samples in and out and the verified error (see the
-/// module documentation for the units). All float output channels are stored as FLOAT, since
-/// HALF would break the bound.
+/// under `options.model` and `options.coincidence`. The result is sorted and non-overlapping,
+/// volumes for ramps and `Z == ZBack` points for steps, and is to be read with
+/// [`Model::Linear`]; its float channels are all FLOAT, since HALF would break the bound.
+///
+/// The bound, at every f32 depth: each alpha lane within `tolerance` of the input's
+/// accumulated alpha, each colour (and other float) channel within
+/// `tolerance · max(1, max_z |C(z)|)` of its accumulated premultiplied colour (relative for HDR
+/// colour, where f32 could not hold an absolute bound; absolute for colour up to 1).
+/// [`Reduction::max_error`] is in these units: the largest, over pixels, of the error checked
+/// exactly after f32 rounding, plus the chord bound where exponential pieces were densified,
+/// plus the interior bound where overlapping linear volumes were tidied (to `tolerance / 4`,
+/// in place of `options.tolerance`). It exceeds `tolerance` only where f32 depths or values
+/// cannot hold the pixel even unfitted.
+///
+/// UINT channels keep, for each output sample, the ids of the input sample seen most (largest
+/// visible alpha) among those it replaces. Depths must be finite.
 pub fn compress(
     image: &DeepImage,
     tolerance: f64,
