@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::accumulate::{colour_names, max_error, pixel, Pixel};
+use common::accumulate::{colour_names, grid, input_at, input_on, max_error, pixel, Pixel};
 use common::data::data_dir;
 use common::volumes::{v, volume_image, volume_pixel, V};
 use deepcut::exr::{read_deep_part_bytes, PartSelector};
@@ -125,6 +125,23 @@ proptest! {
     ) {
         let tol = [1e-4, 1e-3, 1e-2, 1e-1][t];
         check_bound(&volume_pixel(&samples), tol)?;
+    }
+
+    #[test]
+    fn the_one_walk_reference_agrees_with_the_pointwise_one(
+        samples in prop::collection::vec(sample(), 0..10),
+    ) {
+        // Same closed forms, same order of operations per slab: they agree to f64 rounding.
+        let img = volume_pixel(&samples);
+        let p = pixel(&img, 0, 0, &colour_names(&img));
+        let ds = grid(&p, &p, 5);
+        for (d, (l, r)) in ds.iter().zip(input_on(&p, &ds)) {
+            for (got, want) in [(l, input_at(&p, *d, false)), (r, input_at(&p, *d, true))] {
+                for (g, w) in got.iter().zip(&want) {
+                    prop_assert!((g - w).abs() <= F64_ALLOWANCE * w.abs().max(1.0), "{d}: {got:?} {want:?}");
+                }
+            }
+        }
     }
 
     #[test]
@@ -278,4 +295,31 @@ fn real_files_shrink_as_the_tolerance_grows_and_stay_within_it() {
             }
         }
     }
+}
+
+#[test]
+fn ids_come_from_the_sample_seen_most() {
+    // Eight points a thousandth apart, one of them (id 42) five times the alpha of the others:
+    // at tolerance .01 they merge into fewer samples, and the one that replaces id 42's point
+    // carries its id, since it is seen most among those it replaces.
+    let n = 8;
+    let z: Vec<f32> = (0..n).map(|i| 1.0 + i as f32 * 1e-3).collect();
+    let a: Vec<f32> = (0..n).map(|i| if i == 5 { 0.02 } else { 0.004 }).collect();
+    let ids: Vec<u32> = (0..n).map(|i| if i == 5 { 42 } else { i as u32 }).collect();
+    let img = DeepImage::new(
+        Window::new(0, 0, 0, 0),
+        &[n as u32],
+        vec![
+            Channel::float("Z", z),
+            Channel::float("A", a),
+            Channel::float("R", vec![0.0; n]),
+            Channel::uint("id", ids.clone()),
+        ],
+    )
+    .unwrap();
+    let (out, _) = compress(&img, 0.01, &options(1)).unwrap();
+    let got = out.channel("id").unwrap().data.as_uint().unwrap();
+    assert!(got.iter().all(|i| ids.contains(i)), "{got:?}");
+    assert!(out.total_samples() < n, "{}", out.total_samples());
+    assert!(got.contains(&42), "{got:?}");
 }
