@@ -126,3 +126,15 @@ fn a_real_file_compresses() {
     assert!(small.total_samples() <= orig.total_samples());
     assert_eq!(small.window(), orig.window());
 }
+
+#[test]
+fn help_names_the_tolerance_and_the_model_to_read_with() {
+    let top = run(&["--help"]);
+    assert!(text(&top.stdout).contains("deepcut compress"));
+    let h = text(&run(&["compress", "--help"]).stdout);
+    assert!(h.starts_with("usage: deepcut compress"), "{h}");
+    assert!(
+        h.contains("--tolerance") && h.contains("--model linear"),
+        "{h}"
+    );
+}
