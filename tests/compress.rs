@@ -323,3 +323,84 @@ fn ids_come_from_the_sample_seen_most() {
     assert!(out.total_samples() < n, "{}", out.total_samples());
     assert!(got.contains(&42), "{got:?}");
 }
+
+/// Where a pixel keeps as many samples as it had, compression saved nothing there and may
+/// cost no more than f32 rounding: each of its `n` output samples rounds its alpha and colour
+/// once (half an ulp, 2⁻²⁴ of a value at most the channel's scale) and is read through the
+/// rounded transmittance of those in front, so the read-back values are off by at most about
+/// `2n` such roundings; `4n · 2⁻²⁴` leaves room for the f64 sums on both sides.
+fn rounding_allowance(n: usize) -> f64 {
+    4.0 * n.max(1) as f64 * f64::from(f32::EPSILON) / 2.0
+}
+
+#[test]
+fn nothing_saved_costs_nothing_on_two_point_pixels() {
+    // Two points per pixel, the second rising by less than twice the tolerance in some
+    // channel: a ramp from the first point could serve it, but would save no sample.
+    let tol = 1e-2;
+    let seconds = [0.004f32, 0.012, 0.018, 0.03, 0.2];
+    let pixels: Vec<Vec<V>> = seconds
+        .iter()
+        .flat_map(|&a| {
+            [0.0f32, 0.015, 0.5]
+                .map(|c| vec![v(1.0, 1.0, 0.5, 0.4, 0.3, 0.2), v(2.0, 2.0, a, c, 0.0, c)])
+        })
+        .collect();
+    let window = Window::new(0, 0, pixels.len() as i32 - 1, 0);
+    let img = volume_image(window, &pixels);
+    let (out, _) = compress(&img, tol, &options(1)).unwrap();
+    let mut kept = 0;
+    for x in 0..pixels.len() as i32 {
+        let n = img.sample_count(x, 0);
+        if out.sample_count(x, 0) < n {
+            continue;
+        }
+        kept += 1;
+        let (p, q) = pair(&img, &out, x, 0);
+        let err = max_error(&p, &q, 16);
+        assert!(
+            err <= rounding_allowance(n),
+            "pixel {x}: {err} {:?}",
+            pixels[x as usize]
+        );
+    }
+    assert!(kept >= 6, "{kept}");
+}
+
+#[test]
+fn real_pixels_that_keep_every_sample_lose_only_rounding() {
+    let Some(dir) = data_dir() else {
+        return;
+    };
+    let path = dir.join("openexr-images/v2/LowResLeftView/Balls.exr");
+    let Ok(bytes) = std::fs::read(&path) else {
+        println!("{path:?} not found: skipped");
+        return;
+    };
+    let img = read_deep_part_bytes(&bytes, &PartSelector::FirstDeep, 0)
+        .unwrap()
+        .to_image()
+        .unwrap();
+    let (out, _) = compress(&img, 1e-2, &options(0)).unwrap();
+    let w = img.window();
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for (i, (x, y)) in (w.y_min..=w.y_max)
+        .flat_map(|y| (w.x_min..=w.x_max).map(move |x| (x, y)))
+        .enumerate()
+    {
+        let n = img.sample_count(x, y);
+        if i % 7 != 0 || n == 0 || out.sample_count(x, y) < n {
+            continue;
+        }
+        let (p, q) = pair(&img, &out, x, y);
+        let err = max_error(&p, &q, 4);
+        worst = worst.max(err);
+        assert!(
+            err <= rounding_allowance(n),
+            "({x}, {y}), {n} samples: {err}"
+        );
+        checked += 1;
+    }
+    println!("{checked} pixels kept whole, worst error {worst:e}");
+    assert!(checked > 0);
+}

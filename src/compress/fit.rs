@@ -117,12 +117,12 @@ impl Fit {
                 continue;
             }
             // Vertex k does not fit: close the segment at `last` and retry k from there.
-            self.close(depth, f(last), tol, from, last, m, alphas);
+            self.close(depth, values, tol, from, last, alphas);
             from = last;
             self.reset(m, alphas);
         }
         if depth[last] > depth[from] {
-            self.close(depth, f(last), tol, from, last, m, alphas);
+            self.close(depth, values, tol, from, last, alphas);
         }
     }
 
@@ -134,33 +134,62 @@ impl Fit {
         self.hi.resize(m, f64::INFINITY);
     }
 
-    /// Ends the open segment at vertex `last` (true values `f_last`): flat where every channel
-    /// allows it (the segment then costs no sample), else aimed at the true end values,
-    /// clamped into each channel's interval.
+    /// Ends the open segment at vertex `last`. If the input's own vertices from the anchor to
+    /// `last` need no more samples than the fitted segment would, they are kept as they are:
+    /// no error where nothing is saved. Otherwise the segment is flat where every channel
+    /// allows it (it then costs no sample), else ends on the true end values where that slope
+    /// is feasible, and otherwise aims at them, clamped into each channel's interval.
     // One channel indexes the anchor, the interval and the true values at once.
-    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+    #[allow(clippy::needless_range_loop)]
     fn close(
         &mut self,
         depth: &[f64],
-        f_last: &[f64],
+        values: &[f64],
         tol: &[f64],
         from: usize,
         last: usize,
-        m: usize,
         alphas: usize,
     ) {
-        let dz = depth[last] - depth[from];
+        let m = self.anchor.len();
+        let f = |k: usize| &values[k * m..(k + 1) * m];
         let flat = (0..m).all(|c| self.lo[c] <= 0.0 && 0.0 <= self.hi[c]);
+        let fitted = usize::from(!flat);
+        // The vertex the anchor node sits at (a step at `from` may have moved it past `from`).
+        let base = self.at.last().copied().unwrap_or(from);
+        let mut exact = 0usize;
+        let mut prev: &[f64] = &self.anchor;
+        for i in base + 1..=last {
+            exact += usize::from(f(i) != prev);
+            prev = f(i);
+        }
+        // Alpha must not fall from an anchor that was fitted above the input.
+        let rises = base < last && (0..alphas).all(|c| f(base + 1)[c] >= self.anchor[c]);
+        if rises && exact > 0 && exact <= fitted {
+            for i in base + 1..=last {
+                self.push(i, f(i));
+            }
+            self.anchor.copy_from_slice(f(last));
+            return;
+        }
+        let dz = depth[last] - depth[from];
+        let f_last = f(last);
         if !flat {
             for c in 0..m {
-                let aim = ((f_last[c] - self.anchor[c]) / dz).clamp(self.lo[c], self.hi[c]);
-                // Within tolerance of the end by construction; the clamp only undoes rounding.
+                let through = (f_last[c] - self.anchor[c]) / dz;
                 let end = f_last[c];
-                let mut v = (self.anchor[c] + aim * dz).clamp(end - tol[c], end + tol[c]);
-                if c < alphas {
-                    v = v.clamp(self.anchor[c], 1.0);
-                }
-                self.anchor[c] = v;
+                let v = if self.lo[c] <= through && through <= self.hi[c] {
+                    end
+                } else {
+                    // Within tolerance of the end by construction; the clamp only undoes
+                    // rounding.
+                    let aim = through.clamp(self.lo[c], self.hi[c]);
+                    (self.anchor[c] + aim * dz).clamp(end - tol[c], end + tol[c])
+                };
+                self.anchor[c] = if c < alphas {
+                    v.clamp(self.anchor[c], 1.0)
+                } else {
+                    v
+                };
             }
         }
         let a = std::mem::take(&mut self.anchor);
