@@ -4,7 +4,10 @@
 
 mod common;
 
-use common::accumulate::{colour_names, grid, input_at, input_on, max_error, pixel, Pixel};
+use common::accumulate::{
+    colour_names, grid, input_at, input_on, linear_at, linear_input_at, max_error,
+    max_error_linear, pixel, Pixel,
+};
 use common::data::data_dir;
 use common::volumes::{v, volume_image, volume_pixel, V};
 use deepcut::exr::{read_deep_part_bytes, PartSelector};
@@ -100,17 +103,36 @@ fn coloured(samples: &[V], lanes: &[[f32; 3]]) -> DeepImage {
 }
 
 fn check_bound(img: &DeepImage, tol: f64) -> Result<(), TestCaseError> {
-    let (out, report) = compress(img, tol, &options(1)).unwrap();
+    check_bound_in(img, tol, Model::Exponential)
+}
+
+/// The bound of `compress` under `model`, against that model's independent reference.
+fn check_bound_in(img: &DeepImage, tol: f64, model: Model) -> Result<(), TestCaseError> {
+    let o = Options {
+        model,
+        ..options(1)
+    };
+    let (out, report) = compress(img, tol, &o).unwrap();
     assert_valid(&out);
     let (p, q) = pair(img, &out, 0, 0);
-    let err = max_error(&p, &q, 64);
+    let err = match model {
+        Model::Exponential => max_error(&p, &q, 64),
+        // The tidy walk may split overlaps into hundreds of samples: 16 depths per gap
+        // between them keeps the check dense at a bearable cost.
+        Model::Linear => max_error_linear(&p, &q, 16),
+    };
     prop_assert!(err <= tol + F64_ALLOWANCE, "error {err} > {tol}: {out:?}");
     // The report is the verified bound, so the measurement never exceeds it.
     prop_assert!(
         err <= report.max_error + F64_ALLOWANCE,
         "{err} > {report:?}"
     );
-    prop_assert!(report.max_error <= tol, "{report:?}");
+    // Under the linear model the report adds the tidy walk's interior bound of overlapping
+    // volumes, which is absolute and ignores the transmittance in front: behind or beside an
+    // opaque volume, or for HDR colour, it can exceed the tolerance the error itself keeps.
+    if model == Model::Exponential {
+        prop_assert!(report.max_error <= tol, "{report:?}");
+    }
     prop_assert!(report.samples_out as usize == out.total_samples());
     Ok(())
 }
@@ -154,6 +176,96 @@ proptest! {
         let lanes: Vec<[f32; 3]> = lanes.iter().map(|&(r, g, b)| [r, g, b]).collect();
         check_bound(&coloured(&samples, &lanes), tol)?;
     }
+
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+
+    // Linear input: points (coincident ones merge by the midpoint rule, the linear model's
+    // default), overlapping linear volumes (quadratic inside, which compression must follow),
+    // α = 1, and coloured alpha. The reference integrates the products of straight lines
+    // exactly in f64 from the same f32 inputs, as compression does in its own order: the two
+    // differ by f64 rounding of at most a few dozen operations, far under F64_ALLOWANCE.
+    #[test]
+    fn the_bound_holds_on_linear_input(
+        samples in prop::collection::vec(sample(), 0..10),
+        t in 0usize..4,
+    ) {
+        let tol = [1e-4, 1e-3, 1e-2, 1e-1][t];
+        check_bound_in(&volume_pixel(&samples), tol, Model::Linear)?;
+    }
+
+    #[test]
+    fn the_bound_holds_on_linear_input_with_coloured_alpha(
+        samples in prop::collection::vec(sample(), 1..8),
+        lanes in prop::collection::vec((alpha(), alpha(), alpha()), 8),
+        t in 0usize..4,
+    ) {
+        let tol = [1e-4, 1e-3, 1e-2, 1e-1][t];
+        let lanes: Vec<[f32; 3]> = lanes.iter().map(|&(r, g, b)| [r, g, b]).collect();
+        check_bound_in(&coloured(&samples, &lanes), tol, Model::Linear)?;
+    }
+
+    #[test]
+    fn the_linear_reference_agrees_with_the_sample_walk_on_tidy_input(
+        samples in prop::collection::vec(sample(), 0..10),
+    ) {
+        // Sorted, non-overlapping samples with no coincident points: the layer-product
+        // reference and the front-to-back walk of the output reader are two independent
+        // evaluations of the same thing, equal to f64 rounding.
+        let mut tidy: Vec<V> = Vec::new();
+        let mut sorted = samples.clone();
+        sorted.sort_by(|a, b| a.z.total_cmp(&b.z));
+        for s in sorted {
+            if tidy.last().is_none_or(|t| s.z > t.zb) {
+                tidy.push(s);
+            }
+        }
+        let img = volume_pixel(&tidy);
+        let p = pixel(&img, 0, 0, &colour_names(&img));
+        for d in grid(&p, &p, 5) {
+            for right in [false, true] {
+                let (got, want) = (linear_input_at(&p, d, right), linear_at(&p, d, right));
+                for (g, w) in got.iter().zip(&want) {
+                    prop_assert!((g - w).abs() <= F64_ALLOWANCE * w.abs().max(1.0), "{d}: {got:?} {want:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_linear_reference_follows_coincident_opaque_volumes_and_points() {
+    // Closed forms by hand. Two coincident volumes over [0, 2] of α = 1 and colours 1 and 3:
+    // T(z) = (1 - z/2)², and each colour c rises as (c/2)∫(1 - s/2) ds = c(z/2 - z²/8).
+    let img = volume_pixel(&[
+        v(0.0, 2.0, 1.0, 1.0, 0.0, 0.0),
+        v(0.0, 2.0, 1.0, 3.0, 0.0, 0.0),
+    ]);
+    let p = pixel(&img, 0, 0, &colour_names(&img));
+    for z in [0.5, 1.0, 2.0] {
+        let got = linear_input_at(&p, z, true);
+        let t = (1.0 - z / 2.0) * (1.0 - z / 2.0);
+        assert!((got[0] - (1.0 - t)).abs() < 1e-15, "{z}: {got:?}");
+        assert!(
+            (got[1] - 4.0 * (z / 2.0 - z * z / 8.0)).abs() < 1e-15,
+            "{z}: {got:?}"
+        );
+    }
+    // Two coincident points of α .5 and .25, colours 1 and 2: weights 1 - .25/2 and
+    // 1 - .5/2, so C = .875 + 1.5; A = 1 - .5·.75.
+    let img = volume_pixel(&[
+        v(1.0, 1.0, 0.5, 1.0, 0.0, 0.0),
+        v(1.0, 1.0, 0.25, 2.0, 0.0, 0.0),
+    ]);
+    let p = pixel(&img, 0, 0, &colour_names(&img));
+    let got = linear_input_at(&p, 1.0, true);
+    assert!(
+        (got[0] - 0.625).abs() < 1e-15 && (got[1] - 2.375).abs() < 1e-15,
+        "{got:?}"
+    );
+    assert_eq!(linear_input_at(&p, 1.0, false)[..2], [0.0, 0.0]);
 }
 
 #[test]

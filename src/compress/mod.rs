@@ -73,8 +73,9 @@ struct Job<'a> {
 /// [`Reduction::max_error`] is in these units: the largest, over pixels, of the error checked
 /// exactly after f32 rounding, plus the chord bound where exponential pieces were densified,
 /// plus the interior bound where overlapping linear volumes were tidied (to `tolerance / 4`,
-/// in place of `options.tolerance`). It exceeds `tolerance` only where f32 depths or values
-/// cannot hold the pixel even unfitted.
+/// in place of `options.tolerance`). It exceeds `tolerance` where f32 depths or values cannot
+/// hold the pixel even unfitted, and, conservatively, for linear overlaps beside opaque
+/// volumes or of HDR colour, whose tidy bound is absolute and ignores what is in front.
 ///
 /// UINT channels keep, for each output sample, the ids of the input sample seen most (largest
 /// visible alpha) among those it replaces. Depths must be finite.
@@ -198,10 +199,14 @@ impl Job<'_> {
             rises.z.push(z);
             rises.zback.push(zb);
             for (l, t) in front.iter().enumerate().take(lanes) {
-                let shape = if zb <= z || g.alpha[l] >= 1.0 {
+                // A linear volume rises straight even when opaque (its own alpha is α·x);
+                // an opaque exponential one is all at its front.
+                let shape = if zb <= z {
                     Shape::Step
                 } else if self.linear {
                     Shape::Linear
+                } else if g.alpha[l] >= 1.0 {
+                    Shape::Step
                 } else {
                     let u = -(-g.alpha[l]).ln_1p();
                     if u > 0.0 {

@@ -1,7 +1,9 @@
 //! Independent evaluation of a deep pixel's accumulated functions at any depth, in f64, for
 //! checking compression on dense depth grids: the input under the exponential model with
-//! OpenEXR's log merge of coincident points (slab by slab in closed form, `e^{-σx}`), and an
-//! output of sorted, non-overlapping linear-model samples.
+//! OpenEXR's log merge of coincident points (slab by slab in closed form, `e^{-σx}`), the input
+//! under the linear model with the midpoint merge of coincident points (every sample its own
+//! layer, products of straight lines integrated as polynomials), and an output of sorted,
+//! non-overlapping linear-model samples.
 
 use deepcut::DeepImage;
 
@@ -212,6 +214,119 @@ pub fn input_at(p: &Pixel, d: f64, right: bool) -> Vec<f64> {
     out
 }
 
+/// `∫_0^w` of the polynomial `coef[0] + coef[1] u + ...`.
+fn integrate(coef: &[f64], w: f64) -> f64 {
+    let mut pw = w;
+    let mut sum = 0.0;
+    for (k, c) in coef.iter().enumerate() {
+        sum += c * pw / (k + 1) as f64;
+        pw *= w;
+    }
+    sum
+}
+
+/// `coef · (p + q u)`.
+fn times_line(coef: &mut Vec<f64>, p: f64, q: f64) {
+    coef.push(0.0);
+    for k in (0..coef.len()).rev() {
+        let lower = if k > 0 { coef[k - 1] } else { 0.0 };
+        coef[k] = coef[k] * p + lower * q;
+    }
+}
+
+/// Sample `s`'s own accumulated alpha in lane `l` at `d` under the linear model: `α·x` across
+/// a volume, a step at a point (included at `d` when `right`).
+fn own_linear(s: &Sample, l: usize, d: f64, right: bool) -> f64 {
+    if s.zb > s.z {
+        s.alpha[l] * ((d - s.z) / (s.zb - s.z)).clamp(0.0, 1.0)
+    } else if s.z < d || (s.z == d && right) {
+        s.alpha[l]
+    } else {
+        0.0
+    }
+}
+
+/// The input's accumulated values (lanes, then colours) at `d` under the linear model: every
+/// sample is its own layer, so `T(z) = Π (1 - v_i(z))` with `v_i` each sample's own straight
+/// (or stepped) alpha, and each sample's colour rises at its own rate `c_i / len_i` seen
+/// through every other layer. Between two boundaries each factor is a straight line in
+/// `u = z - a`, so the product is a polynomial integrated exactly. A group of coincident
+/// points merges by the midpoint rule: member i weighs `∫_0^1 Π_{j≠i} (1 - α_j t) dt`.
+pub fn linear_input_at(p: &Pixel, d: f64, right: bool) -> Vec<f64> {
+    let ncol = p.lane_of.len();
+    let mut out = vec![0.0; p.lanes + ncol];
+    let mut bounds: Vec<f64> = p.samples.iter().flat_map(|s| [s.z, s.zb]).collect();
+    bounds.sort_by(f64::total_cmp);
+    bounds.dedup();
+    for l in 0..p.lanes {
+        let t: f64 = p
+            .samples
+            .iter()
+            .map(|s| 1.0 - own_linear(s, l, d, right))
+            .product();
+        out[l] = 1.0 - t;
+        let chans: Vec<usize> = (0..ncol).filter(|&k| p.lane_of[k] == l).collect();
+        for (i, si) in p.samples.iter().enumerate() {
+            if si.zb <= si.z {
+                if !(si.z < d || (si.z == d && right)) {
+                    continue;
+                }
+                // Through every layer but the group's (each on the near side of z_i), and
+                // through the rest of the group by the midpoint weight.
+                let mut through = 1.0;
+                let mut group = vec![1.0];
+                for (j, sj) in p.samples.iter().enumerate() {
+                    if j == i {
+                        continue;
+                    }
+                    if sj.zb <= sj.z && sj.z == si.z {
+                        times_line(&mut group, 1.0, -sj.alpha[l]);
+                    } else {
+                        through *= 1.0 - own_linear(sj, l, si.z, false);
+                    }
+                }
+                let w = through * integrate(&group, 1.0);
+                for &k in &chans {
+                    out[p.lanes + k] += w * si.colour[k];
+                }
+                continue;
+            }
+            // A volume: integrate its emission over each span between boundaries up to d.
+            let len = si.zb - si.z;
+            let end = d.min(si.zb);
+            let mut w = 0.0;
+            for pair in bounds.windows(2) {
+                let (a, b) = (pair[0].max(si.z), pair[1].min(end));
+                if b <= a {
+                    continue;
+                }
+                let mut poly = vec![1.0];
+                for (j, sj) in p.samples.iter().enumerate() {
+                    if j == i {
+                        continue;
+                    }
+                    if sj.zb > sj.z && sj.z <= a && b <= sj.zb {
+                        let rate = sj.alpha[l] / (sj.zb - sj.z);
+                        times_line(&mut poly, 1.0 - rate * (a - sj.z), -rate);
+                    } else {
+                        // Constant across (a, b): points at a are behind us, at b not yet.
+                        let mid = a + (b - a) / 2.0;
+                        let f = 1.0 - own_linear(sj, l, mid, false);
+                        for c in poly.iter_mut() {
+                            *c *= f;
+                        }
+                    }
+                }
+                w += integrate(&poly, b - a);
+            }
+            for &k in &chans {
+                out[p.lanes + k] += w * si.colour[k] / len;
+            }
+        }
+    }
+    out
+}
+
 /// The accumulated values at `d` of sorted, non-overlapping linear-model samples.
 pub fn linear_at(p: &Pixel, d: f64, right: bool) -> Vec<f64> {
     let ncol = p.lane_of.len();
@@ -268,13 +383,27 @@ pub fn grid(a: &Pixel, b: &Pixel, per_gap: usize) -> Vec<f64> {
 /// The largest error of `output` (linear model) against `input` (exponential model) over the
 /// grid, in compression units: absolute for alpha, over `max(1, max |C|)` for colour.
 pub fn max_error(input: &Pixel, output: &Pixel, per_gap: usize) -> f64 {
+    max_error_by(input, output, per_gap, input_at)
+}
+
+/// As [`max_error`], with the input read under the linear model ([`linear_input_at`]).
+pub fn max_error_linear(input: &Pixel, output: &Pixel, per_gap: usize) -> f64 {
+    max_error_by(input, output, per_gap, linear_input_at)
+}
+
+fn max_error_by(
+    input: &Pixel,
+    output: &Pixel,
+    per_gap: usize,
+    reference: fn(&Pixel, f64, bool) -> Vec<f64>,
+) -> f64 {
     let ds = grid(input, output, per_gap);
     let m = input.lanes + input.lane_of.len();
     let mut refs = Vec::with_capacity(ds.len() * 2);
     let mut scale = vec![1.0f64; m];
     for &d in &ds {
         for right in [false, true] {
-            let r = input_at(input, d, right);
+            let r = reference(input, d, right);
             for c in input.lanes..m {
                 scale[c] = scale[c].max(r[c].abs());
             }
