@@ -516,3 +516,24 @@ fn real_pixels_that_keep_every_sample_lose_only_rounding() {
     println!("{checked} pixels kept whole, worst error {worst:e}");
     assert!(checked > 0);
 }
+
+#[test]
+fn an_opaque_linear_volume_rises_straight() {
+    // Under the linear model an α = 1 volume's alpha is x across it, not a step at its front.
+    let img = volume_pixel(&[v(1.0, 3.0, 1.0, 0.5, 0.25, 0.125)]);
+    let o = Options {
+        model: Model::Linear,
+        ..options(1)
+    };
+    let (out, report) = compress(&img, 1e-3, &o).unwrap();
+    let (p, q) = pair(&img, &out, 0, 0);
+    assert!(
+        max_error_linear(&p, &q, 64) <= 1e-3 + F64_ALLOWANCE,
+        "{out:?}"
+    );
+    assert!(report.max_error <= 1e-3, "{report:?}");
+    assert_eq!(
+        common::volumes::read_pixel(&out, 0, 0),
+        vec![v(1.0, 3.0, 1.0, 0.5, 0.25, 0.125)]
+    );
+}

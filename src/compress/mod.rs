@@ -38,15 +38,13 @@ struct Work {
     acc: Vec<f64>,
 }
 
-/// One row of output, sample-interleaved.
+/// One row of output, one buffer per output channel (Z, ZBack, alpha lanes, colours; ids),
+/// trimmed to its length, so the rows together hold one copy of the output.
 #[derive(Default)]
 struct Row {
     counts: Vec<usize>,
-    z: Vec<f32>,
-    zback: Vec<f32>,
-    alpha: Vec<f32>,
-    colour: Vec<f32>,
-    ids: Vec<u32>,
+    floats: Vec<Vec<f32>>,
+    uints: Vec<Vec<u32>>,
     report: Reduction,
 }
 
@@ -116,7 +114,7 @@ pub fn compress(
         linear: options.model == Model::Linear,
     };
     let rows: Vec<usize> = (0..window.height()).collect();
-    let rows = parallel::try_map(options.threads, rows, Work::default, |w, row| {
+    let mut rows = parallel::try_map(options.threads, rows, Work::default, |w, row| {
         job.row(row, w)
     })?;
 
@@ -131,25 +129,23 @@ pub fn compress(
         report = report.combine(r.report);
     }
     let total = offsets.last().copied().unwrap_or(0);
-    let ncol = job.lane_of.len() - lanes;
-    let mut floats: Vec<Vec<f32>> = (0..names.len())
-        .map(|_| crate::alloc::with_capacity(total))
-        .collect::<Result<_>>()?;
-    let mut uints: Vec<Vec<u32>> = (0..ids)
-        .map(|_| crate::alloc::with_capacity(total))
-        .collect::<Result<_>>()?;
-    for r in &rows {
-        floats[0].extend_from_slice(&r.z);
-        floats[1].extend_from_slice(&r.zback);
-        for l in 0..lanes {
-            floats[2 + l].extend(r.alpha.iter().skip(l).step_by(lanes));
+    // Channel by channel, each row's piece is freed as soon as it is copied: the peak is one
+    // copy of the output and one channel more.
+    let mut floats: Vec<Vec<f32>> = Vec::with_capacity(names.len());
+    for c in 0..names.len() {
+        let mut v = crate::alloc::with_capacity(total)?;
+        for r in &mut rows {
+            v.extend_from_slice(&std::mem::take(&mut r.floats[c]));
         }
-        for c in 0..ncol {
-            floats[2 + lanes + c].extend(r.colour.iter().skip(c).step_by(ncol));
+        floats.push(v);
+    }
+    let mut uints: Vec<Vec<u32>> = Vec::with_capacity(ids);
+    for c in 0..ids {
+        let mut v = crate::alloc::with_capacity(total)?;
+        for r in &mut rows {
+            v.extend_from_slice(&std::mem::take(&mut r.uints[c]));
         }
-        for (i, u) in uints.iter_mut().enumerate() {
-            u.extend(r.ids.iter().skip(i).step_by(ids));
-        }
+        uints.push(v);
     }
     let has_volumes = floats[0].iter().zip(&floats[1]).any(|(z, zb)| zb > z);
     let mut channels: Vec<Channel> = names
@@ -171,17 +167,28 @@ impl Job<'_> {
     fn row(&self, row: usize, w: &mut Work) -> Result<Row> {
         let window = self.sweep.plan.window;
         let y = window.y_min + row as i32;
-        let mut out = Row::default();
+        let mut out = Row {
+            floats: vec![Vec::new(); 2 + self.lane_of.len()],
+            uints: vec![Vec::new(); self.ids],
+            ..Row::default()
+        };
         for px in 0..window.width() {
             let x = window.x_min + px as i32;
-            let before = out.z.len();
+            let before = out.floats[0].len();
             let err = self.pixel(x, y, w, &mut out)?;
-            out.counts.push(out.z.len() - before);
+            let n = out.floats[0].len() - before;
+            out.counts.push(n);
             out.report = out.report.combine(Reduction {
                 samples_in: self.image.sample_count(x, y) as u64,
-                samples_out: (out.z.len() - before) as u64,
+                samples_out: n as u64,
                 max_error: err,
             });
+        }
+        for v in &mut out.floats {
+            v.shrink_to_fit();
+        }
+        for v in &mut out.uints {
+            v.shrink_to_fit();
         }
         Ok(out)
     }
@@ -277,10 +284,15 @@ impl Job<'_> {
             t /= 4.0;
         }
         let s = &w.samples;
-        out.z.extend_from_slice(&s.z);
-        out.zback.extend_from_slice(&s.zback);
-        out.alpha.extend_from_slice(&s.alpha);
-        out.colour.extend_from_slice(&s.colour);
+        let ncol = m - lanes;
+        out.floats[0].extend_from_slice(&s.z);
+        out.floats[1].extend_from_slice(&s.zback);
+        for l in 0..lanes {
+            out.floats[2 + l].extend(s.alpha.iter().skip(l).step_by(lanes));
+        }
+        for c in 0..ncol {
+            out.floats[2 + lanes + c].extend(s.colour.iter().skip(c).step_by(ncol));
+        }
         if self.ids > 0 {
             for &(i0, i1) in &s.covers {
                 let mut best = w.poly.rise[i1];
@@ -290,8 +302,10 @@ impl Job<'_> {
                         best = r;
                     }
                 }
-                out.ids
-                    .extend_from_slice(&w.rises.ids[best * self.ids..(best + 1) * self.ids]);
+                let ids = &w.rises.ids[best * self.ids..(best + 1) * self.ids];
+                for (u, &id) in out.uints.iter_mut().zip(ids) {
+                    u.push(id);
+                }
             }
         }
         Ok(err)
