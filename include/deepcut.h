@@ -925,6 +925,19 @@ enum DeepcutStatus deepcut_shadow_merge(const struct DeepcutShadowMap *const *ma
                                         struct DeepcutShadowMap **out);
 
 /**
+ * The map with fewer samples, its transmittance within `tolerance` (finite, > 0) of the
+ * original's at every depth; it is read with the linear model whatever the original's.
+ * `report` (may be NULL) receives the samples in and out and the verified error.
+ *
+ * # Safety
+ * `map` is live; `out` is writable; `report` is NULL or writable.
+ */
+enum DeepcutStatus deepcut_shadow_compress(const struct DeepcutShadowMap *map,
+                                           double tolerance,
+                                           struct DeepcutShadowMap **out,
+                                           struct DeepcutReduction *report);
+
+/**
  * Transmittance (R, G, B; equal for a mono map) at depth `z` through pixel (`x`, `y`) into
  * `out_rgb[0..3]`: 1 outside the window; points at `z` count. A NaN `z` is
  * DEEPCUT_STATUS_INVALID_VALUE.

@@ -378,6 +378,13 @@ class ShadowMap : public detail::Handle<DeepcutShadowMap, deepcut_shadow_free> {
     return ShadowMap(p);
   }
 
+  /// Fewer samples, transmittance within `tolerance`; read with the linear model.
+  ShadowMap compress(double tolerance, DeepcutReduction* report = nullptr) const {
+    DeepcutShadowMap* p = nullptr;
+    check(deepcut_shadow_compress(get(), tolerance, &p, report));
+    return ShadowMap(p);
+  }
+
   Rgb transmittance(int32_t x, int32_t y, float z) const {
     Rgb t{};
     check(deepcut_shadow_transmittance(get(), x, y, z, t.data()));

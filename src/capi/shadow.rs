@@ -4,7 +4,7 @@
 use super::image::DeepcutImage;
 use super::render::DeepcutCompositor;
 use super::status::{guard, CError, CResult, DeepcutStatus};
-use super::types::{DeepcutOptions, DeepcutWindow};
+use super::types::{DeepcutOptions, DeepcutReduction, DeepcutWindow};
 use super::{need, options, reference, slice, write};
 use crate::error::Error;
 use crate::shadow::ShadowMap;
@@ -107,6 +107,30 @@ pub unsafe extern "C" fn deepcut_shadow_merge(
             .collect::<CResult<Vec<_>>>()?;
         let o = unsafe { self::options(options) }?;
         unsafe { put_map(out, ShadowMap::merge(&maps, &o)) }
+    })
+}
+
+/// The map with fewer samples, its transmittance within `tolerance` (finite, > 0) of the
+/// original's at every depth; it is read with the linear model whatever the original's.
+/// `report` (may be NULL) receives the samples in and out and the verified error.
+///
+/// # Safety
+/// `map` is live; `out` is writable; `report` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_shadow_compress(
+    map: *const DeepcutShadowMap,
+    tolerance: f64,
+    out: *mut *mut DeepcutShadowMap,
+    report: *mut DeepcutReduction,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let m = unsafe { reference(map, "map") }?;
+        let (compressed, r) = m.0.compress(tolerance)?;
+        if !report.is_null() {
+            unsafe { write(report, r.into(), "report") }?;
+        }
+        unsafe { put_map(out, Ok(compressed)) }
     })
 }
 

@@ -17,7 +17,8 @@ use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use crate::ops;
-use crate::options::Options;
+use crate::options::{Model, Options};
+use crate::reduction::Reduction;
 use crate::render::Compositor;
 use crate::window::Window;
 use lookup::Lookup;
@@ -85,6 +86,23 @@ impl ShadowMap {
             image,
             options: *options,
         })
+    }
+
+    /// The map with fewer samples, its transmittance within `tolerance` (finite, > 0) of
+    /// this one's at every f32 depth of every pixel and lane ([`crate::compress()`] on the
+    /// visibility: a piecewise-linear fit written as linear-model samples). The result is
+    /// read with [`Model::Linear`] whatever this map's model; the report's `max_error` is the
+    /// verified bound on the transmittance.
+    pub fn compress(&self, tolerance: f64) -> Result<(ShadowMap, Reduction)> {
+        let (image, report) = crate::compress(&self.image, tolerance, &self.options)?;
+        let options = Options {
+            model: Model::Linear,
+            ..self.options
+        };
+        Ok((
+            ShadowMap::indexed(visibility_only(&image)?, &options)?,
+            report,
+        ))
     }
 
     /// The options the map is read with (its volume model above all).
