@@ -160,3 +160,74 @@ fn a_real_deep_file_gives_a_map_with_the_same_lookups() {
         "{shadowed} of {n} lookups in shadow"
     );
 }
+
+#[test]
+fn the_tolerance_compresses_the_map() {
+    // Fog: 400 thin exponential slabs per pixel, and a real file's points (whose steps are
+    // mostly above the tolerance, so few can go).
+    let tmp = Tmp::new("cli-shadow-compress");
+    let fog: Vec<_> = (0..400)
+        .map(|i| v(i as f32 * 0.05, (i + 1) as f32 * 0.05, 0.004, 0.0, 0.0, 0.0))
+        .collect();
+    let fog_path = tmp.file("fog.exr");
+    let img = volume_image(Window::new(0, 0, 1, 0), &[fog.clone(), fog[..200].to_vec()]);
+    write_deep(&fog_path, &img, &WriteOptions::default()).unwrap();
+    let mut inputs = vec![(fog_path, 1)];
+    if let Some(d) = data_dir() {
+        let p = d.join("openexr-images/v2/LowResLeftView/Trunks.exr");
+        inputs.push((p.to_str().unwrap().to_string(), 7));
+    }
+    for (input, step) in inputs {
+        let out = tmp.file("small.exr");
+        let said = ok(&["shadow", &input, "-o", &out, "--tolerance", "0.01"]);
+        assert!(said.contains("compressed from"), "{said}");
+        let full = ShadowMap::from_image(
+            &read_deep(&input, PartSelector::FirstDeep).unwrap(),
+            &Options::default(),
+        )
+        .unwrap();
+        let linear = Options {
+            model: Model::Linear,
+            ..Options::default()
+        };
+        let small =
+            ShadowMap::from_visibility(read_deep(&out, PartSelector::FirstDeep).unwrap(), &linear)
+                .unwrap();
+        assert!(small.image().total_samples() <= full.image().total_samples());
+        if step == 1 {
+            assert!(small.image().total_samples() * 10 < full.image().total_samples());
+        }
+        let w = full.window();
+        for y in (w.y_min..=w.y_max).step_by(step) {
+            for x in (w.x_min..=w.x_max).step_by(step) {
+                for k in 0..400 {
+                    let z = k as f32 * 0.0625;
+                    let (a, b) = (
+                        full.transmittance(x, y, z).unwrap(),
+                        small.transmittance(x, y, z).unwrap(),
+                    );
+                    // τ on the accumulated alpha (verified by the compressor), plus f64
+                    // rounding.
+                    for l in 0..3 {
+                        assert!(
+                            (a[l] - b[l]).abs() <= 0.01 + 1e-12,
+                            "{input} ({x}, {y}) z={z}: {a:?} {b:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    let out = tmp.file("never.exr");
+    refused(
+        &[
+            "shadow",
+            &tmp.file("fog.exr"),
+            "-o",
+            &out,
+            "--tolerance",
+            "0",
+        ],
+        2,
+    );
+}

@@ -39,6 +39,7 @@ pub struct Parsed {
     pub float: bool,
     pub out_dir: Option<String>,
     pub size: Option<u32>,
+    pub tolerance: Option<f64>,
     pub help: bool,
 }
 
@@ -57,6 +58,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--compression", "--compression"),
     ("--out", "--out"),
     ("--size", "--size"),
+    ("--tolerance", "--tolerance"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -90,6 +92,7 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         float: false,
         out_dir: None,
         size: None,
+        tolerance: None,
         help: false,
     };
     let mut it = args.iter();
@@ -190,6 +193,13 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
                     return Err(usage("--size must be between 1 and 8192".into()));
                 }
                 p.size = Some(n);
+            }
+            "--tolerance" => {
+                let t: f64 = value.parse().map_err(|_| bad("a positive number"))?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(bad("a finite number above 0"));
+                }
+                p.tolerance = Some(t);
             }
             _ => unreachable!("every valued option is matched"),
         }

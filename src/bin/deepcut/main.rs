@@ -95,12 +95,14 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "shadow",
-        synopsis: "deepcut shadow IN.exr [IN2.exr ...] -o SHADOW.exr [options]",
+        synopsis: "deepcut shadow IN.exr [IN2.exr ...] -o SHADOW.exr [--tolerance T] [options]",
         about: "Makes a deep shadow map: the visibility of the inputs (seen from a light), \
-                merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). The file \
-                does not record --model: look it up with the same one.",
+                merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). \
+                --tolerance T compresses it to within T of its transmittance at every depth \
+                (the result is read with --model linear). The file does not record --model: \
+                look it up with the same one.",
         allowed: &[
-            "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
+            "-o", "--tolerance", "--compression", "--model", "--coincident", "--part", "--sanitise",
             "--threads", "--quiet",
         ],
         run: shadow::shadow,

@@ -23,6 +23,19 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
         [one] => one.clone(),
         many => ShadowMap::merge(&many.iter().collect::<Vec<_>>(), o)?,
     };
+    let merged = map.image().total_samples();
+    let (map, note) = match p.tolerance {
+        Some(t) => {
+            progress.stage(format!("compressing to {t}"));
+            let (small, r) = map.compress(t)?;
+            let note = format!(
+                ", compressed from {merged} to {} samples within {:.3e} (read it with --model linear)",
+                r.samples_out, r.max_error
+            );
+            (small, note)
+        }
+        None => (map, String::new()),
+    };
     let display = Some(inputs[0].header.display_window);
     save_deep(&out, map.image(), display, &p.common, &progress)?;
     drop(progress);
@@ -31,7 +44,7 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
         &p.common,
         t,
         format!(
-            "shadow map of {} images ({total} samples) into {out} ({} samples)",
+            "shadow map of {} images ({total} samples) into {out} ({} samples){note}",
             inputs.len(),
             map.image().total_samples()
         ),
