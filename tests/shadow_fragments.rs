@@ -726,10 +726,10 @@ fn compressed_maps_stay_within_the_tolerance_at_every_depth() {
     }
 }
 
-/// The compressor replaces the thin last piece of a tidied opaque linear volume (R lane
-/// α = 1 over [0.36115402, 0.3613565], transmittance falling 7.7e-4 → 0) with a point at its
-/// front: 7.7e-4 off just behind the front while the report claims 5e-5. Left to the
-/// compressor's owners: `cargo test --test shadow_fragments -- --ignored`.
+/// A compressor defect, reproduced: it replaces the thin last piece of a tidied opaque linear
+/// volume (R lane α = 1 over [0.36115402, 0.3613565], transmittance falling 7.7e-4 → 0) with a
+/// point at its front, 7.7e-4 off just behind the front while its report claims 5e-5. Run
+/// with `cargo test --test shadow_fragments -- --ignored`.
 #[test]
 #[ignore]
 fn compressed_coloured_linear_maps_stay_within_a_tight_tolerance() {
