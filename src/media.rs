@@ -23,14 +23,40 @@ pub(crate) struct Media {
     open: usize,
 }
 
-/// One layer's part in the sums.
+/// One layer, as read from its sample.
 pub(crate) struct Layer<'a> {
     pub alphas: &'a [f64],
     pub len: f64,
-    pub element: bool,
     /// Premultiplied colour per output channel and the lane of each channel.
     pub colours: &'a [f64],
     pub lanes_of: &'a [usize],
+}
+
+impl Layer<'_> {
+    /// The layer's part in the sums, computed once when it opens and reused when it closes:
+    /// per lane its density (infinite when opaque), then per colour channel its colour times
+    /// its emission (its plain colour when the channel's lane is opaque).
+    pub fn terms(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.alphas.iter().map(|&a| {
+            if a >= 1.0 {
+                f64::INFINITY
+            } else {
+                split::density(a, self.len)
+            }
+        }));
+        let lanes = self.alphas.len();
+        for (ch, &c) in self.colours.iter().enumerate() {
+            let l = self.lanes_of[ch];
+            let (a, d) = (self.alphas[l], out[l]);
+            out.push(if a >= 1.0 {
+                c
+            } else {
+                c * split::emission_of_density(a, d, self.len)
+            });
+        }
+        debug_assert_eq!(out.len(), lanes + self.colours.len());
+    }
 }
 
 /// What the open media do across a span, relative to the transmittance in front of it.
@@ -54,29 +80,36 @@ impl Media {
         }
     }
 
-    /// Adds (`sign` = 1) or removes (`sign` = -1) a layer.
-    pub fn apply(&mut self, layer: &Layer, sign: f64) {
-        for (l, &a) in layer.alphas.iter().enumerate() {
-            if a >= 1.0 {
+    /// Adds (`sign` = 1) or removes (`sign` = -1) a layer by its [`Layer::terms`] over
+    /// `lanes` lanes.
+    pub fn apply(
+        &mut self,
+        terms: &[f64],
+        lanes: usize,
+        element: bool,
+        lanes_of: &[usize],
+        sign: f64,
+    ) {
+        let (density, emitted) = terms.split_at(lanes);
+        for (l, &d) in density.iter().enumerate() {
+            if d == f64::INFINITY {
                 self.opaque[l] += sign as i64;
-                if layer.element {
+                if element {
                     self.opaque_elements[l] += sign as i64;
                 }
             } else {
-                let d = split::density(a, layer.len);
                 self.density[l].add(sign * d);
-                if layer.element {
+                if element {
                     self.element_density[l].add(sign * d);
                 }
             }
         }
-        if layer.element {
-            for (ch, &c) in layer.colours.iter().enumerate() {
-                let a = layer.alphas[layer.lanes_of[ch]];
-                if a >= 1.0 {
-                    self.opaque_colour[ch].add(sign * c);
+        if element {
+            for (ch, &e) in emitted.iter().enumerate() {
+                if density[lanes_of[ch]] == f64::INFINITY {
+                    self.opaque_colour[ch].add(sign * e);
                 } else {
-                    self.emission[ch].add(sign * c * split::emission(a, layer.len));
+                    self.emission[ch].add(sign * e);
                 }
             }
         }

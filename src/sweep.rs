@@ -105,6 +105,9 @@ pub(crate) struct Scratch {
     media: Media,
     layer_alphas: Vec<f64>,
     layer_colours: Vec<f64>,
+    /// The media terms of a volume being opened, and of every open volume by key index.
+    terms: Vec<f64>,
+    layer_terms: Vec<f64>,
     /// The largest interior-error bound of the spans walked so far (deep outputs).
     pub bound: f64,
     /// Members of the current event (indices into `keys`).
@@ -420,27 +423,38 @@ impl<'a> Sweep<'a> {
         }
     }
 
-    /// Adds or removes volume `k` in the running sums.
+    /// Adds or removes volume `k` in the running sums. Its terms (a logarithm per lane and
+    /// colour) are computed when it opens and kept until it closes.
     fn update_media(&self, s: &mut Scratch, k: usize, sign: f64) {
         let key = s.keys[k];
         let src = &self.sources[key.input as usize];
-        s.layer_alphas.clear();
-        s.layer_alphas
-            .extend((0..self.plan.lanes).map(|l| src.lanes[l].at(key.sample)));
-        s.layer_colours.clear();
-        s.layer_colours.extend(
-            src.colours
-                .iter()
-                .map(|c| c.map_or(0.0, |c| f64::from(c[key.sample]))),
-        );
-        let layer = Layer {
-            alphas: &s.layer_alphas,
-            len: f64::from(key.zb) - f64::from(key.z),
-            element: !src.holdout,
-            colours: &s.layer_colours,
-            lanes_of: &self.plan.colour_lanes,
-        };
-        s.media.apply(&layer, sign);
+        let lanes = self.plan.lanes;
+        let stride = lanes + src.colours.len();
+        if sign > 0.0 {
+            s.layer_alphas.clear();
+            s.layer_alphas
+                .extend((0..lanes).map(|l| src.lanes[l].at(key.sample)));
+            s.layer_colours.clear();
+            s.layer_colours.extend(
+                src.colours
+                    .iter()
+                    .map(|c| c.map_or(0.0, |c| f64::from(c[key.sample]))),
+            );
+            let layer = Layer {
+                alphas: &s.layer_alphas,
+                len: f64::from(key.zb) - f64::from(key.z),
+                colours: &s.layer_colours,
+                lanes_of: &self.plan.colour_lanes,
+            };
+            layer.terms(&mut s.terms);
+            if s.layer_terms.len() < (k + 1) * stride {
+                s.layer_terms.resize((k + 1) * stride, 0.0);
+            }
+            s.layer_terms[k * stride..(k + 1) * stride].copy_from_slice(&s.terms);
+        }
+        let terms = &s.layer_terms[k * stride..(k + 1) * stride];
+        s.media
+            .apply(terms, lanes, !src.holdout, &self.plan.colour_lanes, sign);
     }
 
     /// The number of events of pixel (`x`, `y`) that hold an element: the sample count of a
@@ -515,6 +529,9 @@ impl<'a> Sweep<'a> {
             (ev, self.model, self.media_spans)
         {
             return self.evaluate_media(s, from, to);
+        }
+        if let (Event::Points(z), 1) = (ev, s.members.len()) {
+            return self.evaluate_point(s, z);
         }
         let lanes = self.plan.lanes;
         let ncol = self.plan.colour_names.len();
@@ -601,6 +618,51 @@ impl<'a> Sweep<'a> {
         }
         g.colour = &colour[..];
         g.ids = &ids[..];
+        g
+    }
+
+    /// A point alone at its depth: the general evaluation with weight 1 (multiplying by it is
+    /// exact), without its buffers, so the results are bit for bit the same.
+    fn evaluate_point<'s>(&self, s: &'s mut Scratch, z: f32) -> Group<'s> {
+        let key = s.keys[s.members[0]];
+        let src = &self.sources[key.input as usize];
+        let mut g = Group {
+            z,
+            zback: z,
+            alpha: [0.0; LANES],
+            trans: [1.0; LANES],
+            visible: [0.0; LANES],
+            colour: &[],
+            ids: &[],
+            id_weight: -1.0,
+            elements: !src.holdout,
+        };
+        for l in 0..self.plan.lanes {
+            let a = src.lanes[l].at(key.sample);
+            (g.alpha[l], g.trans[l]) = coincident::combine(&[a]);
+            if !src.holdout {
+                g.visible[l] += a;
+            }
+        }
+        s.colour.clear();
+        s.colour.resize(self.plan.colour_names.len(), 0.0);
+        s.ids.resize(self.plan.id_names.len(), 0);
+        if !src.holdout {
+            for (c, col) in s.colour.iter_mut().zip(&src.colours) {
+                if let Some(col) = col {
+                    *c += f64::from(col[key.sample]);
+                }
+            }
+            let seen = src.lanes[0].at(key.sample);
+            if seen > g.id_weight {
+                g.id_weight = seen;
+                for (d, c) in s.ids.iter_mut().zip(&src.ids) {
+                    *d = c.map_or(0, |c| c[key.sample]);
+                }
+            }
+        }
+        g.colour = &s.colour[..];
+        g.ids = &s.ids[..];
         g
     }
 

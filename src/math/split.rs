@@ -54,8 +54,14 @@ pub fn density(alpha: f64, len: f64) -> f64 {
 /// exponential volume: `density / α` (so that the whole volume emits `c`), `1 / len` at α = 0.
 #[inline]
 pub fn emission(alpha: f64, len: f64) -> f64 {
+    emission_of_density(alpha, density(alpha, len), len)
+}
+
+/// [`emission`] from the volume's [`density`] when it is already known (one logarithm less).
+#[inline]
+pub fn emission_of_density(alpha: f64, density: f64, len: f64) -> f64 {
     if alpha > 0.0 {
-        density(alpha, len) / alpha
+        density / alpha
     } else {
         1.0 / len
     }
