@@ -78,7 +78,10 @@ pub fn media_span(total: f64, width: f64) -> (f64, f64, f64) {
     }
     let u = total * width;
     let alpha = -(-u).exp_m1();
-    (alpha, (-u).exp(), alpha / total)
+    // Below α = 1/2 the transmittance is at least 1/2 and `1 - α` rounds once, to within an
+    // ulp of it: one exponential less per span. Denser spans keep `e^-u` for tiny values.
+    let trans = if alpha < 0.5 { 1.0 - alpha } else { (-u).exp() };
+    (alpha, trans, alpha / total)
 }
 
 #[cfg(test)]
