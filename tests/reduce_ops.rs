@@ -424,3 +424,59 @@ fn bad_settings_are_invalid_arguments() {
         assert_eq!(e.kind(), ErrorKind::InvalidArgument);
     }
 }
+
+/// The largest difference between two flat images' values (same window and channels).
+fn flat_difference(a: &deepcut::FlatImage, b: &deepcut::FlatImage) -> f64 {
+    assert_eq!(a.channel_names(), b.channel_names());
+    let z = a.channel_names().iter().position(|c| c == "Z");
+    let n = a.channel_names().len();
+    a.data()
+        .iter()
+        .zip(b.data())
+        .enumerate()
+        .filter(|(i, _)| Some(i % n) != z)
+        .map(|(_, (x, y))| (f64::from(*x) - f64::from(*y)).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn reports_hold_on_the_low_resolution_scene() {
+    let Some(dir) = common::data::data_dir() else {
+        return;
+    };
+    let dir = dir.join("openexr-images/v2/LowResLeftView");
+    let read = |n: &str| {
+        deepcut::exr::read_deep(dir.join(n), deepcut::exr::PartSelector::FirstDeep).unwrap()
+    };
+    let parts = [read("Balls.exr"), read("Leaves.exr"), read("Trunks.exr")];
+    let o = Options::default();
+    let merged = deepcut::merge(&parts.iter().collect::<Vec<_>>(), &o).unwrap();
+    let flat = flatten(&merged, &o).unwrap();
+    let runs: [(&str, Run); 5] = [
+        ("cull 1", &|o| cull(&merged, 1.0, o).unwrap()),
+        ("cull 0.9", &|o| cull(&merged, 0.9, o).unwrap()),
+        ("drop 0.05", &|o| {
+            drop_transparent(&merged, 0.05, o).unwrap()
+        }),
+        ("consolidate 1, 1", &|o| {
+            consolidate(&merged, 1.0, 1.0, o).unwrap()
+        }),
+        ("consolidate 1, 0.05", &|o| {
+            consolidate(&merged, 1.0, 0.05, o).unwrap()
+        }),
+    ];
+    for (name, run) in runs {
+        let (out, r) = run(&o);
+        let change = flat_difference(&flat, &flatten(&out, &o).unwrap());
+        println!(
+            "{name}: {} -> {} samples, max_error {:.3e}, flat change {change:.3e}",
+            r.samples_in, r.samples_out, r.max_error
+        );
+        // Both flat images are rounded to f32 once: values below 4 are within 2⁻²² each.
+        assert!(
+            change <= r.max_error + 2.0 * 2f64.powi(-22),
+            "{name}: {change} > {}",
+            r.max_error
+        );
+    }
+}
