@@ -67,8 +67,14 @@ pub fn density(alpha: f64, len: f64) -> f64 {
 /// exponential volume: `density / α` (so that the whole volume emits `c`), `1 / len` at α = 0.
 #[inline]
 pub fn emission(alpha: f64, len: f64) -> f64 {
+    emission_of_density(alpha, density(alpha, len), len)
+}
+
+/// [`emission`] from the volume's [`density`] when it is already known (one logarithm less).
+#[inline]
+pub fn emission_of_density(alpha: f64, density: f64, len: f64) -> f64 {
     if alpha > 0.0 {
-        density(alpha, len) / alpha
+        density / alpha
     } else {
         1.0 / len
     }
@@ -85,7 +91,10 @@ pub fn media_span(total: f64, width: f64) -> (f64, f64, f64) {
     }
     let u = total * width;
     let alpha = -(-u).exp_m1();
-    (alpha, (-u).exp(), alpha / total)
+    // Below α = 1/2 the transmittance is at least 1/2 and `1 - α` rounds once, to within an
+    // ulp of it: one exponential less per span. Denser spans keep `e^-u` for tiny values.
+    let trans = if alpha < 0.5 { 1.0 - alpha } else { (-u).exp() };
+    (alpha, trans, alpha / total)
 }
 
 #[cfg(test)]
