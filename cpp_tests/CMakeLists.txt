@@ -39,7 +39,8 @@ add_executable(deepcut_cpp_tests
   conformance_peers_test.cpp
   exr_crosscheck_test.cpp
   procedural_scene.cpp
-  procedural_render_test.cpp)
+  procedural_render_test.cpp
+  shadow_oracle_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.
