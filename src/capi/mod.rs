@@ -15,6 +15,7 @@ mod image;
 mod ops;
 mod reduce;
 mod render;
+mod shadow;
 mod status;
 mod types;
 
@@ -25,6 +26,7 @@ pub use image::*;
 pub use ops::*;
 pub use reduce::*;
 pub use render::*;
+pub use shadow::*;
 pub use status::*;
 pub use types::*;
 
