@@ -42,6 +42,15 @@ Rgb oracle(const procedural::Scene& scene, const Ray& ray, double depth) {
   return t;
 }
 
+/// The distance from `depth` to the nearest surface crossing along `ray`.
+double clearance(const procedural::Scene& scene, const Ray& ray, double depth) {
+  double d = INFINITY;
+  for (const procedural::Sphere& s : scene.spheres) {
+    for (double c : procedural::crossings(s, ray)) d = std::min(d, std::fabs(c - depth));
+  }
+  return d;
+}
+
 /// What the light sees, as a deep image: every surface crossing (holdouts too: they are real
 /// objects and cast shadows) a point sample with coloured alpha, and the fog one exponential
 /// volume [t0, t1) per pixel.
@@ -158,6 +167,196 @@ TEST_F(ShadowOracle, OracleAgreesWithTheFlattenedLightView) {
   std::cout << "[figures] shadow oracle vs flattened light view (" << view->width << "x" << view->height
             << ", " << image.total_samples() << " samples): max |T| difference " << worst << " (allowance "
             << tol << ")" << std::endl;
+}
+
+using Map = std::unique_ptr<DeepcutShadowMap, decltype(&deepcut_shadow_free)>;
+
+Map map_from(const deepcut::Image& image) {
+  DeepcutShadowMap* m = nullptr;
+  deepcut::check(deepcut_shadow_from_image(image.get(), nullptr, &m));
+  return Map(m, &deepcut_shadow_free);
+}
+
+/// A lookup and the oracle's answer for it.
+struct Query {
+  int32_t x, y;
+  float z;
+  Rgb want;
+};
+
+/// splitmix64, so the queries are the same on every platform.
+double next_uniform(uint64_t& state) {
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return double((z ^ (z >> 31)) >> 11) * 0x1p-53;
+}
+
+/// Minimum distance between a lookup depth and a surface crossing: a float depth rounds by at
+/// most 2^-24 · 30 ≈ 2e-6 here, so a lookup this far from every crossing sees the same side
+/// of it in the map as in the oracle.
+constexpr double kClearance = 1e-4;
+
+/// `n` lookups at pixel centres, depths uniform from in front of the scene to behind it.
+std::vector<Query> queries(const procedural::Scene& scene, const View& view, double deepest, std::size_t n) {
+  std::vector<Query> out;
+  uint64_t state = 99;
+  while (out.size() < n) {
+    Query q;
+    q.x = int32_t(next_uniform(state) * view.width);
+    q.y = int32_t(next_uniform(state) * view.height);
+    q.z = float(next_uniform(state) * (deepest + 2));
+    const Ray ray = view.ray(uint32_t(q.x), uint32_t(q.y), 0, 0);
+    if (clearance(scene, ray, q.z) < kClearance) continue;
+    q.want = oracle(scene, ray, q.z);
+    out.push_back(q);
+  }
+  return out;
+}
+
+struct Measured {
+  double worst = 0;
+  std::size_t shadowed = 0;  // lookups with some lane below 0.99
+};
+
+Measured measure(const DeepcutShadowMap* map, const std::vector<Query>& qs) {
+  Measured m;
+  for (const Query& q : qs) {
+    double got[3];
+    deepcut::check(deepcut_shadow_transmittance(map, q.x, q.y, q.z, got));
+    for (int l = 0; l < 3; ++l) m.worst = std::max(m.worst, std::fabs(got[l] - q.want[l]));
+    m.shadowed += std::min({q.want[0], q.want[1], q.want[2]}) < 0.99;
+  }
+  return m;
+}
+
+constexpr std::size_t kQueries = 20000;
+
+TEST_F(ShadowOracle, ExactMapMatchesTheOracle) {
+  const deepcut::Image image = light->image(*view);
+  const Map map = map_from(image);
+  const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
+  const Measured m = measure(map.get(), qs);
+  const double tol = light->allowance(scene->fog.sigma);
+  EXPECT_LE(m.worst, tol);
+  EXPECT_GT(m.shadowed, kQueries / 10);  // many of the checks are not trivially 1
+  std::cout << "[figures] shadow map vs oracle, uncompressed: " << image.total_samples() << " samples, "
+            << kQueries << " lookups (" << m.shadowed << " shadowed), max |T - oracle| " << m.worst
+            << " (allowance " << tol << ")" << std::endl;
+}
+
+TEST_F(ShadowOracle, FilteredLookupsMatchTheBilinearOracle) {
+  // deepcut_shadow_filtered weights the lookups of the four nearest pixel centres bilinearly;
+  // the oracle does the same with its own lookups along those four rays (1 outside the map).
+  const deepcut::Image image = light->image(*view);
+  const Map map = map_from(image);
+  const double tol = light->allowance(scene->fog.sigma);
+  uint64_t state = 5;
+  double worst = 0;
+  std::size_t n = 0;
+  while (n < 5000) {
+    const double u = next_uniform(state) * view->width, v = next_uniform(state) * view->height;
+    const float z = float(next_uniform(state) * (light->deepest + 2));
+    const double fx = u - 0.5, fy = v - 0.5;
+    const double x0 = std::floor(fx), y0 = std::floor(fy), wx = fx - x0, wy = fy - y0;
+    Rgb want{0, 0, 0};
+    bool clear = true;
+    for (int k = 0; k < 4; ++k) {
+      const int dx = k & 1, dy = k >> 1;
+      const double w = (dx ? wx : 1 - wx) * (dy ? wy : 1 - wy);
+      const int x = int(x0) + dx, y = int(y0) + dy;
+      Rgb t{1, 1, 1};
+      if (x >= 0 && y >= 0 && x < int(view->width) && y < int(view->height)) {
+        const Ray ray = view->ray(uint32_t(x), uint32_t(y), 0, 0);
+        clear = clear && clearance(*scene, ray, z) >= kClearance;
+        t = oracle(*scene, ray, z);
+      }
+      for (int l = 0; l < 3; ++l) want[l] += w * t[l];
+    }
+    if (!clear) continue;
+    ++n;
+    double got[3];
+    deepcut::check(deepcut_shadow_filtered(map.get(), u, v, z, got));
+    for (int l = 0; l < 3; ++l) worst = std::max(worst, std::fabs(got[l] - want[l]));
+  }
+  EXPECT_LE(worst, tol);
+  std::cout << "[figures] shadow map vs oracle, bilinear lookups: max |T - oracle| " << worst << " over " << n
+            << " lookups" << std::endl;
+}
+
+/// Compresses a map's visibility with deepcut_compress to `tau` (every alpha lane, so every
+/// transmittance, within τ of the input's at every float depth, read with the exponential
+/// model) and reads the result as a map of the linear model it is written in; checks the
+/// report and that the lookups stay within τ + `allowance` of the oracle.
+void check_compressed(const deepcut::Image& visibility, const std::vector<Query>& qs, double tau,
+                      double allowance, const char* what) {
+  DeepcutImage* raw = nullptr;
+  DeepcutReduction report{};
+  deepcut::check(deepcut_compress(visibility.get(), nullptr, tau, &raw, &report));
+  const deepcut::Image compressed(raw);
+  DeepcutOptions linear = deepcut::default_options();
+  linear.model = DEEPCUT_MODEL_LINEAR;
+  DeepcutShadowMap* m = nullptr;
+  deepcut::check(deepcut_shadow_from_visibility(compressed.get(), &linear, &m));
+  const Map map(m, &deepcut_shadow_free);
+  const Measured got = measure(map.get(), qs);
+  EXPECT_LE(report.max_error, tau) << what;
+  EXPECT_EQ(report.samples_in, visibility.total_samples()) << what;
+  EXPECT_EQ(report.samples_out, compressed.total_samples()) << what;
+  EXPECT_LE(got.worst, tau + allowance) << what << ", tolerance " << tau;
+  std::cout << "[figures] shadow map vs oracle, " << what << ", compressed to " << tau << ": samples "
+            << report.samples_in << " -> " << report.samples_out << ", reported max error " << report.max_error
+            << ", measured max |T - oracle| " << got.worst << " (allowed " << tau + allowance << ")" << std::endl;
+}
+
+TEST_F(ShadowOracle, CompressedMapsStayWithinTheirTolerance) {
+  // The exact map holds about one sample per pixel, each fog volume an exponential curve;
+  // written in the linear model that curve needs several ramps, so here compression may add
+  // samples: what is checked is the error.
+  const deepcut::Image image = light->image(*view);
+  const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
+  for (double tau : {1e-3, 1e-2}) check_compressed(image, qs, tau, light->allowance(scene->fog.sigma), "exact");
+}
+
+TEST_F(ShadowOracle, CompositorMapMatchesTheOracleWithinOneSlice) {
+  // The same light view through a recording compositor (one subpixel per light pixel), the
+  // fog as point slices of thickness dz ≤ kStep at their middles. A lookup depth is then at
+  // most dz/2 (plus float rounding of the slice depths) off in fog path length, so the map may
+  // differ from the oracle by 1 - exp(-σ(dz/2 + 2^-24·deepest)), plus one alpha rounding per
+  // slice (2^-24 relative on 1 - α of a thin slice), plus the float allowance of the exact map.
+  constexpr double kStep = 0.25;
+  const char* names[3] = {"R", "G", "B"};
+  DeepcutCompositor* raw = nullptr;
+  deepcut::check(deepcut_compositor_new(view->width, view->height, 1, names, 3, 0, 1, &raw));
+  const std::unique_ptr<DeepcutCompositor, decltype(&deepcut_compositor_free)> c(raw, &deepcut_compositor_free);
+  std::size_t most = 0;
+  for (uint32_t y = 0; y < view->height; ++y) {
+    for (uint32_t x = 0; x < view->width; ++x) {
+      const std::vector<Fragment> frags =
+          procedural::trace(*scene, view->ray(x, y, 0, 0), procedural::FogAs::Slices, kStep, nullptr);
+      most = std::max(most, frags.size());
+      for (const Fragment& f : frags) {
+        deepcut::check(deepcut_compositor_add(c.get(), x, y, 0, 0, f.z, f.rgb.data(), 3, f.alpha.data(),
+                                              f.coloured ? 3 : 1, f.cutout));
+      }
+    }
+  }
+  DeepcutShadowMap* m = nullptr;
+  deepcut::check(deepcut_shadow_from_compositor(c.get(), nullptr, &m));
+  const Map map(m, &deepcut_shadow_free);
+  const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
+  const Measured got = measure(map.get(), qs);
+  const double sigma = scene->fog.sigma;
+  const double tol = -std::expm1(-sigma * (kStep / 2 + kEps * light->deepest)) + double(most) * kEps +
+                     light->allowance(sigma);
+  EXPECT_LE(got.worst, tol);
+  // The fog slices are what compression is for: many thin steps, a few ramps.
+  DeepcutImage* vis = nullptr;
+  deepcut::check(deepcut_shadow_image(map.get(), &vis));
+  const deepcut::Image visibility(vis);
+  for (double tau : {1e-3, 1e-2}) check_compressed(visibility, qs, tau, tol, "fog in slices");
+  std::cout << "[figures] shadow map from the compositor (fog in slices of at most " << kStep
+            << ") vs oracle: max |T - oracle| " << got.worst << " (allowance " << tol << ")" << std::endl;
 }
 
 }  // namespace
