@@ -169,14 +169,6 @@ TEST_F(ShadowOracle, OracleAgreesWithTheFlattenedLightView) {
             << tol << ")" << std::endl;
 }
 
-using Map = std::unique_ptr<DeepcutShadowMap, decltype(&deepcut_shadow_free)>;
-
-Map map_from(const deepcut::Image& image) {
-  DeepcutShadowMap* m = nullptr;
-  deepcut::check(deepcut_shadow_from_image(image.get(), nullptr, &m));
-  return Map(m, &deepcut_shadow_free);
-}
-
 /// A lookup and the oracle's answer for it.
 struct Query {
   int32_t x, y;
@@ -219,11 +211,10 @@ struct Measured {
   std::size_t shadowed = 0;  // lookups with some lane below 0.99
 };
 
-Measured measure(const DeepcutShadowMap* map, const std::vector<Query>& qs) {
+Measured measure(const deepcut::ShadowMap& map, const std::vector<Query>& qs) {
   Measured m;
   for (const Query& q : qs) {
-    double got[3];
-    deepcut::check(deepcut_shadow_transmittance(map, q.x, q.y, q.z, got));
+    const Rgb got = map.transmittance(q.x, q.y, q.z);
     for (int l = 0; l < 3; ++l) m.worst = std::max(m.worst, std::fabs(got[l] - q.want[l]));
     m.shadowed += std::min({q.want[0], q.want[1], q.want[2]}) < 0.99;
   }
@@ -234,9 +225,9 @@ constexpr std::size_t kQueries = 20000;
 
 TEST_F(ShadowOracle, ExactMapMatchesTheOracle) {
   const deepcut::Image image = light->image(*view);
-  const Map map = map_from(image);
+  const deepcut::ShadowMap map = deepcut::ShadowMap::from_image(image);
   const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
-  const Measured m = measure(map.get(), qs);
+  const Measured m = measure(map, qs);
   const double tol = light->allowance(scene->fog.sigma);
   EXPECT_LE(m.worst, tol);
   EXPECT_GT(m.shadowed, kQueries / 10);  // many of the checks are not trivially 1
@@ -249,7 +240,7 @@ TEST_F(ShadowOracle, FilteredLookupsMatchTheBilinearOracle) {
   // deepcut_shadow_filtered weights the lookups of the four nearest pixel centres bilinearly;
   // the oracle does the same with its own lookups along those four rays (1 outside the map).
   const deepcut::Image image = light->image(*view);
-  const Map map = map_from(image);
+  const deepcut::ShadowMap map = deepcut::ShadowMap::from_image(image);
   const double tol = light->allowance(scene->fog.sigma);
   uint64_t state = 5;
   double worst = 0;
@@ -275,8 +266,7 @@ TEST_F(ShadowOracle, FilteredLookupsMatchTheBilinearOracle) {
     }
     if (!clear) continue;
     ++n;
-    double got[3];
-    deepcut::check(deepcut_shadow_filtered(map.get(), u, v, z, got));
+    const Rgb got = map.filtered(u, v, z);
     for (int l = 0; l < 3; ++l) worst = std::max(worst, std::fabs(got[l] - want[l]));
   }
   EXPECT_LE(worst, tol);
@@ -290,16 +280,12 @@ TEST_F(ShadowOracle, FilteredLookupsMatchTheBilinearOracle) {
 /// report and that the lookups stay within τ + `allowance` of the oracle.
 void check_compressed(const deepcut::Image& visibility, const std::vector<Query>& qs, double tau,
                       double allowance, const char* what) {
-  DeepcutImage* raw = nullptr;
   DeepcutReduction report{};
-  deepcut::check(deepcut_compress(visibility.get(), nullptr, tau, &raw, &report));
-  const deepcut::Image compressed(raw);
+  const deepcut::Image compressed = deepcut::compress(visibility, tau, deepcut::default_options(), &report);
   DeepcutOptions linear = deepcut::default_options();
   linear.model = DEEPCUT_MODEL_LINEAR;
-  DeepcutShadowMap* m = nullptr;
-  deepcut::check(deepcut_shadow_from_visibility(compressed.get(), &linear, &m));
-  const Map map(m, &deepcut_shadow_free);
-  const Measured got = measure(map.get(), qs);
+  const deepcut::ShadowMap map = deepcut::ShadowMap::from_visibility(compressed, linear);
+  const Measured got = measure(map, qs);
   EXPECT_LE(report.max_error, tau) << what;
   EXPECT_EQ(report.samples_in, visibility.total_samples()) << what;
   EXPECT_EQ(report.samples_out, compressed.total_samples()) << what;
@@ -341,19 +327,15 @@ TEST_F(ShadowOracle, CompositorMapMatchesTheOracleWithinOneSlice) {
       }
     }
   }
-  DeepcutShadowMap* m = nullptr;
-  deepcut::check(deepcut_shadow_from_compositor(c.get(), nullptr, &m));
-  const Map map(m, &deepcut_shadow_free);
+  const deepcut::ShadowMap map = deepcut::ShadowMap::from_compositor(c.get());
   const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
-  const Measured got = measure(map.get(), qs);
+  const Measured got = measure(map, qs);
   const double sigma = scene->fog.sigma;
   const double tol = -std::expm1(-sigma * (kStep / 2 + kEps * light->deepest)) + double(most) * kEps +
                      light->allowance(sigma);
   EXPECT_LE(got.worst, tol);
   // The fog slices are what compression is for: many thin steps, a few ramps.
-  DeepcutImage* vis = nullptr;
-  deepcut::check(deepcut_shadow_image(map.get(), &vis));
-  const deepcut::Image visibility(vis);
+  const deepcut::Image visibility = map.image();
   for (double tau : {1e-3, 1e-2}) check_compressed(visibility, qs, tau, tol, "fog in slices");
   std::cout << "[figures] shadow map from the compositor (fog in slices of at most " << kStep
             << ") vs oracle: max |T - oracle| " << got.worst << " (allowance " << tol << ")" << std::endl;
