@@ -274,17 +274,16 @@ TEST_F(ShadowOracle, FilteredLookupsMatchTheBilinearOracle) {
             << " lookups" << std::endl;
 }
 
-/// Compresses a map's visibility with deepcut_compress to `tau` (every alpha lane, so every
-/// transmittance, within τ of the input's at every float depth, read with the exponential
-/// model) and reads the result as a map of the linear model it is written in; checks the
-/// report and that the lookups stay within τ + `allowance` of the oracle.
-void check_compressed(const deepcut::Image& visibility, const std::vector<Query>& qs, double tau,
+/// Compresses a shadow map to `tau` with deepcut_shadow_compress (every transmittance within
+/// τ of the map's at every float depth; the result is a map of the linear model it is
+/// written in); checks the report and that the lookups stay within τ + `allowance` of the
+/// oracle.
+void check_compressed(const deepcut::ShadowMap& exact, const std::vector<Query>& qs, double tau,
                       double allowance, const char* what) {
   DeepcutReduction report{};
-  const deepcut::Image compressed = deepcut::compress(visibility, tau, deepcut::default_options(), &report);
-  DeepcutOptions linear = deepcut::default_options();
-  linear.model = DEEPCUT_MODEL_LINEAR;
-  const deepcut::ShadowMap map = deepcut::ShadowMap::from_visibility(compressed, linear);
+  const deepcut::ShadowMap map = exact.compress(tau, &report);
+  const deepcut::Image compressed = map.image();
+  const deepcut::Image visibility = exact.image();
   const Measured got = measure(map, qs);
   EXPECT_LE(report.max_error, tau) << what;
   EXPECT_EQ(report.samples_in, visibility.total_samples()) << what;
@@ -301,7 +300,8 @@ TEST_F(ShadowOracle, CompressedMapsStayWithinTheirTolerance) {
   // samples: what is checked is the error.
   const deepcut::Image image = light->image(*view);
   const std::vector<Query> qs = queries(*scene, *view, light->deepest, kQueries);
-  for (double tau : {1e-3, 1e-2}) check_compressed(image, qs, tau, light->allowance(scene->fog.sigma), "exact");
+  const deepcut::ShadowMap exact = deepcut::ShadowMap::from_image(image);
+  for (double tau : {1e-3, 1e-2}) check_compressed(exact, qs, tau, light->allowance(scene->fog.sigma), "exact");
 }
 
 TEST_F(ShadowOracle, CompositorMapMatchesTheOracleWithinOneSlice) {
@@ -335,8 +335,7 @@ TEST_F(ShadowOracle, CompositorMapMatchesTheOracleWithinOneSlice) {
                      light->allowance(sigma);
   EXPECT_LE(got.worst, tol);
   // The fog slices are what compression is for: many thin steps, a few ramps.
-  const deepcut::Image visibility = map.image();
-  for (double tau : {1e-3, 1e-2}) check_compressed(visibility, qs, tau, tol, "fog in slices");
+  for (double tau : {1e-3, 1e-2}) check_compressed(map, qs, tau, tol, "fog in slices");
   std::cout << "[figures] shadow map from the compositor (fog in slices of at most " << kStep
             << ") vs oracle: max |T - oracle| " << got.worst << " (allowance " << tol << ")" << std::endl;
 }
