@@ -14,8 +14,9 @@ mod stats;
 use args::{parse, Failure};
 use std::process::ExitCode;
 
-const COMMON: &str = "\
-  --model linear|exponential       how volume samples rise (default exponential)
+/// Option lines shared by the file commands; `help` lists those a command allows.
+const COMMON: &str =
+    "  --model linear|exponential       how volume samples rise (default exponential)
   --coincident midpoint|log|ordered|symmetric
                                    samples at equal depth (default symmetric: the model's own)
   --depth front|opaque|weighted    depth of a flattened pixel (default front)
