@@ -40,7 +40,18 @@ pub struct Parsed {
     pub out_dir: Option<String>,
     pub size: Option<u32>,
     pub tolerance: Option<f64>,
+    pub cull: Option<f64>,
+    pub drop: Option<f64>,
+    pub consolidate: Option<Consolidation>,
     pub help: bool,
+}
+
+/// The settings of `--consolidate DZ[:DA]`: how far behind a run's front a point may lie, and
+/// how much the run may raise the accumulated alpha (1: no limit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consolidation {
+    pub depth: f64,
+    pub alpha: f64,
 }
 
 /// Options that take a value, with their canonical spelling.
@@ -59,6 +70,9 @@ const VALUED: &[(&str, &str)] = &[
     ("--out", "--out"),
     ("--size", "--size"),
     ("--tolerance", "--tolerance"),
+    ("--cull", "--cull"),
+    ("--drop", "--drop"),
+    ("--consolidate", "--consolidate"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -93,6 +107,9 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         out_dir: None,
         size: None,
         tolerance: None,
+        cull: None,
+        drop: None,
+        consolidate: None,
         help: false,
     };
     let mut it = args.iter();
@@ -201,10 +218,44 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
                 }
                 p.tolerance = Some(t);
             }
+            "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
+            "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
+            "--consolidate" => {
+                p.consolidate =
+                    Some(consolidation(&value).ok_or_else(|| {
+                        bad("DZ[:DA], a depth of 0 or more and an alpha in [0, 1]")
+                    })?)
+            }
             _ => unreachable!("every valued option is matched"),
         }
     }
     Ok(p)
+}
+
+const FRACTION: &str = "an alpha between 0 and 1";
+
+/// A number in `[0, 1]` (NaN is not).
+fn fraction(text: &str) -> Option<f64> {
+    let x: f64 = text.parse().ok()?;
+    (0.0..=1.0).contains(&x).then_some(x)
+}
+
+/// `DZ` or `DZ:DA`: a depth of 0 or more (infinity gathers every run of points) and an alpha
+/// in `[0, 1]`, 1 when absent.
+fn consolidation(text: &str) -> Option<Consolidation> {
+    let (dz, da) = match text.split_once(':') {
+        Some((dz, da)) => (dz, Some(da)),
+        None => (text, None),
+    };
+    let depth: f64 = dz.parse().ok()?;
+    if depth.is_nan() || depth < 0.0 {
+        return None;
+    }
+    let alpha = match da {
+        Some(da) => fraction(da)?,
+        None => 1.0,
+    };
+    Some(Consolidation { depth, alpha })
 }
 
 #[cfg(test)]
@@ -249,6 +300,31 @@ mod tests {
                 Err(Failure::Usage(m)) => assert!(!m.contains('\n'), "{m}"),
                 other => panic!("{a:?}: {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn reduction_settings() {
+        assert_eq!(fraction("0"), Some(0.0));
+        assert_eq!(fraction("1e-3"), Some(1e-3));
+        for bad in ["nan", "-0.5", "1.0001", "inf", "", "x"] {
+            assert_eq!(fraction(bad), None, "{bad:?}");
+        }
+        let c = |depth, alpha| Some(Consolidation { depth, alpha });
+        assert_eq!(consolidation("0.5"), c(0.5, 1.0));
+        assert_eq!(consolidation("0:0.25"), c(0.0, 0.25));
+        assert_eq!(consolidation("inf:1"), c(f64::INFINITY, 1.0));
+        for bad in [
+            "nan",
+            "-1",
+            "0.1:",
+            ":0.5",
+            "0.1:2",
+            "0.1:nan",
+            "0.1:0.2:0.3",
+            "a:b",
+        ] {
+            assert_eq!(consolidation(bad), None, "{bad:?}");
         }
     }
 }

@@ -151,6 +151,15 @@ pub(crate) fn done(common: &Common, t: Instant, what: String) {
     }
 }
 
+/// The share of samples an approximating operation kept, in percent (100 for an empty image).
+pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
+    if r.samples_in > 0 {
+        100.0 * r.samples_out as f64 / r.samples_in as f64
+    } else {
+        100.0
+    }
+}
+
 pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "flatten", 1, 1, "one input file")?;
     let out = need_output(p, "flatten")?;
@@ -282,11 +291,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
     let display = Some(input.header.display_window);
     save_deep(&out, &small, display, &p.common, &progress)?;
     drop(progress);
-    let kept = if r.samples_in > 0 {
-        100.0 * r.samples_out as f64 / r.samples_in as f64
-    } else {
-        100.0
-    };
+    let kept = kept_percent(&r);
     done(
         &p.common,
         t,

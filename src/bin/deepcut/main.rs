@@ -1,12 +1,13 @@
-//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out, tidy and
-//! compress deep OpenEXR files, make and look up deep shadow maps, and `deepcut demo` on a
-//! built-in scene.
+//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out, tidy,
+//! compress and reduce deep OpenEXR files, make and look up deep shadow maps, and
+//! `deepcut demo` on a built-in scene.
 
 mod args;
 mod commands;
 mod demo;
 mod preview;
 mod progress;
+mod reduce;
 mod scene;
 mod shadow;
 mod stats;
@@ -130,6 +131,24 @@ const COMMANDS: &[Command] = &[
         run: commands::compress,
     },
     Command {
+        name: "reduce",
+        synopsis: "deepcut reduce IN.exr -o OUT.exr [--cull T] [--drop T] [--consolidate DZ[:DA]] [options]",
+        about: "Removes samples in up to three steps, always in this order: --cull T drops what \
+                lies behind the depth where alpha reaches T (at 1, only what is fully hidden: the \
+                flattened image does not change), --drop T drops samples whose alpha is below T, \
+                --consolidate DZ[:DA] turns runs of points less than DZ behind their front into \
+                one point, their exact composite, raising alpha along the run by at most DA \
+                (default 1, no limit). Each step prints the samples kept and its max error: the \
+                largest change of a flattened pixel. Errors are measured with --model and \
+                --coincident (read OUT with the same), on OUT alone: merged with other images, \
+                consolidated points are composited behind the others in their depth range.",
+        allowed: &[
+            "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
+            "--part", "--sanitise", "--threads", "--quiet",
+        ],
+        run: reduce::reduce,
+    },
+    Command {
         name: "demo",
         synopsis: "deepcut demo [--out DIR] [--size N] [--threads N]",
         about: "Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep \
@@ -167,6 +186,12 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--cull") {
+        s += "  --cull T                         drop what lies behind alpha T (0 to 1)\n";
+        s += "  --drop T                         drop samples of alpha below T (0 to 1)\n";
+        s +=
+            "  --consolidate DZ[:DA]            merge runs of points DZ deep, alpha rising by DA\n";
     }
     if has("--compression") {
         s += DEEP_OUT;
