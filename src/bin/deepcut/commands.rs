@@ -2,6 +2,7 @@
 //! one library operation and writes deep or flat EXR files.
 
 use crate::args::{Common, Failure, Parsed};
+use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
@@ -145,10 +146,11 @@ pub(crate) fn need_inputs(
 }
 
 /// The one-line summary of a finished command, unless `--quiet`.
-pub(crate) fn done(common: &Common, t: Instant, what: String) {
-    if !common.quiet {
-        println!("{what} in {:.2} s", t.elapsed().as_secs_f64());
+pub(crate) fn done(common: &Common, t: Instant, what: String) -> Result<(), Failure> {
+    if common.quiet {
+        return Ok(());
     }
+    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
 }
 
 /// The share of samples an approximating operation kept, in percent (100 for an empty image).
@@ -177,8 +179,7 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
             "flattened {} samples into {out}",
             input.image.total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn merge(p: &Parsed) -> Result<(), Failure> {
@@ -211,8 +212,7 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
                 .map(|f| format!(" and {f}"))
                 .unwrap_or_default()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn cutout(p: &Parsed) -> Result<(), Failure> {
@@ -250,8 +250,7 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
                 .map(|f| format!(" and {f}"))
                 .unwrap_or_default()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn tidy(p: &Parsed) -> Result<(), Failure> {
@@ -273,8 +272,7 @@ pub fn tidy(p: &Parsed) -> Result<(), Failure> {
             input.image.total_samples(),
             tidy.total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn compress(p: &Parsed) -> Result<(), Failure> {
@@ -300,8 +298,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
              (tolerance {tolerance:e}); read {out} with --model linear",
             r.samples_in, r.samples_out, r.max_error
         ),
-    );
-    Ok(())
+    )
 }
 
 fn type_name(t: SampleType) -> &'static str {
@@ -504,9 +501,13 @@ pub fn info(p: &Parsed) -> Result<(), Failure> {
     let progress = Progress::new(p.common.quiet);
     let mut failed = None;
     for path in &p.inputs {
+        // Printing is all `info` does: with the reader gone, the other files need no reading.
+        if output::closed() {
+            break;
+        }
         progress.stage(format!("reading {path}"));
         match info_one(path, &p.common) {
-            Ok(s) => print!("{s}"),
+            Ok(s) => out!("{s}")?,
             Err(Failure::Run(m) | Failure::Usage(m)) => {
                 eprintln!("deepcut: {}", m.replace('\n', "; "));
                 failed = Some(m);

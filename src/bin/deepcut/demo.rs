@@ -3,6 +3,7 @@
 //! passes, results and PNG previews to a folder with a short report.
 
 use crate::args::{Failure, Parsed};
+use crate::output::outln;
 use crate::preview::write_png;
 use crate::scene;
 use deepcut::exr::{write_deep, write_flat, DeepImageState, FlatType, WriteOptions};
@@ -99,18 +100,18 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
 
     let t = Instant::now();
     let passes = scene::render(size)?;
-    println!(
+    outln!(
         "rendered {} passes at {size}x{size} in {:.1} ms",
         passes.len(),
         ms(t)
-    );
+    )?;
     for (name, img, holdout) in &passes {
         let volumes = if img.has_volumes() { "  (volumes)" } else { "" };
         let role = if *holdout { "  (holdout)" } else { "" };
-        println!(
+        outln!(
             "  {name:<10} {:>9} samples{volumes}{role}",
             img.total_samples()
-        );
+        )?;
     }
     let elements: Vec<_> = passes.iter().filter(|p| !p.2).collect();
     let holdouts: Vec<_> = passes.iter().filter(|p| p.2).map(|p| &p.1).collect();
@@ -118,14 +119,14 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
 
     let t = Instant::now();
     let deep = merge(&element_images, &options)?;
-    println!(
+    outln!(
         "merge (deep)                {:>9.2} ms  {} samples",
         ms(t),
         deep.total_samples()
-    );
+    )?;
     let t = Instant::now();
     let flat = merge_flat(&element_images, &options)?;
-    println!("merge (flat)                {:>9.2} ms", ms(t));
+    outln!("merge (flat)                {:>9.2} ms", ms(t))?;
 
     // Cut every element by the other elements: the cutouts ADD up to the merge.
     let t = Instant::now();
@@ -142,7 +143,7 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
         sum.iter_mut().zip(c.data()).for_each(|(s, v)| *s += v);
         cutouts.push((elements[i].0, c));
     }
-    println!("cutouts of each by the rest {:>9.2} ms", ms(t));
+    outln!("cutouts of each by the rest {:>9.2} ms", ms(t))?;
     let add_error = gap(&sum, &flat);
 
     // The whole scene with the holdout object cut out of it.
@@ -150,13 +151,13 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
     let mut inputs: Vec<_> = element_images.iter().map(|e| (*e, Part::Element)).collect();
     inputs.extend(holdouts.iter().map(|h| (*h, Part::Holdout)));
     let held = deepcut::ops::composite_flat(&inputs, &options)?;
-    println!(
+    outln!(
         "scene cut by the holdout    {:>9.2} ms  mean alpha {:.4} (uncut {:.4})",
         ms(t),
         mean_alpha(&held),
         mean_alpha(&flat)
-    );
-    println!("ADD identity: max |sum of cutouts - merge| = {add_error:.3e}");
+    )?;
+    outln!("ADD identity: max |sum of cutouts - merge| = {add_error:.3e}")?;
 
     let t = Instant::now();
     for (name, img, _) in &passes {
@@ -168,14 +169,14 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
         out.flat(&format!("cutout-{name}"), c)?;
     }
     out.flat("scene-cut-by-holdout", &held)?;
-    println!(
+    outln!(
         "wrote {} files to {} in {:.1} ms:",
         out.files.len(),
         dir.display(),
         ms(t)
-    );
+    )?;
     for f in &out.files {
-        println!("  {f}");
+        outln!("  {f}")?;
     }
     Ok(())
 }

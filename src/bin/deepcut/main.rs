@@ -5,6 +5,7 @@
 mod args;
 mod commands;
 mod demo;
+mod output;
 mod preview;
 mod progress;
 mod reduce;
@@ -13,6 +14,7 @@ mod shadow;
 mod stats;
 
 use args::{parse, Failure};
+use output::out;
 use std::process::ExitCode;
 
 /// Option lines shared by the file commands; `help` lists those a command allows.
@@ -240,8 +242,7 @@ fn run(argv: &[String]) -> Result<(), Failure> {
         ));
     };
     if matches!(first.as_str(), "--help" | "-h" | "help") {
-        print!("{}", overview());
-        return Ok(());
+        return out!("{}", overview());
     }
     let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
         return Err(Failure::Usage(format!(
@@ -250,8 +251,7 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     };
     let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
     if parsed.help {
-        print!("{}", help(cmd));
-        return Ok(());
+        return out!("{}", help(cmd));
     }
     (cmd.run)(&parsed)
 }

@@ -3,6 +3,7 @@
 
 use crate::args::{Failure, Parsed};
 use crate::commands::{done, kept_percent, need_inputs, need_output, read_input, save_deep};
+use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::{DeepImage, Reduction};
 use std::time::Instant;
@@ -67,14 +68,13 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
     drop(progress);
     if !p.common.quiet {
         for line in &lines {
-            println!("{line}");
+            outln!("{line}")?;
         }
-        println!("{}", step_line("total", &total));
-        println!(
+        outln!("{}", step_line("total", &total))?;
+        outln!(
             "max error: the largest change of a flattened pixel (any colour channel or alpha), \
              an upper bound; the total adds up the steps'"
-        );
+        )?;
     }
-    done(&p.common, t, format!("reduced {} into {out}", p.inputs[0]));
-    Ok(())
+    done(&p.common, t, format!("reduced {} into {out}", p.inputs[0]))
 }

@@ -3,6 +3,7 @@
 
 use crate::args::{Failure, Parsed};
 use crate::commands::{done, need_inputs, need_output, read_input, read_inputs, save_deep};
+use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::shadow::ShadowMap;
 use std::time::Instant;
@@ -48,8 +49,7 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
             inputs.len(),
             map.image().total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn lookup(p: &Parsed) -> Result<(), Failure> {
@@ -68,6 +68,5 @@ pub fn lookup(p: &Parsed) -> Result<(), Failure> {
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
     let map = ShadowMap::from_visibility(input.image, &p.common.options)?;
     let [r, g, b] = map.transmittance(x, y, z)?;
-    println!("{r} {g} {b}");
-    Ok(())
+    outln!("{r} {g} {b}")
 }
