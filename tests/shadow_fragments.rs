@@ -712,10 +712,6 @@ fn compressed_maps_stay_within_the_tolerance_at_every_depth() {
     for coloured in [false, true] {
         for m in [Model::Exponential, Model::Linear] {
             for tol in [1e-2, 1e-4] {
-                if coloured && m == Model::Linear && tol == 1e-4 {
-                    // Known compressor defect: see the ignored test below.
-                    continue;
-                }
                 let (excess, report) = compression_excess(coloured, m, tol);
                 assert_eq!(excess, 0.0, "{m:?} coloured {coloured} τ={tol}: {report:?}");
                 if tol == 1e-2 {
@@ -726,12 +722,10 @@ fn compressed_maps_stay_within_the_tolerance_at_every_depth() {
     }
 }
 
-/// A compressor defect, reproduced: it replaces the thin last piece of a tidied opaque linear
-/// volume (R lane α = 1 over [0.36115402, 0.3613565], transmittance falling 7.7e-4 → 0) with a
-/// point at its front, 7.7e-4 off just behind the front while its report claims 5e-5. Run
-/// with `cargo test --test shadow_fragments -- --ignored`.
+/// An opaque linear volume still ramps over its length: a tidied coloured map holds one
+/// (R lane α = 1 over [0.36115402, 0.3613565], transmittance falling 7.7e-4 → 0), which a
+/// compressor treating it as a step at its front would miss by 7.7e-4 at τ = 1e-4.
 #[test]
-#[ignore]
 fn compressed_coloured_linear_maps_stay_within_a_tight_tolerance() {
     let (excess, report) = compression_excess(true, Model::Linear, 1e-4);
     assert_eq!(excess, 0.0, "{report:?}");

@@ -198,7 +198,9 @@ impl Job<'_> {
             rises.z.push(z);
             rises.zback.push(zb);
             for (l, t) in front.iter().enumerate().take(lanes) {
-                let shape = if zb <= z || g.alpha[l] >= 1.0 {
+                // An opaque exponential volume is all at its front; an opaque linear one
+                // still ramps over its length.
+                let shape = if zb <= z || (g.alpha[l] >= 1.0 && !self.linear) {
                     Shape::Step
                 } else if self.linear {
                     Shape::Linear
