@@ -206,14 +206,12 @@ impl Job<'_> {
             rises.z.push(z);
             rises.zback.push(zb);
             for (l, t) in front.iter().enumerate().take(lanes) {
-                // A linear volume rises straight even when opaque (its own alpha is α·x);
-                // an opaque exponential one is all at its front.
-                let shape = if zb <= z {
+                // An opaque exponential volume is all at its front; an opaque linear one
+                // still ramps over its length.
+                let shape = if zb <= z || (g.alpha[l] >= 1.0 && !self.linear) {
                     Shape::Step
                 } else if self.linear {
                     Shape::Linear
-                } else if g.alpha[l] >= 1.0 {
-                    Shape::Step
                 } else {
                     let u = -(-g.alpha[l]).ln_1p();
                     if u > 0.0 {

@@ -2,6 +2,7 @@
 //! one library operation and writes deep or flat EXR files.
 
 use crate::args::{Common, Failure, Parsed};
+use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
@@ -145,9 +146,19 @@ pub(crate) fn need_inputs(
 }
 
 /// The one-line summary of a finished command, unless `--quiet`.
-pub(crate) fn done(common: &Common, t: Instant, what: String) {
-    if !common.quiet {
-        println!("{what} in {:.2} s", t.elapsed().as_secs_f64());
+pub(crate) fn done(common: &Common, t: Instant, what: String) -> Result<(), Failure> {
+    if common.quiet {
+        return Ok(());
+    }
+    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
+}
+
+/// The share of samples an approximating operation kept, in percent (100 for an empty image).
+pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
+    if r.samples_in > 0 {
+        100.0 * r.samples_out as f64 / r.samples_in as f64
+    } else {
+        100.0
     }
 }
 
@@ -168,8 +179,7 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
             "flattened {} samples into {out}",
             input.image.total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn merge(p: &Parsed) -> Result<(), Failure> {
@@ -202,8 +212,7 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
                 .map(|f| format!(" and {f}"))
                 .unwrap_or_default()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn cutout(p: &Parsed) -> Result<(), Failure> {
@@ -241,8 +250,7 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
                 .map(|f| format!(" and {f}"))
                 .unwrap_or_default()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn tidy(p: &Parsed) -> Result<(), Failure> {
@@ -264,8 +272,7 @@ pub fn tidy(p: &Parsed) -> Result<(), Failure> {
             input.image.total_samples(),
             tidy.total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn compress(p: &Parsed) -> Result<(), Failure> {
@@ -282,11 +289,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
     let display = Some(input.header.display_window);
     save_deep(&out, &small, display, &p.common, &progress)?;
     drop(progress);
-    let kept = if r.samples_in > 0 {
-        100.0 * r.samples_out as f64 / r.samples_in as f64
-    } else {
-        100.0
-    };
+    let kept = kept_percent(&r);
     done(
         &p.common,
         t,
@@ -295,8 +298,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
              (tolerance {tolerance:e}); read {out} with --model linear",
             r.samples_in, r.samples_out, r.max_error
         ),
-    );
-    Ok(())
+    )
 }
 
 fn type_name(t: SampleType) -> &'static str {
@@ -499,9 +501,13 @@ pub fn info(p: &Parsed) -> Result<(), Failure> {
     let progress = Progress::new(p.common.quiet);
     let mut failed = None;
     for path in &p.inputs {
+        // Printing is all `info` does: with the reader gone, the other files need no reading.
+        if output::closed() {
+            break;
+        }
         progress.stage(format!("reading {path}"));
         match info_one(path, &p.common) {
-            Ok(s) => print!("{s}"),
+            Ok(s) => out!("{s}")?,
             Err(Failure::Run(m) | Failure::Usage(m)) => {
                 eprintln!("deepcut: {}", m.replace('\n', "; "));
                 failed = Some(m);

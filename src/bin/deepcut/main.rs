@@ -1,21 +1,25 @@
-//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out, tidy and
-//! compress deep OpenEXR files, make and look up deep shadow maps, and `deepcut demo` on a
-//! built-in scene.
+//! The `deepcut` command, thin over the library: inspect, flatten, merge, cut out, tidy,
+//! compress and reduce deep OpenEXR files, make and look up deep shadow maps, and
+//! `deepcut demo` on a built-in scene.
 
 mod args;
 mod commands;
 mod demo;
+mod output;
 mod preview;
 mod progress;
+mod reduce;
 mod scene;
 mod shadow;
 mod stats;
 
 use args::{parse, Failure};
+use output::out;
 use std::process::ExitCode;
 
-const COMMON: &str = "\
-  --model linear|exponential       how volume samples rise (default exponential)
+/// Option lines shared by the file commands; `help` lists those a command allows.
+const COMMON: &str =
+    "  --model linear|exponential       how volume samples rise (default exponential)
   --coincident midpoint|log|ordered|symmetric
                                    samples at equal depth (default symmetric: the model's own)
   --depth front|opaque|weighted    depth of a flattened pixel (default front)
@@ -95,12 +99,14 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "shadow",
-        synopsis: "deepcut shadow IN.exr [IN2.exr ...] -o SHADOW.exr [options]",
+        synopsis: "deepcut shadow IN.exr [IN2.exr ...] -o SHADOW.exr [--tolerance T] [options]",
         about: "Makes a deep shadow map: the visibility of the inputs (seen from a light), \
-                merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). The file \
-                does not record --model: look it up with the same one.",
+                merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). \
+                --tolerance T compresses it to within T of its transmittance at every depth \
+                (the result is read with --model linear). The file does not record --model: \
+                look it up with the same one.",
         allowed: &[
-            "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
+            "-o", "--tolerance", "--compression", "--model", "--coincident", "--part", "--sanitise",
             "--threads", "--quiet",
         ],
         run: shadow::shadow,
@@ -125,6 +131,24 @@ const COMMANDS: &[Command] = &[
             "--sanitise", "--threads", "--quiet",
         ],
         run: commands::compress,
+    },
+    Command {
+        name: "reduce",
+        synopsis: "deepcut reduce IN.exr -o OUT.exr [--cull T] [--drop T] [--consolidate DZ[:DA]] [options]",
+        about: "Removes samples in up to three steps, always in this order: --cull T drops what \
+                lies behind the depth where alpha reaches T (at 1, only what is fully hidden: the \
+                flattened image does not change), --drop T drops samples whose alpha is below T, \
+                --consolidate DZ[:DA] turns runs of points less than DZ behind their front into \
+                one point, their exact composite, raising alpha along the run by at most DA \
+                (default 1, no limit). Each step prints the samples kept and its max error: the \
+                largest change of a flattened pixel. Errors are measured with --model and \
+                --coincident (read OUT with the same), on OUT alone: merged with other images, \
+                consolidated points are composited behind the others in their depth range.",
+        allowed: &[
+            "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
+            "--part", "--sanitise", "--threads", "--quiet",
+        ],
+        run: reduce::reduce,
     },
     Command {
         name: "demo",
@@ -164,6 +188,12 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--cull") {
+        s += "  --cull T                         drop what lies behind alpha T (0 to 1)\n";
+        s += "  --drop T                         drop samples of alpha below T (0 to 1)\n";
+        s +=
+            "  --consolidate DZ[:DA]            merge runs of points DZ deep, alpha rising by DA\n";
     }
     if has("--compression") {
         s += DEEP_OUT;
@@ -212,8 +242,7 @@ fn run(argv: &[String]) -> Result<(), Failure> {
         ));
     };
     if matches!(first.as_str(), "--help" | "-h" | "help") {
-        print!("{}", overview());
-        return Ok(());
+        return out!("{}", overview());
     }
     let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
         return Err(Failure::Usage(format!(
@@ -222,8 +251,7 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     };
     let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
     if parsed.help {
-        print!("{}", help(cmd));
-        return Ok(());
+        return out!("{}", help(cmd));
     }
     (cmd.run)(&parsed)
 }

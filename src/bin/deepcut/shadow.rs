@@ -3,6 +3,7 @@
 
 use crate::args::{Failure, Parsed};
 use crate::commands::{done, need_inputs, need_output, read_input, read_inputs, save_deep};
+use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::shadow::ShadowMap;
 use std::time::Instant;
@@ -23,6 +24,19 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
         [one] => one.clone(),
         many => ShadowMap::merge(&many.iter().collect::<Vec<_>>(), o)?,
     };
+    let merged = map.image().total_samples();
+    let (map, note) = match p.tolerance {
+        Some(t) => {
+            progress.stage(format!("compressing to {t}"));
+            let (small, r) = map.compress(t)?;
+            let note = format!(
+                ", compressed from {merged} to {} samples within {:.3e} (read it with --model linear)",
+                r.samples_out, r.max_error
+            );
+            (small, note)
+        }
+        None => (map, String::new()),
+    };
     let display = Some(inputs[0].header.display_window);
     save_deep(&out, map.image(), display, &p.common, &progress)?;
     drop(progress);
@@ -31,12 +45,11 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
         &p.common,
         t,
         format!(
-            "shadow map of {} images ({total} samples) into {out} ({} samples)",
+            "shadow map of {} images ({total} samples) into {out} ({} samples){note}",
             inputs.len(),
             map.image().total_samples()
         ),
-    );
-    Ok(())
+    )
 }
 
 pub fn lookup(p: &Parsed) -> Result<(), Failure> {
@@ -55,6 +68,5 @@ pub fn lookup(p: &Parsed) -> Result<(), Failure> {
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
     let map = ShadowMap::from_visibility(input.image, &p.common.options)?;
     let [r, g, b] = map.transmittance(x, y, z)?;
-    println!("{r} {g} {b}");
-    Ok(())
+    outln!("{r} {g} {b}")
 }
