@@ -232,6 +232,17 @@ mod tests {
     }
 
     #[test]
+    fn a_segment_that_saves_no_sample_keeps_the_input() {
+        // Points of .5 at z = 1 and .015 at z = 2: a ramp from 1 to 2 could serve the second
+        // within 1e-2, but it costs a sample just as the step does, so the step stays exact.
+        let depth = [1.0, 1.0, 2.0, 2.0];
+        let values = [0.0, 0.5, 0.5, 0.515];
+        let fit = run(&depth, &values, 1, 1, 1e-2);
+        assert_eq!(fit.at, vec![0, 1, 2, 3]);
+        assert_eq!(fit.values, values.to_vec());
+    }
+
+    #[test]
     fn alpha_never_falls_nor_exceeds_one() {
         let depth = [0.0, 1.0, 2.0, 3.0];
         let values = [0.0, 0.999, 1.0, 1.0];
