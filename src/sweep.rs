@@ -484,6 +484,20 @@ impl<'a> Sweep<'a> {
         self.gather(x, y, scratch);
         let mut front = [1.0f64; LANES];
         let lanes = self.plan.lanes;
+        if scratch.ends.is_empty() && scratch.keys.windows(2).all(|w| w[0].z != w[1].z) {
+            // Points only, each alone at its depth: the walk would hand them over one at a
+            // time, so skip its set-up and evaluate them in order (bit for bit the same).
+            for k in 0..scratch.keys.len() {
+                scratch.members.clear();
+                scratch.members.push(k);
+                let g = self.evaluate_point(scratch, scratch.keys[k].z);
+                visit(&g, &front);
+                for (f, t) in front.iter_mut().zip(&g.trans).take(lanes) {
+                    *f *= t;
+                }
+            }
+            return;
+        }
         self.walk(scratch, |s, ev| {
             let g = self.evaluate(s, ev);
             visit(&g, &front);
