@@ -54,6 +54,30 @@ target_compile_features(bench_io PRIVATE cxx_std_17)
 target_compile_options(bench_io PRIVATE -Wall -Wextra)
 target_link_libraries(bench_io PRIVATE deepcut::deepcut OpenEXR::OpenEXR)
 
+# deepcut against OpenImageIO and OpenEXR, speed against error (scripts/bench.sh); built, not
+# run by ctest.
+add_executable(bench_composite
+  loaders.cpp
+  bench/main.cpp
+  bench/deep.cpp
+  bench/synthetic.cpp
+  bench/reference.cpp
+  bench/peer_oiio.cpp
+  bench/peer_openexr.cpp
+  bench/tools.cpp
+  bench/timing.cpp
+  bench/memory.cpp
+  bench/bandwidth.cpp
+  bench/report.cpp
+  bench/lowres_cases.cpp
+  bench/synthetic_cases.cpp
+  bench/sweeps.cpp
+  bench/targets.cpp)
+target_compile_features(bench_composite PRIVATE cxx_std_17)
+target_compile_options(bench_composite PRIVATE -Wall -Wextra)
+target_link_libraries(bench_composite PRIVATE
+  deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json Threads::Threads)
+
 # --- the installed package ------------------------------------------------------------------
 set(DEEPCUT_TEST_PREFIX "${PROJECT_BINARY_DIR}/test-install")
 add_test(NAME install.prefix

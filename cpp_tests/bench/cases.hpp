@@ -1,0 +1,23 @@
+// The case groups of the benchmark; each appends its rows to the results.
+#pragma once
+
+#include "report.hpp"
+
+namespace bench {
+
+/// Balls, Leaves and Trunks of LowResLeftView: merge+flatten of the three, and each one's
+/// cutout by the other two.
+void lowres_cases(Results& results, const Config& config);
+
+/// The synthetic scenes: samples per pixel × kind × resolution, merge / merge+flatten /
+/// flatten, with slow peers run on a crop of rows.
+void synthetic_cases(Results& results, const Config& config);
+
+/// Reductions (cull, drop transparent, consolidate, compress) then flatten: samples kept,
+/// time and error, on a dense synthetic crop and the LowRes set.
+void sweep_cases(Results& results, const Config& config);
+
+/// The targets, checked from the rows.
+void check_targets(Results& results);
+
+}  // namespace bench

@@ -1,0 +1,59 @@
+#include "measure.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+namespace bench {
+
+namespace {
+
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+/// Wall seconds of f(); its process CPU seconds go to `cpu`.
+double seconds(const std::function<void()>& f, double& cpu) {
+  const double cpu0 = cpu_now();
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  cpu = cpu_now() - cpu0;
+  return wall;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+Timing measure(const std::function<void()>& f, int reps, double budget_s) {
+  Timing t;
+  {
+    PeakHeap heap;
+    double cpu = 0;
+    t.first_s = seconds(f, cpu);
+    t.cpu_s = cpu;
+    t.peak_bytes = heap.stop();
+  }
+  if (reps > 0 && t.first_s > 0) {
+    reps = std::max(1, std::min(reps, int((budget_s - t.first_s) / t.first_s)));
+  }
+  std::vector<double> runs, cpus;
+  for (int i = 0; i < reps; ++i) {
+    double cpu = 0;
+    runs.push_back(seconds(f, cpu));
+    cpus.push_back(cpu);
+  }
+  t.reps = int(runs.size());
+  t.median_s = runs.empty() ? t.first_s : median(runs);
+  if (!cpus.empty()) t.cpu_s = median(cpus);
+  return t;
+}
+
+}  // namespace bench
