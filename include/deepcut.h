@@ -341,6 +341,25 @@ typedef struct DeepcutOptions {
 } DeepcutOptions;
 
 /**
+ * What an approximating operation (compress, cull, drop, consolidate) saved and cost.
+ */
+typedef struct DeepcutReduction {
+  /**
+   * Samples in the input.
+   */
+  uint64_t samples_in;
+  /**
+   * Samples in the output.
+   */
+  uint64_t samples_out;
+  /**
+   * Largest absolute error introduced (see each operation for the function it is
+   * measured on).
+   */
+  double max_error;
+} DeepcutReduction;
+
+/**
  * What sanitising changed when an image was created.
  */
 typedef struct DeepcutReport {
@@ -475,6 +494,23 @@ enum DeepcutStatus deepcut_options_default(struct DeepcutOptions *out);
  * `previous` is NULL or writable.
  */
 enum DeepcutStatus deepcut_set_memory_limit(uint64_t bytes, uint64_t *previous);
+
+/**
+ * Compresses `image` to within `tolerance` (finite, > 0) of its accumulated functions read
+ * under `options` (NULL: defaults): per alpha lane absolutely, per colour channel relative to
+ * `max(1, max |C|)` of the pixel, at every float depth. The result is sorted and
+ * non-overlapping and is to be read with the LINEAR model (volumes for ramps, points for
+ * steps). `report` (may be NULL) receives the samples in and out and the verified error.
+ *
+ * # Safety
+ * `image` is a live image; `options` is NULL or valid; `out` is writable; `report` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_compress(const struct DeepcutImage *image,
+                                    const struct DeepcutOptions *options,
+                                    double tolerance,
+                                    struct DeepcutImage **out,
+                                    struct DeepcutReduction *report);
 
 /**
  * Reads one deep part of an OpenEXR file (deep scanline or deep tiled, level 0) into an image.
@@ -769,6 +805,49 @@ enum DeepcutStatus deepcut_composite_deep_bounded(const struct DeepcutImage *con
                                                   const struct DeepcutOptions *opts,
                                                   struct DeepcutImage **out,
                                                   double *bound);
+
+/**
+ * Occlusion culling: drops every sample that lies entirely behind the depth at which the
+ * accumulated alpha reaches `alpha_threshold` (in [0, 1]) in every lane; 1 drops only what is
+ * fully hidden and changes nothing in the flattened image.
+ *
+ * # Safety
+ * `image` is a live image; `opts` is NULL or valid; `out` is writable; `report` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_cull(const struct DeepcutImage *image,
+                                const struct DeepcutOptions *opts,
+                                double alpha_threshold,
+                                struct DeepcutImage **out,
+                                struct DeepcutReduction *report);
+
+/**
+ * Drops every sample whose alpha is below `alpha_threshold` (in [0, 1]) in every lane,
+ * alpha-0 emitters included.
+ *
+ * # Safety
+ * As `deepcut_cull`.
+ */
+enum DeepcutStatus deepcut_drop_transparent(const struct DeepcutImage *image,
+                                            const struct DeepcutOptions *opts,
+                                            double alpha_threshold,
+                                            struct DeepcutImage **out,
+                                            struct DeepcutReduction *report);
+
+/**
+ * Combines runs of point samples less than `depth_tolerance` (0 or more) behind the run's
+ * front into their exact composite at the front; `alpha_tolerance` (in [0, 1]) bounds the
+ * change of the accumulated alpha at any depth.
+ *
+ * # Safety
+ * As `deepcut_cull`.
+ */
+enum DeepcutStatus deepcut_consolidate(const struct DeepcutImage *image,
+                                       const struct DeepcutOptions *opts,
+                                       double depth_tolerance,
+                                       double alpha_tolerance,
+                                       struct DeepcutImage **out,
+                                       struct DeepcutReduction *report);
 
 /**
  * Makes a compositor for `width`×`height` pixels of `subpixels`² subpixels with the named

@@ -297,6 +297,16 @@ inline Image tidy(const Image& image, const DeepcutOptions& opts = default_optio
   return Image(out);
 }
 
+/// Error-bounded compression (deepcut_compress): the result is to be read with the LINEAR
+/// model; `report`, when given, receives the samples in and out and the verified error.
+inline Image compress(const Image& image, double tolerance,
+                      const DeepcutOptions& opts = default_options(),
+                      DeepcutReduction* report = nullptr) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_compress(image.get(), &opts, tolerance, &out, report));
+  return Image(out);
+}
+
 namespace detail {
 inline void split(const std::vector<Input>& inputs, std::vector<const DeepcutImage*>& h,
                   std::vector<uint32_t>& parts) {
@@ -325,6 +335,39 @@ inline Image composite_deep(const std::vector<Input>& inputs,
   DeepcutImage* out = nullptr;
   check(deepcut_composite_deep(h.data(), parts.data(), h.size(), &opts, &out));
   return Image(out);
+}
+
+/// An approximated image beside what it saved and the error it introduced.
+struct Reduced {
+  Image image;
+  DeepcutReduction report;
+};
+
+/// Drops every sample entirely behind the depth where alpha reaches `alpha_threshold`.
+inline Reduced cull(const Image& image, double alpha_threshold,
+                    const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_cull(image.get(), &opts, alpha_threshold, &out, &r));
+  return Reduced{Image(out), r};
+}
+
+/// Drops every sample whose alpha is below `alpha_threshold` in every lane.
+inline Reduced drop_transparent(const Image& image, double alpha_threshold,
+                                const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_drop_transparent(image.get(), &opts, alpha_threshold, &out, &r));
+  return Reduced{Image(out), r};
+}
+
+/// Combines runs of near-coincident point samples into their exact composite.
+inline Reduced consolidate(const Image& image, double depth_tolerance, double alpha_tolerance,
+                           const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  DeepcutReduction r{};
+  check(deepcut_consolidate(image.get(), &opts, depth_tolerance, alpha_tolerance, &out, &r));
+  return Reduced{Image(out), r};
 }
 
 }  // namespace deepcut

@@ -8,18 +8,22 @@
 
 #![allow(non_camel_case_types)]
 
+mod compress;
 mod files;
 mod flat;
 mod image;
 mod ops;
+mod reduce;
 mod render;
 mod status;
 mod types;
 
+pub use compress::*;
 pub use files::*;
 pub use flat::*;
 pub use image::*;
 pub use ops::*;
+pub use reduce::*;
 pub use render::*;
 pub use status::*;
 pub use types::*;
