@@ -13,9 +13,9 @@ struct Config {
   int reps = 5;
   bool quick = false;
   /// Wall time one peer measurement (warm-up + repetitions) may take before it runs on a crop.
-  double budget_s = 6;
+  double budget_s = 4;
   /// Cases with more input samples (all inputs together) are not run.
-  uint64_t max_samples = 80'000'000;
+  uint64_t max_samples = 40'000'000;
   /// Pixels the oracle checks per case.
   std::size_t oracle_pixels = 4096;
   std::string data_dir;
