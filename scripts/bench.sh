@@ -6,7 +6,7 @@
 #   bash scripts/bench.sh [build-dir]      (default: build/, or $DEEPCUT_BUILD_DIR)
 #
 # Environment: DEEPCUT_DATA (default ../shared/data), BENCH_THREADS (default: every core),
-# BENCH_REPS (default 5), BENCH_QUICK=1 (small sizes, 1 repetition), BENCH_OUT (default
+# BENCH_REPS (default 3), BENCH_QUICK=1 (small sizes, 1 repetition), BENCH_OUT (default
 # bench/results), DEEPCUT_JOBS (build jobs, default 2).
 # The plots need Debian's python3-matplotlib; it is installed with apt-get when missing.
 set -euo pipefail
@@ -17,7 +17,7 @@ BUILD_DIR="${1:-${DEEPCUT_BUILD_DIR:-build}}"
 DATA="${DEEPCUT_DATA:-$ROOT/../shared/data}"
 JOBS="${DEEPCUT_JOBS:-2}"
 THREADS="${BENCH_THREADS:-$(nproc)}"
-REPS="${BENCH_REPS:-5}"
+REPS="${BENCH_REPS:-3}"
 OUT="${BENCH_OUT:-$ROOT/bench/results}"
 ARGS=()
 if [ "${BENCH_QUICK:-0}" = 1 ]; then

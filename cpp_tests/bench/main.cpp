@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
   std::cerr << "memory bandwidth...\n";
   res.bandwidth = bench::stream_bandwidth(config.threads, config.quick ? (std::size_t(1) << 23) : (std::size_t(1) << 25), 5);
   res.notes = {
-      "Times are medians of the repetitions after one warm-up run; the warm-up run is also the memory run: the heap "
+      "Times are medians of the repetitions after one warm-up run (reps 0: the warm-up alone took longer than "
+      "the budget, " + std::to_string(int(config.budget_s)) + " s, and is the time); the warm-up run is also the memory run: the heap "
       "(glibc mallinfo2 arena bytes in use + mmapped blocks, which also sees deepcut's Rust allocations) sampled "
       "every 1 ms on a separate thread, peak minus the level before the call.",
       "Errors: max and RMS of |result − oracle| over R, G, B, A on a fixed random subset of " +

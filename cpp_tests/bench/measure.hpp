@@ -33,7 +33,8 @@ struct Timing {
 };
 
 /// Runs `f` once as a warm-up while sampling the heap, then `reps` more times (fewer when
-/// they would not fit in `budget_s`, at least 1 when reps > 0), and takes the median.
+/// they would not fit in `budget_s`; none when the warm-up alone exceeds it, which is then
+/// the time), and takes the median.
 Timing measure(const std::function<void()>& f, int reps, double budget_s);
 
 /// The heap in use (glibc mallinfo2: arena bytes in use + mmapped blocks), sampled every

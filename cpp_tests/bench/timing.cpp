@@ -41,7 +41,11 @@ Timing measure(const std::function<void()>& f, int reps, double budget_s) {
     t.cpu_s = cpu;
     t.peak_bytes = heap.stop();
   }
-  if (reps > 0 && t.first_s > 0) {
+  // A run longer than the budget is timed once (the warm-up); shorter ones get as many
+  // repetitions as fit, at least one.
+  if (reps > 0 && t.first_s > budget_s) {
+    reps = 0;
+  } else if (reps > 0 && t.first_s > 0) {
     reps = std::max(1, std::min(reps, int((budget_s - t.first_s) / t.first_s)));
   }
   std::vector<double> runs, cpus;
