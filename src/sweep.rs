@@ -484,13 +484,15 @@ impl<'a> Sweep<'a> {
         self.gather(x, y, scratch);
         let mut front = [1.0f64; LANES];
         let lanes = self.plan.lanes;
-        if scratch.ends.is_empty() && scratch.keys.windows(2).all(|w| w[0].z != w[1].z) {
-            // Points only, each alone at its depth: the walk would hand them over one at a
-            // time, so skip its set-up and evaluate them in order (bit for bit the same).
+        if self.is_layered(scratch) {
+            // Every sample alone in its depth range: the walk would hand them over one at a
+            // time, whole, so skip its set-up and evaluate each as a layer in order.
             for k in 0..scratch.keys.len() {
                 scratch.members.clear();
                 scratch.members.push(k);
-                let g = self.evaluate_point(scratch, scratch.keys[k].z);
+                let key = scratch.keys[k];
+                let mut g = self.evaluate_point(scratch, key.z);
+                g.zback = key.zb;
                 visit(&g, &front);
                 for (f, t) in front.iter_mut().zip(&g.trans).take(lanes) {
                     *f *= t;
@@ -505,6 +507,26 @@ impl<'a> Sweep<'a> {
                 *f *= t;
             }
         });
+    }
+
+    /// True when the gathered samples are separate layers that the walk would evaluate one
+    /// by one, whole: points at distinct depths, and (with no holdouts, and no subdivision
+    /// but the exponential model's, which never cuts a lone volume) finite volumes that
+    /// overlap nothing. A lone volume's span then adds exactly its own alpha and colour,
+    /// which the point evaluation gives without the round trip through its density.
+    fn is_layered(&self, s: &Scratch) -> bool {
+        let keys = &s.keys;
+        if s.ends.is_empty() {
+            return keys.windows(2).all(|w| w[0].z != w[1].z);
+        }
+        if self.plan.holdouts || (self.subdivide.is_some() && self.model != Model::Exponential) {
+            return false;
+        }
+        keys.iter()
+            .all(|k| !k.is_volume() || (k.z.is_finite() && k.zb.is_finite()))
+            && keys
+                .windows(2)
+                .all(|w| w[0].z < w[1].z && w[0].zb <= w[1].z)
     }
 
     /// The transmittance of pixel (`x`, `y`) at `depth`, per lane: `1 - v(depth)` with
@@ -638,7 +660,8 @@ impl<'a> Sweep<'a> {
     }
 
     /// A point alone at its depth: the general evaluation with weight 1 (multiplying by it is
-    /// exact), without its buffers, so the results are bit for bit the same.
+    /// exact), without its buffers, so the results are bit for bit the same. Also a lone
+    /// volume taken whole (its alpha and colour as stored; the caller sets `zback`).
     fn evaluate_point<'s>(&self, s: &'s mut Scratch, z: f32) -> Group<'s> {
         let key = s.keys[s.members[0]];
         let src = &self.sources[key.input as usize];
