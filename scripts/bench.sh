@@ -25,8 +25,12 @@ if [ "${BENCH_QUICK:-0}" = 1 ]; then
   REPS=1
 fi
 
+# Configure every time (quick when nothing changed): a build folder made before the
+# benchmark's sources existed does not know its target otherwise.
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
   cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+else
+  cmake -S "$ROOT" -B "$BUILD_DIR"
 fi
 cmake --build "$BUILD_DIR" --target bench_composite -j "$JOBS"
 
