@@ -190,39 +190,4 @@ mod tests {
             }
         }
     }
-
-    /// Lookup cost, index vs a sweep built per lookup (as before the index), on 32 raw
-    /// overlapping samples per pixel and on their tidied map:
-    /// `cargo test --release --lib shadow::lookup -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn lookup_timing() {
-        let raw = crowd(32, 7);
-        let options = Options::default();
-        let tidied = crate::ops::tidy(&raw, &options).unwrap();
-        for (what, img) in [("raw", &raw), ("tidied", &tidied)] {
-            let index = Lookup::new(img, options.model).unwrap();
-            let n: i32 = 1_000_000;
-            let t = std::time::Instant::now();
-            let mut sum = 0.0;
-            for i in 0..n {
-                sum += index.at(i & 1, 0, (i % 60) as f32 * 0.25)[0];
-            }
-            let fast = t.elapsed().as_secs_f64() / f64::from(n);
-            let t = std::time::Instant::now();
-            let inputs = [(img, Part::Element)];
-            for i in 0..n / 100 {
-                let sweep = Sweep::new(&inputs, &options).unwrap();
-                let z = (i % 60) as f32 * 0.25;
-                sum += sweep.transmittance_at(i & 1, 0, z, &mut Scratch::default())[1];
-            }
-            let slow = t.elapsed().as_secs_f64() / f64::from(n / 100);
-            println!(
-                "{what}, {} samples per pixel: index {:.0} ns, sweep per lookup {:.0} ns ({sum})",
-                img.total_samples() / 2,
-                fast * 1e9,
-                slow * 1e9
-            );
-        }
-    }
 }
