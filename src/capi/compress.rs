@@ -1,9 +1,9 @@
 //! Error-bounded compression through the C ABI.
 
 use super::image::DeepcutImage;
-use super::status::{guard, DeepcutStatus};
+use super::reduce::reduce_with;
+use super::status::DeepcutStatus;
 use super::types::{DeepcutOptions, DeepcutReduction};
-use super::{need, reference, write};
 
 /// Compresses `image` to within `tolerance` (finite, > 0) of its accumulated functions read
 /// under `options` (NULL: defaults): per alpha lane absolutely, per colour channel relative to
@@ -22,16 +22,11 @@ pub unsafe extern "C" fn deepcut_compress(
     out: *mut *mut DeepcutImage,
     report: *mut DeepcutReduction,
 ) -> DeepcutStatus {
-    guard(|| {
-        need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let o = unsafe { super::options(options) }?;
-        let (compressed, r) = crate::compress(&img.image, tolerance, &o)?;
-        if !report.is_null() {
-            unsafe { write(report, r.into(), "report") }?;
-        }
-        unsafe { write(out, DeepcutImage::boxed(compressed), "out") }
-    })
+    unsafe {
+        reduce_with(image, options, out, report, |i, o| {
+            crate::compress(i, tolerance, o)
+        })
+    }
 }
 
 #[cfg(test)]

@@ -3,24 +3,37 @@
 //! introduced to `*report`.
 
 use super::image::DeepcutImage;
-use super::status::{guard, CError, CResult, DeepcutStatus};
+use super::status::{guard, CError, DeepcutStatus};
 use super::types::{DeepcutOptions, DeepcutReduction};
 use super::{need, options, reference, write};
 use crate::image::DeepImage;
 use crate::ops;
+use crate::options::Options;
 use crate::reduction::Reduction;
 
-/// Writes the image, and the report when asked for.
-unsafe fn put(
+/// Runs an approximating operation on a caller's image under its options (NULL: defaults)
+/// and writes the reduced image to `*out` and, when `report` is not NULL, the report.
+///
+/// # Safety
+/// As each caller: `image` live, `opts` NULL or valid, `out` writable, `report` NULL or
+/// writable.
+pub(super) unsafe fn reduce_with(
+    image: *const DeepcutImage,
+    opts: *const DeepcutOptions,
     out: *mut *mut DeepcutImage,
     report: *mut DeepcutReduction,
-    result: crate::Result<(DeepImage, Reduction)>,
-) -> CResult<()> {
-    let (image, r) = result.map_err(CError::from)?;
-    if !report.is_null() {
-        unsafe { write(report, r.into(), "report") }?;
-    }
-    unsafe { write(out, DeepcutImage::boxed(image), "out") }
+    op: impl FnOnce(&DeepImage, &Options) -> crate::Result<(DeepImage, Reduction)>,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        let (reduced, r) = op(&img.image, &o).map_err(CError::from)?;
+        if !report.is_null() {
+            unsafe { write(report, r.into(), "report") }?;
+        }
+        unsafe { write(out, DeepcutImage::boxed(reduced), "out") }
+    })
 }
 
 /// Occlusion culling: drops every sample that lies entirely behind the depth at which the
@@ -38,12 +51,11 @@ pub unsafe extern "C" fn deepcut_cull(
     out: *mut *mut DeepcutImage,
     report: *mut DeepcutReduction,
 ) -> DeepcutStatus {
-    guard(|| {
-        need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let o = unsafe { options(opts) }?;
-        unsafe { put(out, report, ops::cull(&img.image, alpha_threshold, &o)) }
-    })
+    unsafe {
+        reduce_with(image, opts, out, report, |i, o| {
+            ops::cull(i, alpha_threshold, o)
+        })
+    }
 }
 
 /// Drops every sample whose alpha is below `alpha_threshold` (in [0, 1]) in every lane,
@@ -59,18 +71,11 @@ pub unsafe extern "C" fn deepcut_drop_transparent(
     out: *mut *mut DeepcutImage,
     report: *mut DeepcutReduction,
 ) -> DeepcutStatus {
-    guard(|| {
-        need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let o = unsafe { options(opts) }?;
-        unsafe {
-            put(
-                out,
-                report,
-                ops::drop_transparent(&img.image, alpha_threshold, &o),
-            )
-        }
-    })
+    unsafe {
+        reduce_with(image, opts, out, report, |i, o| {
+            ops::drop_transparent(i, alpha_threshold, o)
+        })
+    }
 }
 
 /// Combines runs of point samples less than `depth_tolerance` (0 or more) behind the run's
@@ -88,11 +93,9 @@ pub unsafe extern "C" fn deepcut_consolidate(
     out: *mut *mut DeepcutImage,
     report: *mut DeepcutReduction,
 ) -> DeepcutStatus {
-    guard(|| {
-        need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let o = unsafe { options(opts) }?;
-        let r = ops::consolidate(&img.image, depth_tolerance, alpha_tolerance, &o);
-        unsafe { put(out, report, r) }
-    })
+    unsafe {
+        reduce_with(image, opts, out, report, |i, o| {
+            ops::consolidate(i, depth_tolerance, alpha_tolerance, o)
+        })
+    }
 }
