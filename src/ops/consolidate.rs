@@ -320,11 +320,7 @@ pub fn consolidate(
             "depth tolerance {depth_tolerance} is not a depth of 0 or more"
         )));
     }
-    if !(0.0..=1.0).contains(&alpha_tolerance) {
-        return Err(Error::invalid_argument(format!(
-            "alpha tolerance {alpha_tolerance} is outside [0, 1]"
-        )));
-    }
+    super::rebuild::check_unit("alpha tolerance", alpha_tolerance)?;
     let layout = image.layout();
     let rule = Consolidate {
         samples: Samples::new(image)?,

@@ -4,7 +4,7 @@
 use super::rebuild::{rebuild, Counted, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::image::DeepImage;
 use crate::options::Options;
 use crate::reduction::Reduction;
@@ -107,11 +107,7 @@ pub fn drop_transparent(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
-    if !(0.0..=1.0).contains(&alpha_threshold) {
-        return Err(Error::invalid_argument(format!(
-            "alpha threshold {alpha_threshold} is outside [0, 1]"
-        )));
-    }
+    super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Drop {
         samples: Samples::new(image)?,
         threshold: alpha_threshold,

@@ -4,7 +4,7 @@
 //! rule fills each row's disjoint slice of the output channels in parallel.
 
 use crate::channel::{Channel, ChannelData};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use crate::parallel;
 use crate::reduction::Reduction;
@@ -236,4 +236,15 @@ pub(crate) fn rebuild<R: Rule>(
         max_error: f64::from_bits(error.into_inner()),
     };
     Ok((out, reduction))
+}
+
+/// Refuses a setting outside [0, 1] (NaN included), naming it.
+pub(crate) fn check_unit(what: &str, value: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::invalid_argument(format!(
+            "{what} {value} is outside [0, 1]"
+        )))
+    }
 }
