@@ -441,12 +441,16 @@ fn maps_written_as_deep_exr_read_back_with_identical_lookups() {
     }
 }
 
-#[test]
-fn the_c_functions_refuse_bad_arguments_with_a_status() {
+/// A mono 2×2 map of `n` reproducible fragments, written as a deep EXR in `tmp` and read back
+/// through the C ABI: the map, and the image read and the C map made from it (both for the
+/// caller to free).
+unsafe fn c_map(
+    tmp: &Tmp,
+    n: usize,
+    seed: u64,
+) -> (ShadowMap, *mut DeepcutImage, *mut DeepcutShadowMap) {
     use DeepcutStatus::*;
-    let tmp = Tmp::new("shadow-capi");
-    let frags = fragments(30, 2, 2, false, 61);
-    let map = build(&frags, 2, 2, false)
+    let map = build(&fragments(n, 2, 2, false, seed), 2, 2, false)
         .finish(&Options::default())
         .unwrap();
     let path = CString::new(tmp.file("map.exr")).unwrap();
@@ -456,17 +460,27 @@ fn the_c_functions_refuse_bad_arguments_with_a_status() {
         &WriteOptions::default(),
     )
     .unwrap();
+    let mut img: *mut DeepcutImage = null_mut();
+    let mut m: *mut DeepcutShadowMap = null_mut();
     unsafe {
-        let mut img: *mut DeepcutImage = null_mut();
         assert_eq!(
             deepcut_read_exr(path.as_ptr(), null(), -1, 0, null_mut(), &mut img),
             DEEPCUT_STATUS_OK
         );
-        let mut m: *mut DeepcutShadowMap = null_mut();
         assert_eq!(
             deepcut_shadow_from_visibility(img, null(), &mut m),
             DEEPCUT_STATUS_OK
         );
+    }
+    (map, img, m)
+}
+
+#[test]
+fn the_c_functions_refuse_bad_arguments_with_a_status() {
+    use DeepcutStatus::*;
+    let tmp = Tmp::new("shadow-capi");
+    unsafe {
+        let (map, img, mut m) = c_map(&tmp, 30, 61);
         let mut from_image: *mut DeepcutShadowMap = null_mut();
         assert_eq!(
             deepcut_shadow_from_image(img, null(), &mut from_image),
@@ -735,28 +749,8 @@ fn compressed_coloured_linear_maps_stay_within_a_tight_tolerance() {
 fn the_c_compression_reports_and_refuses_bad_tolerances() {
     use DeepcutStatus::*;
     let tmp = Tmp::new("shadow-capi-compress");
-    let frags = fragments(200, 2, 2, false, 81);
-    let map = build(&frags, 2, 2, false)
-        .finish(&Options::default())
-        .unwrap();
-    let path = CString::new(tmp.file("map.exr")).unwrap();
-    write_deep(
-        path.to_str().unwrap(),
-        map.image(),
-        &WriteOptions::default(),
-    )
-    .unwrap();
     unsafe {
-        let mut img: *mut DeepcutImage = null_mut();
-        assert_eq!(
-            deepcut_read_exr(path.as_ptr(), null(), -1, 0, null_mut(), &mut img),
-            DEEPCUT_STATUS_OK
-        );
-        let mut m: *mut DeepcutShadowMap = null_mut();
-        assert_eq!(
-            deepcut_shadow_from_visibility(img, null(), &mut m),
-            DEEPCUT_STATUS_OK
-        );
+        let (map, img, m) = c_map(&tmp, 200, 81);
         let mut small: *mut DeepcutShadowMap = null_mut();
         let mut r = DeepcutReduction::default();
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
