@@ -10,6 +10,23 @@ pub enum Model {
     Linear,
 }
 
+impl Model {
+    /// The model's name on command lines and in the `deepcutVolumeModel` file attribute.
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Exponential => "exponential",
+            Model::Linear => "linear",
+        }
+    }
+
+    /// The model called `name` (see [`Model::name`]), if any.
+    pub fn from_name(name: &str) -> Option<Model> {
+        [Model::Exponential, Model::Linear]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
 /// How a group of samples at exactly the same depth is composited.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Coincidence {

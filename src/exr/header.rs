@@ -5,6 +5,7 @@ use super::bytes::{format_error, put_f32, put_i32, Cursor};
 use super::compression::Compression;
 use crate::channel::SampleType;
 use crate::error::{Error, Result};
+use crate::options::Model;
 use crate::window::Window;
 
 /// File version word flags (OpenEXR file layout).
@@ -82,6 +83,9 @@ pub struct PartHeader {
     pub screen_window_width: f32,
     /// `deepImageState` when present (absent means messy).
     pub deep_image_state: Option<DeepImageState>,
+    /// `deepcutVolumeModel`: the volume model the samples are meant to be read with, when
+    /// recorded (absent: the reader decides; OpenEXR's own reading is exponential).
+    pub volume_model: Option<Model>,
     /// Channels in name byte order, the order of the sample data.
     pub channels: Vec<ChannelInfo>,
     /// Entries of this part's offset table (all chunks, all levels).
@@ -231,6 +235,7 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
     let mut screen_window_center = [0.0, 0.0];
     let mut screen_window_width = 1.0;
     let mut deep_image_state = None;
+    let mut volume_model = None;
     let mut channels = None;
     let mut chunk_count = None;
     loop {
@@ -302,6 +307,7 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
                     s => return Err(format_error(format!("unknown deepImageState {s}"))),
                 })
             }
+            (VOLUME_MODEL, b"string") => volume_model = Some(read_volume_model(v)?),
             _ => {}
         }
     }
@@ -358,9 +364,27 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
         screen_window_center,
         screen_window_width,
         deep_image_state,
+        volume_model,
         channels,
         chunk_count,
     })
+}
+
+/// Name of the string attribute recording the volume model.
+const VOLUME_MODEL: &[u8] = b"deepcutVolumeModel";
+
+/// The model a `deepcutVolumeModel` value names; any other value is an error, since guessing
+/// would composite the samples with the wrong curve.
+fn read_volume_model(v: &[u8]) -> Result<Model> {
+    std::str::from_utf8(v)
+        .ok()
+        .and_then(Model::from_name)
+        .ok_or_else(|| {
+            format_error(format!(
+                "unknown deepcutVolumeModel {:?} (expected linear or exponential)",
+                String::from_utf8_lossy(v)
+            ))
+        })
 }
 
 /// Size of level `l` of an axis of `full` pixels (OpenEXR levelSize).
@@ -498,6 +522,9 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
         };
         attrs.push(("deepImageState", "deepImageState", vec![v]));
     }
+    if let Some(m) = h.volume_model {
+        attrs.push(("deepcutVolumeModel", "string", m.name().as_bytes().to_vec()));
+    }
     if let Some(n) = &h.name {
         long |= n.len() > 31;
         attrs.push(("name", "string", n.as_bytes().to_vec()));
@@ -549,6 +576,7 @@ mod tests {
             screen_window_center: [0.0, 0.0],
             screen_window_width: 1.0,
             deep_image_state: Some(DeepImageState::Tidy),
+            volume_model: Some(Model::Linear),
             channels: vec![
                 ChannelInfo {
                     name: "A".into(),

@@ -10,6 +10,7 @@ use crate::alloc::{filled, with_capacity};
 use crate::channel::{Channel, ChannelData, SampleType};
 use crate::error::{Error, ErrorKind, Result};
 use crate::image::DeepImage;
+use crate::options::Model;
 use crate::validate::{Report, ValuePolicy};
 use crate::window::Window;
 use std::path::Path;
@@ -45,6 +46,11 @@ impl DeepPart {
     /// The part's header attributes.
     pub fn header(&self) -> &PartHeader {
         &self.header
+    }
+
+    /// The volume model the file records for this part (`deepcutVolumeModel`), if any.
+    pub fn volume_model(&self) -> Option<Model> {
+        self.header.volume_model
     }
 
     /// The data window.

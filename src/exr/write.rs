@@ -11,6 +11,7 @@ use super::read::DeepPart;
 use crate::channel::{Channel, ChannelData, SampleType};
 use crate::error::{Error, ErrorKind, Result};
 use crate::image::DeepImage;
+use crate::options::Model;
 use crate::window::Window;
 use std::path::Path;
 
@@ -22,6 +23,8 @@ pub struct WriteOptions {
     pub display_window: Option<Window>,
     /// `deepImageState` to record (only claim what is true), none when `None`.
     pub deep_image_state: Option<DeepImageState>,
+    /// `deepcutVolumeModel` to record: the model the samples are meant to be read with.
+    pub volume_model: Option<Model>,
     /// Worker threads for encoding (0: all cores); the bytes do not depend on it.
     pub threads: usize,
 }
@@ -32,6 +35,7 @@ impl Default for WriteOptions {
             compression: Compression::Zips,
             display_window: None,
             deep_image_state: None,
+            volume_model: None,
             threads: 0,
         }
     }
@@ -50,7 +54,8 @@ pub fn write_deep_to_vec(image: &DeepImage, options: &WriteOptions) -> Result<Ve
 }
 
 /// The bytes of a decoded part (any channels) as a single-part deep scanline file, keeping
-/// its name, windows and screen attributes; `options` choose compression and state.
+/// its name, windows, screen attributes and recorded volume model (unless `options` record
+/// one); `options` choose compression and state.
 pub fn write_deep_part_to_vec(part: &DeepPart, options: &WriteOptions) -> Result<Vec<u8>> {
     let h = part.header();
     let mut header = base_header(part.window(), h.name.clone(), options);
@@ -58,6 +63,7 @@ pub fn write_deep_part_to_vec(part: &DeepPart, options: &WriteOptions) -> Result
     header.pixel_aspect_ratio = h.pixel_aspect_ratio;
     header.screen_window_center = h.screen_window_center;
     header.screen_window_width = h.screen_window_width;
+    header.volume_model = options.volume_model.or(h.volume_model);
     encode(header, part.offsets(), part.channels(), options)
 }
 
@@ -87,6 +93,7 @@ fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader 
         screen_window_center: [0.0, 0.0],
         screen_window_width: 1.0,
         deep_image_state: o.deep_image_state,
+        volume_model: o.volume_model,
         channels: Vec::new(),
         chunk_count: w.height(),
     }
