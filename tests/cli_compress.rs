@@ -138,3 +138,53 @@ fn help_names_the_tolerance_and_the_model_to_read_with() {
         "{h}"
     );
 }
+
+#[test]
+fn the_compressed_file_records_its_model_for_readers() {
+    let tmp = Tmp::new("cli-compress-model");
+    let (inp, small, wall) = (
+        tmp.file("fog.exr"),
+        tmp.file("small.exr"),
+        tmp.file("wall.exr"),
+    );
+    write_deep(&inp, &fog(), &WriteOptions::default()).unwrap();
+    // An opaque wall inside the slab: cutting by it splits the compressed spans, where the
+    // two models differ (a plain flatten takes whole spans and cannot tell them apart).
+    let walls: Vec<Vec<V>> = (0..4)
+        .map(|_| vec![v(7.05, 7.05, 1.0, 0.0, 0.0, 0.0)])
+        .collect();
+    let wall_image = volume_image(Window::new(0, 0, 1, 1), &walls);
+    write_deep(&wall, &wall_image, &WriteOptions::default()).unwrap();
+    let res = run(&["compress", &inp, "-o", &small, "--tolerance", "1e-3"]);
+    assert!(res.status.success(), "{}", text(&res.stderr));
+    let flat = |cmd: &str, name: &str, model: Option<&str>| {
+        let out = tmp.file(name);
+        let mut args = vec![cmd, &small, "-o", &out, "--float", "--threads", "1"];
+        if cmd == "cutout" {
+            args.extend(["--by", &wall]);
+        }
+        if let Some(m) = model {
+            args.extend(["--model", m]);
+        }
+        let res = run(&args);
+        assert!(res.status.success(), "{}", text(&res.stderr));
+        (std::fs::read(&out).unwrap(), text(&res.stderr))
+    };
+    let (recorded, said) = flat("flatten", "recorded.exr", None);
+    let (linear, _) = flat("flatten", "linear.exr", Some("linear"));
+    assert!(said.is_empty(), "{said}");
+    // Same input, model and writer: the flat files are byte for byte the same.
+    assert!(recorded == linear);
+    let (recorded, _) = flat("cutout", "cut-recorded.exr", None);
+    let (linear, _) = flat("cutout", "cut-linear.exr", Some("linear"));
+    let (exponential, warned) = flat("cutout", "cut-exponential.exr", Some("exponential"));
+    assert!(recorded == linear);
+    // The two models give different pixels here, so the comparisons above can fail.
+    assert!(recorded != exponential);
+    // An explicit model that contradicts the file wins, with one warning line.
+    assert_eq!(warned.lines().count(), 1, "{warned}");
+    assert!(
+        warned.contains("warning") && warned.contains("records the linear volume model"),
+        "{warned}"
+    );
+}

@@ -21,6 +21,8 @@ impl From<deepcut::Error> for Failure {
 #[derive(Clone, Debug)]
 pub struct Common {
     pub options: Options,
+    /// The model `--model` named, if given; otherwise the inputs' recorded model is used.
+    pub model: Option<Model>,
     pub quiet: bool,
     pub part: PartSelector,
     pub compression: Compression,
@@ -93,6 +95,7 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
     let mut p = Parsed {
         common: Common {
             options: Options::default(),
+            model: None,
             quiet: false,
             part: PartSelector::FirstDeep,
             compression: Compression::Zips,
@@ -161,11 +164,8 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
             "--by" => p.by.push(value),
             "--out" => p.out_dir = Some(value),
             "--model" => {
-                o.model = match value.as_str() {
-                    "linear" => Model::Linear,
-                    "exponential" => Model::Exponential,
-                    _ => return Err(bad("linear or exponential")),
-                }
+                o.model = Model::from_name(&value).ok_or_else(|| bad("linear or exponential"))?;
+                p.common.model = Some(o.model);
             }
             "--coincident" => {
                 o.coincidence = match value.as_str() {
@@ -285,6 +285,7 @@ mod tests {
         assert_eq!(p.inputs, ["a.exr", "b.exr"]);
         assert_eq!(p.output.as_deref(), Some("x.exr"));
         assert_eq!(p.common.options.model, Model::Linear);
+        assert_eq!(p.common.model, Some(Model::Linear));
         assert_eq!(p.common.part, PartSelector::Index(2));
     }
 

@@ -9,7 +9,7 @@ use deepcut::exr::{
     read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep, write_flat, Compression,
     DeepImageState, DeepPart, FlatType, LevelMode, PartHeader, Storage, WriteOptions,
 };
-use deepcut::{DeepImage, FlatImage, SampleType, ValuePolicy, Window};
+use deepcut::{DeepImage, FlatImage, Model, Options, SampleType, ValuePolicy, Window};
 use std::time::Instant;
 
 /// Reads a whole file, refusing one larger than the library's memory limit.
@@ -30,10 +30,49 @@ fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
     move |e| Failure::Run(format!("{path}: {e}"))
 }
 
-/// One input: the deep image of the selected part and its header.
+/// One input: the deep image of the selected part, its header and its path.
 pub(crate) struct Input {
     pub image: DeepImage,
     pub header: PartHeader,
+    pub path: String,
+}
+
+/// The options to run with: `--model` when given (with a warning for every input recording
+/// another model), else the model the inputs record (an error when they disagree), else the
+/// default.
+pub(crate) fn options_for<'a>(
+    common: &Common,
+    inputs: impl IntoIterator<Item = &'a Input>,
+) -> Result<Options, Failure> {
+    let mut options = common.options;
+    let mut recorded: Option<(Model, &str)> = None;
+    for input in inputs {
+        let Some(m) = input.header.volume_model else {
+            continue;
+        };
+        match (common.model, recorded) {
+            (Some(given), _) if given != m => eprintln!(
+                "deepcut: warning: {} records the {} volume model; using --model {}",
+                input.path,
+                m.name(),
+                given.name()
+            ),
+            (None, Some((first, path))) if first != m => {
+                return Err(Failure::Run(format!(
+                    "{path} records the {} volume model but {} the {}; choose one with --model",
+                    first.name(),
+                    input.path,
+                    m.name()
+                )))
+            }
+            _ => {}
+        }
+        recorded = recorded.or(Some((m, &input.path)));
+    }
+    if let (None, Some((m, _))) = (common.model, recorded) {
+        options.model = m;
+    }
+    Ok(options)
 }
 
 pub(crate) fn read_input(
@@ -61,7 +100,11 @@ pub(crate) fn read_input(
             report.zback_raised
         );
     }
-    Ok(Input { image, header })
+    Ok(Input {
+        image,
+        header,
+        path: path.to_string(),
+    })
 }
 
 pub(crate) fn read_inputs(
@@ -80,11 +123,13 @@ fn image_stats(image: &DeepImage) -> Stats {
     stats::compute(image.offsets(), image.float("Z"), image.float("ZBack"))
 }
 
-/// Writes a deep result, claiming in `deepImageState` only what its data show.
+/// Writes a deep result, claiming in `deepImageState` only what its data show and recording
+/// `model` in `deepcutVolumeModel` when it is linear (unrecorded files are read exponential).
 pub(crate) fn save_deep(
     path: &str,
     image: &DeepImage,
     display: Option<Window>,
+    model: Model,
     common: &Common,
     progress: &Progress,
 ) -> Result<(), Failure> {
@@ -101,6 +146,7 @@ pub(crate) fn save_deep(
         compression: common.compression,
         display_window: display,
         deep_image_state: state,
+        volume_model: (model == Model::Linear).then_some(model),
         threads: common.options.threads,
     };
     write_deep(path, image, &options).map_err(in_file(path))
@@ -168,8 +214,9 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    let o = options_for(&p.common, [&input])?;
     progress.stage("flattening");
-    let flat = deepcut::flatten(&input.image, &p.common.options)?;
+    let flat = deepcut::flatten(&input.image, &o)?;
     save_flat(&out, &flat, p.float, &progress)?;
     drop(progress);
     done(
@@ -188,14 +235,15 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let inputs = read_inputs(&p.inputs, &p.common, &progress)?;
+    let o = options_for(&p.common, &inputs)?;
     let images: Vec<&DeepImage> = inputs.iter().map(|i| &i.image).collect();
     progress.stage(format!("merging {} images", images.len()));
-    let deep = deepcut::merge(&images, &p.common.options)?;
+    let deep = deepcut::merge(&images, &o)?;
     let display = Some(inputs[0].header.display_window);
-    save_deep(&out, &deep, display, &p.common, &progress)?;
+    save_deep(&out, &deep, display, o.model, &p.common, &progress)?;
     if let Some(flat_path) = &p.flat {
         progress.stage(format!("merging {} images to flat", images.len()));
-        let flat = deepcut::merge_flat(&images, &p.common.options)?;
+        let flat = deepcut::merge_flat(&images, &o)?;
         save_flat(flat_path, &flat, p.float, &progress)?;
     }
     drop(progress);
@@ -227,15 +275,16 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let progress = Progress::new(p.common.quiet);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
     let holdouts = read_inputs(&p.by, &p.common, &progress)?;
+    let o = options_for(&p.common, std::iter::once(&input).chain(&holdouts))?;
     let by: Vec<&DeepImage> = holdouts.iter().map(|i| &i.image).collect();
     progress.stage("cutting out");
-    let flat = deepcut::cutout(&input.image, &by, &p.common.options)?;
+    let flat = deepcut::cutout(&input.image, &by, &o)?;
     save_flat(&out, &flat, p.float, &progress)?;
     if let Some(deep_path) = &p.deep {
         progress.stage("cutting out (deep)");
-        let deep = deepcut::cutout_deep(&input.image, &by, &p.common.options)?;
+        let deep = deepcut::cutout_deep(&input.image, &by, &o)?;
         let display = Some(input.header.display_window);
-        save_deep(deep_path, &deep, display, &p.common, &progress)?;
+        save_deep(deep_path, &deep, display, o.model, &p.common, &progress)?;
     }
     drop(progress);
     done(
@@ -259,10 +308,11 @@ pub fn tidy(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    let o = options_for(&p.common, [&input])?;
     progress.stage("tidying");
-    let tidy = deepcut::tidy(&input.image, &p.common.options)?;
+    let tidy = deepcut::tidy(&input.image, &o)?;
     let display = Some(input.header.display_window);
-    save_deep(&out, &tidy, display, &p.common, &progress)?;
+    save_deep(&out, &tidy, display, o.model, &p.common, &progress)?;
     drop(progress);
     done(
         &p.common,
@@ -284,10 +334,11 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
+    let o = options_for(&p.common, [&input])?;
     progress.stage("compressing");
-    let (small, r) = deepcut::compress(&input.image, tolerance, &p.common.options)?;
+    let (small, r) = deepcut::compress(&input.image, tolerance, &o)?;
     let display = Some(input.header.display_window);
-    save_deep(&out, &small, display, &p.common, &progress)?;
+    save_deep(&out, &small, display, Model::Linear, &p.common, &progress)?;
     drop(progress);
     let kept = kept_percent(&r);
     done(
@@ -295,7 +346,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
         t,
         format!(
             "compressed {} samples into {out}: {} samples ({kept:.1}% kept), max error {:.3e} \
-             (tolerance {tolerance:e}); read {out} with --model linear",
+             (tolerance {tolerance:e}); {out} records --model linear",
             r.samples_in, r.samples_out, r.max_error
         ),
     )
@@ -366,6 +417,9 @@ fn describe(index: usize, h: &PartHeader, part: Option<&DeepPart>) -> String {
     s += &format!("    data window: {}\n", window_text(&h.data_window));
     if h.display_window != h.data_window {
         s += &format!("    display window: {}\n", window_text(&h.display_window));
+    }
+    if let Some(m) = h.volume_model {
+        s += &format!("    volume model: {} (deepcutVolumeModel)\n", m.name());
     }
     let state = match h.deep_image_state {
         Some(DeepImageState::Messy) => "messy",

@@ -19,7 +19,8 @@ use std::process::ExitCode;
 
 /// Option lines shared by the file commands; `help` lists those a command allows.
 const COMMON: &str =
-    "  --model linear|exponential       how volume samples rise (default exponential)
+    "  --model linear|exponential       how volume samples rise (default: the model the input
+                                   records in deepcutVolumeModel, else exponential)
   --coincident midpoint|log|ordered|symmetric
                                    samples at equal depth (default symmetric: the model's own)
   --depth front|opaque|weighted    depth of a flattened pixel (default front)
@@ -103,8 +104,8 @@ const COMMANDS: &[Command] = &[
         about: "Makes a deep shadow map: the visibility of the inputs (seen from a light), \
                 merged into one tidy deep image of Z, ZBack and A (or AR, AG, AB). \
                 --tolerance T compresses it to within T of its transmittance at every depth \
-                (the result is read with --model linear). The file does not record --model: \
-                look it up with the same one.",
+                (the result is read with --model linear). A linear map records its model in \
+                the file (deepcutVolumeModel), so lookup needs no --model for it.",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part", "--sanitise",
             "--threads", "--quiet",
@@ -125,7 +126,7 @@ const COMMANDS: &[Command] = &[
         about: "Compresses every pixel to within T of its accumulated alpha (absolutely) and \
                 colour (relative to max(1, the pixel's largest |colour|)) at every float depth, \
                 with a one-pass piecewise-linear fit. OUT is sorted and non-overlapping and is \
-                to be read with --model linear.",
+                to be read with --model linear, which it records (deepcutVolumeModel).",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
             "--sanitise", "--threads", "--quiet",

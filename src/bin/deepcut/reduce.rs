@@ -2,7 +2,9 @@
 //! step the samples kept and the largest change of the flattened image.
 
 use crate::args::{Failure, Parsed};
-use crate::commands::{done, kept_percent, need_inputs, need_output, read_input, save_deep};
+use crate::commands::{
+    done, kept_percent, need_inputs, need_output, options_for, read_input, save_deep,
+};
 use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::{DeepImage, Reduction};
@@ -31,7 +33,7 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let o = &p.common.options;
+    let o = &options_for(&p.common, [&input])?;
     let mut image = input.image;
     let mut lines = Vec::new();
     // The steps change the image one after the other, so the change of its flattened pixels
@@ -64,7 +66,7 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
         image = record(format!("consolidate {}:{}", c.depth, c.alpha), r);
     }
     let display = Some(input.header.display_window);
-    save_deep(&out, &image, display, &p.common, &progress)?;
+    save_deep(&out, &image, display, o.model, &p.common, &progress)?;
     drop(progress);
     if !p.common.quiet {
         for line in &lines {

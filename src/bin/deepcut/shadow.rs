@@ -2,10 +2,13 @@
 //! and look one up at a pixel and depth.
 
 use crate::args::{Failure, Parsed};
-use crate::commands::{done, need_inputs, need_output, read_input, read_inputs, save_deep};
+use crate::commands::{
+    done, need_inputs, need_output, options_for, read_input, read_inputs, save_deep,
+};
 use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::shadow::ShadowMap;
+use deepcut::Model;
 use std::time::Instant;
 
 pub fn shadow(p: &Parsed) -> Result<(), Failure> {
@@ -15,7 +18,7 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
     let progress = Progress::new(p.common.quiet);
     let inputs = read_inputs(&p.inputs, &p.common, &progress)?;
     progress.stage(format!("making the shadow map of {} images", inputs.len()));
-    let o = &p.common.options;
+    let o = &options_for(&p.common, &inputs)?;
     let maps = inputs
         .iter()
         .map(|i| ShadowMap::from_image(&i.image, o))
@@ -25,20 +28,20 @@ pub fn shadow(p: &Parsed) -> Result<(), Failure> {
         many => ShadowMap::merge(&many.iter().collect::<Vec<_>>(), o)?,
     };
     let merged = map.image().total_samples();
-    let (map, note) = match p.tolerance {
+    let (map, note, model) = match p.tolerance {
         Some(t) => {
             progress.stage(format!("compressing to {t}"));
             let (small, r) = map.compress(t)?;
             let note = format!(
-                ", compressed from {merged} to {} samples within {:.3e} (read it with --model linear)",
+                ", compressed from {merged} to {} samples within {:.3e} (recorded as --model linear)",
                 r.samples_out, r.max_error
             );
-            (small, note)
+            (small, note, Model::Linear)
         }
-        None => (map, String::new()),
+        None => (map, String::new(), o.model),
     };
     let display = Some(inputs[0].header.display_window);
-    save_deep(&out, map.image(), display, &p.common, &progress)?;
+    save_deep(&out, map.image(), display, model, &p.common, &progress)?;
     drop(progress);
     let total: usize = inputs.iter().map(|i| i.image.total_samples()).sum();
     done(
@@ -66,7 +69,8 @@ pub fn lookup(p: &Parsed) -> Result<(), Failure> {
         .map_err(|_| usage(format!("Z {:?} is not a depth", p.inputs[3])))?;
     let progress = Progress::new(true);
     let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let map = ShadowMap::from_visibility(input.image, &p.common.options)?;
+    let o = options_for(&p.common, [&input])?;
+    let map = ShadowMap::from_visibility(input.image, &o)?;
     let [r, g, b] = map.transmittance(x, y, z)?;
     outln!("{r} {g} {b}")
 }
