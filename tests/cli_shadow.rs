@@ -231,3 +231,40 @@ fn the_tolerance_compresses_the_map() {
         2,
     );
 }
+
+#[test]
+fn a_compressed_map_is_looked_up_with_the_model_it_records() {
+    let tmp = Tmp::new("cli-shadow-model");
+    let fog: Vec<_> = (0..200)
+        .map(|i| v(i as f32 * 0.05, (i + 1) as f32 * 0.05, 0.004, 0.0, 0.0, 0.0))
+        .collect();
+    let (fog_path, out) = (tmp.file("fog.exr"), tmp.file("small.exr"));
+    let img = volume_image(Window::new(0, 0, 0, 0), &[fog]);
+    write_deep(&fog_path, &img, &WriteOptions::default()).unwrap();
+    ok(&["shadow", &fog_path, "-o", &out, "--tolerance", "0.01"]);
+    let mut differ = false;
+    for k in 1..40 {
+        let z = format!("{}", k as f32 * 0.2437);
+        let recorded = ok(&["lookup", &out, "0", "0", &z]);
+        assert_eq!(
+            recorded,
+            ok(&["lookup", &out, "0", "0", &z, "--model", "linear"])
+        );
+        let exponential = run(&["lookup", &out, "0", "0", &z, "--model", "exponential"]);
+        differ |= String::from_utf8_lossy(&exponential.stdout) != recorded;
+    }
+    // Inside the compressed spans the two models differ, so the equality above can fail.
+    assert!(differ);
+    // Inputs recording different models need an explicit --model.
+    let expo = tmp.file("expo.exr");
+    let options = WriteOptions {
+        volume_model: Some(Model::Exponential),
+        ..WriteOptions::default()
+    };
+    write_deep(&expo, &img, &options).unwrap();
+    let merged = tmp.file("merged.exr");
+    refused(&["merge", &out, &expo, "-o", &merged], 1);
+    ok(&[
+        "merge", &out, &expo, "-o", &merged, "--model", "linear", "-q",
+    ]);
+}
