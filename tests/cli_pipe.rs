@@ -25,13 +25,16 @@ fn closed_pipe() -> Stdio {
         .expect("deepcut runs");
     let mut writer = reader.stdin.take().expect("piped stdin");
     assert!(reader.wait().expect("reader exits").success());
-    let probe = writer.write_all(b"x").and_then(|()| writer.flush());
-    assert_eq!(
-        probe.map_err(|e| e.kind()),
-        Err(ErrorKind::BrokenPipe),
-        "the pipe still has a reader"
-    );
-    Stdio::from(writer)
+    // A process that another test thread forks in the same instant holds a copy of the read
+    // end until it execs (the pipe is close-on-exec): probe until none is left.
+    for _ in 0..500 {
+        let probe = writer.write_all(b"x").and_then(|()| writer.flush());
+        match probe.map_err(|e| e.kind()) {
+            Err(ErrorKind::BrokenPipe) => return Stdio::from(writer),
+            _ => std::thread::sleep(std::time::Duration::from_millis(10)),
+        }
+    }
+    panic!("the pipe still has a reader after 5 s");
 }
 
 /// Runs with stdout a closed pipe and requires status 0 and nothing on stderr (no panic
