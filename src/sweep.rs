@@ -510,16 +510,21 @@ impl<'a> Sweep<'a> {
     }
 
     /// True when the gathered samples are separate layers that the walk would evaluate one
-    /// by one, whole: points at distinct depths, and (with no holdouts, and no subdivision
-    /// but the exponential model's, which never cuts a lone volume) finite volumes that
-    /// overlap nothing. A lone volume's span then adds exactly its own alpha and colour,
+    /// by one, whole: points at distinct depths, and (with no holdout samples, and no
+    /// subdivision but the exponential model's without holdouts, which never cuts a lone
+    /// volume) finite volumes that overlap nothing. A lone volume's span then adds exactly its own alpha and colour,
     /// which the point evaluation gives without the round trip through its density.
     fn is_layered(&self, s: &Scratch) -> bool {
         let keys = &s.keys;
         if s.ends.is_empty() {
             return keys.windows(2).all(|w| w[0].z != w[1].z);
         }
-        if self.plan.holdouts || (self.subdivide.is_some() && self.model != Model::Exponential) {
+        // Without subdivision (flat outputs) a pixel without holdout samples qualifies; deep
+        // outputs subdivide lone volumes only under the linear model or with holdouts, and
+        // their counting pass must see the same pieces.
+        let subdivides =
+            self.subdivide.is_some() && (self.model != Model::Exponential || self.plan.holdouts);
+        if subdivides || keys.iter().any(|k| self.sources[k.input as usize].holdout) {
             return false;
         }
         keys.iter()
