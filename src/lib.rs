@@ -31,6 +31,8 @@ pub mod reduction;
 pub mod render;
 pub mod shadow;
 mod sweep;
+#[cfg(test)]
+mod test_rng;
 pub mod validate;
 pub mod window;
 

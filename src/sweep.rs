@@ -762,13 +762,7 @@ mod tests {
 
     /// `n` overlapping exponential volumes and a few points in one pixel, with coloured alpha.
     fn crowd(n: usize, seed: u64) -> DeepImage {
-        let mut x = seed;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut next = crate::test_rng::uniform(seed);
         let mut cols: Vec<Vec<f32>> = vec![Vec::new(); 8];
         for i in 0..n {
             let z = next() * 10.0;

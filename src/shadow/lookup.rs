@@ -134,13 +134,7 @@ mod tests {
     /// Two pixels of `n` overlapping volumes, zero-length volumes, coincident points and an
     /// opaque lane, with coloured alpha (xorshift, reproducible).
     fn crowd(n: usize, seed: u64) -> DeepImage {
-        let mut x = seed;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut next = crate::test_rng::uniform(seed);
         let mut cols: Vec<Vec<f32>> = vec![Vec::new(); 5];
         for i in 0..2 * n {
             let z = if i % 7 == 3 { 5.0 } else { next() * 10.0 };
