@@ -140,37 +140,8 @@ pub fn input_at(p: &Pixel, d: f64, right: bool) -> Vec<f64> {
             if at == d && !right {
                 break;
             }
-            // Points at `at`.
-            let pts: Vec<&Sample> = p
-                .samples
-                .iter()
-                .filter(|s| s.z == at && s.zb == at)
-                .collect();
-            if !pts.is_empty() {
-                let alphas: Vec<f64> = pts.iter().map(|s| s.alpha[l]).collect();
-                let (a, w) = log_merge(&alphas);
-                for &k in &chans {
-                    c[k] += t * pts
-                        .iter()
-                        .zip(&w)
-                        .map(|(s, w)| w * s.colour[k])
-                        .sum::<f64>();
-                }
-                t *= 1.0 - a;
-            }
-            // Opaque volumes starting at `at`: a step at their front.
-            let opaque: Vec<&Sample> = p
-                .samples
-                .iter()
-                .filter(|s| s.z == at && s.zb > at && s.alpha[l] >= 1.0)
-                .collect();
-            if !opaque.is_empty() {
-                for &k in &chans {
-                    c[k] +=
-                        t * opaque.iter().map(|s| s.colour[k]).sum::<f64>() / opaque.len() as f64;
-                }
-                t = 0.0;
-            }
+            // Points at `at`, then opaque volumes starting there (a step at their front).
+            steps_at(p, l, &chans, at, &mut t, &mut c);
             if at == d {
                 break;
             }
@@ -448,35 +419,7 @@ pub fn input_on(p: &Pixel, ds: &[f64]) -> Vec<(Vec<f64>, Vec<f64>)> {
         }
         for (i, &at) in bounds.iter().enumerate() {
             let (t_left, c_left) = (t, c.clone());
-            let pts: Vec<&Sample> = p
-                .samples
-                .iter()
-                .filter(|s| s.z == at && s.zb == at)
-                .collect();
-            if !pts.is_empty() {
-                let alphas: Vec<f64> = pts.iter().map(|s| s.alpha[l]).collect();
-                let (a, w) = log_merge(&alphas);
-                for &k in &chans {
-                    c[k] += t * pts
-                        .iter()
-                        .zip(&w)
-                        .map(|(s, w)| w * s.colour[k])
-                        .sum::<f64>();
-                }
-                t *= 1.0 - a;
-            }
-            let opaque: Vec<&Sample> = p
-                .samples
-                .iter()
-                .filter(|s| s.z == at && s.zb > at && s.alpha[l] >= 1.0)
-                .collect();
-            if !opaque.is_empty() {
-                for &k in &chans {
-                    c[k] +=
-                        t * opaque.iter().map(|s| s.colour[k]).sum::<f64>() / opaque.len() as f64;
-                }
-                t = 0.0;
-            }
+            steps_at(p, l, &chans, at, &mut t, &mut c);
             while q < ds.len() && ds[q] == at {
                 put(&mut out[q].0, t_left, &c_left);
                 put(&mut out[q].1, t, &c);
@@ -560,4 +503,39 @@ pub fn max_error_fast(input: &Pixel, output: &Pixel, per_gap: usize) -> f64 {
         }
     }
     worst
+}
+
+/// What happens exactly at depth `at` in lane `l`: the coincident points there (log merge),
+/// then the opaque exponential volumes starting there (a step at their front, colours
+/// averaged); updates the transmittance `t` and the colours `c` of channels `chans`.
+fn steps_at(p: &Pixel, l: usize, chans: &[usize], at: f64, t: &mut f64, c: &mut [f64]) {
+    let pts: Vec<&Sample> = p
+        .samples
+        .iter()
+        .filter(|s| s.z == at && s.zb == at)
+        .collect();
+    if !pts.is_empty() {
+        let alphas: Vec<f64> = pts.iter().map(|s| s.alpha[l]).collect();
+        let (a, w) = log_merge(&alphas);
+        for &k in chans {
+            c[k] += *t
+                * pts
+                    .iter()
+                    .zip(&w)
+                    .map(|(s, w)| w * s.colour[k])
+                    .sum::<f64>();
+        }
+        *t *= 1.0 - a;
+    }
+    let opaque: Vec<&Sample> = p
+        .samples
+        .iter()
+        .filter(|s| s.z == at && s.zb > at && s.alpha[l] >= 1.0)
+        .collect();
+    if !opaque.is_empty() {
+        for &k in chans {
+            c[k] += *t * opaque.iter().map(|s| s.colour[k]).sum::<f64>() / opaque.len() as f64;
+        }
+        *t = 0.0;
+    }
 }
