@@ -3,6 +3,7 @@
 
 use crate::channel::{role_of, Channel, ChannelData, Role, SampleType};
 use crate::error::{Error, Result};
+use crate::sweep::Layered;
 use crate::validate::{check_values, Report, ValuePolicy};
 use crate::window::Window;
 
@@ -102,6 +103,8 @@ pub struct DeepImage {
     channels: Vec<Channel>,
     layout: Layout,
     has_volumes: bool,
+    /// Which pixels are separate layers in order (see [`Layered`]), found once here.
+    layered: Layered,
 }
 
 impl DeepImage {
@@ -171,6 +174,7 @@ impl DeepImage {
             layout.zback,
             policy,
         )?;
+        let layered = layered_of(&offsets, &channels, &layout);
         Ok((
             DeepImage {
                 window,
@@ -178,6 +182,7 @@ impl DeepImage {
                 channels,
                 layout,
                 has_volumes,
+                layered,
             },
             report,
         ))
@@ -191,12 +196,14 @@ impl DeepImage {
         has_volumes: bool,
     ) -> Result<Self> {
         let (layout, _) = Layout::of(&channels)?;
+        let layered = layered_of(&offsets, &channels, &layout);
         Ok(DeepImage {
             window,
             offsets,
             channels,
             layout,
             has_volumes,
+            layered,
         })
     }
 
@@ -258,6 +265,11 @@ impl DeepImage {
         self.has_volumes
     }
 
+    /// Which pixels are separate layers already in front-to-back order.
+    pub(crate) fn layered(&self) -> &Layered {
+        &self.layered
+    }
+
     /// The float samples of the channel at `index` (panics on a UINT channel: internal use).
     pub(crate) fn float_at(&self, index: usize) -> &[f32] {
         self.channels[index]
@@ -265,6 +277,12 @@ impl DeepImage {
             .as_float()
             .expect("layout points at a float channel")
     }
+}
+
+/// The layered flags of checked channels (`Z` and `ZBack` are float by then).
+fn layered_of(offsets: &[usize], channels: &[Channel], layout: &Layout) -> Layered {
+    let float = |c: usize| channels[c].data.as_float().unwrap_or(&[]);
+    Layered::of(offsets, float(layout.z), layout.zback.map(float))
 }
 
 #[cfg(test)]

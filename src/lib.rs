@@ -32,6 +32,8 @@ pub mod render;
 pub mod shadow;
 mod sweep;
 #[cfg(test)]
+mod test_images;
+#[cfg(test)]
 mod test_rng;
 pub mod validate;
 pub mod window;

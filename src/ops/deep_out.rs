@@ -2,13 +2,14 @@
 //! prefix sum, then fill each row's disjoint slice of the output channels in parallel.
 
 use super::check_inputs;
+use super::deep_fast::DeepFast;
 use crate::channel::{Channel, SampleType, LANES};
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::options::Options;
 use crate::parallel;
 use crate::plan::{Part, Plan};
-use crate::sweep::{Scratch, Sweep};
+use crate::sweep::{RowScan, Scratch, Sweep};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Names and types of the float output channels: Z, ZBack?, A, coloured alphas?, colours.
@@ -35,10 +36,10 @@ fn float_channels(plan: &Plan) -> Vec<(String, SampleType)> {
 }
 
 /// One row's share of the output channels.
-struct RowOut<'a> {
-    row: usize,
-    floats: Vec<&'a mut [f32]>,
-    uints: Vec<&'a mut [u32]>,
+pub(super) struct RowOut<'a> {
+    pub row: usize,
+    pub floats: Vec<&'a mut [f32]>,
+    pub uints: Vec<&'a mut [u32]>,
 }
 
 /// Cuts each channel into per-row slices at the row boundaries of `offsets`.
@@ -74,6 +75,16 @@ pub fn composite_deep_bounded(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
 ) -> Result<(DeepImage, f64)> {
+    composite(inputs, options, true)
+}
+
+/// As [`composite_deep_bounded`], through the fast path where it applies (`fast`), else the
+/// engine alone: the reference the fast path is tested against.
+pub(super) fn composite(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, f64)> {
     check_inputs(inputs)?;
     let mut sweep = Sweep::new(inputs, options)?;
     sweep.bound_spans(options.tolerance);
@@ -83,16 +94,22 @@ pub fn composite_deep_bounded(
     let width = window.width();
     let pixels = window.pixel_count()?;
 
+    let path = DeepFast::new(&sweep);
     let mut counts = crate::alloc::filled(pixels, 0usize)?;
     parallel::for_each_row(
         options.threads,
         &mut counts,
         width,
-        Scratch::default,
-        |scratch, row, out| {
+        <(RowScan, Scratch)>::default,
+        |(scan, scratch), row, out| {
             let y = window.y_min + row as i32;
-            for (px, n) in out.iter_mut().enumerate() {
-                *n = sweep.count(window.x_min + px as i32, y, scratch);
+            let engine = |x: i32| sweep.count(x, y, scratch);
+            if fast {
+                path.count_row(y, out, scan, engine);
+            } else {
+                for (px, n) in out.iter_mut().enumerate() {
+                    *n = sweep.count(window.x_min + px as i32, y, scratch);
+                }
             }
         },
     );
@@ -131,46 +148,52 @@ pub fn composite_deep_bounded(
     let zback = usize::from(plan.has_zback);
     let alpha0 = 1 + zback;
     let colour0 = alpha0 + lanes;
+    let engine = |scratch: &mut Scratch, x: i32, y: i32, out: &mut RowOut, s: &mut usize| {
+        let mut own = [1.0f64; LANES];
+        sweep.pixel(x, y, scratch, |g, front| {
+            if !g.elements {
+                return;
+            }
+            // Without holdouts the output's transmittance is the composite's, so the
+            // rescale is exactly 1; with them, visible increments are re-expressed
+            // against what the output itself has accumulated.
+            let mut rescale = [1.0f64; LANES];
+            if plan.holdouts {
+                for l in 0..lanes {
+                    rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
+                }
+            }
+            out.floats[0][*s] = g.z;
+            if zback == 1 {
+                out.floats[1][*s] = g.zback;
+            }
+            for l in 0..lanes {
+                let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
+                own[l] *= 1.0 - a;
+                out.floats[alpha0 + l][*s] = a as f32;
+            }
+            for (ch, c) in g.colour.iter().enumerate() {
+                out.floats[colour0 + ch][*s] = (rescale[plan.colour_lanes[ch]] * c) as f32;
+            }
+            for (o, id) in out.uints.iter_mut().zip(g.ids) {
+                o[*s] = *id;
+            }
+            *s += 1;
+        });
+    };
     parallel::for_each(
         options.threads,
         rows,
-        Scratch::default,
-        |scratch, mut out| {
+        <(RowScan, Scratch)>::default,
+        |(scan, scratch), mut out| {
             let y = window.y_min + out.row as i32;
-            let mut s = 0usize;
-            for px in 0..width {
-                let x = window.x_min + px as i32;
-                let mut own = [1.0f64; LANES];
-                sweep.pixel(x, y, scratch, |g, front| {
-                    if !g.elements {
-                        return;
-                    }
-                    // Without holdouts the output's transmittance is the composite's, so the
-                    // rescale is exactly 1; with them, visible increments are re-expressed
-                    // against what the output itself has accumulated.
-                    let mut rescale = [1.0f64; LANES];
-                    if plan.holdouts {
-                        for l in 0..lanes {
-                            rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
-                        }
-                    }
-                    out.floats[0][s] = g.z;
-                    if zback == 1 {
-                        out.floats[1][s] = g.zback;
-                    }
-                    for l in 0..lanes {
-                        let a = (rescale[l] * g.visible[l]).clamp(0.0, 1.0);
-                        own[l] *= 1.0 - a;
-                        out.floats[alpha0 + l][s] = a as f32;
-                    }
-                    for (ch, c) in g.colour.iter().enumerate() {
-                        out.floats[colour0 + ch][s] = (rescale[plan.colour_lanes[ch]] * c) as f32;
-                    }
-                    for (o, id) in out.uints.iter_mut().zip(g.ids) {
-                        o[s] = *id;
-                    }
-                    s += 1;
-                });
+            if fast {
+                path.fill_row(y, &mut out, scan, |x, out, s| engine(scratch, x, y, out, s));
+            } else {
+                let mut s = 0usize;
+                for px in 0..width {
+                    engine(scratch, window.x_min + px as i32, y, &mut out, &mut s);
+                }
             }
             // Bounds are non-negative, so their bit patterns order like the values.
             bound.fetch_max(scratch.bound.to_bits(), Ordering::Relaxed);

@@ -1,11 +1,12 @@
 //! Flat output of a composite: colour, alpha lanes and one depth per pixel.
 
 use super::check_inputs;
+use super::flat_fast::{self, FlatFast};
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
-use crate::math::sum::Sum;
+use crate::math::sum::{Accumulate, Plain, Sum, PLAIN_MAX};
 use crate::options::{DepthMode, Options};
 use crate::parallel;
 use crate::plan::{Part, Plan};
@@ -23,7 +24,7 @@ fn flat_channels(plan: &Plan) -> Vec<String> {
 }
 
 /// Per-pixel depth tracking for [`DepthMode`].
-struct Depth {
+pub(super) struct Depth {
     mode: DepthMode,
     z: f64,
     weight: f64,
@@ -31,7 +32,7 @@ struct Depth {
 }
 
 impl Depth {
-    fn new(mode: DepthMode) -> Self {
+    pub fn new(mode: DepthMode) -> Self {
         Depth {
             mode,
             z: 0.0,
@@ -43,7 +44,8 @@ impl Depth {
     /// Records an event over [`z`, `zback`] (equal for points) that added `seen` to lane 0,
     /// leaving it at `accumulated`. A volume piece counts at its middle for the weighted mean
     /// and at its back for the opaque depth (where it has finished covering).
-    fn add(&mut self, z: f32, zback: f32, seen: f64, accumulated: f64) {
+    #[inline]
+    pub fn add(&mut self, z: f32, zback: f32, seen: f64, accumulated: f64) {
         if self.done || seen <= 0.0 {
             return;
         }
@@ -65,7 +67,7 @@ impl Depth {
         }
     }
 
-    fn value(&self) -> f32 {
+    pub fn value(&self) -> f32 {
         match self.mode {
             DepthMode::Weighted if self.weight > 0.0 => (self.z / self.weight) as f32,
             _ if self.done => self.z as f32,
@@ -74,22 +76,31 @@ impl Depth {
     }
 }
 
+/// Per-thread memory of the engine's pixels of a flat composite.
+#[derive(Default)]
+struct Work {
+    sweep: Scratch,
+    plain: Vec<Plain>,
+    compensated: Vec<Sum>,
+    values: Vec<f64>,
+}
+
 /// Composites pixel (`x`, `y`) into `out` (one f64 per flat channel, in [`flat_channels`]
-/// order), summing with compensation so long pixels keep f64 accuracy.
-fn composite_pixel(
+/// order) through the engine, with the sums `A` (see [`crate::math::sum`]).
+fn composite_pixel<A: Accumulate>(
     sweep: &Sweep,
     x: i32,
     y: i32,
     mode: DepthMode,
     scratch: &mut Scratch,
-    colour: &mut Vec<Sum>,
+    colour: &mut Vec<A>,
     out: &mut [f64],
 ) {
     let plan = &sweep.plan;
     let (ncol, lanes) = (plan.colour_names.len(), plan.lanes);
     colour.clear();
-    colour.resize(ncol, Sum::default());
-    let mut alpha = [Sum::default(); LANES];
+    colour.resize(ncol, A::default());
+    let mut alpha = [A::default(); LANES];
     let mut depth = Depth::new(mode);
     sweep.pixel(x, y, scratch, |g, front| {
         if !g.elements {
@@ -115,6 +126,16 @@ fn composite_pixel(
 
 /// Composites `inputs` to a flat image over the union of their windows.
 pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
+    composite(inputs, options, true)
+}
+
+/// As [`composite_flat`], through the fast path where it applies (`fast`), else the engine
+/// alone: the reference the fast path is tested against.
+pub(super) fn composite(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+    fast: bool,
+) -> Result<FlatImage> {
     check_inputs(inputs)?;
     let sweep = Sweep::new(inputs, options)?;
     let window = sweep.plan.window;
@@ -122,23 +143,53 @@ pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
     let nch = names.len();
     let mut data = crate::alloc::filled(window.pixel_count()? * nch, 0.0f32)?;
     let width = window.width();
+    let path = FlatFast::new(&sweep, options.depth);
     parallel::for_each_row(
         options.threads,
         &mut data,
         width * nch,
-        || (Scratch::default(), Vec::new(), vec![0.0f64; nch]),
-        |(scratch, colour, values), row, out| {
+        || {
+            let work = Work {
+                values: vec![0.0; nch],
+                ..Work::default()
+            };
+            (flat_fast::Scratch::default(), work)
+        },
+        |(scratch, w), row, out| {
             let y = window.y_min + row as i32;
-            for (px, pixel) in out.chunks_exact_mut(nch).enumerate() {
-                let x = window.x_min + px as i32;
-                composite_pixel(&sweep, x, y, options.depth, scratch, colour, values);
-                for (o, v) in pixel.iter_mut().zip(values.iter()) {
+            let mut engine = |x: i32, pixel: &mut [f32]| {
+                engine_pixel(&sweep, x, y, options.depth, w);
+                for (o, v) in pixel.iter_mut().zip(w.values.iter()) {
                     *o = *v as f32;
+                }
+            };
+            if fast {
+                path.row(y, out, scratch, engine);
+            } else {
+                for (px, pixel) in out.chunks_exact_mut(nch).enumerate() {
+                    engine(window.x_min + px as i32, pixel);
                 }
             }
         },
     );
     Ok(FlatImage::from_parts(window, names, data))
+}
+
+/// The engine's pixel of an f32 result: plain sums up to [`PLAIN_MAX`] samples, compensated
+/// beyond.
+fn engine_pixel(sweep: &Sweep, x: i32, y: i32, mode: DepthMode, w: &mut Work) {
+    let Work {
+        sweep: scratch,
+        plain,
+        compensated,
+        values,
+        ..
+    } = w;
+    if sweep.sample_count(x, y) <= PLAIN_MAX {
+        composite_pixel(sweep, x, y, mode, scratch, plain, values);
+    } else {
+        composite_pixel(sweep, x, y, mode, scratch, compensated, values);
+    }
 }
 
 /// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for
@@ -170,7 +221,7 @@ pub fn composite_pixel_f64(
     let sweep = Sweep::new(inputs, options)?;
     let channels = flat_channels(&sweep.plan);
     let mut values = vec![0.0; channels.len()];
-    composite_pixel(
+    composite_pixel::<Sum>(
         &sweep,
         x,
         y,

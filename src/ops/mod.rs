@@ -5,8 +5,10 @@
 
 mod consolidate;
 mod cull;
+mod deep_fast;
 mod deep_out;
 mod drop;
+mod flat_fast;
 mod flat_out;
 mod rebuild;
 mod samples;

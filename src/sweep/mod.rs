@@ -2,6 +2,18 @@
 //! samples of every input, sort them front to back, and walk the groups of coincident samples
 //! keeping the transmittance in front. Consumers (flat and deep outputs) see each group's
 //! combined alpha, transmittance, and what its elements add; holdouts only attenuate.
+//!
+//! Beside it: the per-pixel flags that say which pixels need less than the walk (`flags`), the
+//! merge of such pixels across inputs (`merge`) and the scan of an output row (`rows`), which
+//! the fast paths of the outputs use.
+
+mod flags;
+mod merge;
+mod rows;
+
+pub(crate) use flags::Layered;
+pub(crate) use merge::{merge_layered, Active};
+pub(crate) use rows::RowScan;
 
 use crate::channel::LANES;
 use crate::error::Result;
@@ -14,15 +26,26 @@ use crate::window::Window;
 use std::cmp::Ordering;
 
 /// One input, resolved to slices for the inner loop.
-struct Source<'a> {
-    window: Window,
-    offsets: &'a [usize],
-    z: &'a [f32],
-    zback: Option<&'a [f32]>,
-    lanes: [Lane<'a>; LANES],
-    colours: Vec<Option<&'a [f32]>>,
-    ids: Vec<Option<&'a [u32]>>,
-    holdout: bool,
+pub(crate) struct Source<'a> {
+    pub window: Window,
+    pub offsets: &'a [usize],
+    pub layered: &'a Layered,
+    pub z: &'a [f32],
+    /// `ZBack`, or `Z` again when the input has none: every sample's back depth.
+    pub zback: &'a [f32],
+    pub lanes: [Lane<'a>; LANES],
+    /// Per output colour channel, the input's samples (none: the colour is 0).
+    pub colours: Vec<Option<&'a [f32]>>,
+    pub ids: Vec<Option<&'a [u32]>>,
+    pub holdout: bool,
+}
+
+impl Source<'_> {
+    /// The back depth of sample `i` (its depth, for a point).
+    #[inline]
+    pub fn zback_at(&self, i: usize) -> f32 {
+        self.zback[i]
+    }
 }
 
 /// Where one alpha lane of an input is read: a channel, or the mean of the coloured alphas.
@@ -155,6 +178,29 @@ pub(crate) struct Sweep<'a> {
 }
 
 impl<'a> Sweep<'a> {
+    /// The number of input samples at pixel (`x`, `y`).
+    pub fn sample_count(&self, x: i32, y: i32) -> usize {
+        self.sources
+            .iter()
+            .filter_map(|s| {
+                s.window
+                    .index(x, y)
+                    .map(|p| s.offsets[p + 1] - s.offsets[p])
+            })
+            .sum()
+    }
+
+    /// The inputs, resolved; the fast paths read them directly.
+    pub fn sources(&self) -> &[Source<'a>] {
+        &self.sources
+    }
+
+    /// True when deep outputs cut lone volumes into pieces (the linear model, or holdouts
+    /// under the exponential one), so a layered pixel with volumes is not taken whole.
+    pub fn subdivides(&self) -> bool {
+        self.subdivide.is_some() && (self.model != Model::Exponential || self.plan.holdouts)
+    }
+
     /// Makes the walk bound (and to `tolerance`, when positive, subdivide) the spans of a
     /// deep output.
     pub fn bound_spans(&mut self, tolerance: f64) {
@@ -172,8 +218,9 @@ impl<'a> Sweep<'a> {
                 Source {
                     window: img.window(),
                     offsets: img.offsets(),
+                    layered: img.layered(),
                     z: img.float_at(img.layout().z),
-                    zback: img.layout().zback.map(|c| img.float_at(c)),
+                    zback: img.float_at(img.layout().zback.unwrap_or(img.layout().z)),
                     lanes: [
                         lane(&ip.lanes[0]),
                         lane(&ip.lanes[1]),
@@ -216,7 +263,7 @@ impl<'a> Sweep<'a> {
                     let z = src.z[sample];
                     Key {
                         z,
-                        zb: src.zback.map_or(z, |zb| zb[sample]),
+                        zb: src.zback[sample],
                         input,
                         sample,
                     }
@@ -522,9 +569,7 @@ impl<'a> Sweep<'a> {
         // Without subdivision (flat outputs) a pixel without holdout samples qualifies; deep
         // outputs subdivide lone volumes only under the linear model or with holdouts, and
         // their counting pass must see the same pieces.
-        let subdivides =
-            self.subdivide.is_some() && (self.model != Model::Exponential || self.plan.holdouts);
-        if subdivides || keys.iter().any(|k| self.sources[k.input as usize].holdout) {
+        if self.subdivides() || keys.iter().any(|k| self.sources[k.input as usize].holdout) {
             return false;
         }
         keys.iter()

@@ -1,0 +1,280 @@
+//! The deep fast path: a pixel whose inputs are layered there, and stay layered when merged,
+//! becomes its samples in merged order, each one output sample, with no keys, sort or groups:
+//! a merge copies them, a cutout re-expresses them against the output's own transmittance.
+//! Volumes are taken whole where the engine takes them whole (no holdout samples in the pixel,
+//! and no subdivision of lone volumes). Every other pixel is the engine's, and the result is
+//! the engine's bit for bit (tests below).
+
+use super::deep_out::RowOut;
+use crate::channel::LANES;
+use crate::sweep::{RowScan, Source, Sweep};
+
+/// The fast path, bound to a sweep's inputs.
+pub(super) struct DeepFast<'s, 'a> {
+    sweep: &'s Sweep<'a>,
+    /// Per input, the colours it has: (output channel, samples).
+    colours: Vec<Vec<(usize, &'a [f32])>>,
+}
+
+impl<'s, 'a> DeepFast<'s, 'a> {
+    pub fn new(sweep: &'s Sweep<'a>) -> Self {
+        DeepFast {
+            sweep,
+            colours: present_colours(sweep),
+        }
+    }
+
+    /// Gathers and merges column `column` of the started row: `None` when it is empty,
+    /// `Some(false)` when it is the engine's.
+    #[inline]
+    fn take(&self, scan: &mut RowScan<'a>, column: usize) -> Option<bool> {
+        let sweep = self.sweep;
+        match scan.gather(column) {
+            Some(0) => return None,
+            Some(_) if scan.merge(sweep) => {}
+            _ => return Some(false),
+        }
+        let sources = sweep.sources();
+        let holdouts = scan
+            .active
+            .iter()
+            .any(|(k, _)| sources[*k as usize].holdout);
+        if !holdouts && !sweep.subdivides() {
+            return Some(true);
+        }
+        let mut volume = false;
+        scan.each(|input, i| {
+            let src = &sources[input as usize];
+            volume = src.zback_at(i) > src.z[i];
+            !volume
+        });
+        Some(!volume)
+    }
+
+    /// The output sample counts of row `y` into `counts`, asking `engine(x)` for the pixels
+    /// the fast path cannot take.
+    pub fn count_row(
+        &self,
+        y: i32,
+        counts: &mut [usize],
+        scan: &mut RowScan<'a>,
+        mut engine: impl FnMut(i32) -> usize,
+    ) {
+        counts.fill(0);
+        if !scan.start(self.sweep, y) {
+            return;
+        }
+        let sources = self.sweep.sources();
+        let x0 = self.sweep.plan.window.x_min;
+        for (px, count) in counts.iter_mut().enumerate() {
+            *count = match self.take(scan, px) {
+                None => 0,
+                Some(true) => {
+                    let mut n = 0;
+                    scan.each(|input, _| {
+                        n += usize::from(!sources[input as usize].holdout);
+                        true
+                    });
+                    n
+                }
+                Some(false) => engine(x0 + px as i32),
+            };
+        }
+    }
+
+    /// Fills row `y` of the output from its start, asking `engine(x, out, at)` to write the
+    /// pixels the fast path cannot take (at `*at`, advancing it).
+    pub fn fill_row(
+        &self,
+        y: i32,
+        out: &mut RowOut,
+        scan: &mut RowScan<'a>,
+        mut engine: impl FnMut(i32, &mut RowOut, &mut usize),
+    ) {
+        if !scan.start(self.sweep, y) {
+            return;
+        }
+        let x0 = self.sweep.plan.window.x_min;
+        let mut at = 0;
+        for px in 0..self.sweep.plan.window.width() {
+            match self.take(scan, px) {
+                None => {}
+                Some(true) if self.sweep.plan.lanes == 1 => self.samples::<1>(scan, out, &mut at),
+                Some(true) => self.samples::<LANES>(scan, out, &mut at),
+                Some(false) => engine(x0 + px as i32, out, &mut at),
+            }
+        }
+    }
+
+    /// Writes the gathered samples with `L` alpha lanes from `*at`: each element sample as
+    /// it is, or with holdouts in the composite, its visible alpha and colour re-expressed
+    /// against what the output itself has accumulated (`own`).
+    fn samples<const L: usize>(&self, scan: &RowScan, out: &mut RowOut, at: &mut usize) {
+        let sources = self.sweep.sources();
+        let plan = &self.sweep.plan;
+        let alpha0 = 1 + usize::from(plan.has_zback);
+        let colour0 = alpha0 + L;
+        let mut front = [1.0f64; L];
+        let mut own = [1.0f64; L];
+        scan.each(|input, i| {
+            let src: &Source = &sources[input as usize];
+            let mut a = [0.0f64; L];
+            for (l, a) in a.iter_mut().enumerate() {
+                *a = src.lanes[l].at(i);
+            }
+            if !src.holdout {
+                let s = *at;
+                *at += 1;
+                let mut rescale = [1.0f64; L];
+                if plan.holdouts {
+                    for l in 0..L {
+                        rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
+                    }
+                }
+                out.floats[0][s] = src.z[i];
+                if plan.has_zback {
+                    out.floats[1][s] = src.zback_at(i);
+                }
+                for l in 0..L {
+                    let v = (rescale[l] * (0.0 + a[l])).clamp(0.0, 1.0);
+                    own[l] *= 1.0 - v;
+                    out.floats[alpha0 + l][s] = v as f32;
+                }
+                for ch in 0..plan.colour_names.len() {
+                    out.floats[colour0 + ch][s] = 0.0;
+                }
+                for &(ch, c) in &self.colours[input as usize] {
+                    let v = rescale[plan.colour_lanes[ch]] * (0.0 + f64::from(c[i]));
+                    out.floats[colour0 + ch][s] = v as f32;
+                }
+                for (o, id) in out.uints.iter_mut().zip(&src.ids) {
+                    o[s] = id.map_or(0, |id| id[i]);
+                }
+            }
+            for l in 0..L {
+                front[l] *= 1.0 - a[l];
+            }
+            true
+        });
+    }
+}
+
+/// Per input of `sweep`, the output colours it has: (output channel, its samples).
+fn present_colours<'a>(sweep: &Sweep<'a>) -> Vec<Vec<(usize, &'a [f32])>> {
+    sweep
+        .sources()
+        .iter()
+        .map(|src| {
+            src.colours
+                .iter()
+                .enumerate()
+                .filter_map(|(ch, c)| c.map(|c| (ch, c)))
+                .collect()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::deep_out::composite;
+    use super::DeepFast;
+    use crate::channel::ChannelData;
+    use crate::image::DeepImage;
+    use crate::options::{Coincidence, Model, Options};
+    use crate::plan::Part;
+    use crate::sweep::{RowScan, Sweep};
+    use crate::test_images::{real_files, varied, Channels};
+    use crate::window::Window;
+
+    /// How many non-empty pixels the fast path takes, and how many it leaves to the engine.
+    fn shares(inputs: &[(&DeepImage, Part)], options: &Options) -> (usize, usize) {
+        let mut sweep = Sweep::new(inputs, options).unwrap();
+        sweep.bound_spans(options.tolerance);
+        let path = DeepFast::new(&sweep);
+        let w = sweep.plan.window;
+        let (mut counts, mut engine) = (vec![0; w.width()], 0);
+        let mut busy = 0;
+        for y in w.y_min..=w.y_max {
+            path.count_row(y, &mut counts, &mut RowScan::default(), |_| {
+                engine += 1;
+                0
+            });
+            busy += (w.x_min..=w.x_max)
+                .filter(|&x| sweep.sample_count(x, y) > 0)
+                .count();
+        }
+        (busy - engine, engine)
+    }
+
+    /// The fast path's deep result and the engine's: the same offsets and every channel bit
+    /// for bit, under both models (the linear one subdivides lone volumes, the exponential
+    /// one does not without holdouts) and both kinds of coincidence policy; the fast path
+    /// must have had pixels to do, and the engine too when `mixed`.
+    fn assert_same(inputs: &[(&DeepImage, Part)], mixed: bool, what: &str) {
+        let (fast, engine) = shares(inputs, &Options::default());
+        assert!(
+            fast > 0 && (engine > 0 || !mixed),
+            "{what}: {fast} fast, {engine} engine"
+        );
+        for model in [Model::Exponential, Model::Linear] {
+            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
+                let options = Options {
+                    model,
+                    coincidence,
+                    threads: 1,
+                    ..Options::default()
+                };
+                let (fast, fb) = composite(inputs, &options, true).unwrap();
+                let (engine, eb) = composite(inputs, &options, false).unwrap();
+                assert_eq!(fb.to_bits(), eb.to_bits(), "{what}: bounds");
+                assert_eq!(fast.offsets(), engine.offsets(), "{what}, {options:?}");
+                for (f, e) in fast.channels().iter().zip(engine.channels()) {
+                    assert_eq!((&f.name, f.sample_type), (&e.name, e.sample_type));
+                    let same = match (&f.data, &e.data) {
+                        (ChannelData::Float(f), ChannelData::Float(e)) => f
+                            .iter()
+                            .zip(e)
+                            .position(|(a, b)| a.to_bits() != b.to_bits()),
+                        (ChannelData::Uint(f), ChannelData::Uint(e)) => {
+                            f.iter().zip(e).position(|(a, b)| a != b)
+                        }
+                        _ => Some(0),
+                    };
+                    assert_eq!(same, None, "{what}, {options:?}: channel {}", f.name);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn merges_and_cutouts_are_the_engines_bit_for_bit() {
+        let w = Window::new(0, 0, 23, 17);
+        let a = varied(21, w, Channels::RGBA, false);
+        let b = varied(22, Window::new(-3, 2, 14, 20), Channels::VOLUMES, true);
+        let c = varied(23, Window::new(4, -2, 25, 9), Channels::COLOURED, true);
+        let d = varied(24, w, Channels::RGBA, false);
+        let (e, h) = (Part::Element, Part::Holdout);
+        for img in [&a, &b, &c] {
+            assert_same(&[(img, e)], true, "tidy");
+        }
+        assert_same(&[(&a, e), (&d, e)], true, "merge of points");
+        assert_same(&[(&a, e), (&b, e), (&c, e)], true, "merge");
+        assert_same(&[(&a, e), (&d, h)], true, "cutout by points");
+        assert_same(&[(&b, e), (&a, h), (&c, h)], true, "cutout");
+        assert_same(&[(&a, h), (&c, e), (&d, h), (&b, e)], true, "composite");
+    }
+
+    #[test]
+    fn real_files_are_the_engines_bit_for_bit() {
+        let Some((lowres, ids)) = real_files() else {
+            return;
+        };
+        let (e, h) = (Part::Element, Part::Holdout);
+        let [b, l, t] = [&lowres[0], &lowres[1], &lowres[2]];
+        for img in ids.iter() {
+            assert_same(&[(img, e)], false, "tidy of a deep-ID file");
+        }
+        assert_same(&[(b, e), (l, e), (t, e)], true, "LowRes merge");
+        assert_same(&[(t, e), (b, h), (l, h)], true, "LowRes cutout of Trunks");
+    }
+}

@@ -1,0 +1,280 @@
+//! The flat fast path: a pixel whose inputs are layered there (see `sweep::Layered`), and
+//! stay layered when merged, is composited by a plain front-to-back over of its samples, with
+//! no keys, sort or groups; an empty pixel costs its output only. Every other pixel, and every
+//! pixel longer than [`PLAIN_MAX`] samples, is the engine's. The result is the engine's bit for
+//! bit (tests below): the engine evaluates such a pixel sample by sample with the same
+//! products, sums and order.
+
+use super::flat_out::Depth;
+use crate::math::sum::PLAIN_MAX;
+use crate::options::DepthMode;
+use crate::sweep::{RowScan, Source, Sweep};
+
+/// Per-thread memory of the fast path, reused from row to row.
+#[derive(Default)]
+pub(super) struct Scratch<'a> {
+    scan: RowScan<'a>,
+    /// The transmittance in front of each sample of the pixel, `L` lanes each.
+    weights: Vec<f64>,
+}
+
+/// The fast path, bound to a sweep's inputs.
+pub(super) struct FlatFast<'s, 'a> {
+    sweep: &'s Sweep<'a>,
+    mode: DepthMode,
+}
+
+impl<'s, 'a> FlatFast<'s, 'a> {
+    pub fn new(sweep: &'s Sweep<'a>, mode: DepthMode) -> Self {
+        FlatFast { sweep, mode }
+    }
+
+    /// Composites row `y` of the output window into `out` (its pixels' flat channels:
+    /// colours, alpha lanes, depth), handing the pixels it cannot take to
+    /// `engine(x, pixel)`.
+    pub fn row(
+        &self,
+        y: i32,
+        out: &mut [f32],
+        s: &mut Scratch<'a>,
+        mut engine: impl FnMut(i32, &mut [f32]),
+    ) {
+        let plan = &self.sweep.plan;
+        let nch = plan.colour_names.len() + plan.lanes + 1;
+        if !s.scan.start(self.sweep, y) {
+            empty(out, nch);
+            return;
+        }
+        // Empty pixels are written a run at a time, when the run ends.
+        let mut run = 0;
+        let mut busy = |px: usize, n: Option<usize>, s: &mut Scratch<'a>, out: &mut [f32]| {
+            empty(&mut out[run * nch..px * nch], nch);
+            run = px + 1;
+            let pixel = &mut out[px * nch..run * nch];
+            let done = match n {
+                Some(n) if n <= PLAIN_MAX && s.scan.merge(self.sweep) => {
+                    if plan.lanes == 1 {
+                        self.over::<1>(s, pixel)
+                    } else {
+                        self.over::<4>(s, pixel)
+                    }
+                }
+                _ => false,
+            };
+            if !done {
+                engine(plan.window.x_min + px as i32, pixel);
+            }
+        };
+        if let Some((column, offsets)) = s.scan.only() {
+            for (i, w) in offsets.windows(2).enumerate() {
+                if w[0] != w[1] {
+                    let n = s.scan.take_only(i);
+                    busy(column + i, n, s, out);
+                }
+            }
+        } else {
+            for px in 0..out.len() / nch {
+                let n = s.scan.gather(px);
+                if n != Some(0) {
+                    busy(px, n, s, out);
+                }
+            }
+        }
+        empty(&mut out[run * nch..], nch);
+    }
+
+    /// Front-to-back over of the gathered samples with `L` alpha lanes, written to `pixel`;
+    /// false when the pixel turns out to be the engine's. Volumes are taken whole (what the
+    /// engine does with a layered pixel), unless holdout samples share the pixel. A first
+    /// pass finds the transmittance in front of each sample (and alpha and depth); then each
+    /// colour is a sum over the samples in the same order, as the engine adds them.
+    fn over<const L: usize>(&self, s: &mut Scratch<'a>, pixel: &mut [f32]) -> bool {
+        let sources = self.sweep.sources();
+        let plan = &self.sweep.plan;
+        let Scratch { scan, weights, .. } = s;
+        let holdouts = scan
+            .active
+            .iter()
+            .any(|(k, _)| sources[*k as usize].holdout);
+        weights.clear();
+        let mut front = [1.0f64; L];
+        let mut alpha = [0.0f64; L];
+        let mut depth = Depth::new(self.mode);
+        let mut engine = false;
+        // Samples behind the first whose transmittance is 0 in every lane add nothing.
+        let mut seen = 0;
+        scan.each(|input, i| {
+            let src: &Source = &sources[input as usize];
+            let (z, zb) = (src.z[i], src.zback_at(i));
+            if holdouts && zb > z {
+                engine = true;
+                return false;
+            }
+            let mut a = [0.0f64; L];
+            for (l, a) in a.iter_mut().enumerate() {
+                *a = src.lanes[l].at(i);
+            }
+            weights.extend_from_slice(&front);
+            if !src.holdout {
+                for l in 0..L {
+                    alpha[l] += front[l] * (0.0 + a[l]);
+                }
+                depth.add(z, zb, front[0] * (0.0 + a[0]), alpha[0]);
+            }
+            for l in 0..L {
+                front[l] *= 1.0 - a[l];
+            }
+            seen += 1;
+            front.iter().any(|&f| f != 0.0)
+        });
+        if engine {
+            return false;
+        }
+        let (colours, rest) = pixel.split_at_mut(plan.colour_names.len());
+        for (ch, out) in colours.iter_mut().enumerate() {
+            let lane = plan.colour_lanes[ch];
+            let mut sum = 0.0f64;
+            if let [(input, range)] = &scan.active[..] {
+                let src = &sources[*input as usize];
+                if let (Some(c), false) = (src.colours[ch], src.holdout) {
+                    let w = weights.chunks_exact(L).map(|w| w[lane]);
+                    for (w, c) in w.zip(&c[range.start..range.start + seen]) {
+                        sum += w * (0.0 + f64::from(*c));
+                    }
+                }
+            } else {
+                let w = weights.chunks_exact(L).map(|w| w[lane]);
+                for (w, &(input, i)) in w.zip(&scan.merged) {
+                    let src = &sources[input as usize];
+                    if let (Some(c), false) = (src.colours[ch], src.holdout) {
+                        sum += w * (0.0 + f64::from(c[i]));
+                    }
+                }
+            }
+            *out = sum as f32;
+        }
+        for (o, a) in rest.iter_mut().zip(alpha) {
+            *o = a as f32;
+        }
+        rest[L] = depth.value();
+        true
+    }
+}
+
+/// Empty pixels of `nch` channels: no colour, no alpha, depth `+inf`.
+#[inline]
+fn empty(pixels: &mut [f32], nch: usize) {
+    if pixels.is_empty() {
+        return;
+    }
+    pixels.fill(0.0);
+    for depth in pixels.iter_mut().skip(nch - 1).step_by(nch) {
+        *depth = f32::INFINITY;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::flat_out::composite;
+    use super::{FlatFast, Scratch};
+    use crate::image::DeepImage;
+    use crate::options::{Coincidence, DepthMode, Model, Options};
+    use crate::plan::Part;
+    use crate::sweep::Sweep;
+    use crate::test_images::{real_files, varied, Channels};
+    use crate::window::Window;
+
+    /// How many pixels of `inputs` the fast path takes, and how many it leaves to the engine.
+    fn shares(inputs: &[(&DeepImage, Part)], options: &Options) -> (usize, usize) {
+        let sweep = Sweep::new(inputs, options).unwrap();
+        let path = FlatFast::new(&sweep, options.depth);
+        let w = sweep.plan.window;
+        let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+        let mut out = vec![0.0; w.width() * nch];
+        let mut engine = 0;
+        for y in w.y_min..=w.y_max {
+            path.row(y, &mut out, &mut Scratch::default(), |_, _| engine += 1);
+        }
+        (w.width() * w.height() - engine, engine)
+    }
+
+    /// The fast path's result and the engine's, bit for bit, for every option that reaches
+    /// the flat consumer; the fast path must have had pixels to do, and the engine too when
+    /// `mixed`.
+    fn assert_same(inputs: &[(&DeepImage, Part)], mixed: bool, what: &str) {
+        let (fast, engine) = shares(inputs, &Options::default());
+        assert!(
+            fast > 0 && (engine > 0 || !mixed),
+            "{what}: {fast} fast, {engine} engine"
+        );
+        for model in [Model::Exponential, Model::Linear] {
+            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
+                for depth in [DepthMode::Front, DepthMode::Opaque, DepthMode::Weighted] {
+                    let options = Options {
+                        model,
+                        coincidence,
+                        depth,
+                        threads: 1,
+                        ..Options::default()
+                    };
+                    let fast = composite(inputs, &options, true).unwrap();
+                    let engine = composite(inputs, &options, false).unwrap();
+                    assert_eq!(fast.channel_names(), engine.channel_names());
+                    let n = fast.channel_names().len();
+                    for (i, (f, e)) in fast.data().iter().zip(engine.data()).enumerate() {
+                        assert_eq!(
+                            f.to_bits(),
+                            e.to_bits(),
+                            "{what}, {options:?}: pixel {}, channel {}: fast {f}, engine {e}",
+                            i / n,
+                            fast.channel_names()[i % n]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn flatten_is_the_engines_bit_for_bit() {
+        let w = Window::new(0, 0, 23, 17);
+        for (seed, ch, volumes) in [
+            (1, Channels::RGBA, false),
+            (2, Channels::VOLUMES, true),
+            (3, Channels::COLOURED, true),
+        ] {
+            let img = varied(seed, w, ch, volumes);
+            assert_same(&[(&img, Part::Element)], true, "flatten");
+        }
+    }
+
+    #[test]
+    fn merges_and_cutouts_are_the_engines_bit_for_bit() {
+        // Different windows, channel sets and shared depths across inputs.
+        let a = varied(11, Window::new(0, 0, 19, 15), Channels::RGBA, false);
+        let b = varied(12, Window::new(-3, 2, 14, 20), Channels::VOLUMES, true);
+        let c = varied(13, Window::new(4, -2, 25, 9), Channels::COLOURED, true);
+        let d = varied(14, Window::new(0, 0, 19, 15), Channels::RGBA, false);
+        let (e, h) = (Part::Element, Part::Holdout);
+        assert_same(&[(&a, e), (&d, e)], true, "merge of points");
+        assert_same(&[(&a, e), (&b, e), (&c, e)], true, "merge");
+        assert_same(&[(&a, e), (&d, h)], true, "cutout by points");
+        assert_same(&[(&b, e), (&a, h), (&c, h)], true, "cutout");
+        assert_same(&[(&a, h), (&c, e), (&d, h), (&b, e)], true, "composite");
+    }
+
+    #[test]
+    fn real_files_are_the_engines_bit_for_bit() {
+        let Some((lowres, ids)) = real_files() else {
+            return;
+        };
+        let (e, h) = (Part::Element, Part::Holdout);
+        let [b, l, t] = [&lowres[0], &lowres[1], &lowres[2]];
+        for img in lowres.iter().chain(&ids) {
+            assert_same(&[(img, e)], false, "flatten of a real file");
+        }
+        assert_same(&[(b, e), (l, e), (t, e)], false, "LowRes merge");
+        assert_same(&[(t, e), (b, h), (l, h)], false, "LowRes cutout of Trunks");
+        assert_same(&[(b, e), (l, h), (t, h)], false, "LowRes cutout of Balls");
+    }
+}

@@ -1,0 +1,199 @@
+//! Generated deep images for the unit tests that hold a fast path to the engine: every kind of
+//! pixel the paths tell apart (empty, layered points, layered volumes, unsorted, coincident,
+//! overlapping, signed zeros, infinite depths, opaque and clear samples), with a choice of
+//! channel sets, so that both sides of every per-pixel decision are exercised.
+
+use crate::channel::Channel;
+use crate::image::DeepImage;
+use crate::test_rng::uniform;
+use crate::window::Window;
+
+/// Which channels a generated image carries.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Channels {
+    /// `ZBack` (needed for volumes).
+    pub zback: bool,
+    /// `A`.
+    pub alpha: bool,
+    /// `AR`, `AG`, `AB`.
+    pub coloured: bool,
+    /// An extra float channel `N` and a UINT id channel `id`.
+    pub extra: bool,
+}
+
+impl Channels {
+    pub const RGBA: Channels = Channels {
+        zback: false,
+        alpha: true,
+        coloured: false,
+        extra: false,
+    };
+    pub const VOLUMES: Channels = Channels {
+        zback: true,
+        alpha: true,
+        coloured: false,
+        extra: true,
+    };
+    pub const COLOURED: Channels = Channels {
+        zback: true,
+        alpha: false,
+        coloured: true,
+        extra: false,
+    };
+}
+
+/// One sample: depth, back depth, alpha lanes (mono, then R, G, B) and colours (R, G, B, N).
+#[derive(Clone, Copy)]
+struct S {
+    z: f32,
+    zb: f32,
+    a: [f32; 4],
+    c: [f32; 4],
+    id: u32,
+}
+
+/// An image over `window` whose pixels are drawn from every kind, from `seed`. Depths lie on a
+/// coarse grid (multiples of 0.25 in [0, 8)) so that images made from different seeds share
+/// depths too; `volumes` allows volume samples (it needs `channels.zback`).
+pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: bool) -> DeepImage {
+    let mut next = uniform(seed);
+    let grid = |n: &mut dyn FnMut() -> f32| (n() * 32.0).floor() * 0.25;
+    let mut pixels: Vec<Vec<S>> = Vec::new();
+    for _ in 0..window.width() * window.height() {
+        let kind = (next() * 12.0) as u32;
+        let n = 1 + (next() * 5.0) as usize;
+        let sample = |z: f32, zb: f32, next: &mut dyn FnMut() -> f32| {
+            let pick = next();
+            let a = if pick < 0.1 {
+                1.0
+            } else if pick < 0.2 {
+                0.0
+            } else {
+                next()
+            };
+            let lanes = [a, a * next(), a * next(), (a + next()).min(1.0)];
+            let c = [
+                lanes[1] * next(),
+                lanes[2] * next(),
+                lanes[3] * next(),
+                next() - 0.5,
+            ];
+            S {
+                z,
+                zb,
+                a: lanes,
+                c,
+                id: (next() * 7.0) as u32,
+            }
+        };
+        let mut px: Vec<S> = Vec::new();
+        match kind {
+            // Empty.
+            0..=2 => {}
+            // Layered points.
+            3..=5 => {
+                let mut z = grid(&mut next);
+                for _ in 0..n {
+                    px.push(sample(z, z, &mut next));
+                    z += 0.25 + grid(&mut next) / 8.0;
+                }
+            }
+            // Layered volumes (points between them) when allowed.
+            6 | 7 if volumes => {
+                let mut z = grid(&mut next);
+                for _ in 0..n {
+                    let len = if next() < 0.3 { 0.0 } else { 0.25 + next() };
+                    px.push(sample(z, z + len, &mut next));
+                    z += len + grid(&mut next) / 8.0;
+                    if len == 0.0 || next() < 0.5 {
+                        z += 0.25;
+                    }
+                }
+            }
+            // Unsorted points.
+            6..=8 => {
+                for _ in 0..n.max(2) {
+                    let z = grid(&mut next);
+                    px.push(sample(z, z, &mut next));
+                }
+            }
+            // Coincident points.
+            9 => {
+                let z = grid(&mut next);
+                for _ in 0..n.max(2) {
+                    px.push(sample(z, z, &mut next));
+                }
+            }
+            // Overlapping volumes, or signed zeros and infinite depths.
+            10 if volumes => {
+                for _ in 0..n.max(2) {
+                    let z = grid(&mut next);
+                    px.push(sample(z, z + 0.25 + next() * 2.0, &mut next));
+                }
+            }
+            _ => {
+                for z in [-0.0, 0.0, f32::INFINITY][..1 + (next() * 3.0) as usize].iter() {
+                    px.push(sample(*z, *z, &mut next));
+                }
+                if next() < 0.5 {
+                    px.insert(0, sample(f32::NEG_INFINITY, f32::NEG_INFINITY, &mut next));
+                }
+            }
+        }
+        pixels.push(px);
+    }
+    let counts: Vec<u32> = pixels.iter().map(|p| p.len() as u32).collect();
+    let all: Vec<&S> = pixels.iter().flatten().collect();
+    let column = |f: &dyn Fn(&S) -> f32| all.iter().map(|s| f(s)).collect::<Vec<f32>>();
+    let mut chans = vec![Channel::float("Z", column(&|s| s.z))];
+    if channels.zback {
+        chans.push(Channel::float("ZBack", column(&|s| s.zb)));
+    }
+    if channels.alpha {
+        chans.push(Channel::half("A", column(&|s| s.a[0])));
+    }
+    if channels.coloured {
+        for (l, name) in ["AR", "AG", "AB"].iter().enumerate() {
+            chans.push(Channel::float(*name, column(&|s| s.a[l + 1])));
+        }
+    }
+    for (ch, name) in ["R", "G", "B"].iter().enumerate() {
+        chans.push(Channel::float(*name, column(&|s| s.c[ch])));
+    }
+    if channels.extra {
+        chans.push(Channel::float("N", column(&|s| s.c[3])));
+        chans.push(Channel::uint("id", all.iter().map(|s| s.id).collect()));
+    }
+    DeepImage::new(window, &counts, chans).expect("generated values are valid")
+}
+
+/// The shared real files the fast paths are also held to the engine on: the LowRes set
+/// (Balls, Leaves, Trunks) and OpenEXR's deep-ID images, read from `$DEEPCUT_DATA` or
+/// `../shared/data`. `None`, after saying so, when the data is absent.
+pub(crate) fn real_files() -> Option<(Vec<DeepImage>, Vec<DeepImage>)> {
+    let dir = std::env::var_os("DEEPCUT_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
+        });
+    if !dir.is_dir() {
+        println!(
+            "test data not found at {} (set DEEPCUT_DATA): skipped",
+            dir.display()
+        );
+        return None;
+    }
+    let read = |path: &str| {
+        crate::exr::read_deep(dir.join(path), crate::exr::PartSelector::FirstDeep)
+            .unwrap_or_else(|e| panic!("{path}: {e}"))
+    };
+    let lowres = ["Balls", "Leaves", "Trunks"]
+        .iter()
+        .map(|n| read(&format!("openexr-images/v2/LowResLeftView/{n}.exr")))
+        .collect();
+    let ids = ["11", "42", "64", "multivariate", "objectid"]
+        .iter()
+        .map(|n| read(&format!("openexr-test-images/{n}.deep.exr")))
+        .collect();
+    Some((lowres, ids))
+}
