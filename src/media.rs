@@ -12,7 +12,9 @@ use crate::math::sum::Sum;
 #[derive(Default, Debug)]
 pub(crate) struct Media {
     density: [Sum; LANES],
+    /// Kept only when holdouts may open (else it is `density`, term for term).
     element_density: [Sum; LANES],
+    holdouts: bool,
     /// Open layers that are opaque (α = 1, infinite density) per lane, all and elements.
     opaque: [i64; LANES],
     opaque_elements: [i64; LANES],
@@ -23,43 +25,39 @@ pub(crate) struct Media {
     open: usize,
 }
 
-/// One layer, as read from its sample.
-pub(crate) struct Layer<'a> {
-    pub alphas: &'a [f64],
-    pub len: f64,
-    /// Premultiplied colour per output channel and the lane of each channel.
-    pub colours: &'a [f64],
-    pub lanes_of: &'a [usize],
-}
-
-impl Layer<'_> {
-    /// The layer's part in the sums, computed once when it opens and reused when it closes:
-    /// per lane its density (infinite when opaque), then per colour channel its colour times
-    /// its emission (its plain colour when the channel's lane is opaque).
-    pub fn terms(&self, out: &mut Vec<f64>) {
-        out.clear();
-        out.extend(self.alphas.iter().map(|&a| {
-            if a >= 1.0 {
-                f64::INFINITY
-            } else {
-                split::density(a, self.len)
-            }
-        }));
-        let lanes = self.alphas.len();
-        for (ch, &c) in self.colours.iter().enumerate() {
-            let l = self.lanes_of[ch];
-            let (a, d) = (self.alphas[l], out[l]);
-            out.push(if a >= 1.0 {
-                c
-            } else {
-                c * split::emission_of_density(a, d, self.len)
-            });
-        }
-        debug_assert_eq!(out.len(), lanes + self.colours.len());
+/// A layer's part in the sums, computed once when it opens and reused when it closes, into
+/// `out` (`alphas.len() + colours` entries): per lane its density (infinite when opaque), then
+/// per colour channel its premultiplied colour times its emission (its plain colour when the
+/// channel's lane is opaque). `colour(ch)` is the layer's colour of output channel `ch`,
+/// `lanes_of` the lane of each.
+#[inline]
+pub(crate) fn layer_terms(
+    alphas: &[f64],
+    len: f64,
+    colour: impl Fn(usize) -> f64,
+    lanes_of: &[usize],
+    out: &mut [f64],
+) {
+    let (density, emitted) = out.split_at_mut(alphas.len());
+    for (d, &a) in density.iter_mut().zip(alphas) {
+        *d = if a >= 1.0 {
+            f64::INFINITY
+        } else {
+            split::density(a, len)
+        };
+    }
+    for (ch, (e, &l)) in emitted.iter_mut().zip(lanes_of).enumerate() {
+        let (a, d, c) = (alphas[l], density[l], colour(ch));
+        *e = if a >= 1.0 {
+            c
+        } else {
+            c * split::emission_of_density(a, d, len)
+        };
     }
 }
 
 /// What the open media do across a span, relative to the transmittance in front of it.
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct MediaSpan {
     pub alpha: [f64; LANES],
     pub trans: [f64; LANES],
@@ -67,8 +65,10 @@ pub(crate) struct MediaSpan {
 }
 
 impl Media {
-    /// Forgets everything (a new pixel), sized for `colours` channels.
-    pub fn reset(&mut self, colours: usize) {
+    /// Forgets everything (a new pixel), sized for `colours` channels; `holdouts` when
+    /// holdout layers may open.
+    pub fn reset(&mut self, colours: usize, holdouts: bool) {
+        self.holdouts = holdouts;
         self.density = Default::default();
         self.element_density = Default::default();
         self.opaque = [0; LANES];
@@ -99,7 +99,7 @@ impl Media {
                 }
             } else {
                 self.density[l].add(sign * d);
-                if element {
+                if element && self.holdouts {
                     self.element_density[l].add(sign * d);
                 }
             }
@@ -119,7 +119,7 @@ impl Media {
             self.open -= 1;
             if self.open == 0 {
                 let n = self.emission.len();
-                self.reset(n);
+                self.reset(n, self.holdouts);
             }
         }
     }
@@ -157,8 +157,6 @@ impl Media {
     }
 
     /// The span of width `width` for `lanes` lanes; colours go to `colour`.
-    // One lane indexes five per-lane arrays at once: a range loop reads best.
-    #[allow(clippy::needless_range_loop)]
     pub fn span(
         &self,
         lanes: usize,
@@ -166,40 +164,93 @@ impl Media {
         lanes_of: &[usize],
         colour: &mut [f64],
     ) -> MediaSpan {
-        let mut s = MediaSpan {
-            alpha: [0.0; LANES],
-            trans: [1.0; LANES],
-            visible: [0.0; LANES],
-        };
-        let mut factor = [0.0; LANES];
-        for l in 0..lanes {
-            if self.opaque[l] > 0 {
-                // Opaque media at the span's front hide the rest and share it equally.
-                s.alpha[l] = 1.0;
-                s.trans[l] = 0.0;
-                s.visible[l] = self.opaque_elements[l] as f64 / self.opaque[l] as f64;
-                factor[l] = f64::NAN;
-                continue;
-            }
-            let total = self.density[l].value().max(0.0);
-            let (a, t, k) = split::media_span(total, width);
-            s.alpha[l] = a;
-            s.trans[l] = t;
-            s.visible[l] = if total > 0.0 {
-                a * (self.element_density[l].value().max(0.0) / total).min(1.0)
+        let mut state = [LaneState::default(); LANES];
+        self.state(&mut state[..lanes], lanes_of, colour);
+        span_of(&state[..lanes], width, lanes_of, colour)
+    }
+
+    /// What a span needs of the sums, read where the walk reaches it: per lane into `lanes`
+    /// and per colour channel into `colour` (its emission, or its share of the opaque
+    /// colour), so that the span's exponentials can be taken later (see [`span_of`]).
+    pub fn state(&self, lanes: &mut [LaneState], lanes_of: &[usize], colour: &mut [f64]) {
+        for (l, st) in lanes.iter_mut().enumerate() {
+            *st = if self.opaque[l] > 0 {
+                LaneState {
+                    opaque: true,
+                    total: 0.0,
+                    share: self.opaque_elements[l] as f64 / self.opaque[l] as f64,
+                }
             } else {
-                0.0
+                let total = self.density[l].value().max(0.0);
+                let share = if !self.holdouts {
+                    1.0
+                } else if total > 0.0 {
+                    (self.element_density[l].value().max(0.0) / total).min(1.0)
+                } else {
+                    0.0
+                };
+                LaneState {
+                    opaque: false,
+                    total,
+                    share,
+                }
             };
-            factor[l] = k;
         }
         for (ch, c) in colour.iter_mut().enumerate() {
             let l = lanes_of[ch];
             *c = if self.opaque[l] > 0 {
                 self.opaque_colour[ch].value() / self.opaque[l] as f64
             } else {
-                self.emission[ch].value() * factor[l]
+                self.emission[ch].value()
             };
         }
-        s
     }
+}
+
+/// One alpha lane of the open media where a span starts (see [`Media::state`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LaneState {
+    /// Some open layer is opaque in this lane.
+    pub opaque: bool,
+    /// Total density of the open layers.
+    pub total: f64,
+    /// The elements' share: of the opaque layers when `opaque`, else of the density.
+    pub share: f64,
+}
+
+/// The span of width `width` through media in `lanes`; `colour` holds the colour state on the
+/// way in and the span's colours on the way out. Opaque media at the span's front hide the rest
+/// and share it equally; otherwise the span is OpenEXR's log-weighted merge in closed form.
+// One lane indexes several per-lane arrays at once: a range loop reads best.
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn span_of(
+    lanes: &[LaneState],
+    width: f64,
+    lanes_of: &[usize],
+    colour: &mut [f64],
+) -> MediaSpan {
+    let mut s = MediaSpan {
+        alpha: [0.0; LANES],
+        trans: [1.0; LANES],
+        visible: [0.0; LANES],
+    };
+    let mut factor = [0.0; LANES];
+    for (l, st) in lanes.iter().enumerate() {
+        if st.opaque {
+            s.alpha[l] = 1.0;
+            s.trans[l] = 0.0;
+            s.visible[l] = st.share;
+            factor[l] = 1.0;
+            continue;
+        }
+        let (a, t, k) = split::media_span(st.total, width);
+        s.alpha[l] = a;
+        s.trans[l] = t;
+        s.visible[l] = a * st.share;
+        factor[l] = k;
+    }
+    for (c, &l) in colour.iter_mut().zip(lanes_of) {
+        *c *= factor[l];
+    }
+    s
 }

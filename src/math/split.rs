@@ -90,10 +90,16 @@ pub fn media_span(total: f64, width: f64) -> (f64, f64, f64) {
         return (0.0, 1.0, width);
     }
     let u = total * width;
-    let alpha = -(-u).exp_m1();
-    // Below α = 1/2 the transmittance is at least 1/2 and `1 - α` rounds once, to within an
-    // ulp of it: one exponential less per span. Denser spans keep `e^-u` for tiny values.
-    let trans = if alpha < 0.5 { 1.0 - alpha } else { (-u).exp() };
+    // One exponential per span. Thin spans (α < 1/2) need `expm1` for α's digits, and then
+    // `1 - α` is the transmittance to within an ulp; dense ones need `e^-u` for tiny
+    // transmittances, and then `1 - T` is α to within an ulp (T ≤ 1/2, no cancellation).
+    let (alpha, trans) = if u < std::f64::consts::LN_2 {
+        let alpha = -(-u).exp_m1();
+        (alpha, 1.0 - alpha)
+    } else {
+        let trans = (-u).exp();
+        (1.0 - trans, trans)
+    };
     (alpha, trans, alpha / total)
 }
 

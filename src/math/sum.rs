@@ -46,11 +46,13 @@ impl Sum {
     #[inline]
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        if self.sum.abs() >= x.abs() {
-            self.carry += (self.sum - t) + x;
+        // The larger operand first; chosen by a select, not a branch the data would mislead.
+        let (big, small) = if self.sum.abs() >= x.abs() {
+            (self.sum, x)
         } else {
-            self.carry += (x - t) + self.sum;
-        }
+            (x, self.sum)
+        };
+        self.carry += (big - t) + small;
         self.sum = t;
     }
 

@@ -11,25 +11,31 @@ pub(crate) struct Layered {
 
 impl Layered {
     /// The flags of an image with cumulative `offsets` (one per pixel plus the total) and
-    /// depths `z` (and `zback`, when the image has it).
+    /// depths `z` (and `zback`, when the image has it), found in parallel, 64 pixels a word.
     pub fn of(offsets: &[usize], z: &[f32], zback: Option<&[f32]>) -> Layered {
         let pixels = offsets.len().saturating_sub(1);
         let mut bits = vec![0u64; pixels.div_ceil(64)];
-        for (p, w) in offsets.windows(2).enumerate() {
-            let (z, zb) = (&z[w[0]..w[1]], zback.map(|zb| &zb[w[0]..w[1]]));
-            let layered = match zb {
-                None => z.windows(2).all(|d| d[0] < d[1]),
-                Some(zb) => {
-                    z.iter()
-                        .zip(zb)
-                        .all(|(f, b)| b <= f || (f.is_finite() && b.is_finite()))
-                        && z.windows(2).zip(zb).all(|(d, b)| d[0] < d[1] && *b <= d[1])
+        const WORDS: usize = 256;
+        crate::parallel::for_each_row(
+            0,
+            &mut bits,
+            WORDS,
+            || (),
+            |_, chunk, words| {
+                for (k, word) in words.iter_mut().enumerate() {
+                    let first = (chunk * WORDS + k) * 64;
+                    let last = (first + 64).min(pixels);
+                    for p in first..last {
+                        let samples = offsets[p]..offsets[p + 1];
+                        let layered = match zback {
+                            None => z[samples].windows(2).all(|d| d[0] < d[1]),
+                            Some(zb) => layered_volumes(&z[samples.clone()], &zb[samples]),
+                        };
+                        *word |= u64::from(layered) << (p - first);
+                    }
                 }
-            };
-            if layered {
-                bits[p / 64] |= 1 << (p % 64);
-            }
-        }
+            },
+        );
         Layered { bits }
     }
 
@@ -38,6 +44,16 @@ impl Layered {
     pub fn at(&self, p: usize) -> bool {
         self.bits[p / 64] >> (p % 64) & 1 == 1
     }
+}
+
+/// True when samples with depths `z` and back depths `zb` are separate, in order, and every
+/// volume among them has finite ends.
+#[inline]
+fn layered_volumes(z: &[f32], zb: &[f32]) -> bool {
+    z.iter()
+        .zip(zb)
+        .all(|(f, b)| b <= f || (f.is_finite() && b.is_finite()))
+        && z.windows(2).zip(zb).all(|(d, b)| d[0] < d[1] && *b <= d[1])
 }
 
 #[cfg(test)]
@@ -62,5 +78,23 @@ mod tests {
         );
         assert_eq!((f.at(0), f.at(1)), (true, false));
         assert!(Layered::of(&[0, 0], &[], None).at(0));
+    }
+
+    #[test]
+    fn every_word_of_a_large_image_is_found() {
+        // 70,000 pixels (several parallel chunks): pixel p holds p % 3 samples, unsorted
+        // where p % 7 == 0.
+        let mut offsets = vec![0];
+        let mut z = Vec::new();
+        for p in 0..70_000usize {
+            for s in 0..p % 3 {
+                z.push(if p % 7 == 0 { -(s as f32) } else { s as f32 });
+            }
+            offsets.push(z.len());
+        }
+        let f = Layered::of(&offsets, &z, None);
+        for p in 0..70_000 {
+            assert_eq!(f.at(p), p % 3 < 2 || p % 7 != 0, "pixel {p}");
+        }
     }
 }

@@ -7,6 +7,7 @@
 //! merge of such pixels across inputs (`merge`) and the scan of an output row (`rows`), which
 //! the fast paths of the outputs use.
 
+mod batch;
 mod flags;
 mod merge;
 mod rows;
@@ -19,7 +20,7 @@ use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::math::{coincident, split};
-use crate::media::{Layer, Media};
+use crate::media::{layer_terms, Media};
 use crate::options::{Coincidence, Model, Options};
 use crate::plan::{LaneSource, Part, Plan};
 use crate::window::Window;
@@ -96,6 +97,34 @@ impl Key {
     }
 }
 
+/// Sorts `depths` by their total order, then their position, into `packed` as
+/// `key << 32 | position`; false (nothing sorted) when there are too many to number in 32 bits.
+fn sort_packed(packed: &mut Vec<u64>, depths: impl ExactSizeIterator<Item = f32>) -> bool {
+    if depths.len() > u32::MAX as usize {
+        return false;
+    }
+    packed.clear();
+    packed.extend(
+        depths
+            .enumerate()
+            .map(|(i, z)| (u64::from(total_key(z)) << 32) | i as u64),
+    );
+    packed.sort_unstable();
+    true
+}
+
+/// `z` as an integer with the order of `f32::total_cmp` (negative values reversed below the
+/// positive ones, -0 just below +0).
+#[inline]
+fn total_key(z: f32) -> u32 {
+    let bits = z.to_bits();
+    if bits >> 31 == 1 {
+        !bits
+    } else {
+        bits | 1 << 31
+    }
+}
+
 #[inline]
 fn order(a: &Key, b: &Key) -> Ordering {
     a.z.total_cmp(&b.z)
@@ -116,6 +145,10 @@ enum Event {
 #[derive(Default)]
 pub(crate) struct Scratch {
     keys: Vec<Key>,
+    /// Sorting room: packed depth keys, and the keys and ends in their new order.
+    packed: Vec<u64>,
+    sorted_keys: Vec<Key>,
+    sorted_ends: Vec<(f32, usize)>,
     /// Volumes by back depth: (ZBack, index into `keys`).
     ends: Vec<(f32, usize)>,
     /// Indices into `keys` of the volumes open at the current depth.
@@ -126,11 +159,10 @@ pub(crate) struct Scratch {
     open_elements: usize,
     /// Running sums of the open exponential volumes.
     media: Media,
-    layer_alphas: Vec<f64>,
-    layer_colours: Vec<f64>,
-    /// The media terms of a volume being opened, and of every open volume by key index.
-    terms: Vec<f64>,
+    /// The media terms of every open volume, by key index (see [`layer_terms`]).
     layer_terms: Vec<f64>,
+    /// The events of a batched walk.
+    steps: batch::Steps,
     /// The largest interior-error bound of the spans walked so far (deep outputs).
     pub bound: f64,
     /// Members of the current event (indices into `keys`).
@@ -173,6 +205,8 @@ pub(crate) struct Sweep<'a> {
     model: Model,
     /// Exponential spans from running sums (true) or from their pieces (a cross-check).
     media_spans: bool,
+    /// Exponential walks in batches (true) or in one pass (a cross-check).
+    batched: bool,
     /// Deep outputs: bound the interior error of spans, subdividing to this tolerance.
     subdivide: Option<f64>,
 }
@@ -247,6 +281,7 @@ impl<'a> Sweep<'a> {
             policy: options.coincidence.resolve(options.model),
             model: options.model,
             media_spans: true,
+            batched: true,
             subdivide: None,
         })
     }
@@ -270,10 +305,25 @@ impl<'a> Sweep<'a> {
                 }));
             }
         }
+        // Gathered in (input, sample) order, so the order by (depth, gather position) is the
+        // order by (depth, input, sample): one sort of packed integers, no comparator chain.
+        let Scratch {
+            keys,
+            ends,
+            packed,
+            sorted_keys,
+            sorted_ends,
+            ..
+        } = &mut *scratch;
         if !keys.is_sorted_by(|a, b| order(a, b) != Ordering::Greater) {
-            keys.sort_unstable_by(order);
+            if sort_packed(packed, keys.iter().map(|k| k.z)) {
+                sorted_keys.clear();
+                sorted_keys.extend(packed.iter().map(|&p| keys[p as u32 as usize]));
+                std::mem::swap(keys, sorted_keys);
+            } else {
+                keys.sort_unstable_by(order);
+            }
         }
-        let ends = &mut scratch.ends;
         ends.clear();
         ends.extend(
             keys.iter()
@@ -282,7 +332,13 @@ impl<'a> Sweep<'a> {
                 .map(|(i, k)| (k.zb, i)),
         );
         if !ends.is_sorted_by(|a, b| a.0 <= b.0) {
-            ends.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            if sort_packed(packed, ends.iter().map(|e| e.0)) {
+                sorted_ends.clear();
+                sorted_ends.extend(packed.iter().map(|&p| ends[p as u32 as usize]));
+                std::mem::swap(ends, sorted_ends);
+            } else {
+                ends.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            }
         }
     }
 
@@ -297,7 +353,13 @@ impl<'a> Sweep<'a> {
         scratch.slot.resize(n, usize::MAX);
         let exponential = self.model == Model::Exponential && self.media_spans;
         if exponential {
-            scratch.media.reset(self.plan.colour_names.len());
+            scratch
+                .media
+                .reset(self.plan.colour_names.len(), self.plan.holdouts);
+            let stride = self.plan.lanes + self.plan.colour_names.len();
+            if scratch.layer_terms.len() < n * stride {
+                scratch.layer_terms.resize(n * stride, 0.0);
+            }
         }
         let (mut i, mut e) = (0, 0);
         let mut at = f32::NEG_INFINITY;
@@ -477,29 +539,20 @@ impl<'a> Sweep<'a> {
         let src = &self.sources[key.input as usize];
         let lanes = self.plan.lanes;
         let stride = lanes + src.colours.len();
+        let terms = &mut s.layer_terms[k * stride..(k + 1) * stride];
         if sign > 0.0 {
-            s.layer_alphas.clear();
-            s.layer_alphas
-                .extend((0..lanes).map(|l| src.lanes[l].at(key.sample)));
-            s.layer_colours.clear();
-            s.layer_colours.extend(
-                src.colours
-                    .iter()
-                    .map(|c| c.map_or(0.0, |c| f64::from(c[key.sample]))),
-            );
-            let layer = Layer {
-                alphas: &s.layer_alphas,
-                len: f64::from(key.zb) - f64::from(key.z),
-                colours: &s.layer_colours,
-                lanes_of: &self.plan.colour_lanes,
-            };
-            layer.terms(&mut s.terms);
-            if s.layer_terms.len() < (k + 1) * stride {
-                s.layer_terms.resize((k + 1) * stride, 0.0);
+            let mut alphas = [0.0; LANES];
+            for (l, a) in alphas.iter_mut().take(lanes).enumerate() {
+                *a = src.lanes[l].at(key.sample);
             }
-            s.layer_terms[k * stride..(k + 1) * stride].copy_from_slice(&s.terms);
+            layer_terms(
+                &alphas[..lanes],
+                f64::from(key.zb) - f64::from(key.z),
+                |ch| src.colours[ch].map_or(0.0, |c| f64::from(c[key.sample])),
+                &self.plan.colour_lanes,
+                terms,
+            );
         }
-        let terms = &s.layer_terms[k * stride..(k + 1) * stride];
         s.media
             .apply(terms, lanes, !src.holdout, &self.plan.colour_lanes, sign);
     }
@@ -545,6 +598,10 @@ impl<'a> Sweep<'a> {
                     *f *= t;
                 }
             }
+            return;
+        }
+        if self.model == Model::Exponential && self.media_spans && self.batched {
+            self.walk_batched(scratch, &mut visit);
             return;
         }
         self.walk(scratch, |s, ev| {
@@ -756,7 +813,6 @@ impl<'a> Sweep<'a> {
     }
 
     /// An exponential span from the running sums: O(1) in the number of open volumes.
-    /// Ids in a span come from the first open element (volumes rarely carry ids).
     fn evaluate_media<'s>(&self, s: &'s mut Scratch, from: f32, to: f32) -> Group<'s> {
         let ncol = self.plan.colour_names.len();
         s.colour.clear();
@@ -768,6 +824,23 @@ impl<'a> Sweep<'a> {
             &self.plan.colour_lanes,
             &mut s.colour,
         );
+        self.span_ids(s);
+        Group {
+            z: from,
+            zback: to,
+            alpha: m.alpha,
+            trans: m.trans,
+            visible: m.visible,
+            colour: &s.colour[..],
+            ids: &s.ids[..],
+            id_weight: m.visible[0],
+            elements: s.open_elements > 0,
+        }
+    }
+
+    /// The ids of an exponential span: those of the first open element (volumes rarely carry
+    /// ids), in `s.ids`.
+    fn span_ids<'s>(&self, s: &'s mut Scratch) -> &'s [u32] {
         s.ids.clear();
         s.ids.resize(self.plan.id_names.len(), 0);
         let first = if self.plan.id_names.is_empty() {
@@ -785,17 +858,7 @@ impl<'a> Sweep<'a> {
                 *d = c.map_or(0, |c| c[key.sample]);
             }
         }
-        Group {
-            z: from,
-            zback: to,
-            alpha: m.alpha,
-            trans: m.trans,
-            visible: m.visible,
-            colour: &s.colour[..],
-            ids: &s.ids[..],
-            id_weight: m.visible[0],
-            elements: s.open_elements > 0,
-        }
+        &s.ids
     }
 }
 
