@@ -107,15 +107,40 @@ pub(crate) fn read_input(
     })
 }
 
+/// Reads every file of `paths` at once (each decoded in parallel too); the first failure in
+/// `paths` order is the error.
 pub(crate) fn read_inputs(
     paths: &[String],
     common: &Common,
     progress: &Progress,
 ) -> Result<Vec<Input>, Failure> {
-    paths
-        .iter()
-        .map(|p| read_input(p, common, progress))
-        .collect()
+    std::thread::scope(|s| {
+        let reads: Vec<_> = paths
+            .iter()
+            .map(|p| s.spawn(move || read_input(p, common, progress)))
+            .collect();
+        reads.into_iter().map(joined).collect()
+    })
+}
+
+/// Runs `a` and `b` at once (each may be parallel inside), returning both results: outputs
+/// that do not depend on each other are written while the other is computed.
+pub(crate) fn concurrently<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    std::thread::scope(|s| {
+        let other = s.spawn(b);
+        let first = a();
+        (first, joined(other))
+    })
+}
+
+/// The result of a scoped thread; its panic, if any, goes on in the caller.
+fn joined<T>(handle: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    handle
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
 }
 
 /// Statistics of an in-memory image (for the state a written file may claim).
@@ -240,12 +265,18 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     progress.stage(format!("merging {} images", images.len()));
     let deep = deepcut::merge(&images, &o)?;
     let display = Some(inputs[0].header.display_window);
-    save_deep(&out, &deep, display, o.model, &p.common, &progress)?;
-    if let Some(flat_path) = &p.flat {
-        progress.stage(format!("merging {} images to flat", images.len()));
-        let flat = deepcut::merge_flat(&images, &o)?;
-        save_flat(flat_path, &flat, p.float, &progress)?;
-    }
+    let (written, flat) = concurrently(
+        || save_deep(&out, &deep, display, o.model, &p.common, &progress),
+        || match &p.flat {
+            Some(flat_path) => {
+                let flat = deepcut::merge_flat(&images, &o)?;
+                save_flat(flat_path, &flat, p.float, &progress)
+            }
+            None => Ok(()),
+        },
+    );
+    written?;
+    flat?;
     drop(progress);
     let total: usize = images.iter().map(|i| i.total_samples()).sum();
     done(
@@ -273,19 +304,28 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let out = need_output(p, "cutout")?;
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
-    let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let holdouts = read_inputs(&p.by, &p.common, &progress)?;
+    let paths: Vec<String> = p.inputs[..1].iter().chain(&p.by).cloned().collect();
+    let mut holdouts = read_inputs(&paths, &p.common, &progress)?;
+    let input = holdouts.remove(0);
     let o = options_for(&p.common, std::iter::once(&input).chain(&holdouts))?;
     let by: Vec<&DeepImage> = holdouts.iter().map(|i| &i.image).collect();
     progress.stage("cutting out");
-    let flat = deepcut::cutout(&input.image, &by, &o)?;
-    save_flat(&out, &flat, p.float, &progress)?;
-    if let Some(deep_path) = &p.deep {
-        progress.stage("cutting out (deep)");
-        let deep = deepcut::cutout_deep(&input.image, &by, &o)?;
-        let display = Some(input.header.display_window);
-        save_deep(deep_path, &deep, display, o.model, &p.common, &progress)?;
-    }
+    let (flat, deep) = concurrently(
+        || -> Result<(), Failure> {
+            let flat = deepcut::cutout(&input.image, &by, &o)?;
+            save_flat(&out, &flat, p.float, &progress)
+        },
+        || match &p.deep {
+            Some(deep_path) => {
+                let deep = deepcut::cutout_deep(&input.image, &by, &o)?;
+                let display = Some(input.header.display_window);
+                save_deep(deep_path, &deep, display, o.model, &p.common, &progress)
+            }
+            None => Ok(()),
+        },
+    );
+    flat?;
+    deep?;
     drop(progress);
     done(
         &p.common,
