@@ -1,5 +1,7 @@
 #include "deep.hpp"
 
+#include <Imath/half.h>
+
 #include <algorithm>
 
 namespace bench {
@@ -65,13 +67,20 @@ Deep pad_to(const Deep& d, const DeepcutWindow& window) {
 }
 
 deepcut::Image to_deepcut(const Deep& d) {
-  std::vector<DeepcutChannel> ch = {
-      deepcut::contiguous_channel("R", DEEPCUT_TYPE_FLOAT, d.r.data()),
-      deepcut::contiguous_channel("G", DEEPCUT_TYPE_FLOAT, d.g.data()),
-      deepcut::contiguous_channel("B", DEEPCUT_TYPE_FLOAT, d.b.data()),
-      deepcut::contiguous_channel("A", DEEPCUT_TYPE_FLOAT, d.a.data()),
-      deepcut::contiguous_channel("Z", DEEPCUT_TYPE_FLOAT, d.z.data()),
-  };
+  // Half colours go over as HALF channels, as a loader hands over a file's.
+  const std::vector<float>* colour[4] = {&d.r, &d.g, &d.b, &d.a};
+  const char* names[4] = {"R", "G", "B", "A"};
+  std::vector<Imath::half> halves[4];
+  std::vector<DeepcutChannel> ch;
+  for (int k = 0; k < 4; ++k) {
+    if (d.half_colour) {
+      halves[k].assign(colour[k]->begin(), colour[k]->end());
+      ch.push_back(deepcut::contiguous_channel(names[k], DEEPCUT_TYPE_HALF, halves[k].data()));
+    } else {
+      ch.push_back(deepcut::contiguous_channel(names[k], DEEPCUT_TYPE_FLOAT, colour[k]->data()));
+    }
+  }
+  ch.push_back(deepcut::contiguous_channel("Z", DEEPCUT_TYPE_FLOAT, d.z.data()));
   if (d.volumes()) ch.push_back(deepcut::contiguous_channel("ZBack", DEEPCUT_TYPE_FLOAT, d.zback.data()));
   DeepcutImageDesc desc{};
   desc.window = d.window;

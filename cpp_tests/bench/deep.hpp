@@ -51,6 +51,8 @@ DeepcutWindow crop_window(const DeepcutWindow& window, std::size_t pixels);
 /// `d` over the larger `window` (which must contain d's), the new pixels empty.
 Deep pad_to(const Deep& d, const DeepcutWindow& window);
 
+/// A deepcut image of `d`'s samples: R, G, B, A as HALF channels when d.half_colour (else
+/// FLOAT), Z and ZBack FLOAT.
 deepcut::Image to_deepcut(const Deep& d);
 Deep from_deepcut(const deepcut::Image& image);
 Flat4 from_deepcut(const deepcut::Flat& flat);

@@ -15,8 +15,11 @@
 
 namespace bench::peer {
 
-/// A deep ImageBuf of FLOAT channels R, G, B, A, Z (, ZBack) holding `d`'s samples.
+/// A deep ImageBuf of channels R, G, B, A, Z (, ZBack) holding `d`'s samples: FLOAT, but
+/// R, G, B, A HALF when d.half_colour.
 OIIO::ImageBuf to_oiio(const Deep& d);
+/// `buf`, or OpenImageIO's error (from the call named `what`) as an exception.
+OIIO::ImageBuf checked(OIIO::ImageBuf buf, const char* what);
 /// A deep file read whole by OpenImageIO in its own channel types.
 OIIO::ImageBuf read_oiio(const std::string& path);
 /// OpenImageIO's flat result as RGBA.

@@ -15,6 +15,10 @@ OIIO::ImageBuf to_oiio(const Deep& d) {
   spec.y = spec.full_y = d.window.y_min;
   spec.channelnames = {"R", "G", "B", "A", "Z"};
   if (d.volumes()) spec.channelnames.push_back("ZBack");
+  if (d.half_colour) {
+    spec.channelformats.assign(std::size_t(channels), OIIO::TypeDesc::FLOAT);
+    for (int c = 0; c < 4; ++c) spec.channelformats[std::size_t(c)] = OIIO::TypeDesc::HALF;
+  }
   spec.alpha_channel = 3;
   spec.z_channel = 4;
   spec.deep = true;
@@ -27,11 +31,20 @@ OIIO::ImageBuf to_oiio(const Deep& d) {
   for (std::size_t p = 0; p < d.pixels(); ++p) {
     if (!d.counts[p]) continue;
     for (int c = 0; c < channels; ++c) {
-      char* at = static_cast<char*>(dd->data_ptr(int64_t(p), c, 0));
       const float* from = src[c]->data() + d.first[p];
+      if (dd->channeltype(c) != OIIO::TypeDesc::FLOAT) {
+        for (uint32_t s = 0; s < d.counts[p]; ++s) dd->set_deep_value(int64_t(p), c, int(s), from[s]);
+        continue;
+      }
+      char* at = static_cast<char*>(dd->data_ptr(int64_t(p), c, 0));
       for (uint32_t s = 0; s < d.counts[p]; ++s) std::memcpy(at + s * stride, from + s, sizeof(float));
     }
   }
+  return buf;
+}
+
+OIIO::ImageBuf checked(OIIO::ImageBuf buf, const char* what) {
+  if (buf.has_error()) throw std::runtime_error(std::string("OpenImageIO ") + what + ": " + buf.geterror());
   return buf;
 }
 

@@ -27,6 +27,16 @@ const char* name(Tool tool) {
 
 bool has(Tool tool, Op op) { return !(tool == Tool::OpenExr && op == Op::Merge); }
 
+void Inputs::expect(Op op, std::vector<reference::Rgba> want) {
+  if (op == Op::Flatten) {
+    first_ = std::move(want);
+    has_first_ = true;
+  } else {
+    merged_ = std::move(want);
+    has_merged_ = true;
+  }
+}
+
 const std::vector<reference::Rgba>& Inputs::want(Op op) {
   if (op == Op::Flatten) {
     if (!has_first_) first_ = reference::expected({deep[0]}, pixels, reference::Policy::Symmetric);
@@ -88,7 +98,8 @@ Deep sparse_from_deepcut(const deepcut::Image& image, const std::vector<referenc
 namespace {
 
 Outcome run_deepcut(Op op, Inputs& in, const Config& config, int reps, bool score) {
-  const deepcut::Image a = to_deepcut(*in.deep[0]), b = to_deepcut(*in.deep[1]);
+  const deepcut::Image a = to_deepcut(*in.deep[0]);
+  const deepcut::Image b = op == Op::Flatten ? deepcut::Image() : to_deepcut(*in.deep[1]);
   DeepcutOptions o = deepcut::default_options();
   o.threads = config.threads;
   Outcome out;
@@ -118,11 +129,6 @@ Outcome run_deepcut(Op op, Inputs& in, const Config& config, int reps, bool scor
   return out;
 }
 
-OIIO::ImageBuf checked(OIIO::ImageBuf buf, const char* what) {
-  if (buf.has_error()) throw std::runtime_error(std::string("OpenImageIO ") + what + ": " + buf.geterror());
-  return buf;
-}
-
 Outcome run_oiio(Op op, Inputs& in, const Config& config, int reps, bool score) {
   const OIIO::ImageBuf a = peer::to_oiio(*in.deep[0]);
   const OIIO::ImageBuf b = op == Op::Flatten ? OIIO::ImageBuf() : peer::to_oiio(*in.deep[1]);
@@ -133,14 +139,14 @@ Outcome run_oiio(Op op, Inputs& in, const Config& config, int reps, bool score) 
       [&] {
         result.clear();
         switch (op) {
-          case Op::Flatten: result = checked(OIIO::ImageBufAlgo::flatten(a, {}, nt), "flatten"); break;
+          case Op::Flatten: result = peer::checked(OIIO::ImageBufAlgo::flatten(a, {}, nt), "flatten"); break;
           case Op::MergeFlat:
-            result = checked(
-                OIIO::ImageBufAlgo::flatten(checked(OIIO::ImageBufAlgo::deep_merge(a, b, true, {}, nt), "deep_merge"),
+            result = peer::checked(
+                OIIO::ImageBufAlgo::flatten(peer::checked(OIIO::ImageBufAlgo::deep_merge(a, b, true, {}, nt), "deep_merge"),
                                             {}, nt),
                 "flatten");
             break;
-          case Op::Merge: result = checked(OIIO::ImageBufAlgo::deep_merge(a, b, true, {}, nt), "deep_merge"); break;
+          case Op::Merge: result = peer::checked(OIIO::ImageBufAlgo::deep_merge(a, b, true, {}, nt), "deep_merge"); break;
         }
       },
       reps, config.budget_s);

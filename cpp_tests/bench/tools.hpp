@@ -20,13 +20,16 @@ const char* name(Tool tool);
 bool has(Tool tool, Op op);
 
 /// Inputs of a case (or of a crop of it) with the oracle's answers on a pixel subset,
-/// computed when first asked for.
+/// computed when first asked for (or given by expect()).
 struct Inputs {
   std::vector<Deep> owned;  // a crop's copies; empty when `deep` points at the full scene
   std::vector<const Deep*> deep;
   std::vector<reference::Pixel> pixels;
 
   const std::vector<reference::Rgba>& want(Op op);
+  /// Scores `op` against `want` instead of the oracle of `deep` (a derived input, such as a
+  /// merge of other files, scored against the oracle of those files).
+  void expect(Op op, std::vector<reference::Rgba> want);
   uint64_t samples(Op op) const;
   double bytes(Op op) const;
 
@@ -42,8 +45,8 @@ struct Outcome {
 };
 
 /// Times `op` with `reps` repetitions after a warm-up (reps 0: the warm-up alone, as a
-/// probe) and, when `score`, measures its error on in.pixels. Inputs hold two images;
-/// Flatten uses the first.
+/// probe) and, when `score`, measures its error on in.pixels. Inputs hold two images (one
+/// for Flatten, which uses the first).
 Outcome run(Tool tool, Op op, Inputs& in, const Config& config, int reps, bool score);
 
 /// The samples of a deepcut image at `pixels` only (every other pixel empty).
