@@ -73,7 +73,9 @@ add_executable(bench_composite
   bench/memory.cpp
   bench/bandwidth.cpp
   bench/report.cpp
+  bench/image_set.cpp
   bench/lowres_cases.cpp
+  bench/sparse_cases.cpp
   bench/synthetic_cases.cpp
   bench/sweeps.cpp
   bench/targets.cpp)

@@ -5,9 +5,13 @@
 
 namespace bench {
 
-/// Balls, Leaves and Trunks of LowResLeftView: merge+flatten of the three, and each one's
-/// cutout by the other two.
+/// Balls, Leaves and Trunks of LowResLeftView: flatten of Balls, merge+flatten of the three,
+/// and each one's cutout by the other two.
 void lowres_cases(Results& results, const Config& config);
+
+/// The LowRes set placed in a 1920×1080 data window, mostly empty: flatten of Balls and
+/// merge+flatten of the three.
+void sparse_cases(Results& results, const Config& config);
 
 /// The synthetic scenes: samples per pixel × kind × resolution, merge / merge+flatten /
 /// flatten, with slow peers run on a crop of rows.

@@ -3,7 +3,7 @@
 // against the long-double oracle (reference.cpp) on a fixed random subset of pixels.
 //
 //   bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR]
-//                   [--max-samples N] [--budget SECONDS] [--only lowres|synthetic|sweeps]
+//                   [--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps]
 //                   [--no-peers]
 //
 // Writes results.md, results.csv and results.json to --out (default bench/results) and
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
       only = value();
     } else {
       std::cerr << "usage: bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR] "
-                   "[--max-samples N] [--budget SECONDS] [--only lowres|synthetic|sweeps] [--no-peers]\n";
+                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps] [--no-peers]\n";
       return 2;
     }
   }
@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
       "OpenImageIO deep_merge is called with its default occlusion_cull = true."};
   try {
     if (only.empty() || only == "lowres") bench::lowres_cases(res, config);
+    if (only.empty() || only == "sparse") bench::sparse_cases(res, config);
     if (only.empty() || only == "synthetic") bench::synthetic_cases(res, config);
     if (only.empty() || only == "sweeps") bench::sweep_cases(res, config);
   } catch (const std::exception& e) {

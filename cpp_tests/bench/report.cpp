@@ -87,6 +87,8 @@ std::string write_results(const Results& res, const std::string& dir) {
   }
   md << "\n## LowRes set (Balls, Leaves, Trunks)\n\n";
   table(md, res.rows, "LowRes");
+  md << "\n## Sparse full-resolution frame (the LowRes set in a 1920×1080 data window)\n\n";
+  table(md, res.rows, "sparse");
   md << "\n## Synthetic scenes (two inputs of n samples per pixel each)\n\n";
   table(md, res.rows, "synthetic");
   md << "\n## Sweeps: reduction, then flatten (speed against error)\n\n";
