@@ -5,7 +5,10 @@
                            operation, one line per tool and scene kind (crops are comparable
                            because the time is per pixel);
   error_vs_time.png        the sweeps: max error of the flat result against the oracle
-                           against the time of reduction + flatten, one panel per scene.
+                           against the time of reduction + flatten (top) and of the
+                           flatten of the reduced image alone (bottom), one column per
+                           scene, with every tool's flatten (and merge+flatten) of the
+                           unreduced input on the same axes.
 
     /usr/bin/python3 scripts/plot_bench.py bench/results
 """
@@ -19,6 +22,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 TOOL_COLOURS = {"deepcut": "tab:blue", "OpenImageIO": "tab:orange", "OpenEXR": "tab:green"}
+# Reductions in colours no tool uses, so that a reduction's points never read as a peer's.
+REDUCTION_COLOURS = ["tab:purple", "tab:brown", "tab:olive", "tab:red", "tab:pink", "tab:cyan"]
 KIND_STYLES = {"points": "-", "interleaved volumes": "--", "overlapping volumes": ":"}
 KIND_MARKERS = {"points": "o", "interleaved volumes": "s", "overlapping volumes": "^"}
 OPS = ["merge (deep)", "merge+flatten", "flatten"]
@@ -58,31 +63,54 @@ def time_vs_spp(rows, out):
     return written
 
 
+def tool_of(row):
+    """The tool without its coincidence policy: "deepcut (symmetric)" -> "deepcut"."""
+    return row["tool"].split(" (")[0]
+
+
 def error_vs_time(rows, out):
+    """Two rows of panels, one column per scene. Top: a reduction's own time plus one flatten
+    of its result (what a flat result costs once). Bottom: the flatten of the reduced image
+    alone (what every later flatten costs). Both show every tool's flatten (and merge+flatten)
+    of the unreduced input at its time, and deepcut's exact flatten."""
     sweep = [r for r in rows if r["group"] == "sweep" and r["run"] and r["time_s"] is not None]
     scenes = list(dict.fromkeys(r["scene"] for r in sweep))
     if not scenes:
         return []
-    fig, axes = plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.5), squeeze=False)
-    for ax, scene in zip(axes[0], scenes):
-        ops = list(dict.fromkeys(r["op"] for r in sweep if r["scene"] == scene))
-        for i, op in enumerate(ops):
-            pts = [((r["reduce_s"] or 0) + r["time_s"], max(r["max_error"], ERROR_FLOOR), r["parameter"])
-                   for r in sweep if r["scene"] == scene and r["op"] == op]
-            xs, ys, params = zip(*pts)
-            marker = "*" if op == "none" else "os^D"[i % 4]
-            ax.scatter([x * 1e3 for x in xs], ys, marker=marker, s=60 if op == "none" else 28,
-                       label=op.split(" (")[0] if op != "none" else "flatten alone (exact)")
-            for x, y, p in zip(xs, ys, params):
-                if p is not None:
-                    ax.annotate(f"{p:g}", (x * 1e3, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_title(scene, fontsize=9)
-        ax.set_xlabel("reduction + flatten time (ms, medians)")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel(f"max error against the oracle (floor {ERROR_FLOOR:g})")
-    axes[0][-1].legend(fontsize=7)
+    fig, axes = plt.subplots(2, len(scenes), figsize=(5.5 * len(scenes), 9), squeeze=False)
+    for col, scene in enumerate(scenes):
+        here = [r for r in sweep if r["scene"] == scene]
+        reductions = list(dict.fromkeys(r["op"] for r in here if r["reduce_s"] is not None))
+        # deepcut (ordered) duplicates deepcut (symmetric) here; the tables keep both.
+        plain = [r for r in here if r["reduce_s"] is None and r["tool"] != "deepcut (ordered)"]
+        for row, with_reduction in ((0, True), (1, False)):
+            ax = axes[row][col]
+            for i, op in enumerate(reductions):
+                pts = [(((r["reduce_s"] if with_reduction else 0) + r["time_s"]) * 1e3,
+                        max(r["max_error"], ERROR_FLOOR), r["parameter"])
+                       for r in here if r["op"] == op and r["reduce_s"] is not None]
+                xs, ys, params = zip(*pts)
+                ax.scatter(xs, ys, marker="os^D"[i % 4], s=28, color=REDUCTION_COLOURS[i % len(REDUCTION_COLOURS)],
+                           label=op.split(" (")[0])
+                for x, y, p in zip(xs, ys, params):
+                    ax.annotate(f"{p:g}", (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+            for r in plain:
+                tool = tool_of(r)
+                merge = r["op"] != "flatten"
+                exact = tool == "deepcut" and not merge
+                label = f"{tool} {r['op']}" + (" (exact, unreduced)" if exact else " (unreduced)")
+                ax.scatter([r["time_s"] * 1e3], [max(r["max_error"], ERROR_FLOOR)], marker="P" if merge else "*",
+                           s=110 if exact else 80, color=TOOL_COLOURS.get(tool, "black"), edgecolors="black",
+                           linewidths=0.5, label=label, zorder=3)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_title(scene, fontsize=9)
+            ax.set_xlabel("reduction + one flatten (ms, medians)" if with_reduction
+                          else "flatten of the reduced image (ms, medians)")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0][col].legend(fontsize=6)
+    for row in axes:
+        row[0].set_ylabel(f"max error against the oracle (floor {ERROR_FLOOR:g})")
     fig.tight_layout()
     fig.savefig(out / "error_vs_time.png", dpi=110)
     plt.close(fig)

@@ -48,19 +48,27 @@ void table(std::ostringstream& md, const std::vector<Row>& rows, const std::stri
 }
 
 void sweep_table(std::ostringstream& md, const std::vector<Row>& rows) {
-  md << "| scene | reduction | parameter | samples in | samples kept | reduce ms | flatten after ms | "
-        "flatten before ms | max error | RMS error | note |\n";
-  md << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  md << "| scene | tool | operation | parameter | samples in | samples kept | reduce ms | flatten ms | "
+        "exact flatten ms | cost / flatten | pays back after (flattens) | max error | RMS error | note |\n";
+  md << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const Row& r : rows) {
     if (r.group != "sweep") continue;
     if (!r.run) {
-      md << "| " << r.scene << " | " << r.op << " | | | | | | | | | " << r.note << " |\n";
+      md << "| " << r.scene << " | " << r.tool << " | " << r.op << " | | | | | | | | | | | " << r.note << " |\n";
       continue;
     }
-    md << "| " << r.scene << " | " << r.op << " | " << fmt("%g", r.parameter) << " | " << r.samples << " | "
-       << r.samples_kept << " | " << fmt("%.3f", r.reduce_s * 1e3) << " | " << fmt("%.3f", r.time_s * 1e3) << " | "
-       << fmt("%.3f", r.baseline_s * 1e3) << " | " << sci(r.max_error) << " | " << sci(r.rms_error) << " | " << r.note
-       << " |\n";
+    const bool reduction = !std::isnan(r.reduce_s);
+    // A reduction pays back once the flattens it makes cheaper have saved its own time.
+    std::string payback;
+    if (reduction) {
+      const double saved = r.baseline_s - r.time_s;
+      payback = saved > 0 ? fmt("%.1f", r.reduce_s / saved) : "never";
+    }
+    md << "| " << r.scene << " | " << r.tool << " | " << r.op << " | " << fmt("%g", r.parameter) << " | " << r.samples
+       << " | " << (reduction ? std::to_string(r.samples_kept) : "") << " | " << fmt("%.3f", r.reduce_s * 1e3)
+       << " | " << fmt("%.3f", r.time_s * 1e3) << " | " << fmt("%.3f", r.baseline_s * 1e3) << " | "
+       << (reduction ? fmt("%.2f", r.reduce_s / r.baseline_s) : "") << " | " << payback << " | " << sci(r.max_error)
+       << " | " << sci(r.rms_error) << " | " << r.note << " |\n";
   }
 }
 
@@ -91,7 +99,13 @@ std::string write_results(const Results& res, const std::string& dir) {
   table(md, res.rows, "sparse");
   md << "\n## Synthetic scenes (two inputs of n samples per pixel each)\n\n";
   table(md, res.rows, "synthetic");
-  md << "\n## Sweeps: reduction, then flatten (speed against error)\n\n";
+  md << "\n## Sweeps: reduction, then flatten (speed against error)\n\n"
+        "Every row is scored against the oracle of the unreduced input. Reductions: reduce ms is the "
+        "reduction's own time, flatten ms deepcut's flatten of its result; cost / flatten = reduce ms / exact "
+        "flatten ms (deepcut's flatten of the unreduced input); pays back after = reduce ms / (exact flatten ms "
+        "− flatten ms), the number of flattens of the reduced image after which the reduction has paid for "
+        "itself (never: the reduced image does not flatten faster). Rows without a reduction are the tools' "
+        "own flatten (and, for the LowRes files, merge+flatten) of the unreduced input.\n\n";
   sweep_table(md, res.rows);
 
   std::ofstream(dir + "/results.md") << md.str();
@@ -108,7 +122,7 @@ std::string write_results(const Results& res, const std::string& dir) {
                     {"array_bytes", res.bandwidth.array_bytes}};
   std::ofstream csv(dir + "/results.csv");
   csv << "group,scene,kind,spp,width,height,pixels,op,tool,run,samples,time_s,cpu_s,reps,speedup,max_error,rms_error,"
-         "peak_bytes,in_bytes,out_bytes,bandwidth_fraction,parameter,samples_kept,reduce_s,note\n";
+         "peak_bytes,in_bytes,out_bytes,bandwidth_fraction,parameter,samples_kept,reduce_s,baseline_s,note\n";
   auto c = [](double v) { return std::isnan(v) ? std::string() : fmt("%.9g", v); };
   for (const Row& r : res.rows) {
     j["rows"].push_back({{"group", r.group},
@@ -145,7 +159,8 @@ std::string write_results(const Results& res, const std::string& dir) {
         << "," << r.pixels << ",\"" << r.op << "\"," << r.tool << "," << (r.run ? 1 : 0) << "," << r.samples << ","
         << c(r.time_s) << "," << c(r.cpu_s) << "," << r.reps << "," << c(r.speedup) << "," << c(r.max_error) << "," << c(r.rms_error)
         << "," << c(r.peak_bytes) << "," << c(r.in_bytes) << "," << c(r.out_bytes) << "," << c(r.bandwidth_fraction)
-        << "," << c(r.parameter) << "," << r.samples_kept << "," << c(r.reduce_s) << ",\"" << note << "\"\n";
+        << "," << c(r.parameter) << "," << r.samples_kept << "," << c(r.reduce_s) << "," << c(r.baseline_s) << ",\"" << note
+        << "\"\n";
   }
   for (const Target& t : res.targets) {
     j["targets"].push_back({{"what", t.what}, {"goal", t.goal}, {"measured", number(t.measured)}, {"met", t.met},

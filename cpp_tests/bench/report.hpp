@@ -34,7 +34,7 @@ struct Row {
   double parameter = NAN;
   uint64_t samples_kept = 0;
   double reduce_s = NAN;
-  double baseline_s = NAN;  // sweeps: the flatten without the reduction
+  double baseline_s = NAN;  // sweeps: deepcut's exact flatten of the unreduced input
 };
 
 struct Target {

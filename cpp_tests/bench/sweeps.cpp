@@ -1,13 +1,13 @@
 // Speed against error: a reduction (cull, drop_transparent, consolidate, compress) and then
-// a flatten, against the flatten of the unreduced image, both scored by the oracle of the
-// unreduced inputs.
-#include "../loaders.hpp"
+// a flatten, against deepcut's exact flatten of the unreduced image and the peers' flatten
+// (and, for the LowRes files, merge+flatten) of the same input, all scored by the oracle of
+// the unreduced inputs.
 #include "cases.hpp"
+#include "image_set.hpp"
 #include "synthetic.hpp"
 #include "tools.hpp"
 
 #include <cstdio>
-#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <optional>
@@ -53,9 +53,47 @@ std::vector<Reduction> reductions() {
   return r;
 }
 
-/// Every reduction of `image`, whose exact flatten is `want` at `pixels`.
-void sweep(Results& res, const Config& config, const std::string& scene, const deepcut::Image& image,
-           const std::vector<reference::Pixel>& pixels, const std::vector<reference::Rgba>& want) {
+Row sweep_row(const std::string& scene, const std::string& op, const std::string& tool, uint64_t samples,
+              double exact_s) {
+  Row r;
+  r.group = "sweep";
+  r.scene = scene;
+  r.op = op;
+  r.tool = tool;
+  r.samples = samples;
+  r.baseline_s = exact_s;
+  return r;
+}
+
+/// OpenImageIO's and OpenEXR's flatten of `d`, scored against `want` at `pixels`.
+void peer_flattens(Results& res, const Config& config, const std::string& scene, const Deep& d,
+                   const std::vector<reference::Pixel>& pixels, const std::vector<reference::Rgba>& want,
+                   double exact_s) {
+  if (!config.peers) return;
+  Inputs in;
+  in.deep = {&d};
+  in.pixels = pixels;
+  in.expect(Op::Flatten, want);
+  for (Tool tool : {Tool::Oiio, Tool::OpenExr}) {
+    const Outcome o = run(tool, Op::Flatten, in, config, config.reps, true);
+    Row r = sweep_row(scene, "flatten", name(tool), d.samples(), exact_s);
+    r.time_s = o.timing.median_s;
+    r.cpu_s = o.timing.cpu_s;
+    r.reps = o.timing.reps;
+    r.max_error = o.error.max;
+    r.rms_error = o.error.rms;
+    r.peak_bytes = o.timing.peak_bytes;
+    r.speedup = r.time_s / exact_s;
+    r.note = "the unreduced input";
+    res.rows.push_back(r);
+  }
+}
+
+/// deepcut's exact flatten of `image` (whose samples are `d`), every reduction of it then a
+/// flatten, and the peers' flatten of it; `want` is the oracle at `pixels`. Returns the exact
+/// flatten's time.
+double sweep(Results& res, const Config& config, const std::string& scene, const deepcut::Image& image,
+             const Deep& d, const std::vector<reference::Pixel>& pixels, const std::vector<reference::Rgba>& want) {
   DeepcutOptions o = deepcut::default_options();
   o.threads = config.threads;
   DeepcutOptions linear = o;
@@ -68,18 +106,15 @@ void sweep(Results& res, const Config& config, const std::string& scene, const d
     flat = deepcut::flatten(image, o);
   }, config.reps, config.budget_s);
   const reference::Error base_error = reference::flat_error(from_deepcut(*flat), pixels, want);
-  Row b;
-  b.group = "sweep";
-  b.scene = scene;
-  b.op = "none";
-  b.tool = "deepcut";
-  b.samples = b.samples_kept = samples;
-  b.reduce_s = 0;
-  b.time_s = b.baseline_s = base.median_s;
+  Row b = sweep_row(scene, "flatten", "deepcut", samples, base.median_s);
+  b.samples_kept = samples;
+  b.time_s = base.median_s;
   b.cpu_s = base.cpu_s;
   b.reps = base.reps;
   b.max_error = base_error.max;
   b.rms_error = base_error.rms;
+  b.peak_bytes = base.peak_bytes;
+  b.note = "exact, the unreduced input";
   res.rows.push_back(b);
 
   for (const Reduction& r : reductions()) {
@@ -93,19 +128,13 @@ void sweep(Results& res, const Config& config, const std::string& scene, const d
       flat = deepcut::flatten(reduced->image, r.linear ? linear : o);
     }, config.reps, config.budget_s);
     const reference::Error e = reference::flat_error(from_deepcut(*flat), pixels, want);
-    Row row;
-    row.group = "sweep";
-    row.scene = scene;
-    row.op = r.name;
-    row.tool = "deepcut";
+    Row row = sweep_row(scene, r.name, "deepcut", reduced->report.samples_in, base.median_s);
     row.parameter = r.parameter;
-    row.samples = reduced->report.samples_in;
     row.samples_kept = reduced->report.samples_out;
     row.reduce_s = rt.median_s;
     row.time_s = ft.median_s;
     row.cpu_s = ft.cpu_s;
     row.reps = ft.reps;
-    row.baseline_s = base.median_s;
     row.max_error = e.max;
     row.rms_error = e.rms;
     row.peak_bytes = rt.peak_bytes;
@@ -115,7 +144,9 @@ void sweep(Results& res, const Config& config, const std::string& scene, const d
     row.note = note;
     res.rows.push_back(row);
   }
+  peer_flattens(res, config, scene, d, pixels, want, base.median_s);
   std::cerr << "sweep " << scene << " done\n";
+  return base.median_s;
 }
 
 }  // namespace
@@ -128,25 +159,27 @@ void sweep_cases(Results& res, const Config& config) {
     const std::vector<reference::Rgba> want = reference::expected({&d}, pixels, reference::Policy::Symmetric);
     char scene[96];
     std::snprintf(scene, sizeof scene, "%s %ux%u n=%u (one image)", synthetic::name(kind), width, height, n);
-    sweep(res, config, scene, to_deepcut(d), pixels, want);
+    sweep(res, config, scene, to_deepcut(d), d, pixels, want);
   }
 
-  const std::string dir = config.data_dir + "/openexr-images/v2/LowResLeftView/";
-  std::vector<deepcut::Image> images;
-  std::vector<Deep> deep;
-  for (const char* f : {"Balls.exr", "Leaves.exr", "Trunks.exr"}) {
-    if (!std::filesystem::is_regular_file(dir + f)) return;
-    images.push_back(loaders::load_openexr(dir + f));
-    deep.push_back(from_deepcut(images.back()));
-  }
+  // The LowRes files merged by deepcut, reduced and flattened; beside them every tool's
+  // merge+flatten of the files themselves.
+  ImageSet s;
+  s.group = "sweep";
+  s.scene = "LowRes merged (deepcut_merge of the three)";
+  if (!load_lowres(s, config, res)) return;
   DeepcutOptions o = deepcut::default_options();
   o.threads = config.threads;
-  const deepcut::Image merged = deepcut::merge({images[0], images[1], images[2]}, o);
-  const std::vector<reference::Pixel> pixels =
-      reference::pick_pixels(merged.window(), config.oracle_pixels, kPixelSeed);
-  const std::vector<reference::Rgba> want =
-      reference::expected({&deep[0], &deep[1], &deep[2]}, pixels, reference::Policy::Symmetric);
-  sweep(res, config, "LowRes merged (deepcut_merge of the three)", merged, pixels, want);
+  const deepcut::Image merged = deepcut::merge({s.images[0], s.images[1], s.images[2]}, o);
+  s.pixels = reference::pick_pixels(merged.window(), config.oracle_pixels, kPixelSeed);
+  const std::vector<reference::Rgba> want = reference::expected(s.view(), s.pixels, reference::Policy::Symmetric);
+  const double exact_s = sweep(res, config, s.scene, merged, from_deepcut(merged), s.pixels, want);
+  const std::size_t first = res.rows.size();
+  merge_flatten_rows(res, config, s, false);
+  for (std::size_t i = first; i < res.rows.size(); ++i) {
+    res.rows[i].scene = s.scene;
+    res.rows[i].baseline_s = exact_s;
+  }
 }
 
 }  // namespace bench
