@@ -78,6 +78,7 @@ add_executable(bench_composite
   bench/sparse_cases.cpp
   bench/synthetic_cases.cpp
   bench/sweeps.cpp
+  bench/whole_process.cpp
   bench/targets.cpp)
 target_compile_features(bench_composite PRIVATE cxx_std_17)
 target_compile_options(bench_composite PRIVATE -Wall -Wextra)

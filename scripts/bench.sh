@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # deepcut against OpenImageIO and OpenEXR, speed against error (cpp_tests/bench/): builds
-# bench_composite, runs it once (every case in one process), writes bench/results/
-# (results.md, results.csv, results.json, PNG plots) and prints the table.
+# bench_composite and the deepcut command, times the command against oiiotool as whole
+# processes (scripts/whole_process.py), runs bench_composite once (every in-process case in one
+# process), writes bench/results/ (results.md, results.csv, results.json, whole_process.json,
+# PNG plots) and prints the table.
 #
 #   bash scripts/bench.sh [build-dir]      (default: build/, or $DEEPCUT_BUILD_DIR)
 #
 # Environment: DEEPCUT_DATA (default ../shared/data), BENCH_THREADS (default: every core),
-# BENCH_REPS (default 3), BENCH_QUICK=1 (small sizes, 1 repetition), BENCH_OUT (default
+# BENCH_REPS (default 3), BENCH_WHOLE_RUNS (whole-process runs of each command, default 9),
+# BENCH_QUICK=1 (small sizes, 1 repetition, 5 whole-process runs), BENCH_OUT (default
 # bench/results), DEEPCUT_JOBS (build jobs, default 2).
-# The plots need Debian's python3-matplotlib; it is installed with apt-get when missing.
+# The plots need Debian's python3-matplotlib and the whole-process comparison its
+# openimageio-tools (oiiotool); they are installed with apt-get when missing.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -18,12 +22,25 @@ DATA="${DEEPCUT_DATA:-$ROOT/../shared/data}"
 JOBS="${DEEPCUT_JOBS:-2}"
 THREADS="${BENCH_THREADS:-$(nproc)}"
 REPS="${BENCH_REPS:-3}"
+WHOLE_RUNS="${BENCH_WHOLE_RUNS:-9}"
 OUT="${BENCH_OUT:-$ROOT/bench/results}"
 ARGS=()
 if [ "${BENCH_QUICK:-0}" = 1 ]; then
   ARGS+=(--quick)
   REPS=1
+  WHOLE_RUNS="${BENCH_WHOLE_RUNS:-5}"
 fi
+
+# A Debian package, installed when `check` fails.
+need() {
+  local check="$1" package="$2" why="$3"
+  if ! eval "$check" > /dev/null 2>&1; then
+    echo "installing $package (Debian package) for $why" >&2
+    local sudo=()
+    if [ "$(id -u)" != 0 ]; then sudo=(sudo); fi
+    "${sudo[@]}" apt-get install -y "$package" > /dev/null
+  fi
+}
 
 # Configure every time (quick when nothing changed): a build folder made before the
 # benchmark's sources existed does not know its target otherwise.
@@ -34,19 +51,29 @@ else
 fi
 cmake --build "$BUILD_DIR" --target bench_composite -j "$JOBS"
 
+# The deepcut command from this checkout, in the cargo folder the CMake build uses.
+CARGO_DIR="$(sed -n 's/^DEEPCUT_CARGO_TARGET_DIR:PATH=//p' "$BUILD_DIR/CMakeCache.txt")"
+CARGO_DIR="${CARGO_DIR:-$BUILD_DIR/cargo}"
+CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked --bin deepcut -j "$JOBS" \
+  --manifest-path "$ROOT/Cargo.toml"
+DEEPCUT="$CARGO_DIR/release/deepcut"
+REVISION="$(git -C "$ROOT" rev-parse --short HEAD 2> /dev/null || echo unknown)"
+if [ -n "$(git -C "$ROOT" status --porcelain --untracked-files=no -- src Cargo.toml Cargo.lock 2> /dev/null)" ]; then
+  REVISION="$REVISION with uncommitted changes"
+fi
+
 mkdir -p "$OUT"
+need "command -v oiiotool" openimageio-tools "the whole-process comparison (oiiotool)"
+start=$(date +%s)
+/usr/bin/python3 "$ROOT/scripts/whole_process.py" --deepcut "$DEEPCUT" --data "$DATA" --threads "$THREADS" \
+  --runs "$WHOLE_RUNS" --revision "$REVISION" --out "$OUT/whole_process.json"
+echo "whole-process comparison took $(( $(date +%s) - start )) s" >&2
+
 start=$(date +%s)
 "$BUILD_DIR/cpp_tests/bench_composite" --threads "$THREADS" --reps "$REPS" --data "$DATA" --out "$OUT" \
-  "${ARGS[@]}" > /dev/null
+  --whole-process "$OUT/whole_process.json" "${ARGS[@]}" > /dev/null
 echo "bench_composite took $(( $(date +%s) - start )) s" >&2
 
-if ! /usr/bin/python3 -c 'import matplotlib' 2> /dev/null; then
-  echo "installing python3-matplotlib (Debian package) for the plots" >&2
-  if [ "$(id -u)" = 0 ]; then
-    apt-get install -y python3-matplotlib > /dev/null
-  else
-    sudo apt-get install -y python3-matplotlib > /dev/null
-  fi
-fi
+need "/usr/bin/python3 -c 'import matplotlib'" python3-matplotlib "the plots"
 /usr/bin/python3 "$ROOT/scripts/plot_bench.py" "$OUT"
 cat "$OUT/results.md"

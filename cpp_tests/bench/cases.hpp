@@ -3,6 +3,8 @@
 
 #include "report.hpp"
 
+#include <string>
+
 namespace bench {
 
 /// Balls, Leaves and Trunks of LowResLeftView: flatten of Balls, merge+flatten of the three,
@@ -20,6 +22,9 @@ void synthetic_cases(Results& results, const Config& config);
 /// Reductions (cull, drop transparent, consolidate, compress) then flatten: samples kept,
 /// time and error, on a dense synthetic crop and the LowRes set.
 void sweep_cases(Results& results, const Config& config);
+
+/// Rows of the "whole process" group from scripts/whole_process.py's JSON at `path`.
+void whole_process_rows(Results& results, const std::string& path);
 
 /// The targets, checked from the rows.
 void check_targets(Results& results);

@@ -4,8 +4,10 @@
 //
 //   bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR]
 //                   [--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps]
-//                   [--no-peers]
+//                   [--no-peers] [--whole-process FILE]
 //
+// --whole-process FILE: scripts/whole_process.py's timings of the deepcut command and
+// oiiotool, reported beside the in-process cases and checked against their targets.
 // Writes results.md, results.csv and results.json to --out (default bench/results) and
 // prints the markdown.
 #include "cases.hpp"
@@ -23,7 +25,7 @@
 int main(int argc, char** argv) {
   bench::Config config;
   config.threads = std::max(1u, std::thread::hardware_concurrency());
-  std::string out = "bench/results", only;
+  std::string out = "bench/results", only, whole_process;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -51,9 +53,12 @@ int main(int argc, char** argv) {
       config.peers = false;
     } else if (a == "--only") {
       only = value();
+    } else if (a == "--whole-process") {
+      whole_process = value();
     } else {
       std::cerr << "usage: bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR] "
-                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps] [--no-peers]\n";
+                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps] [--no-peers] "
+                   "[--whole-process FILE]\n";
       return 2;
     }
   }
@@ -96,6 +101,7 @@ int main(int argc, char** argv) {
           "deepcut is then timed on the same crop.",
       "OpenImageIO deep_merge is called with its default occlusion_cull = true."};
   try {
+    if (!whole_process.empty()) bench::whole_process_rows(res, whole_process);
     if (only.empty() || only == "lowres") bench::lowres_cases(res, config);
     if (only.empty() || only == "sparse") bench::sparse_cases(res, config);
     if (only.empty() || only == "synthetic") bench::synthetic_cases(res, config);

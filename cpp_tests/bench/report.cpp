@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +45,19 @@ void table(std::ostringstream& md, const std::vector<Row>& rows, const std::stri
        << " | " << (std::isnan(r.speedup) ? "" : fmt("%.1f×", r.speedup)) << " | " << sci(r.max_error) << " | "
        << sci(r.rms_error) << " | " << mb(r.peak_bytes) << " | " << mb(r.in_bytes) << " | " << mb(r.out_bytes)
        << " | " << r.note << " |\n";
+  }
+}
+
+void whole_process_table(std::ostringstream& md, const std::vector<Row>& rows) {
+  md << "| scene | op | tool | command | wall ms (median) | CPU ms (median) | runs | peak RSS MB | output MB | "
+        "oiiotool / deepcut | flat outputs max \\|Δ\\| | note |\n";
+  md << "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  for (const Row& r : rows) {
+    if (r.group != "whole process") continue;
+    md << "| " << r.scene << " | " << r.op << " | " << r.tool << " | `" << r.command << "` | "
+       << fmt("%.1f", r.time_s * 1e3) << " | " << fmt("%.1f", r.cpu_s * 1e3) << " | " << r.reps << " | "
+       << mb(r.peak_bytes) << " | " << mb(r.out_bytes) << " | " << (std::isnan(r.speedup) ? "" : fmt("%.1f×", r.speedup))
+       << " | " << (std::isnan(r.max_error) ? "" : fmt("%.2g", r.max_error)) << " | " << r.note << " |\n";
   }
 }
 
@@ -93,6 +107,21 @@ std::string write_results(const Results& res, const std::string& dir) {
   for (const Target& t : res.targets) {
     md << "| " << t.what << " | " << t.goal << " | " << t.detail << " | " << (t.met ? "met" : "missed") << " |\n";
   }
+  if (std::any_of(res.rows.begin(), res.rows.end(), [](const Row& r) { return r.group == "whole process"; })) {
+    md << "\n## Whole process: the deepcut command against oiiotool\n\n"
+          "Each time is a whole process, from spawn to exit: start-up, reading and decompressing the files, "
+          "compositing, compressing and writing the outputs (to a temporary folder, so to the page cache). "
+          "`deepcut merge` reads the three files, merges them (deep result, written ZIPS with half colours), "
+          "composites them to flat again from the inputs (merge_flat) and writes that (ZIP, half); oiiotool "
+          "reads them, deep-merges Balls with Leaves and the result with Trunks (occlusion cull on: samples "
+          "behind an opaque one are dropped), writes the deep merge (ZIPS, as the inputs), flattens it and "
+          "writes the flat image (ZIPS, half colours, float Z). `deepcut flatten` reads, flattens and writes "
+          "(ZIP, half); `oiiotool --flatten` reads, flattens in stored order and writes (ZIPS). Peak RSS is the "
+          "process's maximum resident set (getrusage). The flat outputs are compared on R, G, B, A with "
+          "`oiiotool --diff`; the same comparison with deepcut's flat output made with `--coincident ordered` "
+          "(run once, untimed) shows how much of the difference is the coincidence policy.\n\n";
+    whole_process_table(md, res.rows);
+  }
   md << "\n## LowRes set (Balls, Leaves, Trunks)\n\n";
   table(md, res.rows, "LowRes");
   md << "\n## Sparse full-resolution frame (the LowRes set in a 1920×1080 data window)\n\n";
@@ -122,7 +151,7 @@ std::string write_results(const Results& res, const std::string& dir) {
                     {"array_bytes", res.bandwidth.array_bytes}};
   std::ofstream csv(dir + "/results.csv");
   csv << "group,scene,kind,spp,width,height,pixels,op,tool,run,samples,time_s,cpu_s,reps,speedup,max_error,rms_error,"
-         "peak_bytes,in_bytes,out_bytes,bandwidth_fraction,parameter,samples_kept,reduce_s,baseline_s,note\n";
+         "peak_bytes,in_bytes,out_bytes,bandwidth_fraction,parameter,samples_kept,reduce_s,baseline_s,note,command\n";
   auto c = [](double v) { return std::isnan(v) ? std::string() : fmt("%.9g", v); };
   for (const Row& r : res.rows) {
     j["rows"].push_back({{"group", r.group},
@@ -150,7 +179,8 @@ std::string write_results(const Results& res, const std::string& dir) {
                          {"samples_kept", r.samples_kept},
                          {"reduce_s", number(r.reduce_s)},
                          {"baseline_s", number(r.baseline_s)},
-                         {"note", r.note}});
+                         {"note", r.note},
+                         {"command", r.command}});
     std::string note = r.note;
     for (char& ch : note) {
       if (ch == '"') ch = '\'';
@@ -160,7 +190,7 @@ std::string write_results(const Results& res, const std::string& dir) {
         << c(r.time_s) << "," << c(r.cpu_s) << "," << r.reps << "," << c(r.speedup) << "," << c(r.max_error) << "," << c(r.rms_error)
         << "," << c(r.peak_bytes) << "," << c(r.in_bytes) << "," << c(r.out_bytes) << "," << c(r.bandwidth_fraction)
         << "," << c(r.parameter) << "," << r.samples_kept << "," << c(r.reduce_s) << "," << c(r.baseline_s) << ",\"" << note
-        << "\"\n";
+        << "\",\"" << r.command << "\"\n";
   }
   for (const Target& t : res.targets) {
     j["targets"].push_back({{"what", t.what}, {"goal", t.goal}, {"measured", number(t.measured)}, {"met", t.met},

@@ -21,6 +21,7 @@ struct Row {
   std::string op;     // "flatten", "merge+flatten", "merge (deep)", "cutout", ...
   std::string tool;   // "deepcut", "OpenImageIO", "OpenEXR"
   std::string note;
+  std::string command;  // whole-process rows: the command line
   bool run = true;
   uint64_t samples = 0;      // input samples processed by one timed run
   double time_s = NAN;       // median wall time
