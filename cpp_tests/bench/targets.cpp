@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 namespace bench {
@@ -26,14 +27,38 @@ std::string text(const char* f, double a, double b = 0, double c = 0) {
   return buf;
 }
 
+std::string crop_of(const Row& r) {
+  return r.pixels < uint64_t(r.width) * r.height ? text(" on a crop of %.0f pixels", double(r.pixels)) : "";
+}
+
 void at_least(Results& res, const std::string& what, const Row* r, double goal) {
   Target t{what, "≥ " + text("%g", goal) + "×", NAN, false, "not measured"};
   if (r && !std::isnan(r->speedup)) {
     t.measured = r->speedup;
     t.met = r->speedup >= goal;
     t.detail = text("%.1f×", r->speedup) +
-               (t.met ? "" : text(" (short by %.1f×, %.0f%% of the goal)", goal / r->speedup, 100 * r->speedup / goal));
-    if (r->pixels < uint64_t(r->width) * r->height) t.detail += text(" on a crop of %.0f pixels", double(r->pixels));
+               (t.met ? "" : text(" (short by %.1f×, %.0f%% of the goal)", goal / r->speedup, 100 * r->speedup / goal)) +
+               crop_of(*r);
+  }
+  res.targets.push_back(t);
+}
+
+/// The smallest speed-up over every row `pick` accepts, and where it is.
+void at_least_everywhere(Results& res, const std::string& what, const std::function<bool(const Row&)>& pick,
+                         double goal) {
+  Target t{what, "≥ " + text("%g", goal) + "× in every case", NAN, false, "not measured"};
+  const Row* worst = nullptr;
+  int cases = 0;
+  for (const Row& r : res.rows) {
+    if (!r.run || std::isnan(r.speedup) || !pick(r)) continue;
+    ++cases;
+    if (!worst || r.speedup < worst->speedup) worst = &r;
+  }
+  if (worst) {
+    t.measured = worst->speedup;
+    t.met = worst->speedup >= goal;
+    t.detail = text("worst %.2f×", worst->speedup) + " (" + worst->scene + crop_of(*worst) + ") of " +
+               std::to_string(cases) + " cases";
   }
   res.targets.push_back(t);
 }
@@ -41,10 +66,84 @@ void at_least(Results& res, const std::string& what, const Row* r, double goal) 
 }  // namespace
 
 void check_targets(Results& res) {
-  at_least(res, "LowRes merge+flatten: deepcut (symmetric) vs OpenImageIO deep_merge×2 + flatten",
-           find(res, "LowRes", "merge+flatten", "OpenImageIO"), 10);
-  at_least(res, "LowRes merge+flatten: deepcut (ordered) vs OpenEXR CompositeDeepScanLine (uncompressed, in memory)",
-           find(res, "LowRes", "merge+flatten", "OpenEXR"), 3);
+  at_least(res, "whole process, LowRes merge with deep and flat outputs: `deepcut merge` vs oiiotool --deepmerge ×2, "
+           "-o, --flatten, -o", find(res, "whole process", "merge, deep + flat outputs", "oiiotool"), 8);
+  at_least(res, "whole process, LowRes Balls: `deepcut flatten` vs `oiiotool --flatten`",
+           find(res, "whole process", "flatten", "oiiotool"), 12);
+  at_least(res, "in process, LowRes merge+flatten: deepcut (symmetric) vs OpenImageIO deep_merge×2 + flatten",
+           find(res, "LowRes", "merge+flatten", "OpenImageIO"), 100);
+  at_least(res, "in process, LowRes merge+flatten: deepcut (ordered) vs OpenEXR CompositeDeepScanLine "
+           "(uncompressed, in memory)", find(res, "LowRes", "merge+flatten", "OpenEXR"), 10);
+  at_least(res, "in process, flatten of a sparse 1920×1080 image (Balls in the frame): deepcut vs OpenImageIO flatten",
+           find(res, "sparse", "flatten", "OpenImageIO"), 10);
+
+  // Flatten throughput as a fraction of the triad bandwidth, on 64 points per pixel: the
+  // largest frame that ran decides, the others are shown.
+  {
+    Target t{"deepcut flatten throughput (input samples read + output written) vs memory bandwidth (triad), "
+             "points, 64 per pixel", "≥ 25%", NAN, false, "not measured"};
+    const Row* largest = nullptr;
+    std::string all;
+    for (const Row& r : res.rows) {
+      if (r.group != "synthetic" || r.tool != "deepcut" || r.op != "flatten" || r.kind != "points" || r.spp != 64 ||
+          !r.run || std::isnan(r.bandwidth_fraction)) {
+        continue;
+      }
+      all += (all.empty() ? "" : ", ") + text("%.0f%%", 100 * r.bandwidth_fraction) +
+             text(" at %.0fx%.0f", r.width, r.height);
+      if (!largest || r.pixels > largest->pixels) largest = &r;
+    }
+    if (largest) {
+      t.measured = largest->bandwidth_fraction;
+      t.met = largest->bandwidth_fraction >= 0.25;
+      t.detail = text("%.0f%%", 100 * largest->bandwidth_fraction) + " (" + largest->scene + "; every size: " + all +
+                 ")";
+      if (!t.met) t.detail += text("; short by %.1f×", 0.25 / largest->bandwidth_fraction);
+    }
+    res.targets.push_back(t);
+  }
+
+  // Overlapping exponential volumes: deepcut must not be slower than either peer anywhere.
+  for (const char* op : {"flatten", "merge+flatten"}) {
+    for (const char* peer : {"OpenImageIO", "OpenEXR"}) {
+      at_least_everywhere(res, std::string("overlapping exponential volumes, ") + op + ": deepcut vs " + peer,
+                          [&](const Row& r) {
+                            return r.group == "synthetic" && r.kind == "overlapping volumes" && r.op == op &&
+                                   r.tool == peer;
+                          },
+                          1);
+    }
+  }
+
+  // Exact operations: every deepcut result that is not a reduction's, against the oracle.
+  {
+    const double goal = 3.9e-8;
+    Target t{"deepcut max error against the oracle, every case (exact operations; not the reductions)",
+             "≤ " + text("%.1e", goal), NAN, false, "not measured"};
+    double worst = -1;
+    std::string where;
+    int cases = 0;
+    for (const Row& r : res.rows) {
+      if (r.group == "whole process" || !std::isnan(r.reduce_s) || !r.run || r.tool.rfind("deepcut", 0) != 0 ||
+          std::isnan(r.max_error)) {
+        continue;
+      }
+      ++cases;
+      if (r.max_error > worst) {
+        worst = r.max_error;
+        where = r.scene + ", " + r.op + ", " + r.tool;
+      }
+    }
+    if (worst >= 0) {
+      t.measured = worst;
+      t.met = worst <= goal;
+      t.detail = text("%.2e", worst) + " (" + where + ") over " + std::to_string(cases) + " rows";
+      if (!t.met) t.detail += text("; %.1f× over", worst / goal);
+    }
+    res.targets.push_back(t);
+  }
+
+  // Kept from earlier goals.
   at_least(res, "deep merge at 64 overlapping volume samples per input: deepcut_merge vs OpenImageIO deep_merge",
            find(res, "synthetic", "merge (deep)", "OpenImageIO", "overlapping volumes", 64), 1000);
 
@@ -78,48 +177,6 @@ void check_targets(Results& res) {
     t.measured = worst;
     t.met = worst <= 0.1;
     t.detail = series.empty() ? "not measured" : "worst excess over n log n " + text("%+.2f", worst) + " (" + where + ")";
-    res.targets.push_back(t);
-  }
-
-  // Flatten throughput as a fraction of the triad bandwidth.
-  {
-    Target t{"deepcut flatten throughput (input samples read + output written) vs memory bandwidth (triad)", "≥ 25%",
-             NAN, false, "not measured"};
-    const Row* best = nullptr;
-    const Row* largest = nullptr;
-    for (const Row& r : res.rows) {
-      if (r.tool != "deepcut" || r.op != "flatten" || !r.run || std::isnan(r.bandwidth_fraction)) continue;
-      if (!best || r.bandwidth_fraction > best->bandwidth_fraction) best = &r;
-      if (!largest || r.samples > largest->samples) largest = &r;
-    }
-    if (best) {
-      t.measured = best->bandwidth_fraction;
-      t.met = best->bandwidth_fraction >= 0.25;
-      t.detail = text("best %.0f%%", 100 * best->bandwidth_fraction) + " (" + best->scene + ")" +
-                 text("; largest case %.0f%%", 100 * largest->bandwidth_fraction) + " (" + largest->scene + ")";
-      if (!t.met) t.detail += text("; short by %.1f×", 0.25 / best->bandwidth_fraction);
-    }
-    res.targets.push_back(t);
-  }
-
-  // Exact mode: deepcut's own operations (no reductions) against the oracle.
-  {
-    Target t{"deepcut max error against the oracle, exact operations", "≤ 1e-6", NAN, false, "not measured"};
-    double worst = -1;
-    std::string where;
-    for (const Row& r : res.rows) {
-      if (r.group == "sweep" || !r.run || r.tool.rfind("deepcut", 0) != 0 || std::isnan(r.max_error)) continue;
-      if (r.max_error > worst) {
-        worst = r.max_error;
-        where = r.scene + ", " + r.op + ", " + r.tool;
-      }
-    }
-    if (worst >= 0) {
-      t.measured = worst;
-      t.met = worst <= 1e-6;
-      t.detail = text("%.1e", worst) + " (" + where + ")";
-      if (!t.met) t.detail += text("; %.1f× over", worst / 1e-6);
-    }
     res.targets.push_back(t);
   }
 }
