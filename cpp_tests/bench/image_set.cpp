@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 
 namespace bench {
@@ -31,56 +32,83 @@ std::string joined(const ImageSet& set, const std::vector<std::size_t>& inputs) 
   return s;
 }
 
-/// Rows of deepcut with both policies: `op_of(options)` timed, scored against the oracle of
-/// its own policy, the other oracle's error in the note.
-DeepcutTimes deepcut_rows(Results& res, const Config& config, const ImageSet& set, const std::string& op,
-                          const std::vector<std::size_t>& inputs, const std::vector<reference::Rgba>& symmetric,
-                          const std::vector<reference::Rgba>& ordered,
-                          const std::function<deepcut::Flat(const DeepcutOptions&)>& op_of) {
-  DeepcutTimes times;
-  for (const bool is_ordered : {false, true}) {
-    const DeepcutOptions o = options(config, is_ordered);
-    std::optional<deepcut::Flat> flat;
-    const Timing t = measure([&] {
-      flat.reset();
-      flat = op_of(o);
-    }, config.reps, config.budget_s);
-    const Flat4 f = from_deepcut(*flat);
-    Row r = set_row(set, op, is_ordered ? "deepcut (ordered)" : "deepcut (symmetric)", inputs);
-    fill(r, t, reference::flat_error(f, set.pixels, is_ordered ? ordered : symmetric), flat_bytes(f.window));
-    char note[160];
-    std::snprintf(note, sizeof note, "against the %s oracle; against the %s one: max %.1e",
-                  is_ordered ? "ordered" : "symmetric", is_ordered ? "symmetric" : "ordered",
-                  reference::flat_error(f, set.pixels, is_ordered ? symmetric : ordered).max);
-    r.note = note;
-    r.bandwidth_fraction = (r.in_bytes + r.out_bytes) / r.time_s / res.bandwidth.triad_bytes_per_s;
-    (is_ordered ? times.ordered : times.symmetric) = t.median_s;
+/// One tool's way to the flat result: timed, then read back and scored.
+struct Contender {
+  std::string tool;
+  std::function<void()> run;      // makes the result (timed)
+  std::function<Flat4()> result;  // the last result as RGBA (untimed)
+  bool ordered = false;           // scored against the ordered oracle (else the symmetric one)
+  std::string note;
+  int speedup_over = -1;  // the contender (0: deepcut symmetric, 1: ordered) whose time divides this one's
+};
+
+/// Times `contenders` alternately (measure_alternating), scores each against the oracle of its
+/// policy (the other's error in the note) and adds their rows; returns deepcut's times, which
+/// are contenders 0 (symmetric) and 1 (ordered).
+DeepcutTimes contest(Results& res, const Config& config, const ImageSet& set, const std::string& op,
+                     const std::vector<std::size_t>& inputs, const std::vector<Contender>& contenders,
+                     const std::vector<reference::Rgba>& symmetric, const std::vector<reference::Rgba>& ordered) {
+  std::vector<std::function<void()>> runs;
+  for (const Contender& c : contenders) runs.push_back(c.run);
+  const std::vector<Timing> t = measure_alternating(runs, config.reps, config.budget_s);
+  for (std::size_t i = 0; i < contenders.size(); ++i) {
+    const Contender& c = contenders[i];
+    const Flat4 f = c.result();
+    Row r = set_row(set, op, c.tool, inputs);
+    fill(r, t[i], reference::flat_error(f, set.pixels, c.ordered ? ordered : symmetric), flat_bytes(f.window));
+    char note[120];
+    std::snprintf(note, sizeof note, "against the %s oracle (the %s one: max %.1e)", c.ordered ? "ordered" : "symmetric",
+                  c.ordered ? "symmetric" : "ordered",
+                  reference::flat_error(f, set.pixels, c.ordered ? symmetric : ordered).max);
+    r.note = c.note.empty() ? note : c.note + "; " + note;
+    if (c.speedup_over >= 0) {
+      r.speedup = r.time_s / t[std::size_t(c.speedup_over)].median_s;
+      r.note += c.speedup_over == 0 ? "; speed-up over deepcut symmetric" : "; speed-up over deepcut ordered";
+    }
+    if (c.tool.rfind("deepcut", 0) == 0) {
+      r.bandwidth_fraction = (r.in_bytes + r.out_bytes) / r.time_s / res.bandwidth.triad_bytes_per_s;
+    }
     res.rows.push_back(r);
   }
-  return times;
+  return DeepcutTimes{t.at(0).median_s, t.at(1).median_s};
 }
 
-/// OpenEXR's CompositeDeepScanLine over `files` (of `inputs`), scored against the ordered
-/// oracle.
-void openexr_row(Results& res, const Config& config, const ImageSet& set, const std::string& op,
-                 const std::vector<std::size_t>& inputs, const std::vector<const std::string*>& files, bool zips,
-                 const std::vector<reference::Rgba>& ordered, const std::vector<reference::Rgba>& symmetric,
-                 double deepcut_ordered) {
-  Flat4 f;
-  const Timing t = measure([&] { f = peer::exr_composite(files, int(config.threads)); }, config.reps, config.budget_s);
-  Row r = set_row(set, op, zips ? "OpenEXR (ZIPS in memory)" : "OpenEXR", inputs);
-  fill(r, t, reference::flat_error(f, set.pixels, ordered), flat_bytes(f.window));
-  r.speedup = t.median_s / deepcut_ordered;
-  char note[320];
-  std::snprintf(note, sizeof note,
-                "CompositeDeepScanLine over %s in-memory file%s (its API reads through file objects: includes "
-                "unpacking%s the samples); against the ordered oracle (the symmetric one: max %.1e), speed-up over "
-                "deepcut ordered",
-                zips ? "ZIPS" : "uncompressed", files.size() > 1 ? "s padded to one data window" : "",
-                zips ? " and decompressing" : "",
-                reference::flat_error(f, set.pixels, symmetric).max);
-  r.note = note;
-  res.rows.push_back(r);
+/// deepcut's two contenders: `op_of(options)` with the symmetric and the ordered policy.
+std::vector<Contender> deepcut_contenders(const Config& config, std::shared_ptr<std::optional<deepcut::Flat>> sym,
+                                          std::shared_ptr<std::optional<deepcut::Flat>> ord,
+                                          std::function<deepcut::Flat(const DeepcutOptions&)> op_of) {
+  std::vector<Contender> c;
+  for (const bool is_ordered : {false, true}) {
+    auto flat = is_ordered ? ord : sym;
+    const DeepcutOptions o = options(config, is_ordered);
+    Contender d;
+    d.tool = is_ordered ? "deepcut (ordered)" : "deepcut (symmetric)";
+    d.run = [flat, o, op_of] {
+      flat->reset();
+      *flat = op_of(o);
+    };
+    d.result = [flat] { return from_deepcut(**flat); };
+    d.ordered = is_ordered;
+    c.push_back(d);
+  }
+  return c;
+}
+
+/// OpenEXR's CompositeDeepScanLine over `files` (borrowed), into `out`.
+Contender openexr_contender(const Config& config, std::vector<const std::string*> files, bool zips,
+                            std::shared_ptr<Flat4> out) {
+  Contender c;
+  c.tool = zips ? "OpenEXR (ZIPS in memory)" : "OpenEXR";
+  const int nt = int(config.threads);
+  c.run = [files, nt, out] { *out = peer::exr_composite(files, nt); };
+  c.result = [out] { return *out; };
+  c.ordered = true;
+  c.speedup_over = 1;
+  c.note = std::string("CompositeDeepScanLine over ") + (zips ? "ZIPS" : "uncompressed") + " in-memory file" +
+           (files.size() > 1 ? "s padded to one data window" : "") +
+           " (its API reads through file objects: includes unpacking" + (zips ? " and decompressing" : "") +
+           " the samples)";
+  return c;
 }
 
 }  // namespace
@@ -187,29 +215,27 @@ DeepcutTimes flatten_rows(Results& res, const Config& config, ImageSet& set, std
   const std::vector<reference::Rgba> symmetric = reference::expected(one, set.pixels, Policy::Symmetric);
   const std::vector<reference::Rgba> ordered = reference::expected(one, set.pixels, Policy::Ordered);
   const deepcut::Image& image = set.images[which];
-  const DeepcutTimes times = deepcut_rows(res, config, set, "flatten", inputs, symmetric, ordered,
-                                          [&](const DeepcutOptions& o) { return deepcut::flatten(image, o); });
-  if (!config.peers) return times;
-
-  OIIO::ImageBuf flat;
-  const int nt = int(config.threads);
-  const Timing t = measure([&] {
-    flat.clear();
-    flat = peer::checked(OIIO::ImageBufAlgo::flatten(set.oiio[which], {}, nt), "flatten");
-  }, config.reps, config.budget_s);
-  const Flat4 f = peer::oiio_flat(flat);
-  Row r = set_row(set, "flatten", "OpenImageIO", inputs);
-  fill(r, t, reference::flat_error(f, set.pixels, symmetric), flat_bytes(f.window));
-  r.speedup = t.median_s / times.symmetric;
-  char note[160];
-  std::snprintf(note, sizeof note, "ImageBufAlgo::flatten; speed-up over deepcut symmetric; against the ordered "
-                "oracle: max %.1e", reference::flat_error(f, set.pixels, ordered).max);
-  r.note = note;
-  res.rows.push_back(r);
-
+  auto sym = std::make_shared<std::optional<deepcut::Flat>>(), ord = std::make_shared<std::optional<deepcut::Flat>>();
+  std::vector<Contender> c =
+      deepcut_contenders(config, sym, ord, [&image](const DeepcutOptions& o) { return deepcut::flatten(image, o); });
   const std::string alone = peer::exr_memory(set.deep[which], &set.display, false);
-  openexr_row(res, config, set, "flatten", inputs, {&alone}, false, ordered, symmetric, times.ordered);
-  return times;
+  if (config.peers) {
+    auto flat = std::make_shared<OIIO::ImageBuf>();
+    const OIIO::ImageBuf& in = set.oiio[which];
+    const int nt = int(config.threads);
+    Contender o;
+    o.tool = "OpenImageIO";
+    o.run = [flat, &in, nt] {
+      flat->clear();
+      *flat = peer::checked(OIIO::ImageBufAlgo::flatten(in, {}, nt), "flatten");
+    };
+    o.result = [flat] { return peer::oiio_flat(*flat); };
+    o.note = "ImageBufAlgo::flatten";
+    o.speedup_over = 0;
+    c.push_back(o);
+    c.push_back(openexr_contender(config, {&alone}, false, std::make_shared<Flat4>()));
+  }
+  return contest(res, config, set, "flatten", inputs, c, symmetric, ordered);
 }
 
 DeepcutTimes merge_flatten_rows(Results& res, const Config& config, ImageSet& set, bool zips) {
@@ -219,37 +245,35 @@ DeepcutTimes merge_flatten_rows(Results& res, const Config& config, ImageSet& se
   const std::vector<reference::Rgba> ordered = reference::expected(set.view(), set.pixels, Policy::Ordered);
   deepcut::Images images;
   for (const deepcut::Image& i : set.images) images.push_back(std::cref(i));
-  const DeepcutTimes times = deepcut_rows(res, config, set, "merge+flatten", inputs, symmetric, ordered,
-                                          [&](const DeepcutOptions& o) { return deepcut::merge_flat(images, o); });
-  if (!config.peers) return times;
-
-  OIIO::ImageBuf flat;
-  const int nt = int(config.threads);
-  const Timing t = measure([&] {
-    flat.clear();
-    OIIO::ImageBuf merged = peer::checked(OIIO::ImageBufAlgo::deep_merge(set.oiio[0], set.oiio[1], true, {}, nt), "deep_merge");
-    for (std::size_t i = 2; i < set.oiio.size(); ++i) {
-      merged = peer::checked(OIIO::ImageBufAlgo::deep_merge(merged, set.oiio[i], true, {}, nt), "deep_merge");
+  auto sym = std::make_shared<std::optional<deepcut::Flat>>(), ord = std::make_shared<std::optional<deepcut::Flat>>();
+  std::vector<Contender> c = deepcut_contenders(
+      config, sym, ord, [&images](const DeepcutOptions& o) { return deepcut::merge_flat(images, o); });
+  if (config.peers) {
+    auto flat = std::make_shared<OIIO::ImageBuf>();
+    const std::vector<OIIO::ImageBuf>& in = set.oiio;
+    const int nt = int(config.threads);
+    Contender o;
+    o.tool = "OpenImageIO";
+    o.run = [flat, &in, nt] {
+      flat->clear();
+      OIIO::ImageBuf merged = peer::checked(OIIO::ImageBufAlgo::deep_merge(in[0], in[1], true, {}, nt), "deep_merge");
+      for (std::size_t i = 2; i < in.size(); ++i) {
+        merged = peer::checked(OIIO::ImageBufAlgo::deep_merge(merged, in[i], true, {}, nt), "deep_merge");
+      }
+      *flat = peer::checked(OIIO::ImageBufAlgo::flatten(merged, {}, nt), "flatten");
+    };
+    o.result = [flat] { return peer::oiio_flat(*flat); };
+    o.note = "deep_merge ×" + std::to_string(in.size() - 1) + " + flatten";
+    o.speedup_over = 0;
+    c.push_back(o);
+    for (const bool compressed : {false, true}) {
+      if (compressed && !zips) break;
+      std::vector<const std::string*> files;
+      for (const std::string& f : compressed ? set.zips : set.raw) files.push_back(&f);
+      c.push_back(openexr_contender(config, files, compressed, std::make_shared<Flat4>()));
     }
-    flat = peer::checked(OIIO::ImageBufAlgo::flatten(merged, {}, nt), "flatten");
-  }, config.reps, config.budget_s);
-  const Flat4 f = peer::oiio_flat(flat);
-  Row r = set_row(set, "merge+flatten", "OpenImageIO", inputs);
-  fill(r, t, reference::flat_error(f, set.pixels, symmetric), flat_bytes(f.window));
-  r.speedup = t.median_s / times.symmetric;
-  char note[200];
-  std::snprintf(note, sizeof note, "deep_merge ×%zu + flatten; speed-up over deepcut symmetric; against the "
-                "ordered oracle: max %.1e", set.oiio.size() - 1, reference::flat_error(f, set.pixels, ordered).max);
-  r.note = note;
-  res.rows.push_back(r);
-
-  for (const bool compressed : {false, true}) {
-    if (compressed && !zips) break;
-    std::vector<const std::string*> files;
-    for (const std::string& f : compressed ? set.zips : set.raw) files.push_back(&f);
-    openexr_row(res, config, set, "merge+flatten", inputs, files, compressed, ordered, symmetric, times.ordered);
   }
-  return times;
+  return contest(res, config, set, "merge+flatten", inputs, c, symmetric, ordered);
 }
 
 }  // namespace bench

@@ -47,13 +47,13 @@ struct DeepcutTimes {
 
 /// Flatten of images[which]: deepcut with either coincidence policy, OpenImageIO flatten,
 /// OpenEXR CompositeDeepScanLine of that image alone as an uncompressed in-memory file over
-/// its own data window.
+/// its own data window; timed alternately (measure_alternating).
 DeepcutTimes flatten_rows(Results& res, const Config& config, ImageSet& set, std::size_t which);
 
 /// Merge+flatten of every image: deepcut merge_flat with either policy, OpenImageIO
 /// deep_merge of each next image into the merge so far then flatten, OpenEXR
 /// CompositeDeepScanLine over the uncompressed in-memory files (and over the ZIPS ones when
-/// `zips`).
+/// `zips`); timed alternately.
 DeepcutTimes merge_flatten_rows(Results& res, const Config& config, ImageSet& set, bool zips);
 
 /// A row of `set` for `op` by `tool`, its inputs the images at `inputs` (every one if empty).

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   bench::Config config;
   config.threads = std::max(1u, std::thread::hardware_concurrency());
   std::string out = "bench/results", only, whole_process;
+  bool budget_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
       config.max_samples = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--budget") {
       config.budget_s = std::atof(value().c_str());
+      budget_given = true;
     } else if (a == "--no-peers") {
       config.peers = false;
     } else if (a == "--only") {
@@ -62,6 +64,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // A quick run gives each peer measurement half the time, so that it stays a few minutes.
+  if (config.quick && !budget_given) config.budget_s = 2;
   if (config.data_dir.empty()) {
     const char* env = std::getenv("DEEPCUT_DATA");
     config.data_dir = env && *env ? env : "../shared/data";

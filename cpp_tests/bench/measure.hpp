@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace bench {
 
@@ -36,6 +37,12 @@ struct Timing {
 /// they would not fit in `budget_s`; none when the warm-up alone exceeds it, which is then
 /// the time), and takes the median.
 Timing measure(const std::function<void()>& f, int reps, double budget_s);
+
+/// measure() for several functions compared with each other: each runs once as a warm-up
+/// (heap sampled, one at a time), then up to `reps` rounds run each once, the order rotated
+/// every round, so that a slow spell of a shared machine falls on every function alike. The
+/// rounds fit in `budget_s` per function; none when the warm-ups alone exceed it.
+std::vector<Timing> measure_alternating(const std::vector<std::function<void()>>& fs, int reps, double budget_s);
 
 /// The heap in use (glibc mallinfo2: arena bytes in use + mmapped blocks), sampled every
 /// millisecond on a separate thread while running.

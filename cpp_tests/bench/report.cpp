@@ -110,7 +110,8 @@ std::string write_results(const Results& res, const std::string& dir) {
   if (std::any_of(res.rows.begin(), res.rows.end(), [](const Row& r) { return r.group == "whole process"; })) {
     md << "\n## Whole process: the deepcut command against oiiotool\n\n"
           "Each time is a whole process, from spawn to exit: start-up, reading and decompressing the files, "
-          "compositing, compressing and writing the outputs (to a temporary folder, so to the page cache). "
+          "compositing, compressing and writing the outputs (to a temporary folder, `{out}` in the commands, so "
+          "to the page cache). "
           "`deepcut merge` reads the three files, merges them (deep result, written ZIPS with half colours), "
           "composites them to flat again from the inputs (merge_flat) and writes that (ZIP, half); oiiotool "
           "reads them, deep-merges Balls with Leaves and the result with Trunks (occlusion cull on: samples "

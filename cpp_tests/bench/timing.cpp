@@ -60,4 +60,38 @@ Timing measure(const std::function<void()>& f, int reps, double budget_s) {
   return t;
 }
 
+std::vector<Timing> measure_alternating(const std::vector<std::function<void()>>& fs, int reps, double budget_s) {
+  std::vector<Timing> t(fs.size());
+  double round = 0;
+  for (std::size_t i = 0; i < fs.size(); ++i) {
+    PeakHeap heap;
+    double cpu = 0;
+    t[i].first_s = seconds(fs[i], cpu);
+    t[i].cpu_s = cpu;
+    t[i].peak_bytes = heap.stop();
+    round += t[i].first_s;
+  }
+  const double budget = budget_s * double(fs.size());
+  if (reps > 0 && round > budget) {
+    reps = 0;
+  } else if (reps > 0 && round > 0) {
+    reps = std::max(1, std::min(reps, int((budget - round) / round)));
+  }
+  std::vector<std::vector<double>> runs(fs.size()), cpus(fs.size());
+  for (int r = 0; r < reps; ++r) {
+    for (std::size_t k = 0; k < fs.size(); ++k) {
+      const std::size_t i = (k + std::size_t(r)) % fs.size();
+      double cpu = 0;
+      runs[i].push_back(seconds(fs[i], cpu));
+      cpus[i].push_back(cpu);
+    }
+  }
+  for (std::size_t i = 0; i < fs.size(); ++i) {
+    t[i].reps = int(runs[i].size());
+    t[i].median_s = runs[i].empty() ? t[i].first_s : median(runs[i]);
+    if (!cpus[i].empty()) t[i].cpu_s = median(cpus[i]);
+  }
+  return t;
+}
+
 }  // namespace bench
