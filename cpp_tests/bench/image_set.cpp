@@ -74,12 +74,11 @@ DeepcutTimes contest(Results& res, const Config& config, const ImageSet& set, co
 }
 
 /// deepcut's two contenders: `op_of(options)` with the symmetric and the ordered policy.
-std::vector<Contender> deepcut_contenders(const Config& config, std::shared_ptr<std::optional<deepcut::Flat>> sym,
-                                          std::shared_ptr<std::optional<deepcut::Flat>> ord,
+std::vector<Contender> deepcut_contenders(const Config& config,
                                           std::function<deepcut::Flat(const DeepcutOptions&)> op_of) {
   std::vector<Contender> c;
   for (const bool is_ordered : {false, true}) {
-    auto flat = is_ordered ? ord : sym;
+    auto flat = std::make_shared<std::optional<deepcut::Flat>>();
     const DeepcutOptions o = options(config, is_ordered);
     Contender d;
     d.tool = is_ordered ? "deepcut (ordered)" : "deepcut (symmetric)";
@@ -94,9 +93,9 @@ std::vector<Contender> deepcut_contenders(const Config& config, std::shared_ptr<
   return c;
 }
 
-/// OpenEXR's CompositeDeepScanLine over `files` (borrowed), into `out`.
-Contender openexr_contender(const Config& config, std::vector<const std::string*> files, bool zips,
-                            std::shared_ptr<Flat4> out) {
+/// OpenEXR's CompositeDeepScanLine over `files` (borrowed).
+Contender openexr_contender(const Config& config, std::vector<const std::string*> files, bool zips) {
+  auto out = std::make_shared<Flat4>();
   Contender c;
   c.tool = zips ? "OpenEXR (ZIPS in memory)" : "OpenEXR";
   const int nt = int(config.threads);
@@ -215,9 +214,8 @@ DeepcutTimes flatten_rows(Results& res, const Config& config, ImageSet& set, std
   const std::vector<reference::Rgba> symmetric = reference::expected(one, set.pixels, Policy::Symmetric);
   const std::vector<reference::Rgba> ordered = reference::expected(one, set.pixels, Policy::Ordered);
   const deepcut::Image& image = set.images[which];
-  auto sym = std::make_shared<std::optional<deepcut::Flat>>(), ord = std::make_shared<std::optional<deepcut::Flat>>();
   std::vector<Contender> c =
-      deepcut_contenders(config, sym, ord, [&image](const DeepcutOptions& o) { return deepcut::flatten(image, o); });
+      deepcut_contenders(config, [&image](const DeepcutOptions& o) { return deepcut::flatten(image, o); });
   const std::string alone = peer::exr_memory(set.deep[which], &set.display, false);
   if (config.peers) {
     auto flat = std::make_shared<OIIO::ImageBuf>();
@@ -233,7 +231,7 @@ DeepcutTimes flatten_rows(Results& res, const Config& config, ImageSet& set, std
     o.note = "ImageBufAlgo::flatten";
     o.speedup_over = 0;
     c.push_back(o);
-    c.push_back(openexr_contender(config, {&alone}, false, std::make_shared<Flat4>()));
+    c.push_back(openexr_contender(config, {&alone}, false));
   }
   return contest(res, config, set, "flatten", inputs, c, symmetric, ordered);
 }
@@ -245,9 +243,8 @@ DeepcutTimes merge_flatten_rows(Results& res, const Config& config, ImageSet& se
   const std::vector<reference::Rgba> ordered = reference::expected(set.view(), set.pixels, Policy::Ordered);
   deepcut::Images images;
   for (const deepcut::Image& i : set.images) images.push_back(std::cref(i));
-  auto sym = std::make_shared<std::optional<deepcut::Flat>>(), ord = std::make_shared<std::optional<deepcut::Flat>>();
-  std::vector<Contender> c = deepcut_contenders(
-      config, sym, ord, [&images](const DeepcutOptions& o) { return deepcut::merge_flat(images, o); });
+  std::vector<Contender> c =
+      deepcut_contenders(config, [&images](const DeepcutOptions& o) { return deepcut::merge_flat(images, o); });
   if (config.peers) {
     auto flat = std::make_shared<OIIO::ImageBuf>();
     const std::vector<OIIO::ImageBuf>& in = set.oiio;
@@ -270,7 +267,7 @@ DeepcutTimes merge_flatten_rows(Results& res, const Config& config, ImageSet& se
       if (compressed && !zips) break;
       std::vector<const std::string*> files;
       for (const std::string& f : compressed ? set.zips : set.raw) files.push_back(&f);
-      c.push_back(openexr_contender(config, files, compressed, std::make_shared<Flat4>()));
+      c.push_back(openexr_contender(config, files, compressed));
     }
   }
   return contest(res, config, set, "merge+flatten", inputs, c, symmetric, ordered);
