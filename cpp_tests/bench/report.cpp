@@ -131,8 +131,9 @@ std::string write_results(const Results& res, const std::string& dir) {
   table(md, res.rows, "synthetic");
   md << "\n## Sweeps: reduction, then flatten (speed against error)\n\n"
         "Every row is scored against the oracle of the unreduced input. Reductions: reduce ms is the "
-        "reduction's own time, flatten ms deepcut's flatten of its result; cost / flatten = reduce ms / exact "
-        "flatten ms (deepcut's flatten of the unreduced input); pays back after = reduce ms / (exact flatten ms "
+        "reduction's own time, flatten ms deepcut's flatten of its result, exact flatten ms deepcut's flatten of "
+        "the unreduced input (the three timed in turns); cost / flatten = reduce ms / exact flatten ms; pays "
+        "back after = reduce ms / (exact flatten ms "
         "− flatten ms), the number of flattens of the reduced image after which the reduction has paid for "
         "itself (never: the reduced image does not flatten faster). Rows without a reduction are the tools' "
         "own flatten (and, for the LowRes files, merge+flatten) of the unreduced input.\n\n";

@@ -117,27 +117,36 @@ double sweep(Results& res, const Config& config, const std::string& scene, const
   b.note = "exact, the unreduced input";
   res.rows.push_back(b);
 
+  // The reduction, the flatten of its result and the exact flatten take turns, so that the
+  // cost and the saving of a reduction are measured against a flatten timed beside them.
   for (const Reduction& r : reductions()) {
     std::optional<deepcut::Reduced> reduced;
-    const Timing rt = measure([&] {
-      reduced.reset();
-      reduced = r.apply(image, o);
-    }, config.reps, config.budget_s);
-    const Timing ft = measure([&] {
-      flat.reset();
-      flat = deepcut::flatten(reduced->image, r.linear ? linear : o);
-    }, config.reps, config.budget_s);
+    std::optional<deepcut::Flat> exact;
+    const std::vector<Timing> t = measure_alternating(
+        {[&] {
+           reduced.reset();
+           reduced = r.apply(image, o);
+         },
+         [&] {
+           flat.reset();
+           flat = deepcut::flatten(reduced->image, r.linear ? linear : o);
+         },
+         [&] {
+           exact.reset();
+           exact = deepcut::flatten(image, o);
+         }},
+        config.reps, config.budget_s);
     const reference::Error e = reference::flat_error(from_deepcut(*flat), pixels, want);
-    Row row = sweep_row(scene, r.name, "deepcut", reduced->report.samples_in, base.median_s);
+    Row row = sweep_row(scene, r.name, "deepcut", reduced->report.samples_in, t[2].median_s);
     row.parameter = r.parameter;
     row.samples_kept = reduced->report.samples_out;
-    row.reduce_s = rt.median_s;
-    row.time_s = ft.median_s;
-    row.cpu_s = ft.cpu_s;
-    row.reps = ft.reps;
+    row.reduce_s = t[0].median_s;
+    row.time_s = t[1].median_s;
+    row.cpu_s = t[1].cpu_s;
+    row.reps = t[1].reps;
     row.max_error = e.max;
     row.rms_error = e.rms;
-    row.peak_bytes = rt.peak_bytes;
+    row.peak_bytes = t[0].peak_bytes;
     char note[128];
     std::snprintf(note, sizeof note, "reported error %.1e%s", reduced->report.max_error,
                   r.linear ? "; flattened with the linear model" : "");
