@@ -73,9 +73,12 @@ add_executable(bench_composite
   bench/memory.cpp
   bench/bandwidth.cpp
   bench/report.cpp
+  bench/image_set.cpp
   bench/lowres_cases.cpp
+  bench/sparse_cases.cpp
   bench/synthetic_cases.cpp
   bench/sweeps.cpp
+  bench/whole_process.cpp
   bench/targets.cpp)
 target_compile_features(bench_composite PRIVATE cxx_std_17)
 target_compile_options(bench_composite PRIVATE -Wall -Wextra)

@@ -3,9 +3,11 @@
 // against the long-double oracle (reference.cpp) on a fixed random subset of pixels.
 //
 //   bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR]
-//                   [--max-samples N] [--budget SECONDS] [--only lowres|synthetic|sweeps]
-//                   [--no-peers]
+//                   [--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps]
+//                   [--no-peers] [--whole-process FILE]
 //
+// --whole-process FILE: scripts/whole_process.py's timings of the deepcut command and
+// oiiotool, reported beside the in-process cases and checked against their targets.
 // Writes results.md, results.csv and results.json to --out (default bench/results) and
 // prints the markdown.
 #include "cases.hpp"
@@ -23,7 +25,8 @@
 int main(int argc, char** argv) {
   bench::Config config;
   config.threads = std::max(1u, std::thread::hardware_concurrency());
-  std::string out = "bench/results", only;
+  std::string out = "bench/results", only, whole_process;
+  bool budget_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -47,16 +50,22 @@ int main(int argc, char** argv) {
       config.max_samples = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--budget") {
       config.budget_s = std::atof(value().c_str());
+      budget_given = true;
     } else if (a == "--no-peers") {
       config.peers = false;
     } else if (a == "--only") {
       only = value();
+    } else if (a == "--whole-process") {
+      whole_process = value();
     } else {
       std::cerr << "usage: bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR] "
-                   "[--max-samples N] [--budget SECONDS] [--only lowres|synthetic|sweeps] [--no-peers]\n";
+                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps] [--no-peers] "
+                   "[--whole-process FILE]\n";
       return 2;
     }
   }
+  // A quick run gives each peer measurement half the time, so that it stays a few minutes.
+  if (config.quick && !budget_given) config.budget_s = 2;
   if (config.data_dir.empty()) {
     const char* env = std::getenv("DEEPCUT_DATA");
     config.data_dir = env && *env ? env : "../shared/data";
@@ -96,7 +105,9 @@ int main(int argc, char** argv) {
           "deepcut is then timed on the same crop.",
       "OpenImageIO deep_merge is called with its default occlusion_cull = true."};
   try {
+    if (!whole_process.empty()) bench::whole_process_rows(res, whole_process);
     if (only.empty() || only == "lowres") bench::lowres_cases(res, config);
+    if (only.empty() || only == "sparse") bench::sparse_cases(res, config);
     if (only.empty() || only == "synthetic") bench::synthetic_cases(res, config);
     if (only.empty() || only == "sweeps") bench::sweep_cases(res, config);
   } catch (const std::exception& e) {

@@ -21,6 +21,7 @@ struct Row {
   std::string op;     // "flatten", "merge+flatten", "merge (deep)", "cutout", ...
   std::string tool;   // "deepcut", "OpenImageIO", "OpenEXR"
   std::string note;
+  std::string command;  // whole-process rows: the command line
   bool run = true;
   uint64_t samples = 0;      // input samples processed by one timed run
   double time_s = NAN;       // median wall time
@@ -34,7 +35,7 @@ struct Row {
   double parameter = NAN;
   uint64_t samples_kept = 0;
   double reduce_s = NAN;
-  double baseline_s = NAN;  // sweeps: the flatten without the reduction
+  double baseline_s = NAN;  // sweeps: deepcut's exact flatten of the unreduced input
 };
 
 struct Target {
