@@ -52,6 +52,8 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             run = px + 1;
             let pixel = &mut out[px * nch..run * nch];
             let done = match n {
+                Some(1) if plan.lanes == 1 => self.one::<1>(s, pixel),
+                Some(1) => self.one::<4>(s, pixel),
                 Some(n) if n <= PLAIN_MAX && s.scan.merge(self.sweep) => {
                     if plan.lanes == 1 {
                         self.over::<1>(s, pixel)
@@ -81,6 +83,35 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             }
         }
         empty(&mut out[run * nch..], nch);
+    }
+
+    /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
+    /// set-up. In front of it the transmittance is 1, which leaves every product and sum
+    /// exact: the result is the sample's own values (a holdout's: nothing).
+    fn one<const L: usize>(&self, s: &Scratch<'a>, pixel: &mut [f32]) -> bool {
+        let (input, range) = &s.scan.active[0];
+        let (src, i) = (&self.sweep.sources()[*input as usize], range.start);
+        let plan = &self.sweep.plan;
+        let ncol = plan.colour_names.len();
+        if src.holdout {
+            empty(pixel, ncol + L + 1);
+            return true;
+        }
+        for (out, c) in pixel.iter_mut().zip(&src.colours) {
+            *out = c.map_or(0.0, |c| (0.0 + f64::from(c[i])) as f32);
+        }
+        let mut a0 = 0.0;
+        for l in 0..L {
+            let a = 0.0 + src.lanes[l].at(i);
+            pixel[ncol + l] = a as f32;
+            if l == 0 {
+                a0 = a;
+            }
+        }
+        let mut depth = Depth::new(self.mode);
+        depth.add(src.z[i], src.zback_at(i), a0, a0);
+        pixel[ncol + L] = depth.value();
+        true
     }
 
     /// Front-to-back over of the gathered samples with `L` alpha lanes, written to `pixel`;
