@@ -105,11 +105,12 @@ impl Media {
             }
         }
         if element {
-            for (ch, &e) in emitted.iter().enumerate() {
-                if density[lanes_of[ch]] == f64::INFINITY {
-                    self.opaque_colour[ch].add(sign * e);
+            let sums = self.emission.iter_mut().zip(self.opaque_colour.iter_mut());
+            for ((&e, &l), (emission, opaque)) in emitted.iter().zip(lanes_of).zip(sums) {
+                if density[l] == f64::INFINITY {
+                    opaque.add(sign * e);
                 } else {
-                    self.emission[ch].add(sign * e);
+                    emission.add(sign * e);
                 }
             }
         }

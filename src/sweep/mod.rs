@@ -155,7 +155,8 @@ pub(crate) struct Scratch {
     open: Vec<usize>,
     /// Position in `open` of each key (for O(1) removal).
     slot: Vec<usize>,
-    /// Open volumes that are elements.
+    /// Open volumes, and those of them that are elements.
+    open_count: usize,
     open_elements: usize,
     /// Running sums of the open exponential volumes.
     media: Media,
@@ -348,9 +349,12 @@ impl<'a> Sweep<'a> {
     fn walk(&self, scratch: &mut Scratch, mut event: impl FnMut(&mut Scratch, Event)) {
         let n = scratch.keys.len();
         scratch.open.clear();
+        scratch.open_count = 0;
         scratch.open_elements = 0;
-        scratch.slot.clear();
-        scratch.slot.resize(n, usize::MAX);
+        if self.open_lists() {
+            scratch.slot.clear();
+            scratch.slot.resize(n, usize::MAX);
+        }
         let exponential = self.model == Model::Exponential && self.media_spans;
         if exponential {
             scratch
@@ -371,7 +375,7 @@ impl<'a> Sweep<'a> {
             } else {
                 next_end
             };
-            if !scratch.open.is_empty() && next > at {
+            if scratch.open_count > 0 && next > at {
                 // Exponential spans are evaluated from the running sums; linear spans need
                 // every open piece.
                 scratch.members.clear();
@@ -508,8 +512,11 @@ impl<'a> Sweep<'a> {
     }
 
     fn open(&self, s: &mut Scratch, k: usize, exponential: bool) {
-        s.slot[k] = s.open.len();
-        s.open.push(k);
+        if self.open_lists() {
+            s.slot[k] = s.open.len();
+            s.open.push(k);
+        }
+        s.open_count += 1;
         s.open_elements += usize::from(self.is_element(&s.keys[k]));
         if exponential {
             self.update_media(s, k, 1.0);
@@ -517,19 +524,26 @@ impl<'a> Sweep<'a> {
     }
 
     fn close(&self, s: &mut Scratch, k: usize, exponential: bool) {
-        let p = s.slot[k];
-        if p == usize::MAX {
-            return;
+        if self.open_lists() {
+            let p = s.slot[k];
+            s.open.swap_remove(p);
+            if let Some(&moved) = s.open.get(p) {
+                s.slot[moved] = p;
+            }
+            s.slot[k] = usize::MAX;
         }
-        s.open.swap_remove(p);
-        if let Some(&moved) = s.open.get(p) {
-            s.slot[moved] = p;
-        }
-        s.slot[k] = usize::MAX;
+        s.open_count -= 1;
         s.open_elements -= usize::from(self.is_element(&s.keys[k]));
         if exponential {
             self.update_media(s, k, -1.0);
         }
+    }
+
+    /// True when the walk keeps the list of open volumes: linear spans need their pieces and
+    /// exponential spans their ids; otherwise the running sums and counts are all it needs.
+    #[inline]
+    fn open_lists(&self) -> bool {
+        self.model != Model::Exponential || !self.media_spans || !self.plan.id_names.is_empty()
     }
 
     /// Adds or removes volume `k` in the running sums. Its terms (a logarithm per lane and
