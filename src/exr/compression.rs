@@ -1,7 +1,8 @@
-//! The three deep compressions (NONE, RLE, ZIPS) and the byte transform RLE and ZIPS share
-//! (predictor + interleave), as OpenEXR applies them to count tables and sample data alike.
+//! The three deep compressions (NONE, RLE, ZIPS), as OpenEXR applies them to count tables and
+//! sample data alike: packing and unpacking one block, the RLE codec.
 
 use super::bytes::format_error;
+use super::transform::{predict_and_interleave, split_and_difference};
 use crate::error::{Error, Result};
 
 /// How a deep part's blocks are compressed; deep data allows only these three.
@@ -67,8 +68,7 @@ pub(crate) fn unpack(
         out.copy_from_slice(packed);
         return Ok(());
     }
-    scratch.clear();
-    scratch.resize(out.len(), 0);
+    let t = room(scratch, out.len());
     match compression {
         Compression::None => {
             return Err(format_error(format!(
@@ -77,24 +77,24 @@ pub(crate) fn unpack(
                 out.len()
             )))
         }
-        Compression::Rle => rle_decode(packed, scratch, what)?,
+        Compression::Rle => rle_decode(packed, t, what)?,
         Compression::Zips => {
             let n = miniz_oxide::inflate::decompress_slice_iter_to_slice(
-                scratch,
+                t,
                 std::iter::once(packed),
                 true,
                 false,
             )
             .map_err(|e| format_error(format!("zlib data of {what} is corrupt ({e:?})")))?;
-            if n != out.len() {
+            if n != t.len() {
                 return Err(format_error(format!(
                     "zlib data of {what} inflates to {n} bytes, expected {}",
-                    out.len()
+                    t.len()
                 )));
             }
         }
     }
-    predict_and_interleave(scratch, out);
+    predict_and_interleave(t, out);
     Ok(())
 }
 
@@ -103,17 +103,14 @@ pub(crate) fn unpack(
 pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scratch: &mut Vec<u8>) {
     out.clear();
     if compression != Compression::None && !raw.is_empty() {
-        scratch.clear();
-        scratch.resize(raw.len(), 0);
-        split_and_difference(raw, scratch);
+        let t = room(scratch, raw.len());
+        split_and_difference(raw, t);
         match compression {
-            Compression::Rle => rle_encode(scratch, out),
-            Compression::Zips => {
-                *out = miniz_oxide::deflate::compress_to_vec_zlib(scratch, ZIP_LEVEL);
-            }
+            Compression::Rle => rle_encode(t, out),
+            Compression::Zips => *out = miniz_oxide::deflate::compress_to_vec_zlib(t, ZIP_LEVEL),
             Compression::None => {}
         }
-        if out.len() < raw.len() {
+        if !out.is_empty() && out.len() < raw.len() {
             return;
         }
         out.clear();
@@ -124,38 +121,13 @@ pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scra
 /// zlib level for ZIPS: OpenEXR's default (`zipCompressionLevel` 4).
 const ZIP_LEVEL: u8 = 4;
 
-/// Decoder side of the transform: `t[i] = t[i-1] + t[i] - 128`, then the first half of the
-/// buffer goes to the even bytes of `out`, the second half to the odd ones.
-fn predict_and_interleave(t: &mut [u8], out: &mut [u8]) {
-    for i in 1..t.len() {
-        t[i] = t[i - 1].wrapping_add(t[i]).wrapping_sub(128);
+/// The first `n` bytes of `v`, grown when shorter (never shrunk, so not zeroed again on every
+/// block); the caller overwrites them.
+fn room(v: &mut Vec<u8>, n: usize) -> &mut [u8] {
+    if v.len() < n {
+        v.resize(n, 0);
     }
-    let (first, second) = t.split_at(t.len().div_ceil(2));
-    for (pair, (&a, b)) in out
-        .chunks_mut(2)
-        .zip(first.iter().zip(second.iter().chain([&0])))
-    {
-        pair[0] = a;
-        if let Some(o) = pair.get_mut(1) {
-            *o = *b;
-        }
-    }
-}
-
-/// Encoder side: even bytes to the first half, odd bytes to the second, then
-/// `t[i] = t[i] - t[i-1] + 128`.
-fn split_and_difference(raw: &[u8], t: &mut [u8]) {
-    let half = raw.len().div_ceil(2);
-    let (first, second) = t.split_at_mut(half);
-    for (i, pair) in raw.chunks(2).enumerate() {
-        first[i] = pair[0];
-        if let Some(&b) = pair.get(1) {
-            second[i] = b;
-        }
-    }
-    for i in (1..t.len()).rev() {
-        t[i] = t[i].wrapping_sub(t[i - 1]).wrapping_add(128);
-    }
+    &mut v[..n]
 }
 
 /// OpenEXR RLE: a signed count byte; `-n` is followed by `n` literal bytes, `n >= 0` by one
@@ -259,18 +231,6 @@ mod tests {
                 round_trip(c, raw);
             }
         }
-    }
-
-    #[test]
-    fn transform_matches_openexr_on_a_known_block() {
-        // Bytes 0..6: split gives [0,2,4,1,3,5]; differences give [0,130,130,125,130,130].
-        let raw = [0u8, 1, 2, 3, 4, 5];
-        let mut t = [0u8; 6];
-        split_and_difference(&raw, &mut t);
-        assert_eq!(t, [0, 130, 130, 125, 130, 130]);
-        let mut out = [0u8; 6];
-        predict_and_interleave(&mut t, &mut out);
-        assert_eq!(out, raw);
     }
 
     #[test]

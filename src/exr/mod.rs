@@ -11,6 +11,7 @@ mod compression;
 mod flat;
 mod header;
 mod read;
+mod transform;
 mod write;
 
 pub use compression::Compression;
