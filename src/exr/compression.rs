@@ -1,8 +1,10 @@
 //! The three deep compressions (NONE, RLE, ZIPS), as OpenEXR applies them to count tables and
-//! sample data alike: packing and unpacking one block, the RLE codec.
+//! sample data alike: packing and unpacking one block, the RLE codec. Flat ZIP blocks pack as
+//! ZIPS blocks do (only the number of scanlines per block differs).
 
 use super::bytes::format_error;
 use super::transform::{predict_and_interleave, split_and_difference};
+use super::zlib;
 use crate::error::{Error, Result};
 
 /// How a deep part's blocks are compressed; deep data allows only these three.
@@ -78,21 +80,7 @@ pub(crate) fn unpack(
             )))
         }
         Compression::Rle => rle_decode(packed, t, what)?,
-        Compression::Zips => {
-            let n = miniz_oxide::inflate::decompress_slice_iter_to_slice(
-                t,
-                std::iter::once(packed),
-                true,
-                false,
-            )
-            .map_err(|e| format_error(format!("zlib data of {what} is corrupt ({e:?})")))?;
-            if n != t.len() {
-                return Err(format_error(format!(
-                    "zlib data of {what} inflates to {n} bytes, expected {}",
-                    t.len()
-                )));
-            }
-        }
+        Compression::Zips => zlib::inflate(packed, t, what)?,
     }
     predict_and_interleave(t, out);
     Ok(())
@@ -107,7 +95,7 @@ pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scra
         split_and_difference(raw, t);
         match compression {
             Compression::Rle => rle_encode(t, out),
-            Compression::Zips => *out = miniz_oxide::deflate::compress_to_vec_zlib(t, ZIP_LEVEL),
+            Compression::Zips => zlib::deflate(t, out),
             Compression::None => {}
         }
         if !out.is_empty() && out.len() < raw.len() {
@@ -117,9 +105,6 @@ pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scra
     }
     out.extend_from_slice(raw);
 }
-
-/// zlib level for ZIPS: OpenEXR's default (`zipCompressionLevel` 4).
-const ZIP_LEVEL: u8 = 4;
 
 /// The first `n` bytes of `v`, grown when shorter (never shrunk, so not zeroed again on every
 /// block); the caller overwrites them.

@@ -13,6 +13,7 @@ mod header;
 mod read;
 mod transform;
 mod write;
+mod zlib;
 
 pub use compression::Compression;
 pub use flat::{write_flat, write_flat_to_vec, FlatType};
