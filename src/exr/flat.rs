@@ -1,11 +1,14 @@
-//! Flat EXR output of flattened results through the exr crate's ordinary writer.
+//! Flat EXR output of flattened results: a single-part scanline file, ZIP blocks of 16
+//! scanlines encoded in parallel, channels in name byte order, every channel HALF or FLOAT,
+//! display window = data window. No channel claims pLinear (a hint for B44 only).
 
+use super::bytes::{put_i32, put_u64};
+use super::compression::{pack, Compression};
+use super::header::{write_flat_header, ChannelInfo, LineOrder, PartHeader, Storage};
+use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
-use ::exr::prelude::{
-    AnyChannel, AnyChannels, Compression, Encoding, FlatSamples, Image, Layer, LayerAttributes,
-    LineOrder, Vec2, WritableImage,
-};
+use half::slice::HalfFloatSliceExt;
 use std::path::Path;
 
 /// The storage type of every channel of a flat file.
@@ -18,57 +21,219 @@ pub enum FlatType {
     Float,
 }
 
-/// Writes `image` to `path` as a flat scanline EXR (ZIP compression).
+/// Scanlines per ZIP block (OpenEXR's ZIP_COMPRESSION).
+const LINES_PER_BLOCK: usize = 16;
+
+/// Writes `image` to `path` as a flat scanline EXR (ZIP compression), encoding on every core.
 pub fn write_flat(path: impl AsRef<Path>, image: &FlatImage, ty: FlatType) -> Result<()> {
+    write_flat_threads(path, image, ty, 0)
+}
+
+/// The bytes of `image` as a flat scanline EXR (ZIP compression), encoded on every core.
+pub fn write_flat_to_vec(image: &FlatImage, ty: FlatType) -> Result<Vec<u8>> {
+    write_flat_to_vec_threads(image, ty, 0)
+}
+
+/// [`write_flat`] on `threads` workers (0: every core); the bytes do not depend on it.
+pub fn write_flat_threads(
+    path: impl AsRef<Path>,
+    image: &FlatImage,
+    ty: FlatType,
+    threads: usize,
+) -> Result<()> {
     let path = path.as_ref();
-    let bytes = write_flat_to_vec(image, ty)?;
+    let bytes = write_flat_to_vec_threads(image, ty, threads)?;
     std::fs::write(path, bytes)
         .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))
 }
 
-/// The bytes of `image` as a flat scanline EXR (ZIP compression).
-pub fn write_flat_to_vec(image: &FlatImage, ty: FlatType) -> Result<Vec<u8>> {
+/// [`write_flat_to_vec`] on `threads` workers (0: every core); the bytes do not depend on it.
+pub fn write_flat_to_vec_threads(
+    image: &FlatImage,
+    ty: FlatType,
+    threads: usize,
+) -> Result<Vec<u8>> {
     let w = image.window();
-    if w.is_empty() || image.channel_names().is_empty() {
+    let names = image.channel_names();
+    if w.is_empty() || names.is_empty() {
         return Err(Error::invalid_argument(
             "a flat EXR needs a non-empty window and at least one channel",
         ));
     }
-    let n = image.channel_names().len();
-    let data = image.data();
-    let channels = image
-        .channel_names()
-        .iter()
-        .enumerate()
-        .map(|(c, name)| {
-            let values = data.iter().skip(c).step_by(n).copied();
-            let samples = match ty {
-                FlatType::Half => FlatSamples::F16(values.map(half::f16::from_f32).collect()),
-                FlatType::Float => FlatSamples::F32(values.collect()),
-            };
-            AnyChannel::new(name.as_str(), samples)
-        })
-        .collect();
-    let attributes = LayerAttributes {
-        layer_position: Vec2(w.x_min, w.y_min),
-        ..LayerAttributes::default()
+    // Indices of the image's channels in the file's order.
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    order.sort_by(|&a, &b| names[a].as_bytes().cmp(names[b].as_bytes()));
+    if let Some(p) = order.windows(2).find(|p| names[p[0]] == names[p[1]]) {
+        return Err(Error::invalid_argument(format!(
+            "channel {} appears twice",
+            names[p[0]]
+        )));
+    }
+    let sample_type = match ty {
+        FlatType::Half => SampleType::Half,
+        FlatType::Float => SampleType::Float,
     };
-    let encoding = Encoding {
-        compression: Compression::ZIP16,
-        blocks: ::exr::image::Blocks::ScanLines,
-        line_order: LineOrder::Increasing,
+    let header = PartHeader {
+        name: None,
+        storage: Storage::Flat,
+        compression: Compression::Zips,
+        line_order: LineOrder::IncreasingY,
+        data_window: w,
+        display_window: w,
+        pixel_aspect_ratio: 1.0,
+        screen_window_center: [0.0, 0.0],
+        screen_window_width: 1.0,
+        deep_image_state: None,
+        volume_model: None,
+        channels: order
+            .iter()
+            .map(|&c| ChannelInfo {
+                name: names[c].clone(),
+                sample_type,
+            })
+            .collect(),
+        chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
     };
-    let layer = Layer::new(
-        (w.width(), w.height()),
-        attributes,
-        encoding,
-        AnyChannels::sort(channels),
-    );
-    let mut out = std::io::Cursor::new(Vec::new());
-    Image::from_layer(layer)
-        .write()
-        .non_parallel()
-        .to_buffered(&mut out)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("cannot write the flat EXR: {e}")))?;
-    Ok(out.into_inner())
+    let head = write_flat_header(&header)?;
+    let width = w.width();
+    let value_bytes = match ty {
+        FlatType::Half => 2,
+        FlatType::Float => 4,
+    };
+    let block_bytes = (LINES_PER_BLOCK * width)
+        .checked_mul(value_bytes * names.len())
+        .filter(|&b| b <= i32::MAX as usize)
+        .ok_or_else(|| {
+            Error::unsupported("the image is too wide for an OpenEXR block of 16 scanlines")
+        })?;
+    let blocks: Vec<usize> = (0..header.chunk_count).collect();
+    let chunks = crate::parallel::try_map(
+        threads,
+        blocks,
+        || Block::with_capacity(width, block_bytes),
+        |b, block| {
+            let rows = block * LINES_PER_BLOCK..((block + 1) * LINES_PER_BLOCK).min(w.height());
+            let y = w.y_min + rows.start as i32;
+            Ok::<_, Error>(b.encode(image, &order, ty, rows, y))
+        },
+    )?;
+    let table_len = chunks.len() * 8;
+    let body: usize = chunks.iter().map(Vec::len).sum();
+    let mut out = Vec::new();
+    out.try_reserve_exact(head.len() + table_len + body)
+        .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
+    out.extend_from_slice(&head);
+    let mut at = (head.len() + table_len) as u64;
+    for c in &chunks {
+        put_u64(&mut out, at);
+        at += c.len() as u64;
+    }
+    for c in &chunks {
+        out.extend_from_slice(c);
+    }
+    Ok(out)
+}
+
+/// One worker's buffers for encoding blocks.
+struct Block {
+    raw: Vec<u8>,
+    packed: Vec<u8>,
+    scratch: Vec<u8>,
+    line: Vec<f32>,
+    halves: Vec<half::f16>,
+}
+
+impl Block {
+    fn with_capacity(width: usize, bytes: usize) -> Self {
+        Block {
+            raw: Vec::with_capacity(bytes),
+            packed: Vec::new(),
+            scratch: Vec::new(),
+            line: vec![0.0; width],
+            halves: vec![half::f16::ZERO; width],
+        }
+    }
+
+    /// The chunk of scanlines `rows` (from the window's top), first line `y`: y, packed size,
+    /// then per scanline every channel's values in file order, ZIP-packed.
+    fn encode(
+        &mut self,
+        image: &FlatImage,
+        order: &[usize],
+        ty: FlatType,
+        rows: std::ops::Range<usize>,
+        y: i32,
+    ) -> Vec<u8> {
+        let n = image.channel_names().len();
+        let row_len = self.line.len() * n;
+        self.raw.clear();
+        for row in rows {
+            let values = &image.data()[row * row_len..(row + 1) * row_len];
+            for &c in order {
+                for (v, px) in self.line.iter_mut().zip(values.chunks_exact(n)) {
+                    *v = px[c];
+                }
+                match ty {
+                    FlatType::Half => {
+                        self.halves.convert_from_f32_slice(&self.line);
+                        for h in &self.halves {
+                            self.raw.extend_from_slice(&h.to_bits().to_le_bytes());
+                        }
+                    }
+                    FlatType::Float => {
+                        for v in &self.line {
+                            self.raw.extend_from_slice(&v.to_le_bytes());
+                        }
+                    }
+                }
+            }
+        }
+        pack(
+            Compression::Zips,
+            &self.raw,
+            &mut self.packed,
+            &mut self.scratch,
+        );
+        let mut chunk = Vec::with_capacity(8 + self.packed.len());
+        put_i32(&mut chunk, y);
+        put_i32(&mut chunk, self.packed.len() as i32);
+        chunk.extend_from_slice(&self.packed);
+        chunk
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::uniform;
+    use crate::window::Window;
+
+    fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
+        let mut rng = uniform(seed);
+        let n = window.width() * window.height() * names.len();
+        let data = (0..n).map(|_| rng() * 4.0 - 1.0).collect();
+        FlatImage::from_parts(window, names.iter().map(|s| s.to_string()).collect(), data)
+    }
+
+    #[test]
+    fn bytes_do_not_depend_on_the_thread_count() {
+        let img = image(Window::new(-3, 5, 60, 74), &["R", "G", "B", "A", "Z"], 3);
+        for ty in [FlatType::Half, FlatType::Float] {
+            let one = write_flat_to_vec_threads(&img, ty, 1).unwrap();
+            for threads in [2, 3, 0] {
+                assert_eq!(write_flat_to_vec_threads(&img, ty, threads).unwrap(), one);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_images_are_refused() {
+        let empty = FlatImage::from_parts(Window::new(0, 0, 1, 1), vec![], vec![]);
+        assert!(write_flat_to_vec(&empty, FlatType::Half).is_err());
+        let twice = image(Window::new(0, 0, 1, 1), &["A", "A"], 1);
+        assert!(write_flat_to_vec(&twice, FlatType::Half)
+            .unwrap_err()
+            .message()
+            .contains("twice"));
+    }
 }

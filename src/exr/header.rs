@@ -459,14 +459,11 @@ fn window_bytes(w: &Window) -> Vec<u8> {
     v
 }
 
-/// The bytes of a single-part deep scanline file up to the offset table: magic, version
-/// word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
-pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
-    let chunk_count = i32::try_from(h.chunk_count)
-        .map_err(|_| Error::invalid_argument("too many scanlines for an OpenEXR file"))?;
-    let mut long = false;
+/// The channel list attribute of `channels` (in the order given, which must be name byte
+/// order). Refuses names OpenEXR cannot store.
+fn channel_list(channels: &[ChannelInfo]) -> Result<Vec<u8>> {
     let mut chlist = Vec::new();
-    for ch in &h.channels {
+    for ch in channels {
         let n = ch.name.len();
         if n == 0 || n > 255 || ch.name.as_bytes().contains(&0) {
             return Err(Error::invalid_argument(format!(
@@ -474,7 +471,6 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
                 ch.name
             )));
         }
-        long |= n > 31;
         chlist.extend_from_slice(ch.name.as_bytes());
         chlist.push(0);
         put_i32(
@@ -485,13 +481,23 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
                 SampleType::Float => 2,
             },
         );
+        // pLinear 0 and three reserved bytes, then x and y sampling 1.
         chlist.extend_from_slice(&[0, 0, 0, 0]);
         put_i32(&mut chlist, 1);
         put_i32(&mut chlist, 1);
     }
     chlist.push(0);
-    let int = |v: i32| v.to_le_bytes().to_vec();
-    let float = |v: f32| v.to_le_bytes().to_vec();
+    Ok(chlist)
+}
+
+/// An attribute as it is written: name, type and value bytes.
+type Attribute = (&'static str, &'static str, Vec<u8>);
+
+/// The attributes every scanline part carries, deep or flat: channels, chunkCount,
+/// compression, both windows, lineOrder, the screen attributes and type.
+fn common_attributes(h: &PartHeader, compression_id: u8, kind: &str) -> Result<Vec<Attribute>> {
+    let chunk_count = i32::try_from(h.chunk_count)
+        .map_err(|_| Error::invalid_argument("too many chunks for an OpenEXR file"))?;
     let mut center = Vec::new();
     put_f32(&mut center, h.screen_window_center[0]);
     put_f32(&mut center, h.screen_window_center[1]);
@@ -500,19 +506,42 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
         LineOrder::DecreasingY => 1,
         LineOrder::RandomY => 2,
     };
-    let mut attrs: Vec<(&str, &str, Vec<u8>)> = vec![
-        ("channels", "chlist", chlist),
-        ("chunkCount", "int", int(chunk_count)),
-        ("compression", "compression", vec![h.compression.id()]),
+    let float = |v: f32| v.to_le_bytes().to_vec();
+    Ok(vec![
+        ("channels", "chlist", channel_list(&h.channels)?),
+        ("chunkCount", "int", chunk_count.to_le_bytes().to_vec()),
+        ("compression", "compression", vec![compression_id]),
         ("dataWindow", "box2i", window_bytes(&h.data_window)),
         ("displayWindow", "box2i", window_bytes(&h.display_window)),
         ("lineOrder", "lineOrder", vec![line_order]),
         ("pixelAspectRatio", "float", float(h.pixel_aspect_ratio)),
         ("screenWindowCenter", "v2f", center),
         ("screenWindowWidth", "float", float(h.screen_window_width)),
-        ("type", "string", b"deepscanline".to_vec()),
-        ("version", "int", int(1)),
-    ];
+        ("type", "string", kind.as_bytes().to_vec()),
+    ])
+}
+
+/// Magic, version word (2 with `flags`, plus 0x400 when a channel or part name is longer than
+/// 31 bytes), the attributes in name order and the terminating 0.
+fn single_part_bytes(h: &PartHeader, flags: u32, mut attrs: Vec<Attribute>) -> Vec<u8> {
+    let long = h.channels.iter().any(|c| c.name.len() > 31)
+        || h.name.as_ref().is_some_and(|n| n.len() > 31);
+    attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+    let mut out = MAGIC.to_vec();
+    let flags = 2 | flags | if long { FLAG_LONG_NAMES } else { 0 };
+    out.extend_from_slice(&flags.to_le_bytes());
+    for (name, ty, value) in &attrs {
+        put_attr(&mut out, name, ty, value);
+    }
+    out.push(0);
+    out
+}
+
+/// The bytes of a single-part deep scanline file up to the offset table: magic, version
+/// word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
+pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
+    let mut attrs = common_attributes(h, h.compression.id(), "deepscanline")?;
+    attrs.push(("version", "int", 1i32.to_le_bytes().to_vec()));
     if let Some(s) = h.deep_image_state {
         let v = match s {
             DeepImageState::Messy => 0,
@@ -526,18 +555,19 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
         attrs.push(("deepcutVolumeModel", "string", m.name().as_bytes().to_vec()));
     }
     if let Some(n) = &h.name {
-        long |= n.len() > 31;
         attrs.push(("name", "string", n.as_bytes().to_vec()));
     }
-    attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
-    let mut out = MAGIC.to_vec();
-    let flags = 2 | FLAG_DEEP | if long { FLAG_LONG_NAMES } else { 0 };
-    out.extend_from_slice(&flags.to_le_bytes());
-    for (name, ty, value) in &attrs {
-        put_attr(&mut out, name, ty, value);
-    }
-    out.push(0);
-    Ok(out)
+    Ok(single_part_bytes(h, FLAG_DEEP, attrs))
+}
+
+/// OpenEXR's id of ZIP compression (zlib, 16 scanlines per block), which flat files use.
+const ZIP_ID: u8 = 3;
+
+/// The bytes of a single-part flat scanline file up to the offset table, ZIP-compressed, with
+/// the attributes of `h` that flat files have (no deep state, volume model, name or version).
+pub(crate) fn write_flat_header(h: &PartHeader) -> Result<Vec<u8>> {
+    let attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
+    Ok(single_part_bytes(h, 0, attrs))
 }
 
 #[cfg(test)]

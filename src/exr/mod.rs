@@ -1,5 +1,5 @@
 //! Deep OpenEXR files: reading deep scanline and deep tiled parts (single or multipart; NONE,
-//! RLE, ZIPS; HALF, FLOAT, UINT), writing deep scanline files, and flat output via `exr`.
+//! RLE, ZIPS; HALF, FLOAT, UINT), writing deep scanline files and flat (ZIP) scanline files.
 //!
 //! Hostile files give errors, never panics: every size is checked against the file length,
 //! what the compression can unpack, and [`crate::memory_limit`]. Deep tiled parts are read at
@@ -16,7 +16,9 @@ mod write;
 mod zlib;
 
 pub use compression::Compression;
-pub use flat::{write_flat, write_flat_to_vec, FlatType};
+pub use flat::{
+    write_flat, write_flat_threads, write_flat_to_vec, write_flat_to_vec_threads, FlatType,
+};
 pub use header::{
     ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage, TileDescription,
 };
