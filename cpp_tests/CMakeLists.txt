@@ -38,6 +38,7 @@ add_executable(deepcut_cpp_tests
   conformance_test.cpp
   conformance_peers_test.cpp
   exr_crosscheck_test.cpp
+  flat_write_test.cpp
   reduce_test.cpp
   procedural_scene.cpp
   procedural_render_test.cpp
