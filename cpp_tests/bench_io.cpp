@@ -1,21 +1,31 @@
-// Deep EXR I/O speed, OpenEXR 3.1 against deepcut, in one process with the same thread count:
-//   read:  Imf::DeepScanLineInputFile into a DeepFrameBuffer  vs  deepcut_read_exr
-//   write: Imf::DeepScanLineOutputFile (ZIPS)                 vs  deepcut_write_exr (ZIPS)
-// Median of N repetitions (default 5); MB/s of the file's size (1 MB = 1e6 bytes) and
-// millions of samples per second. Prints a markdown table.
+// EXR I/O speed, OpenEXR 3.1 against deepcut, in one process with the same thread count:
+//   read:       Imf::DeepScanLineInputFile into a DeepFrameBuffer  vs  deepcut_read_exr
+//   write ZIPS: Imf::DeepScanLineOutputFile (ZIPS)                 vs  deepcut_write_exr (ZIPS)
+//   write flat: Imf::OutputFile (ZIP, HALF channels)               vs  deepcut_write_flat_exr
+//               (half) of deepcut's flatten of the file. OpenEXR's writer takes the values
+//               already converted to half (it cannot convert on output), untimed; deepcut's
+//               converts its floats inside the timing.
+// The two libraries alternate within each repetition (who goes first alternates too); median
+// of N repetitions (default 5); MB/s of the file's size (1 MB = 1e6 bytes) and millions of
+// samples per second (deep samples; pixels for flat writes). Prints a markdown table.
 //
 //   bench_io [--threads N] [--reps N] [--tmp DIR] file.exr...
 //
 // Threads: OpenEXR's global pool (Imf::setGlobalThreadCount(N)) and deepcut_write_exr's
-// `threads` argument are both N. deepcut_read_exr has no thread argument: it decodes on every
-// core, so N should be the core count for a fair read comparison (the default).
+// `threads` argument are both N. deepcut_read_exr and deepcut_write_flat_exr have no thread
+// argument: they work on every core, so N should be the core count for a fair comparison
+// (the default).
 #include <deepcut.hpp>
+
+#include <Imath/half.h>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfDeepFrameBuffer.h>
 #include <OpenEXR/ImfDeepScanLineInputFile.h>
 #include <OpenEXR/ImfDeepScanLineOutputFile.h>
+#include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfThreading.h>
 
@@ -32,6 +42,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -120,15 +131,72 @@ deepcut::Image read_deepcut(const std::string& path) {
   return deepcut::Image(out);
 }
 
-double median_seconds(int reps, const std::function<void()>& f) {
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+// A flat image as interleaved halves (deepcut's channel order), the input of OpenEXR's writer.
+struct FlatData {
+  DeepcutWindow window{};
+  std::vector<std::string> names;
+  std::vector<half> values;
+};
+
+FlatData flat_data(const deepcut::Flat& flat) {
+  FlatData d;
+  d.window = flat.window();
+  d.names = flat.channel_names();
+  const std::size_t n = d.names.size();
+  d.values.assign(deepcut::pixel_count(d.window) * n, half(0.0f));
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::vector<float> v = flat.read(d.names[c]);
+    for (std::size_t p = 0; p < v.size(); ++p) d.values[p * n + c] = half(v[p]);
   }
+  return d;
+}
+
+// OpenEXR's flat writer with deepcut's choices: ZIP, HALF channels, display window = data window.
+void write_openexr_flat(const FlatData& d, const std::string& path) {
+  const Imath::Box2i dw(Imath::V2i(d.window.x_min, d.window.y_min), Imath::V2i(d.window.x_max, d.window.y_max));
+  Imf::Header h(dw, dw);
+  h.compression() = Imf::ZIP_COMPRESSION;
+  const std::size_t n = d.names.size();
+  const std::size_t width = std::size_t(dw.max.x - dw.min.x + 1);
+  const std::ptrdiff_t origin = std::ptrdiff_t(dw.min.x) + std::ptrdiff_t(dw.min.y) * std::ptrdiff_t(width);
+  Imf::FrameBuffer fb;
+  for (std::size_t c = 0; c < n; ++c) {
+    h.channels().insert(d.names[c], Imf::Channel(Imf::HALF));
+    char* base = reinterpret_cast<char*>(const_cast<half*>(d.values.data() + c)) -
+                 origin * std::ptrdiff_t(n * sizeof(half));
+    fb.insert(d.names[c], Imf::Slice(Imf::HALF, base, n * sizeof(half), n * sizeof(half) * width));
+  }
+  Imf::OutputFile file(path.c_str(), h);
+  file.setFrameBuffer(fb);
+  file.writePixels(dw.max.y - dw.min.y + 1);
+}
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_of(const std::function<void()>& f) {
+  const auto start = Clock::now();
+  f();
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double median(std::vector<double> t) {
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
+}
+
+// Medians of `exr` and `dc`, run alternately so that load from elsewhere hits both alike.
+std::pair<double, double> alternating(int reps, const std::function<void()>& exr, const std::function<void()>& dc) {
+  std::vector<double> te, td;
+  for (int i = 0; i < reps; ++i) {
+    if (i % 2 == 0) {
+      te.push_back(seconds_of(exr));
+      td.push_back(seconds_of(dc));
+    } else {
+      td.push_back(seconds_of(dc));
+      te.push_back(seconds_of(exr));
+    }
+  }
+  return {median(te), median(td)};
 }
 
 struct Row {
@@ -184,18 +252,27 @@ int main(int argc, char** argv) {
       ExrDeep exr = read_openexr(path);
       deepcut::Image image = read_deepcut(path);
       if (image.total_samples() != exr.total) throw std::runtime_error(name + ": sample totals differ");
-      const double exr_read = median_seconds(reps, [&] { exr = read_openexr(path); });
-      const double dc_read = median_seconds(reps, [&] { image = read_deepcut(path); });
+      const auto [exr_read, dc_read] =
+          alternating(reps, [&] { exr = read_openexr(path); }, [&] { image = read_deepcut(path); });
       rows.push_back({name, "read", size, size, exr.total, exr_read, dc_read});
 
       const std::string out_exr = (tmp / ("openexr_" + name)).string();
       const std::string out_dc = (tmp / ("deepcut_" + name)).string();
-      const double exr_write = median_seconds(reps, [&] { write_openexr(exr, out_exr); });
-      const double dc_write = median_seconds(reps, [&] {
-        deepcut::check(deepcut_write_exr(image.get(), out_dc.c_str(), DEEPCUT_COMPRESSION_ZIPS, threads));
-      });
+      const auto [exr_write, dc_write] = alternating(
+          reps, [&] { write_openexr(exr, out_exr); },
+          [&] { deepcut::check(deepcut_write_exr(image.get(), out_dc.c_str(), DEEPCUT_COMPRESSION_ZIPS, threads)); });
       rows.push_back({name, "write ZIPS", fs::file_size(out_exr), fs::file_size(out_dc), exr.total, exr_write,
                       dc_write});
+
+      const deepcut::Flat flat = deepcut::flatten(image);
+      const FlatData flat_values = flat_data(flat);
+      const std::string flat_exr = (tmp / ("openexr_flat_" + name)).string();
+      const std::string flat_dc = (tmp / ("deepcut_flat_" + name)).string();
+      const auto [exr_flat, dc_flat] = alternating(
+          reps, [&] { write_openexr_flat(flat_values, flat_exr); },
+          [&] { deepcut::check(deepcut_write_flat_exr(flat.get(), flat_dc.c_str(), 1)); });
+      rows.push_back({name, "write flat ZIP", fs::file_size(flat_exr), fs::file_size(flat_dc),
+                      deepcut::pixel_count(flat_values.window), exr_flat, dc_flat});
       std::cerr << name << " done\n";
     }
   } catch (const std::exception& e) {
@@ -205,10 +282,10 @@ int main(int argc, char** argv) {
   }
   fs::remove_all(tmp);
 
-  std::printf("Median of %d runs, %u threads (Imf::setGlobalThreadCount(%u); deepcut_write_exr threads=%u; "
-              "deepcut_read_exr decodes on every core, %u here). MB/s of file size (1e6 bytes: the input for "
-              "reads, each library's own output for writes), Msamples/s of deep samples; ratio = OpenEXR time / "
-              "deepcut time (> 1: deepcut faster).\n\n",
+  std::printf("Median of %d alternating runs, %u threads (Imf::setGlobalThreadCount(%u); deepcut_write_exr "
+              "threads=%u; deepcut_read_exr and deepcut_write_flat_exr work on every core, %u here). MB/s of file "
+              "size (1e6 bytes: the input for reads, each library's own output for writes), Msamples/s of deep "
+              "samples (of pixels for flat writes); ratio = OpenEXR time / deepcut time (> 1: deepcut faster).\n\n",
               reps, threads, threads, threads, std::max(1u, std::thread::hardware_concurrency()));
   std::printf("| file | op | OpenEXR ms | OpenEXR MB/s | OpenEXR Msamples/s | deepcut ms | deepcut MB/s | "
               "deepcut Msamples/s | ratio |\n");
