@@ -4,6 +4,7 @@
 use super::bytes::{format_error, Cursor};
 use super::compression::{unpack, Compression};
 use super::header::{type_size, ChannelInfo};
+use super::values::{get_floats, get_uints};
 use crate::channel::SampleType;
 use crate::error::{Error, Result};
 use std::ops::Range;
@@ -114,6 +115,7 @@ pub(crate) fn locate(
 pub(crate) struct Scratch {
     raw: Vec<u8>,
     tmp: Vec<u8>,
+    bits: Vec<u16>,
 }
 
 /// What every chunk of a part shares: the file, the compression and the channels.
@@ -214,30 +216,25 @@ pub(crate) fn decode_samples(
             let len = n * type_size(info.sample_type);
             let src = &s.raw[pos..pos + len];
             pos += len;
-            convert(info.sample_type, src, o, start, n)?;
+            convert(info.sample_type, src, o, start..start + n, &mut s.bits)?;
         }
     }
     Ok(())
 }
 
-/// Converts `n` little-endian samples of type `t` into `out[start..start + n]`.
-fn convert(t: SampleType, src: &[u8], out: &mut OutSlice, start: usize, n: usize) -> Result<()> {
+/// Converts the little-endian samples of type `t` in `src` into `out[at]`.
+fn convert(
+    t: SampleType,
+    src: &[u8],
+    out: &mut OutSlice,
+    at: Range<usize>,
+    bits: &mut Vec<u16>,
+) -> Result<()> {
     match (t, out) {
-        (SampleType::Half, OutSlice::Float(o)) => {
-            for (d, b) in o[start..start + n].iter_mut().zip(src.chunks_exact(2)) {
-                *d = half::f16::from_bits(u16::from_le_bytes([b[0], b[1]])).to_f32();
-            }
+        (SampleType::Half | SampleType::Float, OutSlice::Float(o)) => {
+            get_floats(src, &mut o[at], t == SampleType::Half, bits)
         }
-        (SampleType::Float, OutSlice::Float(o)) => {
-            for (d, b) in o[start..start + n].iter_mut().zip(src.chunks_exact(4)) {
-                *d = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            }
-        }
-        (SampleType::Uint, OutSlice::Uint(o)) => {
-            for (d, b) in o[start..start + n].iter_mut().zip(src.chunks_exact(4)) {
-                *d = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            }
-        }
+        (SampleType::Uint, OutSlice::Uint(o)) => get_uints(src, &mut o[at]),
         _ => return Err(Error::invalid_argument("channel buffer of the wrong type")),
     }
     Ok(())

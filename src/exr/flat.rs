@@ -5,10 +5,10 @@
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
 use super::header::{write_flat_header, ChannelInfo, LineOrder, PartHeader, Storage};
+use super::values::put_floats;
 use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
-use half::slice::HalfFloatSliceExt;
 use std::path::Path;
 
 /// The storage type of every channel of a flat file.
@@ -140,7 +140,7 @@ struct Block {
     packed: Vec<u8>,
     scratch: Vec<u8>,
     line: Vec<f32>,
-    halves: Vec<half::f16>,
+    bits: Vec<u16>,
 }
 
 impl Block {
@@ -150,7 +150,7 @@ impl Block {
             packed: Vec::new(),
             scratch: Vec::new(),
             line: vec![0.0; width],
-            halves: vec![half::f16::ZERO; width],
+            bits: Vec::with_capacity(width),
         }
     }
 
@@ -173,19 +173,12 @@ impl Block {
                 for (v, px) in self.line.iter_mut().zip(values.chunks_exact(n)) {
                     *v = px[c];
                 }
-                match ty {
-                    FlatType::Half => {
-                        self.halves.convert_from_f32_slice(&self.line);
-                        for h in &self.halves {
-                            self.raw.extend_from_slice(&h.to_bits().to_le_bytes());
-                        }
-                    }
-                    FlatType::Float => {
-                        for v in &self.line {
-                            self.raw.extend_from_slice(&v.to_le_bytes());
-                        }
-                    }
-                }
+                put_floats(
+                    &mut self.raw,
+                    &self.line,
+                    ty == FlatType::Half,
+                    &mut self.bits,
+                );
             }
         }
         pack(

@@ -12,6 +12,7 @@ mod flat;
 mod header;
 mod read;
 mod transform;
+mod values;
 mod write;
 mod zlib;
 

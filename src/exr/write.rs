@@ -8,6 +8,7 @@ use super::header::{
     Storage,
 };
 use super::read::DeepPart;
+use super::values::{put_floats, put_uints};
 use crate::channel::{Channel, ChannelData, SampleType};
 use crate::error::{Error, ErrorKind, Result};
 use crate::image::DeepImage;
@@ -144,16 +145,11 @@ fn encode(
     let width = w.width();
     let compression = header.compression;
     let rows: Vec<usize> = (0..w.height()).collect();
-    let chunks = crate::parallel::try_map(
-        options.threads,
-        rows,
-        || (Vec::new(), Vec::new(), Vec::new()),
-        |(raw, packed, scratch), row| {
-            let px = &offsets[row * width..=(row + 1) * width];
-            let y = w.y_min + row as i32;
-            encode_row(y, px, &sorted, compression, raw, packed, scratch)
-        },
-    )?;
+    let chunks = crate::parallel::try_map(options.threads, rows, RowBuffers::default, |b, row| {
+        let px = &offsets[row * width..=(row + 1) * width];
+        let y = w.y_min + row as i32;
+        encode_row(y, px, &sorted, compression, b)
+    })?;
     let table_len = chunks.len() * 8;
     let body: usize = chunks.iter().map(Vec::len).sum();
     let mut out = Vec::new();
@@ -171,16 +167,29 @@ fn encode(
     Ok(out)
 }
 
+/// One worker's buffers, reused from row to row.
+#[derive(Default)]
+struct RowBuffers {
+    raw: Vec<u8>,
+    packed: Vec<u8>,
+    scratch: Vec<u8>,
+    bits: Vec<u16>,
+}
+
 /// One scanline chunk: y, the three sizes, the packed count table and packed sample data.
 fn encode_row(
     y: i32,
     px: &[usize],
     channels: &[&Channel],
     compression: Compression,
-    raw: &mut Vec<u8>,
-    packed: &mut Vec<u8>,
-    scratch: &mut Vec<u8>,
+    b: &mut RowBuffers,
 ) -> Result<Vec<u8>> {
+    let RowBuffers {
+        raw,
+        packed,
+        scratch,
+        bits,
+    } = b;
     let (first, last) = (px[0], px[px.len() - 1]);
     let n = last - first;
     let bps: usize = channels.iter().map(|c| type_size(c.sample_type)).sum();
@@ -206,22 +215,14 @@ fn encode_row(
     raw.clear();
     raw.reserve(data_len);
     for c in channels {
-        match (&c.data, c.sample_type) {
-            (ChannelData::Float(v), SampleType::Half) => {
-                for &x in &v[first..last] {
-                    raw.extend_from_slice(&half::f16::from_f32(x).to_bits().to_le_bytes());
-                }
-            }
-            (ChannelData::Float(v), _) => {
-                for &x in &v[first..last] {
-                    raw.extend_from_slice(&x.to_le_bytes());
-                }
-            }
-            (ChannelData::Uint(v), _) => {
-                for &x in &v[first..last] {
-                    raw.extend_from_slice(&x.to_le_bytes());
-                }
-            }
+        match &c.data {
+            ChannelData::Float(v) => put_floats(
+                raw,
+                &v[first..last],
+                c.sample_type == SampleType::Half,
+                bits,
+            ),
+            ChannelData::Uint(v) => put_uints(raw, &v[first..last]),
         }
     }
     pack(compression, raw, packed, scratch);
