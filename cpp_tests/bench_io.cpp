@@ -6,8 +6,9 @@
 //               already converted to half (it cannot convert on output), untimed; deepcut's
 //               converts its floats inside the timing.
 // The two libraries alternate within each repetition (who goes first alternates too); median
-// of N repetitions (default 5); MB/s of the file's size (1 MB = 1e6 bytes) and millions of
-// samples per second (deep samples; pixels for flat writes). Prints a markdown table.
+// times of N repetitions (default 5), MB/s of the file's size (1 MB = 1e6 bytes) and millions
+// of samples per second (deep samples; pixels for flat writes), and the median of the
+// repetitions' time ratios. Prints a markdown table.
 //
 //   bench_io [--threads N] [--reps N] [--tmp DIR] file.exr...
 //
@@ -184,9 +185,15 @@ double median(std::vector<double> t) {
   return t[t.size() / 2];
 }
 
-// Medians of `exr` and `dc`, run alternately so that load from elsewhere hits both alike.
-std::pair<double, double> alternating(int reps, const std::function<void()>& exr, const std::function<void()>& dc) {
-  std::vector<double> te, td;
+// `exr` and `dc` run alternately, `reps` times each: the median time of each, and the median
+// of the ratios of the two runs of each repetition (each pair close in time, so load from
+// elsewhere that changes between repetitions cancels out of the ratio).
+struct Timing {
+  double exr_s, dc_s, ratio;
+};
+
+Timing alternating(int reps, const std::function<void()>& exr, const std::function<void()>& dc) {
+  std::vector<double> te, td, ratios;
   for (int i = 0; i < reps; ++i) {
     if (i % 2 == 0) {
       te.push_back(seconds_of(exr));
@@ -195,23 +202,24 @@ std::pair<double, double> alternating(int reps, const std::function<void()>& exr
       td.push_back(seconds_of(dc));
       te.push_back(seconds_of(exr));
     }
+    ratios.push_back(te.back() / td.back());
   }
-  return {median(te), median(td)};
+  return {median(te), median(td), median(ratios)};
 }
 
 struct Row {
   std::string file;
   std::string op;
   uint64_t bytes_exr, bytes_dc, samples;
-  double exr_s, dc_s;
+  Timing t;
 };
 
 void print_row(const Row& r) {
   auto mbs = [](uint64_t bytes, double s) { return double(bytes) / 1e6 / s; };
   auto msps = [&](double s) { return double(r.samples) / 1e6 / s; };
   std::printf("| %s | %s | %.3f | %.1f | %.1f | %.3f | %.1f | %.1f | %.2f |\n", r.file.c_str(), r.op.c_str(),
-              r.exr_s * 1e3, mbs(r.bytes_exr, r.exr_s), msps(r.exr_s), r.dc_s * 1e3, mbs(r.bytes_dc, r.dc_s),
-              msps(r.dc_s), r.exr_s / r.dc_s);
+              r.t.exr_s * 1e3, mbs(r.bytes_exr, r.t.exr_s), msps(r.t.exr_s), r.t.dc_s * 1e3,
+              mbs(r.bytes_dc, r.t.dc_s), msps(r.t.dc_s), r.t.ratio);
 }
 
 }  // namespace
@@ -252,27 +260,26 @@ int main(int argc, char** argv) {
       ExrDeep exr = read_openexr(path);
       deepcut::Image image = read_deepcut(path);
       if (image.total_samples() != exr.total) throw std::runtime_error(name + ": sample totals differ");
-      const auto [exr_read, dc_read] =
+      const Timing read =
           alternating(reps, [&] { exr = read_openexr(path); }, [&] { image = read_deepcut(path); });
-      rows.push_back({name, "read", size, size, exr.total, exr_read, dc_read});
+      rows.push_back({name, "read", size, size, exr.total, read});
 
       const std::string out_exr = (tmp / ("openexr_" + name)).string();
       const std::string out_dc = (tmp / ("deepcut_" + name)).string();
-      const auto [exr_write, dc_write] = alternating(
+      const Timing write = alternating(
           reps, [&] { write_openexr(exr, out_exr); },
           [&] { deepcut::check(deepcut_write_exr(image.get(), out_dc.c_str(), DEEPCUT_COMPRESSION_ZIPS, threads)); });
-      rows.push_back({name, "write ZIPS", fs::file_size(out_exr), fs::file_size(out_dc), exr.total, exr_write,
-                      dc_write});
+      rows.push_back({name, "write ZIPS", fs::file_size(out_exr), fs::file_size(out_dc), exr.total, write});
 
       const deepcut::Flat flat = deepcut::flatten(image);
       const FlatData flat_values = flat_data(flat);
       const std::string flat_exr = (tmp / ("openexr_flat_" + name)).string();
       const std::string flat_dc = (tmp / ("deepcut_flat_" + name)).string();
-      const auto [exr_flat, dc_flat] = alternating(
+      const Timing flat_write = alternating(
           reps, [&] { write_openexr_flat(flat_values, flat_exr); },
           [&] { deepcut::check(deepcut_write_flat_exr(flat.get(), flat_dc.c_str(), 1)); });
       rows.push_back({name, "write flat ZIP", fs::file_size(flat_exr), fs::file_size(flat_dc),
-                      deepcut::pixel_count(flat_values.window), exr_flat, dc_flat});
+                      deepcut::pixel_count(flat_values.window), flat_write});
       std::cerr << name << " done\n";
     }
   } catch (const std::exception& e) {
@@ -285,7 +292,8 @@ int main(int argc, char** argv) {
   std::printf("Median of %d alternating runs, %u threads (Imf::setGlobalThreadCount(%u); deepcut_write_exr "
               "threads=%u; deepcut_read_exr and deepcut_write_flat_exr work on every core, %u here). MB/s of file "
               "size (1e6 bytes: the input for reads, each library's own output for writes), Msamples/s of deep "
-              "samples (of pixels for flat writes); ratio = OpenEXR time / deepcut time (> 1: deepcut faster).\n\n",
+              "samples (of pixels for flat writes); ratio = median over repetitions of OpenEXR time / deepcut "
+              "time (> 1: deepcut faster).\n\n",
               reps, threads, threads, threads, std::max(1u, std::thread::hardware_concurrency()));
   std::printf("| file | op | OpenEXR ms | OpenEXR MB/s | OpenEXR Msamples/s | deepcut ms | deepcut MB/s | "
               "deepcut Msamples/s | ratio |\n");
