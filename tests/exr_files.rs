@@ -5,7 +5,8 @@ mod common;
 use common::data::data_dir;
 use deepcut::exr::{
     read_deep_file_bytes, read_deep_part_bytes, write_deep_part_to_vec, write_deep_to_vec,
-    Compression, DeepPart, PartSelector, Storage, WriteOptions,
+    write_flat_to_vec, write_flat_to_vec_threads, Compression, DeepPart, FlatType, PartSelector,
+    Storage, WriteOptions,
 };
 use deepcut::{ChannelData, ErrorKind, SampleType};
 use std::path::PathBuf;
@@ -157,6 +158,35 @@ fn real_files_round_trip_bit_exactly_in_every_compression() {
             assert_same(&part, &back, &format!("{path:?} via DeepImage"));
         }
     }
+}
+
+/// The flat results of the real files: the same bytes whatever the thread count.
+#[test]
+fn flat_files_of_real_scenes_have_the_same_bytes_on_any_thread_count() {
+    let Some(dir) = data_dir() else { return };
+    let mut written = 0;
+    for path in deep_files(&dir) {
+        let bytes = std::fs::read(&path).unwrap();
+        let part = read_deep_part_bytes(&bytes, &PartSelector::FirstDeep, 0).unwrap();
+        let Ok(img) = part.to_image() else { continue };
+        let flat = deepcut::flatten(&img, &deepcut::Options::default()).unwrap();
+        for ty in [FlatType::Half, FlatType::Float] {
+            let one = write_flat_to_vec_threads(&flat, ty, 1).unwrap();
+            for threads in [2, 3] {
+                let other = write_flat_to_vec_threads(&flat, ty, threads).unwrap();
+                assert!(
+                    one == other,
+                    "{path:?} {ty:?}: 1 and {threads} threads differ"
+                );
+            }
+            assert!(
+                one == write_flat_to_vec(&flat, ty).unwrap(),
+                "{path:?} {ty:?}"
+            );
+            written += 1;
+        }
+    }
+    assert!(written >= 6, "only {written} flat files written");
 }
 
 #[test]

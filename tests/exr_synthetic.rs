@@ -292,20 +292,25 @@ fn flat_results_write_as_half_and_float_exr() {
         for ch in &layer.channel_data.list {
             let c = flat.channel_index(&ch.name.to_string()).unwrap();
             let n = flat.channel_names().len();
-            let expected = flat.data().iter().skip(c).step_by(n);
-            match (&ch.sample_data, ty) {
+            let expected: Vec<f32> = flat.data().iter().skip(c).step_by(n).copied().collect();
+            // Bits, not values: a written -0 or a NaN must come back as itself.
+            let got: Vec<u32> = match (&ch.sample_data, ty) {
                 (FlatSamples::F32(v), deepcut::exr::FlatType::Float) => {
-                    assert!(v
-                        .iter()
-                        .zip(expected)
-                        .all(|(a, b)| a.to_bits() == b.to_bits()))
+                    v.iter().map(|a| a.to_bits()).collect()
                 }
-                (FlatSamples::F16(v), deepcut::exr::FlatType::Half) => assert!(v
-                    .iter()
-                    .zip(expected)
-                    .all(|(a, &b)| *a == half::f16::from_f32(b))),
+                (FlatSamples::F16(v), deepcut::exr::FlatType::Half) => {
+                    v.iter().map(|a| u32::from(a.to_bits())).collect()
+                }
                 _ => panic!("wrong sample type"),
-            }
+            };
+            let want: Vec<u32> = match ty {
+                deepcut::exr::FlatType::Float => expected.iter().map(|b| b.to_bits()).collect(),
+                deepcut::exr::FlatType::Half => expected
+                    .iter()
+                    .map(|&b| u32::from(half::f16::from_f32(b).to_bits()))
+                    .collect(),
+            };
+            assert_eq!(got, want, "{ty:?} {}", ch.name);
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
