@@ -2,9 +2,11 @@
 //! compressor per thread; inflate through fdeflate, straight into the block's known size.
 //!
 //! Measured on the real deep files (every ZIPS blob of LowResLeftView and the deep test images,
-//! one thread): libdeflate deflates at level 4 about 1.9× faster than miniz_oxide, to slightly
-//! smaller streams; fdeflate (pure Rust, already a dependency of `png`) inflates about 7% faster
-//! than libdeflate and 1.6× faster than miniz_oxide.
+//! one thread): libdeflate deflates at level 4 about 1.9× faster than miniz_oxide and 2.3–2.7×
+//! faster than zlib 1.2.13 at level 4 (1.8–2.2× on flat HALF blocks), to slightly smaller
+//! streams; fdeflate (pure Rust, already a dependency of `png`) inflates 5–8% faster than
+//! libdeflate over all blobs (not on every file), 1.6× faster than miniz_oxide and 1.7× faster
+//! than zlib.
 
 use super::bytes::format_error;
 use crate::error::Result;
