@@ -36,6 +36,15 @@ pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> 
     }
 }
 
+/// The first index in `0..len` for which `pred` holds, searched in parallel on every core
+/// (the same index whatever the threads).
+pub(crate) fn first_index(len: usize, pred: impl Fn(usize) -> bool + Sync + Send) -> Option<usize> {
+    (0..len)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .find_first(|&i| pred(i))
+}
+
 /// Calls `f(scratch, row, chunk)` for every `row_len`-sized chunk of `out`, in parallel.
 pub(crate) fn for_each_row<T, S, I, F>(threads: usize, out: &mut [T], row_len: usize, init: I, f: F)
 where

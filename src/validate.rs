@@ -9,6 +9,7 @@
 
 use crate::channel::{Channel, ChannelData, Role};
 use crate::error::{Error, Result};
+use crate::parallel;
 use crate::window::Window;
 
 /// What to do with bad sample values.
@@ -75,11 +76,22 @@ pub(crate) fn check_values(
         let ChannelData::Float(data) = &mut c.data else {
             continue;
         };
+        // Clean data, the usual case, is found clean by a parallel search; the serial loops
+        // below start at the first bad value.
+        let bad: fn(f32) -> bool = match role {
+            Role::Z | Role::ZBack => |v| v.is_nan(),
+            Role::Alpha | Role::ColouredAlpha(_) => |v| !(0.0..=1.0).contains(&v),
+            Role::Colour => |v| !v.is_finite(),
+            Role::Id => continue,
+        };
+        let Some(first) = parallel::first_index(data.len(), |i| bad(data[i])) else {
+            continue;
+        };
+        let data = &mut data[first..];
+        let at = |s: usize| first + s;
         match role {
             Role::Z | Role::ZBack => {
-                if let Some(s) = data.iter().position(|v| v.is_nan()) {
-                    return Err(fail(&name, s, "depth is NaN", data[s]));
-                }
+                return Err(fail(&name, at(0), "depth is NaN", data[0]));
             }
             Role::Alpha | Role::ColouredAlpha(_) => {
                 for (s, v) in data.iter_mut().enumerate() {
@@ -87,7 +99,7 @@ pub(crate) fn check_values(
                         continue;
                     }
                     if policy == ValuePolicy::Reject {
-                        return Err(fail(&name, s, "alpha outside [0, 1]", *v));
+                        return Err(fail(&name, at(s), "alpha outside [0, 1]", *v));
                     }
                     *v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
                     report.alpha_clamped += 1;
@@ -104,7 +116,7 @@ pub(crate) fn check_values(
                         } else {
                             "colour is infinite"
                         };
-                        return Err(fail(&name, s, what, *v));
+                        return Err(fail(&name, at(s), what, *v));
                     }
                     if v.is_nan() {
                         *v = 0.0;
@@ -133,6 +145,15 @@ pub(crate) fn check_values(
             ));
         };
         let zb_name = hi.name.clone();
+        let odd = |i: usize| {
+            let (front, back) = (zs[i], zbs[i]);
+            back < front || (back > front && !(front.is_finite() && back.is_finite()))
+        };
+        if parallel::first_index(zs.len(), odd).is_none() {
+            let volume = |i: usize| zbs[i] > zs[i];
+            let volumes = parallel::first_index(zs.len(), volume).is_some();
+            return Ok((report, volumes));
+        }
         for (s, (front, back)) in zs.iter().zip(zbs.iter_mut()).enumerate() {
             if *back < *front {
                 if policy == ValuePolicy::Reject {

@@ -152,6 +152,18 @@ fn every_command_on_the_lowres_scene() {
         let w = read_deep(input, PartSelector::FirstDeep).unwrap().window();
         assert_eq!(f.origin, (w.x_min, w.y_min));
         assert_eq!(f.size, (w.width(), w.height()));
+        // The flat file lies in the input's frame: its display window is kept.
+        let frame = |path: &str| {
+            let meta = exr::meta::MetaData::read_from_file(path, false).expect("a header");
+            let d = meta.headers[0].shared_attributes.display_window;
+            (
+                d.position.x(),
+                d.position.y(),
+                d.size.width(),
+                d.size.height(),
+            )
+        };
+        assert_eq!(frame(&out), frame(input), "{n}: display window");
         let tidy = t.file(&format!("{n}-tidy.exr"));
         ok(&["tidy", input, "-o", &tidy, "--compression", "rle", "-q"]);
         let img = read_deep(&tidy, PartSelector::FirstDeep).unwrap();

@@ -5,8 +5,8 @@ mod common;
 use common::data::data_dir;
 use deepcut::exr::{
     read_deep_file_bytes, read_deep_part_bytes, write_deep_part_to_vec, write_deep_to_vec,
-    write_flat_to_vec, write_flat_to_vec_threads, Compression, DeepPart, FlatType, PartSelector,
-    Storage, WriteOptions,
+    write_flat_to_vec, write_flat_to_vec_with, Compression, DeepPart, FlatType, FlatWriteOptions,
+    PartSelector, Storage, WriteOptions,
 };
 use deepcut::{ChannelData, ErrorKind, SampleType};
 use std::path::PathBuf;
@@ -171,9 +171,14 @@ fn flat_files_of_real_scenes_have_the_same_bytes_on_any_thread_count() {
         let Ok(img) = part.to_image() else { continue };
         let flat = deepcut::flatten(&img, &deepcut::Options::default()).unwrap();
         for ty in [FlatType::Half, FlatType::Float] {
-            let one = write_flat_to_vec_threads(&flat, ty, 1).unwrap();
+            let on = |threads| FlatWriteOptions {
+                ty,
+                display_window: None,
+                threads,
+            };
+            let one = write_flat_to_vec_with(&flat, &on(1)).unwrap();
             for threads in [2, 3] {
-                let other = write_flat_to_vec_threads(&flat, ty, threads).unwrap();
+                let other = write_flat_to_vec_with(&flat, &on(threads)).unwrap();
                 assert!(
                     one == other,
                     "{path:?} {ty:?}: 1 and {threads} threads differ"

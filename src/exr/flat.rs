@@ -1,6 +1,7 @@
 //! Flat EXR output of flattened results: a single-part scanline file, ZIP blocks of 16
 //! scanlines encoded in parallel, channels in name byte order, every channel HALF or FLOAT,
-//! display window = data window. No channel claims pLinear (a hint for B44 only).
+//! display window as given (else the data window). No channel claims pLinear (a hint for B44
+//! only).
 
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
@@ -9,6 +10,7 @@ use super::values::put_floats;
 use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
+use crate::window::Window;
 use std::path::Path;
 
 /// The storage type of every channel of a flat file.
@@ -24,35 +26,59 @@ pub enum FlatType {
 /// Scanlines per ZIP block (OpenEXR's ZIP_COMPRESSION).
 const LINES_PER_BLOCK: usize = 16;
 
+/// How to write a flat file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FlatWriteOptions {
+    /// The storage type of every channel.
+    pub ty: FlatType,
+    /// `displayWindow` (the frame the data window lies in); the data window when `None`.
+    pub display_window: Option<Window>,
+    /// Worker threads for encoding (0: every core); the bytes do not depend on it.
+    pub threads: usize,
+}
+
 /// Writes `image` to `path` as a flat scanline EXR (ZIP compression), encoding on every core.
 pub fn write_flat(path: impl AsRef<Path>, image: &FlatImage, ty: FlatType) -> Result<()> {
-    write_flat_threads(path, image, ty, 0)
+    write_flat_with(
+        path,
+        image,
+        &FlatWriteOptions {
+            ty,
+            ..Default::default()
+        },
+    )
 }
 
 /// The bytes of `image` as a flat scanline EXR (ZIP compression), encoded on every core.
 pub fn write_flat_to_vec(image: &FlatImage, ty: FlatType) -> Result<Vec<u8>> {
-    write_flat_to_vec_threads(image, ty, 0)
+    write_flat_to_vec_with(
+        image,
+        &FlatWriteOptions {
+            ty,
+            ..Default::default()
+        },
+    )
 }
 
-/// [`write_flat`] on `threads` workers (0: every core); the bytes do not depend on it.
-pub fn write_flat_threads(
+/// [`write_flat`] with a choice of display window and threads.
+pub fn write_flat_with(
     path: impl AsRef<Path>,
     image: &FlatImage,
-    ty: FlatType,
-    threads: usize,
+    options: &FlatWriteOptions,
 ) -> Result<()> {
     let path = path.as_ref();
-    let bytes = write_flat_to_vec_threads(image, ty, threads)?;
+    let bytes = write_flat_to_vec_with(image, options)?;
     std::fs::write(path, bytes)
         .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))
 }
 
-/// [`write_flat_to_vec`] on `threads` workers (0: every core); the bytes do not depend on it.
-pub fn write_flat_to_vec_threads(
-    image: &FlatImage,
-    ty: FlatType,
-    threads: usize,
-) -> Result<Vec<u8>> {
+/// [`write_flat_to_vec`] with a choice of display window and threads.
+pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> Result<Vec<u8>> {
+    let FlatWriteOptions {
+        ty,
+        display_window,
+        threads,
+    } = *options;
     let w = image.window();
     let names = image.channel_names();
     if w.is_empty() || names.is_empty() {
@@ -79,7 +105,7 @@ pub fn write_flat_to_vec_threads(
         compression: Compression::Zips,
         line_order: LineOrder::IncreasingY,
         data_window: w,
-        display_window: w,
+        display_window: display_window.unwrap_or(w),
         pixel_aspect_ratio: 1.0,
         screen_window_center: [0.0, 0.0],
         screen_window_width: 1.0,
@@ -199,7 +225,6 @@ impl Block {
 mod tests {
     use super::*;
     use crate::test_rng::uniform;
-    use crate::window::Window;
 
     fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
         let mut rng = uniform(seed);
@@ -212,9 +237,14 @@ mod tests {
     fn bytes_do_not_depend_on_the_thread_count() {
         let img = image(Window::new(-3, 5, 60, 74), &["R", "G", "B", "A", "Z"], 3);
         for ty in [FlatType::Half, FlatType::Float] {
-            let one = write_flat_to_vec_threads(&img, ty, 1).unwrap();
+            let on = |threads| FlatWriteOptions {
+                ty,
+                display_window: None,
+                threads,
+            };
+            let one = write_flat_to_vec_with(&img, &on(1)).unwrap();
             for threads in [2, 3, 0] {
-                assert_eq!(write_flat_to_vec_threads(&img, ty, threads).unwrap(), one);
+                assert_eq!(write_flat_to_vec_with(&img, &on(threads)).unwrap(), one);
             }
         }
     }

@@ -18,7 +18,8 @@ mod zlib;
 
 pub use compression::Compression;
 pub use flat::{
-    write_flat, write_flat_threads, write_flat_to_vec, write_flat_to_vec_threads, FlatType,
+    write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatType,
+    FlatWriteOptions,
 };
 pub use header::{
     ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage, TileDescription,

@@ -6,8 +6,9 @@ use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
-    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep, write_flat, Compression,
-    DeepImageState, DeepPart, FlatType, LevelMode, PartHeader, Storage, WriteOptions,
+    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep, write_flat_with,
+    Compression, DeepImageState, DeepPart, FlatType, FlatWriteOptions, LevelMode, PartHeader,
+    Storage, WriteOptions,
 };
 use deepcut::{DeepImage, FlatImage, Model, Options, SampleType, ValuePolicy, Window};
 use std::time::Instant;
@@ -177,19 +178,27 @@ pub(crate) fn save_deep(
     write_deep(path, image, &options).map_err(in_file(path))
 }
 
+/// Writes a flat result in the display window of the input it came from (the first input's
+/// when there are several, as for deep results).
 fn save_flat(
     path: &str,
     image: &FlatImage,
+    display: Window,
     float: bool,
+    common: &Common,
     progress: &Progress,
 ) -> Result<(), Failure> {
     progress.stage(format!("writing {path}"));
-    let ty = if float {
-        FlatType::Float
-    } else {
-        FlatType::Half
+    let options = FlatWriteOptions {
+        ty: if float {
+            FlatType::Float
+        } else {
+            FlatType::Half
+        },
+        display_window: Some(display),
+        threads: common.options.threads,
     };
-    write_flat(path, image, ty).map_err(in_file(path))
+    write_flat_with(path, image, &options).map_err(in_file(path))
 }
 
 pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
@@ -242,7 +251,14 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     let o = options_for(&p.common, [&input])?;
     progress.stage("flattening");
     let flat = deepcut::flatten(&input.image, &o)?;
-    save_flat(&out, &flat, p.float, &progress)?;
+    save_flat(
+        &out,
+        &flat,
+        input.header.display_window,
+        p.float,
+        &p.common,
+        &progress,
+    )?;
     drop(progress);
     done(
         &p.common,
@@ -270,7 +286,8 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
         || match &p.flat {
             Some(flat_path) => {
                 let flat = deepcut::merge_flat(&images, &o)?;
-                save_flat(flat_path, &flat, p.float, &progress)
+                let display = inputs[0].header.display_window;
+                save_flat(flat_path, &flat, display, p.float, &p.common, &progress)
             }
             None => Ok(()),
         },
@@ -313,7 +330,8 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let (flat, deep) = concurrently(
         || -> Result<(), Failure> {
             let flat = deepcut::cutout(&input.image, &by, &o)?;
-            save_flat(&out, &flat, p.float, &progress)
+            let display = input.header.display_window;
+            save_flat(&out, &flat, display, p.float, &p.common, &progress)
         },
         || match &p.deep {
             Some(deep_path) => {
