@@ -36,13 +36,17 @@ pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> 
     }
 }
 
-/// The first index in `0..len` for which `pred` holds, searched in parallel on every core
-/// (the same index whatever the threads).
-pub(crate) fn first_index(len: usize, pred: impl Fn(usize) -> bool + Sync + Send) -> Option<usize> {
-    (0..len)
+/// The first index in `0..len` that `scan` finds, with `scan(range)` searching one range of
+/// `0..len` serially (a tight loop) and the ranges searched in parallel on every core: the
+/// same index whatever the threads.
+pub(crate) fn first_index(
+    len: usize,
+    scan: impl Fn(std::ops::Range<usize>) -> Option<usize> + Sync + Send,
+) -> Option<usize> {
+    const CHUNK: usize = 1 << 15;
+    (0..len.div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(1 << 14)
-        .find_first(|&i| pred(i))
+        .find_map_first(|k| scan(k * CHUNK..((k + 1) * CHUNK).min(len)))
 }
 
 /// Calls `f(scratch, row, chunk)` for every `row_len`-sized chunk of `out`, in parallel.

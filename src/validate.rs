@@ -78,13 +78,22 @@ pub(crate) fn check_values(
         };
         // Clean data, the usual case, is found clean by a parallel search; the serial loops
         // below start at the first bad value.
-        let bad: fn(f32) -> bool = match role {
-            Role::Z | Role::ZBack => |v| v.is_nan(),
-            Role::Alpha | Role::ColouredAlpha(_) => |v| !(0.0..=1.0).contains(&v),
-            Role::Colour => |v| !v.is_finite(),
-            Role::Id => continue,
+        let found = {
+            let data = &data[..];
+            let first = |bad: fn(&f32) -> bool| {
+                parallel::first_index(data.len(), move |r| {
+                    let start = r.start;
+                    data[r].iter().position(bad).map(|i| start + i)
+                })
+            };
+            match role {
+                Role::Z | Role::ZBack => first(|v| v.is_nan()),
+                Role::Alpha | Role::ColouredAlpha(_) => first(|v| !(0.0..=1.0).contains(v)),
+                Role::Colour => first(|v| !v.is_finite()),
+                Role::Id => None,
+            }
         };
-        let Some(first) = parallel::first_index(data.len(), |i| bad(data[i])) else {
+        let Some(first) = found else {
             continue;
         };
         let data = &mut data[first..];
@@ -145,12 +154,15 @@ pub(crate) fn check_values(
             ));
         };
         let zb_name = hi.name.clone();
-        let odd = |i: usize| {
-            let (front, back) = (zs[i], zbs[i]);
-            back < front || (back > front && !(front.is_finite() && back.is_finite()))
+        let pairs = |r: std::ops::Range<usize>| zs[r.clone()].iter().zip(&zbs[r]);
+        let odd = |r: std::ops::Range<usize>| {
+            let start = r.start;
+            pairs(r)
+                .position(|(&f, &b)| b < f || (b > f && !(f.is_finite() && b.is_finite())))
+                .map(|i| start + i)
         };
         if parallel::first_index(zs.len(), odd).is_none() {
-            let volume = |i: usize| zbs[i] > zs[i];
+            let volume = |r: std::ops::Range<usize>| pairs(r).position(|(f, b)| b > f);
             let volumes = parallel::first_index(zs.len(), volume).is_some();
             return Ok((report, volumes));
         }
