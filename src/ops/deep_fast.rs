@@ -24,15 +24,13 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         }
     }
 
-    /// Gathers and merges column `column` of the started row: `None` when it is empty,
-    /// `Some(false)` when it is the engine's.
+    /// Merges a gathered column of the started row (`n`, from [`RowScan::each_column`]);
+    /// false when it is the engine's.
     #[inline]
-    fn take(&self, scan: &mut RowScan<'a>, column: usize) -> Option<bool> {
+    fn take(&self, scan: &mut RowScan<'a>, n: Option<usize>) -> bool {
         let sweep = self.sweep;
-        match scan.gather(column) {
-            Some(0) => return None,
-            Some(_) if scan.merge(sweep) => {}
-            _ => return Some(false),
+        if n.is_none() || !scan.merge(sweep) {
+            return false;
         }
         let sources = sweep.sources();
         let holdouts = scan
@@ -40,7 +38,7 @@ impl<'s, 'a> DeepFast<'s, 'a> {
             .iter()
             .any(|(k, _)| sources[*k as usize].holdout);
         if !holdouts && !sweep.subdivides() {
-            return Some(true);
+            return true;
         }
         let mut volume = false;
         scan.each(|input, i| {
@@ -48,7 +46,7 @@ impl<'s, 'a> DeepFast<'s, 'a> {
             volume = src.zback_at(i) > src.z[i];
             !volume
         });
-        Some(!volume)
+        !volume
     }
 
     /// The output sample counts of row `y` into `counts`, asking `engine(x)` for the pixels
@@ -66,20 +64,18 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         }
         let sources = self.sweep.sources();
         let x0 = self.sweep.plan.window.x_min;
-        for (px, count) in counts.iter_mut().enumerate() {
-            *count = match self.take(scan, px) {
-                None => 0,
-                Some(true) => {
-                    let mut n = 0;
-                    scan.each(|input, _| {
-                        n += usize::from(!sources[input as usize].holdout);
-                        true
-                    });
-                    n
-                }
-                Some(false) => engine(x0 + px as i32),
+        scan.each_column(|scan, px, n| {
+            counts[px] = if self.take(scan, n) {
+                let mut n = 0;
+                scan.each(|input, _| {
+                    n += usize::from(!sources[input as usize].holdout);
+                    true
+                });
+                n
+            } else {
+                engine(x0 + px as i32)
             };
-        }
+        });
     }
 
     /// Fills row `y` of the output from its start, asking `engine(x, out, at)` to write the
@@ -96,14 +92,15 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         }
         let x0 = self.sweep.plan.window.x_min;
         let mut at = 0;
-        for px in 0..self.sweep.plan.window.width() {
-            match self.take(scan, px) {
-                None => {}
-                Some(true) if self.sweep.plan.lanes == 1 => self.samples::<1>(scan, out, &mut at),
-                Some(true) => self.samples::<LANES>(scan, out, &mut at),
-                Some(false) => engine(x0 + px as i32, out, &mut at),
+        scan.each_column(|scan, px, n| {
+            if !self.take(scan, n) {
+                engine(x0 + px as i32, out, &mut at);
+            } else if self.sweep.plan.lanes == 1 {
+                self.samples::<1>(scan, out, &mut at);
+            } else {
+                self.samples::<LANES>(scan, out, &mut at);
             }
-        }
+        });
     }
 
     /// Writes the gathered samples with `L` alpha lanes from `*at`: each element sample as

@@ -47,18 +47,19 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         }
         // Empty pixels are written a run at a time, when the run ends.
         let mut run = 0;
-        let mut busy = |px: usize, n: Option<usize>, s: &mut Scratch<'a>, out: &mut [f32]| {
+        let Scratch { scan, weights } = s;
+        scan.each_column(|scan, px, n| {
             empty(&mut out[run * nch..px * nch], nch);
             run = px + 1;
             let pixel = &mut out[px * nch..run * nch];
             let done = match n {
-                Some(1) if plan.lanes == 1 => self.one::<1>(s, pixel),
-                Some(1) => self.one::<4>(s, pixel),
-                Some(n) if n <= PLAIN_MAX && s.scan.merge(self.sweep) => {
+                Some(1) if plan.lanes == 1 => self.one::<1>(scan, pixel),
+                Some(1) => self.one::<4>(scan, pixel),
+                Some(n) if n <= PLAIN_MAX && scan.merge(self.sweep) => {
                     if plan.lanes == 1 {
-                        self.over::<1>(s, pixel)
+                        self.over::<1>(scan, weights, pixel)
                     } else {
-                        self.over::<4>(s, pixel)
+                        self.over::<4>(scan, weights, pixel)
                     }
                 }
                 _ => false,
@@ -66,30 +67,15 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             if !done {
                 engine(plan.window.x_min + px as i32, pixel);
             }
-        };
-        if let Some((column, offsets)) = s.scan.only() {
-            for (i, w) in offsets.windows(2).enumerate() {
-                if w[0] != w[1] {
-                    let n = s.scan.take_only(i);
-                    busy(column + i, n, s, out);
-                }
-            }
-        } else {
-            for px in 0..out.len() / nch {
-                let n = s.scan.gather(px);
-                if n != Some(0) {
-                    busy(px, n, s, out);
-                }
-            }
-        }
+        });
         empty(&mut out[run * nch..], nch);
     }
 
     /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
     /// set-up. In front of it the transmittance is 1, which leaves every product and sum
     /// exact: the result is the sample's own values (a holdout's: nothing).
-    fn one<const L: usize>(&self, s: &Scratch<'a>, pixel: &mut [f32]) -> bool {
-        let (input, range) = &s.scan.active[0];
+    fn one<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32]) -> bool {
+        let (input, range) = &scan.active[0];
         let (src, i) = (&self.sweep.sources()[*input as usize], range.start);
         let plan = &self.sweep.plan;
         let ncol = plan.colour_names.len();
@@ -119,10 +105,14 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     /// engine does with a layered pixel), unless holdout samples share the pixel. A first
     /// pass finds the transmittance in front of each sample (and alpha and depth); then each
     /// colour is a sum over the samples in the same order, as the engine adds them.
-    fn over<const L: usize>(&self, s: &mut Scratch<'a>, pixel: &mut [f32]) -> bool {
+    fn over<const L: usize>(
+        &self,
+        scan: &RowScan<'a>,
+        weights: &mut Vec<f64>,
+        pixel: &mut [f32],
+    ) -> bool {
         let sources = self.sweep.sources();
         let plan = &self.sweep.plan;
-        let Scratch { scan, weights, .. } = s;
         let holdouts = scan
             .active
             .iter()

@@ -17,6 +17,8 @@ struct RowInput<'a> {
 #[derive(Default)]
 pub(crate) struct RowScan<'a> {
     inputs: Vec<RowInput<'a>>,
+    /// Columns of the output row.
+    width: usize,
     /// The inputs with samples at the current column (see [`RowScan::gather`]).
     pub active: Vec<Active>,
     /// Their samples in front-to-back order (see [`RowScan::merge`]).
@@ -45,39 +47,47 @@ impl<'a> RowScan<'a> {
                 });
             }
         }
+        self.width = sweep.plan.window.width();
         !self.inputs.is_empty()
     }
 
-    /// When one input alone has samples on the row: the output column of its first pixel
-    /// and its offsets along the row, so a caller can skip its empty pixels by the offsets
-    /// alone and [`RowScan::take_only`] the others.
-    pub fn only(&self) -> Option<(usize, &'a [usize])> {
-        match &self.inputs[..] {
-            [r] => Some((r.column, r.offsets)),
-            _ => None,
-        }
-    }
-
-    /// [`RowScan::gather`] for pixel `i` of the [`RowScan::only`] input on the row, known to
-    /// hold samples.
+    /// Calls `f(self, column, n)` for every column of the row where some input has samples,
+    /// in order, with its inputs gathered into `active`: `n` is their sample count, or `None`
+    /// when one of them is not layered there. One input alone on the row is followed by its
+    /// offsets; several are looked up column by column.
     #[inline]
-    pub fn take_only(&mut self, i: usize) -> Option<usize> {
-        let r = &self.inputs[0];
-        self.active.clear();
-        self.merged.clear();
-        if !r.layered.at(r.base + i) {
-            return None;
+    pub fn each_column(&mut self, mut f: impl FnMut(&mut Self, usize, Option<usize>)) {
+        if let [r] = &self.inputs[..] {
+            let (offsets, column) = (r.offsets, r.column);
+            for (i, o) in offsets.windows(2).enumerate() {
+                if o[1] == o[0] {
+                    continue;
+                }
+                let r = &self.inputs[0];
+                self.active.clear();
+                self.merged.clear();
+                let n = if r.layered.at(r.base + i) {
+                    self.active.push((r.input, o[0]..o[1]));
+                    Some(o[1] - o[0])
+                } else {
+                    None
+                };
+                f(self, column + i, n);
+            }
+            return;
         }
-        let range = r.offsets[i]..r.offsets[i + 1];
-        let n = range.len();
-        self.active.push((r.input, range));
-        Some(n)
+        for c in 0..self.width {
+            let n = self.gather(c);
+            if n != Some(0) {
+                f(self, c, n);
+            }
+        }
     }
 
     /// Collects the inputs with samples at column `c` of the row into `active` and returns
     /// their sample count, or `None` when one of them is not layered there.
     #[inline]
-    pub fn gather(&mut self, c: usize) -> Option<usize> {
+    fn gather(&mut self, c: usize) -> Option<usize> {
         self.active.clear();
         self.merged.clear();
         let mut n = 0;
