@@ -8,7 +8,7 @@
 use super::flat_out::Depth;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
-use crate::sweep::{RowScan, Source, Sweep};
+use crate::sweep::{Lane, RowScan, Source, Sweep};
 
 /// Per-thread memory of the fast path, reused from row to row.
 #[derive(Default)]
@@ -111,6 +111,13 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         weights: &mut Vec<f64>,
         pixel: &mut [f32],
     ) -> bool {
+        if let [(input, range)] = &scan.active[..] {
+            let src = &self.sweep.sources()[*input as usize];
+            if let Some(lanes) = single_lanes::<L>(src) {
+                self.over_input(src, lanes, range.clone(), weights, pixel);
+                return true;
+            }
+        }
         let sources = self.sweep.sources();
         let plan = &self.sweep.plan;
         let holdouts = scan
@@ -180,6 +187,79 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         rest[L] = depth.value();
         true
     }
+}
+
+impl<'a> FlatFast<'_, 'a> {
+    /// [`FlatFast::over`] of the samples `range` of one input whose `L` lanes are channels
+    /// of their own (`lanes`): the same operations in the same order, on slices, with nothing
+    /// looked up per sample. One input alone holds no holdout samples beside its own: a
+    /// holdout input leaves the pixel empty, and an element's volumes are taken whole.
+    fn over_input<const L: usize>(
+        &self,
+        src: &Source<'a>,
+        lanes: [&'a [f32]; L],
+        range: std::ops::Range<usize>,
+        weights: &mut Vec<f64>,
+        pixel: &mut [f32],
+    ) {
+        let plan = &self.sweep.plan;
+        let ncol = plan.colour_names.len();
+        if src.holdout {
+            empty(pixel, ncol + L + 1);
+            return;
+        }
+        let (z, zb) = (&src.z[range.clone()], &src.zback[range.clone()]);
+        let lanes = lanes.map(|a| &a[range.clone()]);
+        weights.clear();
+        weights.resize(range.len() * L, 0.0);
+        let mut front = [1.0f64; L];
+        let mut alpha = [0.0f64; L];
+        let mut depth = Depth::new(self.mode);
+        let mut seen = 0;
+        for (k, w) in weights.chunks_exact_mut(L).enumerate() {
+            w.copy_from_slice(&front);
+            let mut a = [0.0f64; L];
+            for l in 0..L {
+                a[l] = f64::from(lanes[l][k]);
+                alpha[l] += front[l] * (0.0 + a[l]);
+            }
+            depth.add(z[k], zb[k], front[0] * (0.0 + a[0]), alpha[0]);
+            for l in 0..L {
+                front[l] *= 1.0 - a[l];
+            }
+            seen = k + 1;
+            if front.iter().all(|&f| f == 0.0) {
+                break;
+            }
+        }
+        let (colours, rest) = pixel.split_at_mut(ncol);
+        for ((out, c), &lane) in colours.iter_mut().zip(&src.colours).zip(&plan.colour_lanes) {
+            let mut sum = 0.0f64;
+            if let Some(c) = c {
+                let w = weights[..seen * L].chunks_exact(L).map(|w| w[lane]);
+                for (w, c) in w.zip(&c[range.clone()]) {
+                    sum += w * (0.0 + f64::from(*c));
+                }
+            }
+            *out = sum as f32;
+        }
+        for (o, a) in rest.iter_mut().zip(alpha) {
+            *o = a as f32;
+        }
+        rest[L] = depth.value();
+    }
+}
+
+/// The `L` alpha lanes of `src` as channels of their own, when none is a mean of others.
+fn single_lanes<'a, const L: usize>(src: &Source<'a>) -> Option<[&'a [f32]; L]> {
+    let mut out = [&[][..]; L];
+    for (o, lane) in out.iter_mut().zip(&src.lanes) {
+        match lane {
+            Lane::One(a) => *o = a,
+            Lane::Mean(_) => return None,
+        }
+    }
+    Some(out)
 }
 
 /// Empty pixels of `nch` channels: no colour, no alpha, depth `+inf`.
