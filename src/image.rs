@@ -207,6 +207,38 @@ impl DeepImage {
         })
     }
 
+    /// A copy whose buffers go through the memory limit, like every buffer deepcut sizes from
+    /// an image's numbers: an operation that changes nothing returns this.
+    pub(crate) fn try_clone(&self) -> Result<DeepImage> {
+        fn copy<T: Copy>(v: &[T]) -> Result<Vec<T>> {
+            let mut c = crate::alloc::with_capacity(v.len())?;
+            c.extend_from_slice(v);
+            Ok(c)
+        }
+        let channels = self
+            .channels
+            .iter()
+            .map(|c| {
+                Ok(Channel {
+                    name: c.name.clone(),
+                    sample_type: c.sample_type,
+                    data: match &c.data {
+                        ChannelData::Float(v) => ChannelData::Float(copy(v)?),
+                        ChannelData::Uint(v) => ChannelData::Uint(copy(v)?),
+                    },
+                })
+            })
+            .collect::<Result<_>>()?;
+        Ok(DeepImage {
+            window: self.window,
+            offsets: copy(&self.offsets)?,
+            channels,
+            layout: self.layout.clone(),
+            has_volumes: self.has_volumes,
+            layered: self.layered.clone(),
+        })
+    }
+
     /// The data window.
     pub fn window(&self) -> Window {
         self.window

@@ -1,7 +1,7 @@
 //! Consolidation: runs of near-coincident point samples become one point sample, their exact
 //! composite (over in depth order, coincident groups by the coincidence policy).
 
-use super::rebuild::{rebuild, Counted, Counter, Rule, Sink};
+use super::rebuild::{rebuild, Counted, Counter, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::{Error, Result};
@@ -264,32 +264,37 @@ impl Consolidate<'_> {
 
 impl Rule for Consolidate<'_> {
     type Scratch = ConsolidateScratch;
-    type Memo = ();
+    /// True when the pixel is left as it is.
+    type Memo = bool;
 
     fn scratch(&self) -> ConsolidateScratch {
         ConsolidateScratch::default()
     }
 
-    fn count(&self, s: &mut ConsolidateScratch, _: i32, _: i32, r: Range<usize>) -> Counted<()> {
-        let mut n = Counter(0);
-        let error = self.pixel(s, r, &mut n);
+    fn same(&self, _: usize, _: usize, same: &bool) -> bool {
+        *same
+    }
+
+    fn count(&self, s: &mut ConsolidateScratch, _: Pixel, r: Range<usize>) -> Counted<bool> {
+        let mut n = Counter::new(r.start);
+        let error = self.pixel(s, r.clone(), &mut n);
         Counted {
-            samples: n.0,
+            samples: n.samples,
             error,
-            memo: (),
+            memo: n.same(&r),
         }
     }
 
     fn fill<S: Sink>(
         &self,
         s: &mut ConsolidateScratch,
-        _: i32,
-        _: i32,
+        _: Pixel,
         r: Range<usize>,
-        _: (),
+        _: bool,
         sink: &mut S,
-    ) {
+    ) -> f64 {
         self.pixel(s, r, sink);
+        0.0
     }
 }
 

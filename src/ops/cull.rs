@@ -1,7 +1,7 @@
 //! Occlusion culling: per pixel, drop every sample that lies entirely behind the depth at which
 //! the accumulated alpha reaches a threshold in every lane.
 
-use super::rebuild::{rebuild, Counted, Rule, Sink};
+use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::Result;
@@ -59,7 +59,7 @@ impl Rule for Cull<'_> {
         }
     }
 
-    fn count(&self, s: &mut CullScratch, x: i32, y: i32, range: Range<usize>) -> Counted<Cut> {
+    fn count(&self, s: &mut CullScratch, at: Pixel, range: Range<usize>) -> Counted<Cut> {
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         let mut cut = Cut::default();
@@ -71,7 +71,7 @@ impl Rule for Cull<'_> {
         let colour = &mut s.colour;
         // One walk: find the cut, then sum what the rest adds to the flat pixel (seen through
         // the transmittance at the cut), which is the error when nothing kept reaches past it.
-        self.sweep.pixel(x, y, &mut s.sweep, |g, front| {
+        self.sweep.pixel(at.x, at.y, &mut s.sweep, |g, front| {
             if cut.any {
                 for l in 0..lanes {
                     alpha[l].add(front[l] * g.visible[l]);
@@ -140,17 +140,17 @@ impl Rule for Cull<'_> {
     fn fill<S: Sink>(
         &self,
         _: &mut CullScratch,
-        _: i32,
-        _: i32,
+        _: Pixel,
         range: Range<usize>,
         cut: Cut,
         sink: &mut S,
-    ) {
+    ) -> f64 {
         for i in range {
             if cut.keeps(self.samples.z[i], self.samples.is_volume(i)) {
                 sink.copy(i);
             }
         }
+        0.0
     }
 }
 

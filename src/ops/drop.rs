@@ -1,7 +1,7 @@
 //! Dropping nearly transparent samples: every sample whose alpha is below a threshold in every
 //! lane goes, with a bound on what that changes in the flattened pixel.
 
-use super::rebuild::{rebuild, Counted, Rule, Sink};
+use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::Result;
@@ -36,7 +36,7 @@ impl Rule for Drop<'_> {
         DropScratch::default()
     }
 
-    fn count(&self, s: &mut DropScratch, _: i32, _: i32, range: Range<usize>) -> Counted<()> {
+    fn count(&self, s: &mut DropScratch, _: Pixel, range: Range<usize>) -> Counted<()> {
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         s.kept.clear();
@@ -84,15 +84,15 @@ impl Rule for Drop<'_> {
     fn fill<S: Sink>(
         &self,
         _: &mut DropScratch,
-        _: i32,
-        _: i32,
+        _: Pixel,
         range: Range<usize>,
         _: (),
         sink: &mut S,
-    ) {
+    ) -> f64 {
         for i in range.filter(|&i| !self.drops(i)) {
             sink.copy(i);
         }
+        0.0
     }
 }
 
