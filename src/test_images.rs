@@ -3,7 +3,7 @@
 //! overlapping, signed zeros, infinite depths, opaque and clear samples), with a choice of
 //! channel sets, so that both sides of every per-pixel decision are exercised.
 
-use crate::channel::Channel;
+use crate::channel::{Channel, ChannelData};
 use crate::image::DeepImage;
 use crate::test_rng::uniform;
 use crate::window::Window;
@@ -142,6 +142,11 @@ pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: boo
         }
         pixels.push(px);
     }
+    build(window, channels, &pixels)
+}
+
+/// The image of `pixels` (row-major over `window`) with `channels`.
+fn build(window: Window, channels: Channels, pixels: &[Vec<S>]) -> DeepImage {
     let counts: Vec<u32> = pixels.iter().map(|p| p.len() as u32).collect();
     let all: Vec<&S> = pixels.iter().flatten().collect();
     let column = |f: &dyn Fn(&S) -> f32| all.iter().map(|s| f(s)).collect::<Vec<f32>>();
@@ -165,6 +170,90 @@ pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: boo
         chans.push(Channel::uint("id", all.iter().map(|s| s.id).collect()));
     }
     DeepImage::new(window, &counts, chans).expect("generated values are valid")
+}
+
+/// An image over `window` of long pixels (up to `most` samples) for the reductions, from
+/// `seed`: empty, sorted points, sorted points with runs at equal depths, unsorted points,
+/// and, when `volumes`, layered volumes among points and overlapping volumes. Gaps between
+/// depths are multiples of 1/64 below 1, so near-coincident runs of every length occur;
+/// alphas are mostly below 0.1 with some opaque and some 0, so long pixels stay
+/// translucent deep in.
+pub(crate) fn dense(
+    seed: u64,
+    window: Window,
+    channels: Channels,
+    volumes: bool,
+    most: usize,
+) -> DeepImage {
+    let mut next = uniform(seed);
+    let mut value = uniform(seed ^ 0x5eed_0fda_7a00);
+    let mut pixels: Vec<Vec<S>> = Vec::new();
+    for _ in 0..window.width() * window.height() {
+        let kind = (next() * 6.0) as u32;
+        let n = 2 + (next() * (most - 1) as f32) as usize;
+        let mut sample = |z: f32, zb: f32| {
+            let pick = value();
+            let a = if pick < 0.03 {
+                1.0
+            } else if pick < 0.1 {
+                0.0
+            } else {
+                value() * 0.1
+            };
+            let lanes = [a, a * value(), a * value(), (a + value() * 0.1).min(1.0)];
+            S {
+                z,
+                zb,
+                a: lanes,
+                c: [
+                    lanes[1] * value(),
+                    lanes[2] * value(),
+                    lanes[3],
+                    value() - 0.5,
+                ],
+                id: (value() * 7.0) as u32,
+            }
+        };
+        let mut px: Vec<S> = Vec::new();
+        let mut z = 1.0f32;
+        match kind {
+            0 => {}
+            1 | 2 => {
+                for _ in 0..n {
+                    px.push(sample(z, z));
+                    z += (1.0 + (next() * 63.0).floor()) / 64.0;
+                }
+            }
+            3 => {
+                for _ in 0..n {
+                    px.push(sample(z, z));
+                    if next() < 0.7 {
+                        z += (next() * 64.0).floor() / 64.0;
+                    }
+                }
+            }
+            4 if volumes => {
+                for _ in 0..n {
+                    let len = if next() < 0.5 { 0.0 } else { 0.25 + next() };
+                    px.push(sample(z, z + len));
+                    z += len + (1.0 + (next() * 63.0).floor()) / 64.0;
+                }
+                if next() < 0.3 {
+                    let at = (next() * n as f32) as usize;
+                    let (f, b) = (px[at].z, px[at].zb);
+                    px.push(sample(f, b + 2.0));
+                }
+            }
+            _ => {
+                for _ in 0..n {
+                    let z = 1.0 + (next() * 256.0).floor() / 64.0;
+                    px.push(sample(z, z));
+                }
+            }
+        }
+        pixels.push(px);
+    }
+    build(window, channels, &pixels)
 }
 
 /// The shared real files the fast paths are also held to the engine on: the LowRes set
@@ -196,4 +285,54 @@ pub(crate) fn real_files() -> Option<(Vec<DeepImage>, Vec<DeepImage>)> {
         .map(|n| read(&format!("openexr-test-images/{n}.deep.exr")))
         .collect();
     Some((lowres, ids))
+}
+
+/// Panics, naming `what`, unless two results of an approximating operation are the same bit
+/// for bit: offsets, every channel's name, type and values, and the report.
+pub(crate) fn assert_same_reduction(
+    got: &(DeepImage, crate::Reduction),
+    want: &(DeepImage, crate::Reduction),
+    what: &str,
+) {
+    let ((a, ra), (b, rb)) = (got, want);
+    assert_eq!(
+        (ra.samples_in, ra.samples_out, ra.max_error.to_bits()),
+        (rb.samples_in, rb.samples_out, rb.max_error.to_bits()),
+        "{what}: reports {ra:?} and {rb:?}"
+    );
+    assert_eq!(a.window(), b.window(), "{what}: window");
+    assert_eq!(a.offsets(), b.offsets(), "{what}: offsets");
+    assert_eq!(a.channels().len(), b.channels().len(), "{what}: channels");
+    for (f, e) in a.channels().iter().zip(b.channels()) {
+        assert_eq!((&f.name, f.sample_type), (&e.name, e.sample_type), "{what}");
+        let differ = match (&f.data, &e.data) {
+            (ChannelData::Float(f), ChannelData::Float(e)) => f
+                .iter()
+                .zip(e)
+                .position(|(x, y)| x.to_bits() != y.to_bits()),
+            (ChannelData::Uint(f), ChannelData::Uint(e)) => {
+                f.iter().zip(e).position(|(x, y)| x != y)
+            }
+            _ => Some(0),
+        };
+        assert_eq!(
+            differ, None,
+            "{what}: channel {}, first sample that differs",
+            f.name
+        );
+    }
+}
+
+/// How many non-empty pixels of `img` are layered, and how many are not.
+pub(crate) fn layered_shares(img: &DeepImage) -> (usize, usize) {
+    let busy = img.counts().enumerate().filter(|(_, n)| *n > 0);
+    let (mut layered, mut not) = (0, 0);
+    for (p, _) in busy {
+        if img.layered().at(p) {
+            layered += 1;
+        } else {
+            not += 1;
+        }
+    }
+    (layered, not)
 }

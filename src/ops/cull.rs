@@ -1,6 +1,7 @@
 //! Occlusion culling: per pixel, drop every sample that lies entirely behind the depth at which
 //! the accumulated alpha reaches a threshold in every lane.
 
+use super::cull_fast;
 use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
@@ -24,6 +25,15 @@ pub(crate) struct Cut {
 }
 
 impl Cut {
+    /// A cut at the back `depth` of an event, which was a group of points when `by_points`.
+    pub(super) fn at(depth: f32, by_points: bool) -> Cut {
+        Cut {
+            depth,
+            by_points,
+            any: true,
+        }
+    }
+
     /// True when a sample starting at `z` (a point when `!volume`) contributed at or before
     /// the cut: everything else lies entirely behind it.
     fn keeps(&self, z: f32, volume: bool) -> bool {
@@ -34,13 +44,18 @@ impl Cut {
 struct Cull<'a> {
     sweep: Sweep<'a>,
     samples: Samples<'a>,
+    image: &'a DeepImage,
     /// Largest transmittance at which a lane counts as hidden: `1 - alpha_threshold`.
     clear: f64,
+    /// Layered pixels by the fast path (true) or all by the engine (the reference).
+    fast: bool,
 }
 
-/// Per-thread memory: the sweep's, and what lies behind the cut per lane and colour.
+/// Per-thread memory: the sweep's, the fast path's, and what lies behind the cut per lane
+/// and colour.
 struct CullScratch {
     sweep: Scratch,
+    layered: cull_fast::Scratch,
     colour: Vec<Sum>,
     dropped: Vec<f64>,
     tails: Vec<f64>,
@@ -53,6 +68,7 @@ impl Rule for Cull<'_> {
     fn scratch(&self) -> CullScratch {
         CullScratch {
             sweep: Scratch::default(),
+            layered: cull_fast::Scratch::default(),
             colour: Vec::new(),
             dropped: Vec::new(),
             tails: Vec::new(),
@@ -60,6 +76,12 @@ impl Rule for Cull<'_> {
     }
 
     fn count(&self, s: &mut CullScratch, at: Pixel, range: Range<usize>) -> Counted<Cut> {
+        if self.fast && self.image.layered().at(at.index) {
+            return match self.samples.lanes {
+                1 => cull_fast::layered::<1>(&self.samples, range, self.clear, &mut s.layered),
+                _ => cull_fast::layered::<LANES>(&self.samples, range, self.clear, &mut s.layered),
+            };
+        }
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         let mut cut = Cut::default();
@@ -168,11 +190,23 @@ pub fn cull(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    cull_with(image, alpha_threshold, options, true)
+}
+
+/// [`cull`], with layered pixels by the fast path (`fast`) or by the engine.
+pub(super) fn cull_with(
+    image: &DeepImage,
+    alpha_threshold: f64,
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, Reduction)> {
     super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Cull {
         sweep: Sweep::new(&[(image, Part::Element)], options)?,
         samples: Samples::new(image)?,
+        image,
         clear: 1.0 - alpha_threshold,
+        fast,
     };
     rebuild(image, &rule, options.threads)
 }

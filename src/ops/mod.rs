@@ -5,6 +5,7 @@
 
 mod consolidate;
 mod cull;
+mod cull_fast;
 mod deep_fast;
 mod deep_out;
 mod drop;

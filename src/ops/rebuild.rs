@@ -33,11 +33,12 @@ pub(crate) struct Counted<M> {
     pub memo: M,
 }
 
-/// A pixel of the image: its coordinates.
+/// A pixel of the image: its coordinates and its row-major index in the window.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Pixel {
     pub x: i32,
     pub y: i32,
+    pub index: usize,
 }
 
 /// One approximating operation, pixel by pixel.
@@ -218,6 +219,7 @@ pub(crate) fn rebuild<R: Rule>(
                 let at = Pixel {
                     x: window.x_min + px as i32,
                     y,
+                    index: first + px,
                 };
                 let n = range.len();
                 let c = rule.count(s, at, range);
@@ -318,6 +320,7 @@ pub(crate) fn rebuild<R: Rule>(
                 let at = Pixel {
                     x: window.x_min + px as i32,
                     y,
+                    index: p,
                 };
                 worst = worst.max(rule.fill(s, at, range, memo, &mut w));
                 debug_assert_eq!(w.len() - before, n);

@@ -6,6 +6,37 @@ use crate::error::Result;
 use crate::image::DeepImage;
 use crate::plan::{Part, Plan};
 use crate::sweep::Lane;
+use std::ops::Range;
+
+/// A pixel's alpha lanes, read by lane and sample index, without a branch on where they come
+/// from (see [`Samples::channels`] and [`Samples::copied`]).
+pub(crate) trait Alphas {
+    fn at(&self, lane: usize, sample: usize) -> f64;
+}
+
+/// Alpha lanes that are channels, read in place.
+pub(crate) struct Channels<'a, const L: usize>([&'a [f32]; L]);
+
+impl<const L: usize> Alphas for Channels<'_, L> {
+    #[inline]
+    fn at(&self, lane: usize, sample: usize) -> f64 {
+        f64::from(self.0[lane][sample])
+    }
+}
+
+/// Alpha lanes of one pixel copied out, lane after lane, from sample `start`.
+pub(crate) struct Copied<'s> {
+    values: &'s [f64],
+    n: usize,
+    start: usize,
+}
+
+impl Alphas for Copied<'_> {
+    #[inline]
+    fn at(&self, lane: usize, sample: usize) -> f64 {
+        self.values[lane * self.n + sample - self.start]
+    }
+}
 
 /// Read access to one image's samples.
 pub(crate) struct Samples<'a> {
@@ -43,6 +74,37 @@ impl<'a> Samples<'a> {
     #[inline]
     pub fn alpha(&self, l: usize, i: usize) -> f64 {
         self.lane[l].at(i)
+    }
+
+    /// The first `L` alpha lanes read in place, when each is a channel (not a mean).
+    pub fn channels<const L: usize>(&self) -> Option<Channels<'a, L>> {
+        let mut lanes: [&[f32]; L] = [&[]; L];
+        for (out, lane) in lanes.iter_mut().zip(&self.lane) {
+            match lane {
+                Lane::One(a) => *out = a,
+                Lane::Mean(_) => return None,
+            }
+        }
+        Some(Channels(lanes))
+    }
+
+    /// The first `L` alpha lanes of samples `range`, copied into `room` as [`Samples::alpha`]
+    /// reads them: for lanes that are means, which the inner loops should not recompute.
+    pub fn copied<'s>(
+        &self,
+        range: Range<usize>,
+        room: &'s mut Vec<f64>,
+        lanes: usize,
+    ) -> Copied<'s> {
+        room.clear();
+        for lane in &self.lane[..lanes] {
+            room.extend(range.clone().map(|i| lane.at(i)));
+        }
+        Copied {
+            values: room,
+            n: range.len(),
+            start: range.start,
+        }
     }
 
     /// Back depth of sample `i` (its depth for points).

@@ -1,0 +1,166 @@
+//! Culling a layered pixel (see `sweep::Layered`) without the engine: its samples are the
+//! engine's events one by one, whole, so the cut is at the first sample behind which every
+//! lane's transmittance is at most the threshold's, the samples up to it are kept and those
+//! behind it dropped (none reaches past it), and the error is what the dropped ones add,
+//! summed in the engine's order. The result is the engine's bit for bit (tests below).
+
+use super::cull::Cut;
+use super::rebuild::Counted;
+use super::samples::{Alphas, Samples};
+use crate::math::sum::Sum;
+use std::ops::Range;
+
+/// Per-thread memory of the fast path.
+#[derive(Default)]
+pub(super) struct Scratch {
+    /// The pixel's alphas when a lane is a mean of others.
+    alphas: Vec<f64>,
+    /// The transmittance in front of each dropped sample, `L` lanes each.
+    fronts: Vec<f64>,
+}
+
+/// Culls the layered pixel `range` with `L` alpha lanes at transmittance `clear`.
+pub(super) fn layered<const L: usize>(
+    samples: &Samples,
+    range: Range<usize>,
+    clear: f64,
+    s: &mut Scratch,
+) -> Counted<Cut> {
+    match samples.channels::<L>() {
+        Some(lanes) => cut::<L>(samples, &lanes, range, clear, &mut s.fronts),
+        None => {
+            let lanes = samples.copied(range.clone(), &mut s.alphas, L);
+            cut::<L>(samples, &lanes, range, clear, &mut s.fronts)
+        }
+    }
+}
+
+fn cut<const L: usize>(
+    samples: &Samples,
+    alphas: &impl Alphas,
+    range: Range<usize>,
+    clear: f64,
+    fronts: &mut Vec<f64>,
+) -> Counted<Cut> {
+    let mut front = [1.0f64; L];
+    let mut cut = range.end;
+    for i in range.clone() {
+        let mut hidden = true;
+        for (l, f) in front.iter_mut().enumerate() {
+            *f *= 1.0 - alphas.at(l, i);
+            hidden &= *f <= clear;
+        }
+        if hidden {
+            cut = i;
+            break;
+        }
+    }
+    let behind = cut + 1..range.end;
+    if behind.is_empty() {
+        return Counted {
+            samples: range.len(),
+            error: 0.0,
+            memo: Cut::default(),
+        };
+    }
+    fronts.clear();
+    for i in behind.clone() {
+        fronts.extend_from_slice(&front);
+        for (l, f) in front.iter_mut().enumerate() {
+            *f *= 1.0 - alphas.at(l, i);
+        }
+    }
+    // What the dropped samples add to the flat pixel, seen through what is in front of them.
+    let mut error = 0.0f64;
+    for l in 0..L {
+        let mut sum = Sum::default();
+        for (f, i) in fronts.iter().skip(l).step_by(L).zip(behind.clone()) {
+            sum.add(f * (0.0 + alphas.at(l, i)));
+        }
+        error = error.max(sum.value().abs());
+    }
+    for &(_, c, lane) in &samples.colours {
+        let mut sum = Sum::default();
+        for (f, c) in fronts.iter().skip(lane).step_by(L).zip(&c[behind.clone()]) {
+            sum.add(f * (0.0 + f64::from(*c)));
+        }
+        error = error.max(sum.value().abs());
+    }
+    let (z, zb) = (samples.z[cut], samples.zback(cut));
+    Counted {
+        samples: cut + 1 - range.start,
+        error,
+        memo: Cut::at(zb, z == zb),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::cull::cull_with;
+    use crate::image::DeepImage;
+    use crate::options::{Coincidence, Model, Options};
+    use crate::test_images::{
+        assert_same_reduction, dense, layered_shares, real_files, varied, Channels,
+    };
+    use crate::window::Window;
+
+    /// The fast path's cull of `img` and the engine's, bit for bit, at thresholds from "only
+    /// what is hidden" to "everything behind the first sample", under both models; the fast
+    /// path must have had pixels to do, and the engine too when `mixed`.
+    fn assert_same(img: &DeepImage, mixed: bool, what: &str) {
+        let (layered, other) = layered_shares(img);
+        assert!(
+            layered > 0 && (other > 0 || !mixed),
+            "{what}: {layered} layered, {other} not"
+        );
+        for model in [Model::Exponential, Model::Linear] {
+            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
+                let options = Options {
+                    model,
+                    coincidence,
+                    threads: 1,
+                    ..Options::default()
+                };
+                for t in [1.0, 0.999, 0.9, 0.5, 0.0] {
+                    let fast = cull_with(img, t, &options, true).unwrap();
+                    let engine = cull_with(img, t, &options, false).unwrap();
+                    assert_same_reduction(&fast, &engine, &format!("{what}, {options:?}, {t}"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn culls_are_the_engines_bit_for_bit() {
+        let w = Window::new(0, 0, 23, 17);
+        for (seed, ch, volumes) in [
+            (31, Channels::RGBA, false),
+            (32, Channels::VOLUMES, true),
+            (33, Channels::COLOURED, true),
+        ] {
+            assert_same(&varied(seed, w, ch, volumes), true, "generated");
+        }
+        // Long pixels: cuts deep inside, long runs of drops.
+        let w = Window::new(0, 0, 15, 11);
+        for (seed, ch, volumes) in [
+            (34, Channels::RGBA, false),
+            (35, Channels::VOLUMES, true),
+            (36, Channels::COLOURED, true),
+        ] {
+            assert_same(&dense(seed, w, ch, volumes, 300), true, "dense");
+        }
+    }
+
+    #[test]
+    fn real_files_are_culled_as_the_engine_culls_them() {
+        let Some((lowres, ids)) = real_files() else {
+            return;
+        };
+        for img in lowres.iter().chain(&ids) {
+            assert_same(img, false, "real file");
+        }
+        let all: Vec<&DeepImage> = lowres.iter().collect();
+        let merged = crate::ops::merge(&all, &Options::default()).unwrap();
+        assert_same(&merged, false, "LowRes merged");
+    }
+}
