@@ -1,6 +1,7 @@
 //! Dropping nearly transparent samples: every sample whose alpha is below a threshold in every
 //! lane goes, with a bound on what that changes in the flattened pixel.
 
+use super::drop_fast;
 use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
@@ -10,22 +11,48 @@ use crate::options::Options;
 use crate::reduction::Reduction;
 use std::ops::Range;
 
-struct Drop<'a> {
-    samples: Samples<'a>,
-    threshold: f64,
+pub(super) struct Drop<'a> {
+    pub samples: Samples<'a>,
+    pub threshold: f64,
+    /// Whole lanes at a time (true) or sample by sample (the reference).
+    fast: bool,
 }
 
 impl Drop<'_> {
     fn drops(&self, i: usize) -> bool {
         (0..self.samples.lanes).all(|l| self.samples.alpha(l, i) < self.threshold)
     }
+
+    /// The bound on a pixel's change from the kept samples' transmittance and the dropped
+    /// ones' combined alpha per lane, and the absolute colour of each per channel.
+    pub(super) fn bound(
+        &self,
+        t_kept: &[f64; LANES],
+        a_dropped: &[f64; LANES],
+        kept: &[f64],
+        dropped: &[f64],
+    ) -> f64 {
+        // Flat alpha is 1 - Π(1 - α) whatever the order, so it changes by exactly
+        // T_kept · α_dropped. A colour changes by what the dropped samples showed (at most
+        // their colour) plus what they hid of the kept ones (at most α_dropped of theirs).
+        let mut error = 0.0f64;
+        for l in 0..self.samples.lanes {
+            error = error.max(t_kept[l] * a_dropped[l]);
+        }
+        for (ch, (_, _, l)) in self.samples.colours.iter().enumerate() {
+            error = error.max(dropped[ch] + a_dropped[*l] * kept[ch]);
+        }
+        error
+    }
 }
 
-/// Per-thread memory: the absolute colour of the kept and of the dropped samples.
+/// Per-thread memory: the absolute colour of the kept and of the dropped samples, and the
+/// fast path's.
 #[derive(Default)]
-struct DropScratch {
+pub(super) struct DropScratch {
     kept: Vec<f64>,
     dropped: Vec<f64>,
+    lanes: drop_fast::Scratch,
 }
 
 impl Rule for Drop<'_> {
@@ -37,6 +64,9 @@ impl Rule for Drop<'_> {
     }
 
     fn count(&self, s: &mut DropScratch, _: Pixel, range: Range<usize>) -> Counted<()> {
+        if self.fast {
+            return drop_fast::count(self, range, &mut s.lanes);
+        }
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         s.kept.clear();
@@ -64,16 +94,7 @@ impl Rule for Drop<'_> {
                 *sum += f64::from(c[i]).abs();
             }
         }
-        // Flat alpha is 1 - Π(1 - α) whatever the order, so it changes by exactly
-        // T_kept · α_dropped. A colour changes by what the dropped samples showed (at most
-        // their colour) plus what they hid of the kept ones (at most α_dropped of theirs).
-        let mut error = 0.0f64;
-        for l in 0..lanes {
-            error = error.max(t_kept[l] * a_dropped[l]);
-        }
-        for (ch, (_, _, l)) in self.samples.colours.iter().enumerate() {
-            error = error.max(s.dropped[ch] + a_dropped[*l] * s.kept[ch]);
-        }
+        let error = self.bound(&t_kept, &a_dropped, &s.kept, &s.dropped);
         Counted {
             samples: kept,
             error,
@@ -83,12 +104,16 @@ impl Rule for Drop<'_> {
 
     fn fill<S: Sink>(
         &self,
-        _: &mut DropScratch,
+        s: &mut DropScratch,
         _: Pixel,
         range: Range<usize>,
         _: (),
         sink: &mut S,
     ) -> f64 {
+        if self.fast {
+            drop_fast::fill(self, range, &mut s.lanes, sink);
+            return 0.0;
+        }
         for i in range.filter(|&i| !self.drops(i)) {
             sink.copy(i);
         }
@@ -107,10 +132,21 @@ pub fn drop_transparent(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    drop_with(image, alpha_threshold, options, true)
+}
+
+/// [`drop_transparent`], whole lanes at a time (`fast`) or sample by sample.
+pub(super) fn drop_with(
+    image: &DeepImage,
+    alpha_threshold: f64,
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, Reduction)> {
     super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Drop {
         samples: Samples::new(image)?,
         threshold: alpha_threshold,
+        fast,
     };
     rebuild(image, &rule, options.threads)
 }

@@ -9,6 +9,7 @@ mod cull_fast;
 mod deep_fast;
 mod deep_out;
 mod drop;
+mod drop_fast;
 mod flat_fast;
 mod flat_out;
 mod rebuild;

@@ -19,6 +19,8 @@ pub(crate) trait Sink {
     fn copy(&mut self, sample: usize);
     /// Keeps input samples `samples` as they are, in order.
     fn copy_range(&mut self, samples: Range<usize>);
+    /// Keeps input sample `first + k` as it is wherever `keep[k]`, in order.
+    fn copy_where(&mut self, first: usize, keep: &[bool]);
     /// Adds a new sample: `floats[c]` for float channel `c`, `uints[c]` for UINT channel `c`
     /// (both indexed by the image's channel order; the other entry is ignored).
     fn push(&mut self, floats: &[f32], uints: &[u32]);
@@ -102,6 +104,15 @@ impl Sink for Counter {
         self.next = samples.end;
         self.samples += samples.len();
     }
+    fn copy_where(&mut self, first: usize, keep: &[bool]) {
+        let kept = keep.iter().filter(|&&k| k).count();
+        if kept == keep.len() {
+            self.copy_range(first..first + kept);
+        } else {
+            self.in_order = false;
+            self.samples += kept;
+        }
+    }
     fn push(&mut self, _: &[f32], _: &[u32]) {
         self.in_order = false;
         self.samples += 1;
@@ -167,6 +178,35 @@ impl Sink for Writer<'_, '_> {
             self.flush();
             self.run = samples;
         }
+    }
+
+    fn copy_where(&mut self, first: usize, keep: &[bool]) {
+        self.flush();
+        // A channel at a time: one pass over the marks per channel, no call per sample.
+        let mut at = self.at;
+        for (o, c) in self.out.iter_mut().zip(self.input) {
+            at = self.at;
+            match (o, &c.data) {
+                (Slot::Float(o), ChannelData::Float(v)) => {
+                    for (&k, &v) in keep.iter().zip(&v[first..]) {
+                        if k {
+                            o[at] = v;
+                            at += 1;
+                        }
+                    }
+                }
+                (Slot::Uint(o), ChannelData::Uint(v)) => {
+                    for (&k, &v) in keep.iter().zip(&v[first..]) {
+                        if k {
+                            o[at] = v;
+                            at += 1;
+                        }
+                    }
+                }
+                _ => unreachable!("output channels mirror the input's"),
+            }
+        }
+        self.at = at;
     }
 
     fn push(&mut self, floats: &[f32], uints: &[u32]) {
@@ -375,8 +415,8 @@ mod tests {
     use crate::window::Window;
 
     /// A rule for the frame alone: pixels of one sample stay; in the others every third sample
-    /// goes and pixels of an odd count gain a sample of constant values at the end; `all`
-    /// keeps everything.
+    /// goes (by marks in even pixels, one by one in odd ones) and pixels of an odd count gain
+    /// a sample of constant values at the end; `all` keeps everything.
     struct Toy {
         channels: usize,
         all: bool,
@@ -420,16 +460,22 @@ mod tests {
 
         fn fill<S: Sink>(
             &self,
-            _: &mut Vec<bool>,
-            _: Pixel,
+            marks: &mut Vec<bool>,
+            at: Pixel,
             samples: Range<usize>,
             _: bool,
             sink: &mut S,
         ) -> f64 {
             let n = samples.len();
-            for (k, i) in samples.enumerate() {
-                if self.keeps(k) {
-                    sink.copy(i);
+            if at.index % 2 == 0 {
+                marks.clear();
+                marks.extend((0..n).map(|k| self.keeps(k)));
+                sink.copy_where(samples.start, marks);
+            } else {
+                for (k, i) in samples.enumerate() {
+                    if self.keeps(k) {
+                        sink.copy(i);
+                    }
                 }
             }
             if self.grows(n) {
@@ -468,7 +514,7 @@ mod tests {
     }
 
     #[test]
-    fn the_frame_copies_runs_and_new_samples_into_place() {
+    fn the_frame_copies_marks_runs_and_new_samples_into_place() {
         let img = varied(51, Window::new(0, 0, 17, 12), Channels::VOLUMES, true);
         for threads in [1, 3] {
             for all in [false, true] {

@@ -1,0 +1,184 @@
+//! Dropping a lane at a time: a pixel's alphas are read once, lane after lane, into a mask
+//! of the samples that go. A pixel that loses none is left as it is without summing anything;
+//! one that loses some sums its kept and dropped parts a channel at a time, the same sums in
+//! the same order as the sample-by-sample rule, so the same bits (tests below).
+
+use super::drop::Drop;
+use super::rebuild::{Counted, Sink};
+use super::samples::Alphas;
+use crate::channel::LANES;
+use std::ops::Range;
+
+/// Per-thread memory of the fast path.
+#[derive(Default)]
+pub(super) struct Scratch {
+    /// The pixel's alphas when a lane is a mean of others.
+    alphas: Vec<f64>,
+    /// Per sample, true when it goes.
+    drops: Vec<bool>,
+    kept: Vec<f64>,
+    dropped: Vec<f64>,
+}
+
+/// The count and the bound of pixel `range`.
+pub(super) fn count(rule: &Drop, range: Range<usize>, s: &mut Scratch) -> Counted<()> {
+    let Scratch {
+        alphas,
+        drops,
+        kept,
+        dropped,
+    } = s;
+    match rule.samples.channels::<LANES>() {
+        Some(lanes) => count_with(rule, &lanes, range, drops, kept, dropped),
+        None => {
+            let lanes = rule
+                .samples
+                .copied(range.clone(), alphas, rule.samples.lanes);
+            count_with(rule, &lanes, range, drops, kept, dropped)
+        }
+    }
+}
+
+/// Copies the samples of pixel `range` that stay.
+pub(super) fn fill<S: Sink>(rule: &Drop, range: Range<usize>, s: &mut Scratch, sink: &mut S) {
+    let gone = match rule.samples.channels::<LANES>() {
+        Some(lanes) => mark(rule, &lanes, range.clone(), &mut s.drops),
+        None => {
+            let lanes = rule
+                .samples
+                .copied(range.clone(), &mut s.alphas, rule.samples.lanes);
+            mark(rule, &lanes, range.clone(), &mut s.drops)
+        }
+    };
+    if gone * RUN < range.len() {
+        // Few go: the rest is long runs, each copied whole.
+        for (i, &drop) in range.zip(&s.drops) {
+            if !drop {
+                sink.copy(i);
+            }
+        }
+        return;
+    }
+    for d in s.drops.iter_mut() {
+        *d = !*d;
+    }
+    sink.copy_where(range.start, &s.drops);
+}
+
+/// The mean run of kept samples above which copying runs whole beats copying by marks.
+const RUN: usize = 8;
+
+/// Marks in `drops` the samples of `range` below the threshold in every lane; returns how
+/// many go.
+fn mark(rule: &Drop, alphas: &impl Alphas, range: Range<usize>, drops: &mut Vec<bool>) -> usize {
+    drops.clear();
+    drops.resize(range.len(), true);
+    for l in 0..rule.samples.lanes {
+        for (d, i) in drops.iter_mut().zip(range.clone()) {
+            *d &= alphas.at(l, i) < rule.threshold;
+        }
+    }
+    drops.iter().filter(|&&d| d).count()
+}
+
+fn count_with(
+    rule: &Drop,
+    alphas: &impl Alphas,
+    range: Range<usize>,
+    drops: &mut Vec<bool>,
+    kept: &mut Vec<f64>,
+    dropped: &mut Vec<f64>,
+) -> Counted<()> {
+    let gone = mark(rule, alphas, range.clone(), drops);
+    if gone == 0 {
+        return Counted {
+            samples: range.len(),
+            error: 0.0,
+            memo: (),
+        };
+    }
+    // Without a branch per sample: the part that does not apply adds 0, and every sum is of
+    // non-negative terms, so adding 0 (or multiplying by 1 - 0) leaves it bit for bit.
+    let mut t_kept = [1.0f64; LANES];
+    let mut a_dropped = [0.0f64; LANES];
+    for l in 0..rule.samples.lanes {
+        let (t, d) = (&mut t_kept[l], &mut a_dropped[l]);
+        for (i, &drop) in range.clone().zip(drops.iter()) {
+            let a = alphas.at(l, i);
+            let (gone, stays) = if drop { (a, 0.0) } else { (0.0, a) };
+            *d += gone - *d * gone;
+            *t *= 1.0 - stays;
+        }
+    }
+    kept.clear();
+    dropped.clear();
+    for (_, c, _) in &rule.samples.colours {
+        let (mut k, mut d) = (0.0f64, 0.0f64);
+        for (c, &drop) in c[range.clone()].iter().zip(drops.iter()) {
+            let v = f64::from(*c).abs();
+            let (gone, stays) = if drop { (v, 0.0) } else { (0.0, v) };
+            d += gone;
+            k += stays;
+        }
+        kept.push(k);
+        dropped.push(d);
+    }
+    Counted {
+        samples: range.len() - gone,
+        error: rule.bound(&t_kept, &a_dropped, kept, dropped),
+        memo: (),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::drop::drop_with;
+    use crate::image::DeepImage;
+    use crate::options::Options;
+    use crate::test_images::{assert_same_reduction, dense, real_files, varied, Channels};
+    use crate::window::Window;
+
+    /// Lane by lane and sample by sample, bit for bit, from dropping nothing to everything.
+    fn assert_same(img: &DeepImage, what: &str) {
+        let options = Options {
+            threads: 1,
+            ..Options::default()
+        };
+        for t in [0.0, 1e-4, 0.01, 0.3, 0.7, 1.0] {
+            let fast = drop_with(img, t, &options, true).unwrap();
+            let each = drop_with(img, t, &options, false).unwrap();
+            assert_same_reduction(&fast, &each, &format!("{what}, {t}"));
+        }
+    }
+
+    #[test]
+    fn drops_are_the_sample_by_sample_rules_bit_for_bit() {
+        let w = Window::new(0, 0, 23, 17);
+        for (seed, ch, volumes) in [
+            (41, Channels::RGBA, false),
+            (42, Channels::VOLUMES, true),
+            (43, Channels::COLOURED, true),
+        ] {
+            assert_same(&varied(seed, w, ch, volumes), "generated");
+        }
+        // Long pixels: cuts deep inside, long runs of drops.
+        let w = Window::new(0, 0, 15, 11);
+        for (seed, ch, volumes) in [
+            (44, Channels::RGBA, false),
+            (45, Channels::VOLUMES, true),
+            (46, Channels::COLOURED, true),
+        ] {
+            assert_same(&dense(seed, w, ch, volumes, 300), "dense");
+        }
+    }
+
+    #[test]
+    fn real_files_are_dropped_as_sample_by_sample() {
+        let Some((lowres, ids)) = real_files() else {
+            return;
+        };
+        for img in lowres.iter().chain(&ids) {
+            assert_same(img, "real file");
+        }
+    }
+}
