@@ -1,6 +1,7 @@
 //! Consolidation: runs of near-coincident point samples become one point sample, their exact
 //! composite (over in depth order, coincident groups by the coincidence policy).
 
+use super::consolidate_fast;
 use super::rebuild::{rebuild, Counted, Counter, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
@@ -11,31 +12,34 @@ use crate::options::{Coincidence, Options};
 use crate::reduction::Reduction;
 use std::ops::Range;
 
-struct Consolidate<'a> {
-    samples: Samples<'a>,
+pub(super) struct Consolidate<'a> {
+    pub samples: Samples<'a>,
+    image: &'a DeepImage,
     layout: &'a Layout,
     ids: Vec<&'a [u32]>,
     channels: usize,
     policy: Coincidence,
-    depth_tolerance: f64,
-    alpha_tolerance: f64,
+    pub depth_tolerance: f64,
+    pub alpha_tolerance: f64,
+    /// Layered pixels by the fast path (true) or all by the general rule (the reference).
+    fast: bool,
 }
 
 /// What a group of coincident points (or a run of groups) adds, relative to the transmittance
 /// in front of it.
 #[derive(Clone, Default)]
-struct Piece {
-    alpha: [f64; LANES],
-    trans: [f64; LANES],
-    colour: Vec<f64>,
+pub(super) struct Piece {
+    pub alpha: [f64; LANES],
+    pub trans: [f64; LANES],
+    pub colour: Vec<f64>,
     /// The member seen most (lane 0) and how much of it is seen.
-    best: usize,
-    seen: f64,
-    members: usize,
+    pub best: usize,
+    pub seen: f64,
+    pub members: usize,
 }
 
 impl Piece {
-    fn clear(&mut self, colours: usize) {
+    pub fn clear(&mut self, colours: usize) {
         self.alpha = [0.0; LANES];
         self.trans = [1.0; LANES];
         self.colour.clear();
@@ -46,20 +50,22 @@ impl Piece {
 }
 
 #[derive(Default)]
-struct ConsolidateScratch {
+pub(super) struct ConsolidateScratch {
     points: Vec<usize>,
     volumes: Vec<(f32, f32)>,
     alphas: Vec<f64>,
     weights: Vec<f64>,
     coincident: coincident::Scratch,
     group: Piece,
-    run: Piece,
+    pub run: Piece,
     /// Per colour channel, Σ|c| over the pixel: what a change of a run's alpha can reach.
-    reach: Vec<f64>,
-    error_alpha: [f64; LANES],
-    error_colour: Vec<f64>,
+    pub reach: Vec<f64>,
+    pub error_alpha: [f64; LANES],
+    pub error_colour: Vec<f64>,
     floats: Vec<f32>,
     uints: Vec<u32>,
+    /// The fast path's alphas, when a lane is a mean of others.
+    lanes: Vec<f64>,
 }
 
 impl Consolidate<'_> {
@@ -123,12 +129,11 @@ impl Consolidate<'_> {
 
     /// Writes the run (front depth `front`) as one sample and adds the error of storing it in
     /// f32 to the pixel's.
-    fn emit_run<S: Sink>(&self, s: &mut ConsolidateScratch, front: f32, sink: &mut S) {
+    pub(super) fn emit_run<S: Sink>(&self, s: &mut ConsolidateScratch, front: f32, sink: &mut S) {
         let run = &s.run;
         let layout = self.layout;
-        s.floats.clear();
+        // Every float channel and every UINT channel is written below: no clearing needed.
         s.floats.resize(self.channels, 0.0);
-        s.uints.clear();
         s.uints.resize(self.channels, 0);
         s.floats[layout.z] = front;
         if let Some(zb) = layout.zback {
@@ -262,6 +267,13 @@ impl Consolidate<'_> {
     }
 }
 
+impl Consolidate<'_> {
+    /// True when pixel `at` takes the fast path: layered, and consolidation is on.
+    fn layered(&self, at: Pixel) -> bool {
+        self.fast && self.depth_tolerance > 0.0 && self.image.layered().at(at.index)
+    }
+}
+
 impl Rule for Consolidate<'_> {
     type Scratch = ConsolidateScratch;
     /// True when the pixel is left as it is.
@@ -275,7 +287,26 @@ impl Rule for Consolidate<'_> {
         *same
     }
 
-    fn count(&self, s: &mut ConsolidateScratch, _: Pixel, r: Range<usize>) -> Counted<bool> {
+    fn count(&self, s: &mut ConsolidateScratch, at: Pixel, r: Range<usize>) -> Counted<bool> {
+        if self.layered(at) {
+            let samples = &self.samples;
+            return match (
+                samples.lanes,
+                samples.channels::<1>(),
+                samples.channels::<LANES>(),
+            ) {
+                (1, Some(a), _) => consolidate_fast::count::<1>(self, &a, r),
+                (1, None, _) => {
+                    let a = samples.copied(r.clone(), &mut s.lanes, 1);
+                    consolidate_fast::count::<1>(self, &a, r)
+                }
+                (_, _, Some(a)) => consolidate_fast::count::<LANES>(self, &a, r),
+                (_, _, None) => {
+                    let a = samples.copied(r.clone(), &mut s.lanes, LANES);
+                    consolidate_fast::count::<LANES>(self, &a, r)
+                }
+            };
+        }
         let mut n = Counter::new(r.start);
         let error = self.pixel(s, r.clone(), &mut n);
         Counted {
@@ -288,11 +319,33 @@ impl Rule for Consolidate<'_> {
     fn fill<S: Sink>(
         &self,
         s: &mut ConsolidateScratch,
-        _: Pixel,
+        at: Pixel,
         r: Range<usize>,
         _: bool,
         sink: &mut S,
     ) -> f64 {
+        if self.layered(at) {
+            let samples = &self.samples;
+            let mut room = std::mem::take(&mut s.lanes);
+            let error = match (
+                samples.lanes,
+                samples.channels::<1>(),
+                samples.channels::<LANES>(),
+            ) {
+                (1, Some(a), _) => consolidate_fast::fill::<1, S>(self, &a, r, s, sink),
+                (1, None, _) => {
+                    let a = samples.copied(r.clone(), &mut room, 1);
+                    consolidate_fast::fill::<1, S>(self, &a, r, s, sink)
+                }
+                (_, _, Some(a)) => consolidate_fast::fill::<LANES, S>(self, &a, r, s, sink),
+                (_, _, None) => {
+                    let a = samples.copied(r.clone(), &mut room, LANES);
+                    consolidate_fast::fill::<LANES, S>(self, &a, r, s, sink)
+                }
+            };
+            s.lanes = room;
+            return error;
+        }
         self.pixel(s, r, sink);
         0.0
     }
@@ -320,6 +373,17 @@ pub fn consolidate(
     alpha_tolerance: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    consolidate_with(image, depth_tolerance, alpha_tolerance, options, true)
+}
+
+/// [`consolidate`], with layered pixels by the fast path (`fast`) or by the general rule.
+pub(super) fn consolidate_with(
+    image: &DeepImage,
+    depth_tolerance: f64,
+    alpha_tolerance: f64,
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, Reduction)> {
     if depth_tolerance.is_nan() || depth_tolerance < 0.0 {
         return Err(Error::invalid_argument(format!(
             "depth tolerance {depth_tolerance} is not a depth of 0 or more"
@@ -329,6 +393,7 @@ pub fn consolidate(
     let layout = image.layout();
     let rule = Consolidate {
         samples: Samples::new(image)?,
+        image,
         layout,
         ids: layout
             .ids
@@ -339,6 +404,7 @@ pub fn consolidate(
         policy: options.coincidence.resolve(options.model),
         depth_tolerance,
         alpha_tolerance,
+        fast,
     };
     rebuild(image, &rule, options.threads)
 }

@@ -4,6 +4,7 @@
 //! consolidate), each reporting the error it introduces.
 
 mod consolidate;
+mod consolidate_fast;
 mod cull;
 mod cull_fast;
 mod deep_fast;

@@ -1,0 +1,269 @@
+//! Consolidating a layered pixel (see `sweep::Layered`): its points are at distinct depths,
+//! so every coincident group is one point, whose weight is 1 under every policy, and a run
+//! never reaches past a volume (the next point lies behind its back). The count is found from
+//! depths and alphas alone; the fill composites each run without the groups' buffers and
+//! emits it as the general rule does (`Consolidate::emit_run`). Bit for bit the general
+//! rule's results (tests below).
+
+use super::consolidate::{Consolidate, ConsolidateScratch, Piece};
+use super::rebuild::{Counted, Sink};
+use super::samples::Alphas;
+use crate::channel::LANES;
+use crate::math::coincident;
+use std::ops::Range;
+
+/// The combined alpha and transmittance of one point (a group of one) in each of `L` lanes.
+#[inline]
+fn point<const L: usize>(alphas: &impl Alphas, i: usize) -> ([f64; L], [f64; L]) {
+    let (mut a, mut t) = ([0.0; L], [1.0; L]);
+    for l in 0..L {
+        (a[l], t[l]) = coincident::combine(&[alphas.at(l, i)]);
+    }
+    (a, t)
+}
+
+/// `a` over `x`, OpenEXR's merge of alphas (see [`coincident::combine`]), per lane.
+#[inline]
+fn over<const L: usize>(a: &[f64; L], x: &[f64; L]) -> [f64; L] {
+    std::array::from_fn(|l| a[l] + x[l] - a[l] * x[l])
+}
+
+/// The end of the run starting at point `k`, among the points `k..stretch` (no volume between
+/// them): the points less than the depth tolerance behind `k` whose alpha keeps the run's
+/// within the alpha tolerance of `k`'s own.
+fn run_end<const L: usize>(
+    rule: &Consolidate,
+    alphas: &impl Alphas,
+    k: usize,
+    stretch: usize,
+) -> usize {
+    let z = rule.samples.z;
+    let front = f64::from(z[k]);
+    let first = over(&[0.0; L], &point::<L>(alphas, k).0);
+    let mut run = first;
+    let mut end = k + 1;
+    while end < stretch && f64::from(z[end]) - front < rule.depth_tolerance {
+        let next = over(&run, &point::<L>(alphas, end).0);
+        if (0..L).any(|l| next[l] - first[l] > rule.alpha_tolerance) {
+            break;
+        }
+        run = next;
+        end += 1;
+    }
+    end
+}
+
+/// Calls `visit(first, end)` for every stretch of consecutive points of `range`.
+fn stretches(rule: &Consolidate, range: Range<usize>, mut visit: impl FnMut(usize, usize)) {
+    let mut start = range.start;
+    for i in range.clone() {
+        if rule.samples.is_volume(i) {
+            if start < i {
+                visit(start, i);
+            }
+            start = i + 1;
+        }
+    }
+    if start < range.end {
+        visit(start, range.end);
+    }
+}
+
+/// The output count of layered pixel `range`, and whether the output is the input.
+pub(super) fn count<const L: usize>(
+    rule: &Consolidate,
+    alphas: &impl Alphas,
+    range: Range<usize>,
+) -> Counted<bool> {
+    // Volumes come out first, as they are: the order holds when none follows a point.
+    let (mut volumes, mut point, mut reordered) = (0, false, false);
+    for i in range.clone() {
+        if rule.samples.is_volume(i) {
+            volumes += 1;
+            reordered |= point;
+        } else {
+            point = true;
+        }
+    }
+    let (mut samples, mut merged) = (volumes, false);
+    stretches(rule, range, |first, stretch| {
+        let mut k = first;
+        while k < stretch {
+            let end = run_end::<L>(rule, alphas, k, stretch);
+            samples += 1;
+            merged |= end - k > 1;
+            k = end;
+        }
+    });
+    Counted {
+        samples,
+        error: 0.0,
+        memo: !merged && !reordered,
+    }
+}
+
+/// Emits layered pixel `range` into `sink` (its volumes, then its points and runs front to
+/// back) and returns the error it introduces.
+pub(super) fn fill<const L: usize, S: Sink>(
+    rule: &Consolidate,
+    alphas: &impl Alphas,
+    range: Range<usize>,
+    s: &mut ConsolidateScratch,
+    sink: &mut S,
+) -> f64 {
+    let colours = &rule.samples.colours;
+    s.reach.clear();
+    s.reach.resize(colours.len(), 0.0);
+    for i in range.clone() {
+        for (r, (_, c, _)) in s.reach.iter_mut().zip(colours) {
+            *r += f64::from(c[i]).abs();
+        }
+        if rule.samples.is_volume(i) {
+            sink.copy(i);
+        }
+    }
+    s.error_alpha = [0.0; LANES];
+    s.error_colour.clear();
+    s.error_colour.resize(colours.len(), 0.0);
+    let z = rule.samples.z;
+    stretches(rule, range, |first, stretch| {
+        let mut k = first;
+        while k < stretch {
+            // The run from `k`: as `run_end` finds it, each member put behind the others as
+            // it joins (the first once a second joins: a point alone is copied).
+            let front = f64::from(z[k]);
+            let (a0, t0) = point::<L>(alphas, k);
+            let first = over(&[0.0; L], &a0);
+            let mut run = first;
+            let mut end = k + 1;
+            while end < stretch && f64::from(z[end]) - front < rule.depth_tolerance {
+                let (a, t) = point::<L>(alphas, end);
+                let next = over(&run, &a);
+                if (0..L).any(|l| next[l] - first[l] > rule.alpha_tolerance) {
+                    break;
+                }
+                if end == k + 1 {
+                    s.run.clear(colours.len());
+                    join::<L>(rule, alphas, k, &first, &t0, &mut s.run);
+                }
+                join::<L>(rule, alphas, end, &next, &t, &mut s.run);
+                run = next;
+                end += 1;
+            }
+            if end - k == 1 {
+                sink.copy(k);
+            } else {
+                rule.emit_run(s, z[k], sink);
+            }
+            k = end;
+        }
+    });
+    s.error_alpha[..L]
+        .iter()
+        .chain(&s.error_colour)
+        .fold(0.0, |m, e| m.max(*e))
+}
+
+/// Puts point `i` (transmittance `t`) behind the run `r`, as `Consolidate::commit` puts a
+/// group of one; `alpha` is the run's alpha with it.
+#[inline]
+fn join<const L: usize>(
+    rule: &Consolidate,
+    alphas: &impl Alphas,
+    i: usize,
+    alpha: &[f64; L],
+    t: &[f64; L],
+    r: &mut Piece,
+) {
+    for (c, (_, v, l)) in r.colour.iter_mut().zip(&rule.samples.colours) {
+        *c += r.trans[*l] * (0.0 + f64::from(v[i]));
+    }
+    let seen = 1.0 * alphas.at(0, i);
+    if r.trans[0] * seen > r.seen {
+        r.seen = r.trans[0] * seen;
+        r.best = i;
+    }
+    r.alpha[..L].copy_from_slice(alpha);
+    for (r, t) in r.trans.iter_mut().zip(t) {
+        *r *= t;
+    }
+    r.members += 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::consolidate::consolidate_with;
+    use crate::image::DeepImage;
+    use crate::options::{Coincidence, Model, Options};
+    use crate::test_images::{
+        assert_same_reduction, dense, layered_shares, real_files, varied, Channels,
+    };
+    use crate::window::Window;
+
+    /// The fast path's consolidation of `img` and the general rule's, bit for bit, from
+    /// tolerances that merge nothing to ones that merge whole pixels, with and without an
+    /// alpha limit, under every resolved policy; the fast path must have had pixels to do,
+    /// and the general rule too when `mixed`.
+    fn assert_same(img: &DeepImage, mixed: bool, what: &str) {
+        let (layered, other) = layered_shares(img);
+        assert!(
+            layered > 0 && (other > 0 || !mixed),
+            "{what}: {layered} layered, {other} not"
+        );
+        for model in [Model::Exponential, Model::Linear] {
+            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
+                let options = Options {
+                    model,
+                    coincidence,
+                    threads: 1,
+                    ..Options::default()
+                };
+                for (dz, da) in [
+                    (0.0, 1.0),
+                    (0.01, 1.0),
+                    (0.1, 1.0),
+                    (0.5, 0.05),
+                    (1.0, 1.0),
+                    (4.0, 0.2),
+                    (f64::INFINITY, 1.0),
+                    (f64::INFINITY, 0.0),
+                ] {
+                    let fast = consolidate_with(img, dz, da, &options, true).unwrap();
+                    let rule = consolidate_with(img, dz, da, &options, false).unwrap();
+                    let what = format!("{what}, {options:?}, {dz}:{da}");
+                    assert_same_reduction(&fast, &rule, &what);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn consolidations_are_the_general_rules_bit_for_bit() {
+        let w = Window::new(0, 0, 23, 17);
+        for (seed, ch, volumes) in [
+            (61, Channels::RGBA, false),
+            (62, Channels::VOLUMES, true),
+            (63, Channels::COLOURED, true),
+        ] {
+            assert_same(&varied(seed, w, ch, volumes), true, "generated");
+        }
+        let w = Window::new(0, 0, 15, 11);
+        for (seed, ch, volumes) in [
+            (64, Channels::RGBA, false),
+            (65, Channels::VOLUMES, true),
+            (66, Channels::COLOURED, true),
+        ] {
+            assert_same(&dense(seed, w, ch, volumes, 300), true, "dense");
+        }
+    }
+
+    #[test]
+    fn real_files_are_consolidated_as_the_general_rule_does() {
+        let Some((lowres, ids)) = real_files() else {
+            return;
+        };
+        for img in lowres.iter().chain(&ids) {
+            assert_same(img, false, "real file");
+        }
+    }
+}
