@@ -2,7 +2,7 @@
 //! composite (over in depth order, coincident groups by the coincidence policy).
 
 use super::consolidate_fast;
-use super::rebuild::{rebuild, Counted, Counter, Pixel, Rule, Sink};
+use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::{Error, Result};
@@ -130,56 +130,60 @@ impl Consolidate<'_> {
     /// Writes the run (front depth `front`) as one sample and adds the error of storing it in
     /// f32 to the pixel's.
     pub(super) fn emit_run<S: Sink>(&self, s: &mut ConsolidateScratch, front: f32, sink: &mut S) {
-        let run = &s.run;
+        let ConsolidateScratch {
+            run,
+            floats,
+            uints,
+            reach,
+            error_alpha,
+            error_colour,
+            ..
+        } = s;
         let layout = self.layout;
         // Every float channel and every UINT channel is written below: no clearing needed.
-        s.floats.resize(self.channels, 0.0);
-        s.uints.resize(self.channels, 0);
-        s.floats[layout.z] = front;
-        if let Some(zb) = layout.zback {
-            s.floats[zb] = front;
+        if floats.len() != self.channels {
+            floats.resize(self.channels, 0.0);
+            uints.resize(self.channels, 0);
         }
+        floats[layout.z] = front;
+        if let Some(zb) = layout.zback {
+            floats[zb] = front;
+        }
+        let stored = run.alpha.map(|a| a as f32);
         if let Some(a) = layout.alpha {
-            s.floats[a] = run.alpha[0] as f32;
+            floats[a] = stored[0];
         }
         if let Some(rgb) = layout.coloured_alpha {
-            for (k, c) in rgb.iter().enumerate() {
-                s.floats[*c] = run.alpha[k + 1] as f32;
+            for (c, v) in rgb.iter().zip(&stored[1..]) {
+                floats[*c] = *v;
             }
-        }
-        for ((c, _, _), v) in self.samples.colours.iter().zip(&run.colour) {
-            s.floats[*c] = *v as f32;
-        }
-        for (&c, ids) in layout.ids.iter().zip(&self.ids) {
-            s.uints[c] = ids[run.best];
         }
         // How far each lane reads back from the exact composite: f32 rounding, and for a mono
         // lane read as the mean of the coloured alphas, the mean of the rounded lanes.
         let mut off = [0.0f64; LANES];
         for (l, o) in off.iter_mut().enumerate().take(self.samples.lanes) {
-            let stored = match (l, layout.alpha, layout.coloured_alpha) {
-                (0, None, Some(rgb)) => {
-                    rgb.iter().map(|&c| f64::from(s.floats[c])).sum::<f64>() / 3.0
-                }
-                (0, Some(a), _) => f64::from(s.floats[a]),
-                (_, _, Some(rgb)) => f64::from(s.floats[rgb[l - 1]]),
-                _ => unreachable!("lanes above 0 come with coloured alpha"),
+            let back = match (l, layout.alpha) {
+                (0, None) => stored[1..].iter().map(|&v| f64::from(v)).sum::<f64>() / 3.0,
+                _ => f64::from(stored[l]),
             };
-            *o = (run.alpha[l] - stored).abs();
+            *o = (run.alpha[l] - back).abs();
         }
         // f64 evaluation differs from the flattening walk's by a few ulps per member.
         let slack = 4.0 * run.members as f64 * f64::EPSILON;
-        for (l, e) in s.error_alpha.iter_mut().enumerate() {
-            *e += off[l] + slack;
+        for (e, o) in error_alpha.iter_mut().zip(&off) {
+            *e += o + slack;
         }
-        for (ch, (c, _, l)) in self.samples.colours.iter().enumerate() {
-            let stored = f64::from(s.floats[*c]);
+        let colours = self.samples.colours.iter().zip(&run.colour);
+        for ((e, r), ((c, _, l), v)) in error_colour.iter_mut().zip(reach.iter()).zip(colours) {
+            let f = *v as f32;
+            floats[*c] = f;
             // The run's own colour, plus everything behind it seen through a changed alpha.
-            s.error_colour[ch] += (run.colour[ch] - stored).abs()
-                + off[*l] * s.reach[ch]
-                + slack * (s.reach[ch] + 1.0);
+            *e += (v - f64::from(f)).abs() + off[*l] * r + slack * (r + 1.0);
         }
-        sink.push(&s.floats, &s.uints);
+        for (&c, ids) in layout.ids.iter().zip(&self.ids) {
+            uints[c] = ids[run.best];
+        }
+        sink.push(floats, uints);
     }
 
     /// Emits pixel `range`'s output samples into `sink`; returns the error introduced.
@@ -276,78 +280,36 @@ impl Consolidate<'_> {
 
 impl Rule for Consolidate<'_> {
     type Scratch = ConsolidateScratch;
-    /// True when the pixel is left as it is.
-    type Memo = bool;
 
     fn scratch(&self) -> ConsolidateScratch {
         ConsolidateScratch::default()
     }
 
-    fn same(&self, _: usize, _: usize, same: &bool) -> bool {
-        *same
-    }
-
-    fn count(&self, s: &mut ConsolidateScratch, at: Pixel, r: Range<usize>) -> Counted<bool> {
-        if self.layered(at) {
-            let samples = &self.samples;
-            return match (
-                samples.lanes,
-                samples.channels::<1>(),
-                samples.channels::<LANES>(),
-            ) {
-                (1, Some(a), _) => consolidate_fast::count::<1>(self, &a, r),
-                (1, None, _) => {
-                    let a = samples.copied(r.clone(), &mut s.lanes, 1);
-                    consolidate_fast::count::<1>(self, &a, r)
-                }
-                (_, _, Some(a)) => consolidate_fast::count::<LANES>(self, &a, r),
-                (_, _, None) => {
-                    let a = samples.copied(r.clone(), &mut s.lanes, LANES);
-                    consolidate_fast::count::<LANES>(self, &a, r)
-                }
-            };
-        }
-        let mut n = Counter::new(r.start);
-        let error = self.pixel(s, r.clone(), &mut n);
-        Counted {
-            samples: n.samples,
-            error,
-            memo: n.same(&r),
-        }
-    }
-
-    fn fill<S: Sink>(
+    fn pixel<S: Sink>(
         &self,
         s: &mut ConsolidateScratch,
         at: Pixel,
         r: Range<usize>,
-        _: bool,
         sink: &mut S,
     ) -> f64 {
-        if self.layered(at) {
-            let samples = &self.samples;
-            let mut room = std::mem::take(&mut s.lanes);
-            let error = match (
-                samples.lanes,
-                samples.channels::<1>(),
-                samples.channels::<LANES>(),
-            ) {
-                (1, Some(a), _) => consolidate_fast::fill::<1, S>(self, &a, r, s, sink),
-                (1, None, _) => {
-                    let a = samples.copied(r.clone(), &mut room, 1);
-                    consolidate_fast::fill::<1, S>(self, &a, r, s, sink)
-                }
-                (_, _, Some(a)) => consolidate_fast::fill::<LANES, S>(self, &a, r, s, sink),
-                (_, _, None) => {
-                    let a = samples.copied(r.clone(), &mut room, LANES);
-                    consolidate_fast::fill::<LANES, S>(self, &a, r, s, sink)
-                }
-            };
-            s.lanes = room;
-            return error;
+        if r.len() == 1 {
+            // A sample alone is copied, whatever it is.
+            sink.copy_range(r);
+            return 0.0;
         }
-        self.pixel(s, r, sink);
-        0.0
+        if !self.layered(at) {
+            return self.pixel(s, r, sink);
+        }
+        let mut room = std::mem::take(&mut s.lanes);
+        let work = consolidate_fast::Pixel {
+            rule: self,
+            range: r.clone(),
+            s,
+            sink,
+        };
+        let error = self.samples.on_alphas(r, &mut room, work);
+        s.lanes = room;
+        error
     }
 }
 

@@ -1,23 +1,23 @@
 //! Consolidating a layered pixel (see `sweep::Layered`): its points are at distinct depths,
 //! so every coincident group is one point, whose weight is 1 under every policy, and a run
-//! never reaches past a volume (the next point lies behind its back). The count is found from
-//! depths and alphas alone; the fill composites each run without the groups' buffers and
-//! emits it as the general rule does (`Consolidate::emit_run`). Bit for bit the general
-//! rule's results (tests below).
+//! never reaches past a volume (the next point lies behind its back). Each run is composited
+//! as it grows, without the groups' buffers, and emitted as the general rule emits it
+//! (`Consolidate::emit_run`). Bit for bit the general rule's results (tests below).
 
 use super::consolidate::{Consolidate, ConsolidateScratch, Piece};
-use super::rebuild::{Counted, Sink};
-use super::samples::Alphas;
+use super::rebuild::Sink;
+use super::samples::{Alphas, OnAlphas};
 use crate::channel::LANES;
 use crate::math::coincident;
 use std::ops::Range;
 
-/// The combined alpha and transmittance of one point (a group of one) in each of `L` lanes.
+/// The combined alpha and transmittance of one point (a group of one) in each of `L` lanes;
+/// `k` counts from the pixel's first sample.
 #[inline]
-fn point<const L: usize>(alphas: &impl Alphas, i: usize) -> ([f64; L], [f64; L]) {
+fn point<const L: usize>(alphas: &impl Alphas, k: usize) -> ([f64; L], [f64; L]) {
     let (mut a, mut t) = ([0.0; L], [1.0; L]);
     for l in 0..L {
-        (a[l], t[l]) = coincident::combine(&[alphas.at(l, i)]);
+        (a[l], t[l]) = coincident::combine(&[alphas.at(l, k)]);
     }
     (a, t)
 }
@@ -28,33 +28,12 @@ fn over<const L: usize>(a: &[f64; L], x: &[f64; L]) -> [f64; L] {
     std::array::from_fn(|l| a[l] + x[l] - a[l] * x[l])
 }
 
-/// The end of the run starting at point `k`, among the points `k..stretch` (no volume between
-/// them): the points less than the depth tolerance behind `k` whose alpha keeps the run's
-/// within the alpha tolerance of `k`'s own.
-fn run_end<const L: usize>(
-    rule: &Consolidate,
-    alphas: &impl Alphas,
-    k: usize,
-    stretch: usize,
-) -> usize {
-    let z = rule.samples.z;
-    let front = f64::from(z[k]);
-    let first = over(&[0.0; L], &point::<L>(alphas, k).0);
-    let mut run = first;
-    let mut end = k + 1;
-    while end < stretch && f64::from(z[end]) - front < rule.depth_tolerance {
-        let next = over(&run, &point::<L>(alphas, end).0);
-        if (0..L).any(|l| next[l] - first[l] > rule.alpha_tolerance) {
-            break;
-        }
-        run = next;
-        end += 1;
-    }
-    end
-}
-
 /// Calls `visit(first, end)` for every stretch of consecutive points of `range`.
 fn stretches(rule: &Consolidate, range: Range<usize>, mut visit: impl FnMut(usize, usize)) {
+    if rule.samples.zback.is_none() {
+        visit(range.start, range.end);
+        return;
+    }
     let mut start = range.start;
     for i in range.clone() {
         if rule.samples.is_volume(i) {
@@ -69,90 +48,82 @@ fn stretches(rule: &Consolidate, range: Range<usize>, mut visit: impl FnMut(usiz
     }
 }
 
-/// The output count of layered pixel `range`, and whether the output is the input.
-pub(super) fn count<const L: usize>(
-    rule: &Consolidate,
-    alphas: &impl Alphas,
-    range: Range<usize>,
-) -> Counted<bool> {
-    // Volumes come out first, as they are: the order holds when none follows a point.
-    let (mut volumes, mut point, mut reordered) = (0, false, false);
-    for i in range.clone() {
-        if rule.samples.is_volume(i) {
-            volumes += 1;
-            reordered |= point;
-        } else {
-            point = true;
-        }
-    }
-    let (mut samples, mut merged) = (volumes, false);
-    stretches(rule, range, |first, stretch| {
-        let mut k = first;
-        while k < stretch {
-            let end = run_end::<L>(rule, alphas, k, stretch);
-            samples += 1;
-            merged |= end - k > 1;
-            k = end;
-        }
-    });
-    Counted {
-        samples,
-        error: 0.0,
-        memo: !merged && !reordered,
+/// Layered pixel `range`, to be sent to `sink` (its volumes, then its points and runs front
+/// to back) by [`Samples::on_alphas`](super::samples::Samples::on_alphas), which returns the
+/// error it introduces.
+pub(super) struct Pixel<'r, 'a, S> {
+    pub rule: &'r Consolidate<'a>,
+    pub range: Range<usize>,
+    pub s: &'r mut ConsolidateScratch,
+    pub sink: &'r mut S,
+}
+
+impl<S: Sink> OnAlphas for Pixel<'_, '_, S> {
+    type Out = f64;
+    fn run<const L: usize>(self, alphas: &impl Alphas) -> f64 {
+        pixel::<L, S>(self.rule, alphas, self.range, self.s, self.sink)
     }
 }
 
-/// Emits layered pixel `range` into `sink` (its volumes, then its points and runs front to
-/// back) and returns the error it introduces.
-pub(super) fn fill<const L: usize, S: Sink>(
+fn pixel<const L: usize, S: Sink>(
     rule: &Consolidate,
     alphas: &impl Alphas,
     range: Range<usize>,
     s: &mut ConsolidateScratch,
     sink: &mut S,
 ) -> f64 {
-    let colours = &rule.samples.colours;
-    s.reach.clear();
-    s.reach.resize(colours.len(), 0.0);
-    for i in range.clone() {
-        for (r, (_, c, _)) in s.reach.iter_mut().zip(colours) {
-            *r += f64::from(c[i]).abs();
-        }
-        if rule.samples.is_volume(i) {
+    let samples = &rule.samples;
+    if samples.zback.is_some() {
+        for i in range.clone().filter(|&i| samples.is_volume(i)) {
             sink.copy(i);
         }
     }
+    let colours = &samples.colours;
     s.error_alpha = [0.0; LANES];
     s.error_colour.clear();
     s.error_colour.resize(colours.len(), 0.0);
-    let z = rule.samples.z;
-    stretches(rule, range, |first, stretch| {
+    // What a change of a run's alpha can reach, found at the first run.
+    let mut reach = false;
+    let (z, start) = (samples.z, range.start);
+    stretches(rule, range.clone(), |first, stretch| {
         let mut k = first;
         while k < stretch {
-            // The run from `k`: as `run_end` finds it, each member put behind the others as
-            // it joins (the first once a second joins: a point alone is copied).
+            // The run from `k`: the points less than the depth tolerance behind it whose
+            // alpha keeps the run's within the alpha tolerance of its first's, each put behind
+            // the others as it joins (the first once a second joins: a point alone is copied).
             let front = f64::from(z[k]);
-            let (a0, t0) = point::<L>(alphas, k);
+            let (a0, t0) = point::<L>(alphas, k - start);
             let first = over(&[0.0; L], &a0);
             let mut run = first;
             let mut end = k + 1;
             while end < stretch && f64::from(z[end]) - front < rule.depth_tolerance {
-                let (a, t) = point::<L>(alphas, end);
+                let (a, t) = point::<L>(alphas, end - start);
                 let next = over(&run, &a);
                 if (0..L).any(|l| next[l] - first[l] > rule.alpha_tolerance) {
                     break;
                 }
                 if end == k + 1 {
                     s.run.clear(colours.len());
-                    join::<L>(rule, alphas, k, &first, &t0, &mut s.run);
+                    join::<L>(rule, alphas, k, start, &first, &t0, &mut s.run);
                 }
-                join::<L>(rule, alphas, end, &next, &t, &mut s.run);
+                join::<L>(rule, alphas, end, start, &next, &t, &mut s.run);
                 run = next;
                 end += 1;
             }
             if end - k == 1 {
                 sink.copy(k);
             } else {
+                if !reach {
+                    s.reach.clear();
+                    for (_, c, _) in colours {
+                        s.reach.push(
+                            c[range.clone()]
+                                .iter()
+                                .fold(0.0, |r, c| r + f64::from(*c).abs()),
+                        );
+                    }
+                    reach = true;
+                }
                 rule.emit_run(s, z[k], sink);
             }
             k = end;
@@ -164,13 +135,14 @@ pub(super) fn fill<const L: usize, S: Sink>(
         .fold(0.0, |m, e| m.max(*e))
 }
 
-/// Puts point `i` (transmittance `t`) behind the run `r`, as `Consolidate::commit` puts a
-/// group of one; `alpha` is the run's alpha with it.
+/// Puts point `i` (transmittance `t`) of the pixel starting at sample `start` behind the run
+/// `r`, as `Consolidate::commit` puts a group of one; `alpha` is the run's alpha with it.
 #[inline]
 fn join<const L: usize>(
     rule: &Consolidate,
     alphas: &impl Alphas,
     i: usize,
+    start: usize,
     alpha: &[f64; L],
     t: &[f64; L],
     r: &mut Piece,
@@ -178,7 +150,7 @@ fn join<const L: usize>(
     for (c, (_, v, l)) in r.colour.iter_mut().zip(&rule.samples.colours) {
         *c += r.trans[*l] * (0.0 + f64::from(v[i]));
     }
-    let seen = 1.0 * alphas.at(0, i);
+    let seen = 1.0 * alphas.at(0, i - start);
     if r.trans[0] * seen > r.seen {
         r.seen = r.trans[0] * seen;
         r.best = i;

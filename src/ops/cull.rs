@@ -2,7 +2,7 @@
 //! the accumulated alpha reaches a threshold in every lane.
 
 use super::cull_fast;
-use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
+use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::Result;
@@ -18,22 +18,13 @@ use std::ops::Range;
 /// whether that event was a group of points (kept) or a span ending there (points at its end
 /// come after it).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Cut {
+struct Cut {
     depth: f32,
     by_points: bool,
     any: bool,
 }
 
 impl Cut {
-    /// A cut at the back `depth` of an event, which was a group of points when `by_points`.
-    pub(super) fn at(depth: f32, by_points: bool) -> Cut {
-        Cut {
-            depth,
-            by_points,
-            any: true,
-        }
-    }
-
     /// True when a sample starting at `z` (a point when `!volume`) contributed at or before
     /// the cut: everything else lies entirely behind it.
     fn keeps(&self, z: f32, volume: bool) -> bool {
@@ -63,7 +54,6 @@ struct CullScratch {
 
 impl Rule for Cull<'_> {
     type Scratch = CullScratch;
-    type Memo = Cut;
 
     fn scratch(&self) -> CullScratch {
         CullScratch {
@@ -75,13 +65,36 @@ impl Rule for Cull<'_> {
         }
     }
 
-    fn count(&self, s: &mut CullScratch, at: Pixel, range: Range<usize>) -> Counted<Cut> {
+    fn pixel<S: Sink>(
+        &self,
+        s: &mut CullScratch,
+        at: Pixel,
+        range: Range<usize>,
+        sink: &mut S,
+    ) -> f64 {
         if self.fast && self.image.layered().at(at.index) {
-            return match self.samples.lanes {
-                1 => cull_fast::layered::<1>(&self.samples, range, self.clear, &mut s.layered),
-                _ => cull_fast::layered::<LANES>(&self.samples, range, self.clear, &mut s.layered),
-            };
+            let (kept, error) =
+                cull_fast::layered(&self.samples, range.clone(), self.clear, &mut s.layered);
+            sink.copy_range(range.start..range.start + kept);
+            return error;
         }
+        let (cut, error) = self.engine(s, at, range.clone());
+        if !cut.any {
+            sink.copy_range(range);
+            return error;
+        }
+        for i in range {
+            if cut.keeps(self.samples.z[i], self.samples.is_volume(i)) {
+                sink.copy(i);
+            }
+        }
+        error
+    }
+}
+
+impl Cull<'_> {
+    /// The engine's cut of pixel `at` (input samples `range`) and the error it introduces.
+    fn engine(&self, s: &mut CullScratch, at: Pixel, range: Range<usize>) -> (Cut, f64) {
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         let mut cut = Cut::default();
@@ -116,7 +129,6 @@ impl Rule for Cull<'_> {
                 };
             }
         });
-        let mut kept = 0;
         let mut tails = false;
         s.dropped.clear();
         s.dropped.resize(ncol, 0.0);
@@ -125,7 +137,6 @@ impl Rule for Cull<'_> {
         for i in range {
             let volume = self.samples.is_volume(i);
             let keep = cut.keeps(self.samples.z[i], volume);
-            kept += usize::from(keep);
             let reaches_past = keep && cut.any && self.samples.zback(i) > cut.depth;
             tails |= reaches_past;
             let sums = if keep { &mut s.tails } else { &mut s.dropped };
@@ -152,27 +163,7 @@ impl Rule for Cull<'_> {
             };
             error = error.max(e);
         }
-        Counted {
-            samples: kept,
-            error,
-            memo: cut,
-        }
-    }
-
-    fn fill<S: Sink>(
-        &self,
-        _: &mut CullScratch,
-        _: Pixel,
-        range: Range<usize>,
-        cut: Cut,
-        sink: &mut S,
-    ) -> f64 {
-        for i in range {
-            if cut.keeps(self.samples.z[i], self.samples.is_volume(i)) {
-                sink.copy(i);
-            }
-        }
-        0.0
+        (cut, error)
     }
 }
 

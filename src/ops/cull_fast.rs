@@ -4,9 +4,7 @@
 //! behind it dropped (none reaches past it), and the error is what the dropped ones add,
 //! summed in the engine's order. The result is the engine's bit for bit (tests below).
 
-use super::cull::Cut;
-use super::rebuild::Counted;
-use super::samples::{Alphas, Samples};
+use super::samples::{Alphas, OnAlphas, Samples};
 use crate::math::sum::Sum;
 use std::ops::Range;
 
@@ -19,19 +17,36 @@ pub(super) struct Scratch {
     fronts: Vec<f64>,
 }
 
-/// Culls the layered pixel `range` with `L` alpha lanes at transmittance `clear`.
-pub(super) fn layered<const L: usize>(
+/// Culls the layered pixel `range` at transmittance `clear`: how many samples stay (from the
+/// front) and the error.
+pub(super) fn layered(
     samples: &Samples,
     range: Range<usize>,
     clear: f64,
     s: &mut Scratch,
-) -> Counted<Cut> {
-    match samples.channels::<L>() {
-        Some(lanes) => cut::<L>(samples, &lanes, range, clear, &mut s.fronts),
-        None => {
-            let lanes = samples.copied(range.clone(), &mut s.alphas, L);
-            cut::<L>(samples, &lanes, range, clear, &mut s.fronts)
-        }
+) -> (usize, f64) {
+    let Scratch { alphas, fronts } = s;
+    let work = Cut {
+        samples,
+        range: range.clone(),
+        clear,
+        fronts,
+    };
+    samples.on_alphas(range, alphas, work)
+}
+
+/// The cut of one pixel, for [`Samples::on_alphas`].
+struct Cut<'s, 'a> {
+    samples: &'s Samples<'a>,
+    range: Range<usize>,
+    clear: f64,
+    fronts: &'s mut Vec<f64>,
+}
+
+impl OnAlphas for Cut<'_, '_> {
+    type Out = (usize, f64);
+    fn run<const L: usize>(self, alphas: &impl Alphas) -> (usize, f64) {
+        cut::<L>(self.samples, alphas, self.range, self.clear, self.fronts)
     }
 }
 
@@ -41,57 +56,56 @@ fn cut<const L: usize>(
     range: Range<usize>,
     clear: f64,
     fronts: &mut Vec<f64>,
-) -> Counted<Cut> {
+) -> (usize, f64) {
+    // Pixel-relative sample indices from here.
+    let n = range.len();
     let mut front = [1.0f64; L];
-    let mut cut = range.end;
-    for i in range.clone() {
+    let mut cut = n;
+    for k in 0..n {
         let mut hidden = true;
         for (l, f) in front.iter_mut().enumerate() {
-            *f *= 1.0 - alphas.at(l, i);
+            *f *= 1.0 - alphas.at(l, k);
             hidden &= *f <= clear;
         }
         if hidden {
-            cut = i;
+            cut = k;
             break;
         }
     }
-    let behind = cut + 1..range.end;
+    let behind = cut + 1..n;
     if behind.is_empty() {
-        return Counted {
-            samples: range.len(),
-            error: 0.0,
-            memo: Cut::default(),
-        };
+        return (n, 0.0);
     }
     fronts.clear();
-    for i in behind.clone() {
+    for k in behind.clone() {
         fronts.extend_from_slice(&front);
         for (l, f) in front.iter_mut().enumerate() {
-            *f *= 1.0 - alphas.at(l, i);
+            *f *= 1.0 - alphas.at(l, k);
         }
     }
     // What the dropped samples add to the flat pixel, seen through what is in front of them.
     let mut error = 0.0f64;
     for l in 0..L {
         let mut sum = Sum::default();
-        for (f, i) in fronts.iter().skip(l).step_by(L).zip(behind.clone()) {
-            sum.add(f * (0.0 + alphas.at(l, i)));
+        for (f, &a) in fronts
+            .iter()
+            .skip(l)
+            .step_by(L)
+            .zip(&alphas.lane(l)[behind.clone()])
+        {
+            sum.add(f * (0.0 + a.into()));
         }
         error = error.max(sum.value().abs());
     }
+    let dropped = range.start + behind.start..range.end;
     for &(_, c, lane) in &samples.colours {
         let mut sum = Sum::default();
-        for (f, c) in fronts.iter().skip(lane).step_by(L).zip(&c[behind.clone()]) {
+        for (f, c) in fronts.iter().skip(lane).step_by(L).zip(&c[dropped.clone()]) {
             sum.add(f * (0.0 + f64::from(*c)));
         }
         error = error.max(sum.value().abs());
     }
-    let (z, zb) = (samples.z[cut], samples.zback(cut));
-    Counted {
-        samples: cut + 1 - range.start,
-        error,
-        memo: Cut::at(zb, z == zb),
-    }
+    (cut + 1, error)
 }
 
 #[cfg(test)]

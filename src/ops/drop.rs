@@ -2,7 +2,7 @@
 //! lane goes, with a bound on what that changes in the flattened pixel.
 
 use super::drop_fast;
-use super::rebuild::{rebuild, Counted, Pixel, Rule, Sink};
+use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::Result;
@@ -57,15 +57,20 @@ pub(super) struct DropScratch {
 
 impl Rule for Drop<'_> {
     type Scratch = DropScratch;
-    type Memo = ();
 
     fn scratch(&self) -> DropScratch {
         DropScratch::default()
     }
 
-    fn count(&self, s: &mut DropScratch, _: Pixel, range: Range<usize>) -> Counted<()> {
+    fn pixel<S: Sink>(
+        &self,
+        s: &mut DropScratch,
+        _: Pixel,
+        range: Range<usize>,
+        sink: &mut S,
+    ) -> f64 {
         if self.fast {
-            return drop_fast::count(self, range, &mut s.lanes);
+            return drop_fast::pixel(self, range, &mut s.lanes, sink);
         }
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
@@ -78,7 +83,7 @@ impl Rule for Drop<'_> {
         let mut t_kept = [1.0f64; LANES];
         let mut a_dropped = [0.0f64; LANES];
         let mut kept = 0;
-        for i in range {
+        for i in range.clone() {
             let drop = self.drops(i);
             kept += usize::from(!drop);
             for l in 0..lanes {
@@ -95,29 +100,14 @@ impl Rule for Drop<'_> {
             }
         }
         let error = self.bound(&t_kept, &a_dropped, &s.kept, &s.dropped);
-        Counted {
-            samples: kept,
-            error,
-            memo: (),
+        if kept == range.len() {
+            sink.copy_range(range);
+        } else {
+            for i in range.filter(|&i| !self.drops(i)) {
+                sink.copy(i);
+            }
         }
-    }
-
-    fn fill<S: Sink>(
-        &self,
-        s: &mut DropScratch,
-        _: Pixel,
-        range: Range<usize>,
-        _: (),
-        sink: &mut S,
-    ) -> f64 {
-        if self.fast {
-            drop_fast::fill(self, range, &mut s.lanes, sink);
-            return 0.0;
-        }
-        for i in range.filter(|&i| !self.drops(i)) {
-            sink.copy(i);
-        }
-        0.0
+        error
     }
 }
 

@@ -4,8 +4,8 @@
 //! the same order as the sample-by-sample rule, so the same bits (tests below).
 
 use super::drop::Drop;
-use super::rebuild::{Counted, Sink};
-use super::samples::Alphas;
+use super::rebuild::Sink;
+use super::samples::{Alphas, OnAlphas};
 use crate::channel::LANES;
 use std::ops::Range;
 
@@ -20,91 +20,94 @@ pub(super) struct Scratch {
     dropped: Vec<f64>,
 }
 
-/// The count and the bound of pixel `range`.
-pub(super) fn count(rule: &Drop, range: Range<usize>, s: &mut Scratch) -> Counted<()> {
+/// Sends the samples of pixel `range` that stay to `sink`; returns the bound.
+pub(super) fn pixel<S: Sink>(
+    rule: &Drop,
+    range: Range<usize>,
+    s: &mut Scratch,
+    sink: &mut S,
+) -> f64 {
     let Scratch {
         alphas,
         drops,
         kept,
         dropped,
     } = s;
-    match rule.samples.channels::<LANES>() {
-        Some(lanes) => count_with(rule, &lanes, range, drops, kept, dropped),
-        None => {
-            let lanes = rule
-                .samples
-                .copied(range.clone(), alphas, rule.samples.lanes);
-            count_with(rule, &lanes, range, drops, kept, dropped)
-        }
-    }
-}
-
-/// Copies the samples of pixel `range` that stay.
-pub(super) fn fill<S: Sink>(rule: &Drop, range: Range<usize>, s: &mut Scratch, sink: &mut S) {
-    let gone = match rule.samples.channels::<LANES>() {
-        Some(lanes) => mark(rule, &lanes, range.clone(), &mut s.drops),
-        None => {
-            let lanes = rule
-                .samples
-                .copied(range.clone(), &mut s.alphas, rule.samples.lanes);
-            mark(rule, &lanes, range.clone(), &mut s.drops)
-        }
+    let work = Pixel {
+        rule,
+        range: range.clone(),
+        drops,
+        kept,
+        dropped,
+        sink,
     };
-    if gone * RUN < range.len() {
-        // Few go: the rest is long runs, each copied whole.
-        for (i, &drop) in range.zip(&s.drops) {
-            if !drop {
-                sink.copy(i);
-            }
-        }
-        return;
-    }
-    for d in s.drops.iter_mut() {
-        *d = !*d;
-    }
-    sink.copy_where(range.start, &s.drops);
+    rule.samples.on_alphas(range, alphas, work)
 }
 
-/// The mean run of kept samples above which copying runs whole beats copying by marks.
-const RUN: usize = 8;
+/// One pixel's drop, for [`Samples::on_alphas`](super::samples::Samples::on_alphas).
+struct Pixel<'s, 'a, S> {
+    rule: &'s Drop<'a>,
+    range: Range<usize>,
+    drops: &'s mut Vec<bool>,
+    kept: &'s mut Vec<f64>,
+    dropped: &'s mut Vec<f64>,
+    sink: &'s mut S,
+}
 
-/// Marks in `drops` the samples of `range` below the threshold in every lane; returns how
-/// many go.
-fn mark(rule: &Drop, alphas: &impl Alphas, range: Range<usize>, drops: &mut Vec<bool>) -> usize {
+impl<S: Sink> OnAlphas for Pixel<'_, '_, S> {
+    type Out = f64;
+    fn run<const L: usize>(self, alphas: &impl Alphas) -> f64 {
+        let Pixel {
+            rule,
+            range,
+            drops,
+            kept,
+            dropped,
+            sink,
+        } = self;
+        pixel_with::<L, S>(rule, alphas, range, drops, kept, dropped, sink)
+    }
+}
+
+/// Marks in `drops` the `n` samples below the threshold in every lane; returns how many go.
+fn mark<const L: usize>(
+    rule: &Drop,
+    alphas: &impl Alphas,
+    n: usize,
+    drops: &mut Vec<bool>,
+) -> usize {
     drops.clear();
-    drops.resize(range.len(), true);
-    for l in 0..rule.samples.lanes {
-        for (d, i) in drops.iter_mut().zip(range.clone()) {
-            *d &= alphas.at(l, i) < rule.threshold;
+    drops.resize(n, true);
+    for l in 0..L {
+        for (d, &a) in drops.iter_mut().zip(alphas.lane(l)) {
+            *d &= a.into() < rule.threshold;
         }
     }
     drops.iter().filter(|&&d| d).count()
 }
 
-fn count_with(
+fn pixel_with<const L: usize, S: Sink>(
     rule: &Drop,
     alphas: &impl Alphas,
     range: Range<usize>,
     drops: &mut Vec<bool>,
     kept: &mut Vec<f64>,
     dropped: &mut Vec<f64>,
-) -> Counted<()> {
-    let gone = mark(rule, alphas, range.clone(), drops);
+    sink: &mut S,
+) -> f64 {
+    let gone = mark::<L>(rule, alphas, range.len(), drops);
     if gone == 0 {
-        return Counted {
-            samples: range.len(),
-            error: 0.0,
-            memo: (),
-        };
+        sink.copy_range(range);
+        return 0.0;
     }
     // Without a branch per sample: the part that does not apply adds 0, and every sum is of
     // non-negative terms, so adding 0 (or multiplying by 1 - 0) leaves it bit for bit.
     let mut t_kept = [1.0f64; LANES];
     let mut a_dropped = [0.0f64; LANES];
-    for l in 0..rule.samples.lanes {
+    for l in 0..L {
         let (t, d) = (&mut t_kept[l], &mut a_dropped[l]);
-        for (i, &drop) in range.clone().zip(drops.iter()) {
-            let a = alphas.at(l, i);
+        for (&a, &drop) in alphas.lane(l).iter().zip(drops.iter()) {
+            let a: f64 = a.into();
             let (gone, stays) = if drop { (a, 0.0) } else { (0.0, a) };
             *d += gone - *d * gone;
             *t *= 1.0 - stays;
@@ -123,12 +126,27 @@ fn count_with(
         kept.push(k);
         dropped.push(d);
     }
-    Counted {
-        samples: range.len() - gone,
-        error: rule.bound(&t_kept, &a_dropped, kept, dropped),
-        memo: (),
+    if gone * RUN < range.len() {
+        // Few go: the rest is long runs, each copied whole.
+        let mut run = range.start;
+        for (i, &drop) in range.clone().zip(drops.iter()) {
+            if drop {
+                sink.copy_range(run..i);
+                run = i + 1;
+            }
+        }
+        sink.copy_range(run..range.end);
+    } else {
+        for d in drops.iter_mut() {
+            *d = !*d;
+        }
+        sink.copy_where(range.start, drops);
     }
+    rule.bound(&t_kept, &a_dropped, kept, dropped)
 }
+
+/// The mean run of kept samples above which copying runs whole beats copying by marks.
+const RUN: usize = 8;
 
 #[cfg(test)]
 mod tests {

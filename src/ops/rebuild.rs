@@ -1,9 +1,9 @@
 //! A deep image rebuilt from another pixel by pixel, with the same channels: the frame of the
-//! approximating operations (cull, drop, consolidate). Two passes: a rule counts every pixel's
-//! output samples (and may report the error it introduces), the counts are summed into
-//! offsets, then the rule fills each row's disjoint slice of the output channels in parallel.
-//! Empty pixels cost nothing; a pixel the rule leaves as it is is copied in runs of whole
-//! pixels, and an image it leaves as it is is copied whole.
+//! approximating operations (cull, drop, consolidate). One pass over the rows in parallel: a
+//! rule sends each pixel's output to its row, which records copies of input samples as ranges
+//! (or marks) and keeps only the new samples; the rows are then put together a channel at a
+//! time, every output value written once. Empty pixels cost nothing, and an image the rule
+//! leaves as it is is copied whole.
 
 use crate::channel::{Channel, ChannelData};
 use crate::error::{Error, Result};
@@ -11,12 +11,13 @@ use crate::image::DeepImage;
 use crate::parallel;
 use crate::reduction::Reduction;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// Where a rule sends a pixel's output samples.
 pub(crate) trait Sink {
     /// Keeps input sample `sample` as it is.
-    fn copy(&mut self, sample: usize);
+    fn copy(&mut self, sample: usize) {
+        self.copy_range(sample..sample + 1);
+    }
     /// Keeps input samples `samples` as they are, in order.
     fn copy_range(&mut self, samples: Range<usize>);
     /// Keeps input sample `first + k` as it is wherever `keep[k]`, in order.
@@ -24,15 +25,6 @@ pub(crate) trait Sink {
     /// Adds a new sample: `floats[c]` for float channel `c`, `uints[c]` for UINT channel `c`
     /// (both indexed by the image's channel order; the other entry is ignored).
     fn push(&mut self, floats: &[f32], uints: &[u32]);
-}
-
-/// What a pixel's first pass found: its output count, the error it introduces (absolute, in
-/// the flattened pixel) if known by then, and what the rule wants to remember for the second
-/// pass.
-pub(crate) struct Counted<M> {
-    pub samples: usize,
-    pub error: f64,
-    pub memo: M,
 }
 
 /// A pixel of the image: its coordinates and its row-major index in the window.
@@ -46,180 +38,132 @@ pub(crate) struct Pixel {
 /// One approximating operation, pixel by pixel.
 pub(crate) trait Rule: Sync {
     type Scratch: Send;
-    type Memo: Copy + Default + Send + Sync;
     /// Fresh per-thread working memory.
     fn scratch(&self) -> Self::Scratch;
-    /// True when a pixel of `samples_in` input samples, counted to `samples_out` with `memo`,
-    /// is its input sample for sample: by default, when it keeps them all (a rule that only
-    /// drops samples keeps the others in order).
-    fn same(&self, samples_in: usize, samples_out: usize, memo: &Self::Memo) -> bool {
-        let _ = memo;
-        samples_in == samples_out
-    }
-    /// Counts pixel `at`, whose input samples are `samples` (never empty).
-    fn count(&self, s: &mut Self::Scratch, at: Pixel, samples: Range<usize>)
-        -> Counted<Self::Memo>;
-    /// Emits the output samples of a pixel that `count` found to have some and not to be its
-    /// input, exactly `count`'s number of them; returns the error found on the way (0 when
-    /// `count` reported it).
-    fn fill<S: Sink>(
+    /// Sends the output samples of pixel `at`, whose input samples are `samples` (never
+    /// empty), to `sink`; returns the error it introduces (absolute, in the flattened pixel).
+    fn pixel<S: Sink>(
         &self,
         s: &mut Self::Scratch,
         at: Pixel,
         samples: Range<usize>,
-        memo: Self::Memo,
         sink: &mut S,
     ) -> f64;
 }
 
-/// Counts without writing, and sees whether the output is the input from `next` on.
-pub(crate) struct Counter {
-    pub samples: usize,
-    next: usize,
-    in_order: bool,
+/// Where a row's output samples come from, in order.
+enum Piece {
+    /// Input samples as they are.
+    Copy(Range<usize>),
+    /// Input sample `first + k` wherever mark `marks.start + k` is set.
+    Marked { first: usize, marks: Range<usize> },
+    /// The row's next `n` new samples.
+    New(usize),
 }
 
-impl Counter {
-    /// A counter for a pixel whose input samples start at `first`.
-    pub fn new(first: usize) -> Self {
-        Counter {
-            samples: 0,
-            next: first,
-            in_order: true,
+/// One row of output: each pixel's sample count, where the samples come from, the new ones.
+struct Row<'a> {
+    counts: Vec<usize>,
+    pieces: Vec<Piece>,
+    marks: Vec<bool>,
+    /// New samples, one value per channel each: a float's bits or a UINT.
+    new: Vec<u32>,
+    /// Per channel, true for a float channel.
+    floats: &'a [bool],
+    /// Samples sent for the current pixel, and the input sample a copy must start at for
+    /// the row to stay its input.
+    sent: usize,
+    next: usize,
+    /// True while every pixel of the row is its input, sample for sample.
+    same: bool,
+    error: f64,
+    /// The input samples of the row from the current pixel on: no more can be new.
+    left: usize,
+}
+
+impl Sink for Row<'_> {
+    #[inline]
+    fn copy_range(&mut self, samples: Range<usize>) {
+        if samples.is_empty() {
+            return;
+        }
+        self.same &= samples.start == self.next;
+        self.next = samples.end;
+        self.sent += samples.len();
+        match self.pieces.last_mut() {
+            Some(Piece::Copy(last)) if last.end == samples.start => last.end = samples.end,
+            _ => self.pieces.push(Piece::Copy(samples)),
         }
     }
 
-    /// True when what was counted is the input `samples`, sample for sample.
-    pub fn same(&self, samples: &Range<usize>) -> bool {
-        self.in_order && self.next == samples.end && self.samples == samples.len()
-    }
-}
-
-impl Sink for Counter {
-    fn copy(&mut self, sample: usize) {
-        self.copy_range(sample..sample + 1);
-    }
-    fn copy_range(&mut self, samples: Range<usize>) {
-        self.in_order &= samples.start == self.next;
-        self.next = samples.end;
-        self.samples += samples.len();
-    }
     fn copy_where(&mut self, first: usize, keep: &[bool]) {
         let kept = keep.iter().filter(|&&k| k).count();
         if kept == keep.len() {
             self.copy_range(first..first + kept);
-        } else {
-            self.in_order = false;
-            self.samples += kept;
-        }
-    }
-    fn push(&mut self, _: &[f32], _: &[u32]) {
-        self.in_order = false;
-        self.samples += 1;
-    }
-}
-
-/// One output channel's slice for one row.
-enum Slot<'a> {
-    Float(&'a mut [f32]),
-    Uint(&'a mut [u32]),
-}
-
-/// Writes one row's samples into its slices of the output channels. Copied samples are
-/// gathered into runs of consecutive input samples, written a channel at a time.
-struct Writer<'a, 'i> {
-    input: &'i [Channel],
-    out: Vec<Slot<'a>>,
-    /// Where the pending run goes.
-    at: usize,
-    /// Input samples to copy, not written yet.
-    run: Range<usize>,
-}
-
-impl Writer<'_, '_> {
-    /// Samples written or pending.
-    fn len(&self) -> usize {
-        self.at + self.run.len()
-    }
-
-    fn flush(&mut self) {
-        let n = self.run.len();
-        if n == 0 {
             return;
         }
-        let to = self.at..self.at + n;
-        for (o, c) in self.out.iter_mut().zip(self.input) {
-            match (o, &c.data) {
-                (Slot::Float(o), ChannelData::Float(v)) => {
-                    o[to.clone()].copy_from_slice(&v[self.run.clone()])
-                }
-                (Slot::Uint(o), ChannelData::Uint(v)) => {
-                    o[to.clone()].copy_from_slice(&v[self.run.clone()])
-                }
-                _ => unreachable!("output channels mirror the input's"),
-            }
-        }
-        self.at += n;
-        self.run = 0..0;
-    }
-}
-
-impl Sink for Writer<'_, '_> {
-    #[inline]
-    fn copy(&mut self, sample: usize) {
-        self.copy_range(sample..sample + 1);
-    }
-
-    #[inline]
-    fn copy_range(&mut self, samples: Range<usize>) {
-        if self.run.end == samples.start && !self.run.is_empty() {
-            self.run.end = samples.end;
-        } else {
-            self.flush();
-            self.run = samples;
-        }
-    }
-
-    fn copy_where(&mut self, first: usize, keep: &[bool]) {
-        self.flush();
-        // A channel at a time: one pass over the marks per channel, no call per sample.
-        let mut at = self.at;
-        for (o, c) in self.out.iter_mut().zip(self.input) {
-            at = self.at;
-            match (o, &c.data) {
-                (Slot::Float(o), ChannelData::Float(v)) => {
-                    for (&k, &v) in keep.iter().zip(&v[first..]) {
-                        if k {
-                            o[at] = v;
-                            at += 1;
-                        }
-                    }
-                }
-                (Slot::Uint(o), ChannelData::Uint(v)) => {
-                    for (&k, &v) in keep.iter().zip(&v[first..]) {
-                        if k {
-                            o[at] = v;
-                            at += 1;
-                        }
-                    }
-                }
-                _ => unreachable!("output channels mirror the input's"),
-            }
-        }
-        self.at = at;
+        self.same = false;
+        self.sent += kept;
+        let at = self.marks.len();
+        self.marks.extend_from_slice(keep);
+        self.pieces.push(Piece::Marked {
+            first,
+            marks: at..self.marks.len(),
+        });
     }
 
     fn push(&mut self, floats: &[f32], uints: &[u32]) {
-        self.flush();
-        for (c, o) in self.out.iter_mut().enumerate() {
-            match o {
-                Slot::Float(o) => o[self.at] = floats[c],
-                Slot::Uint(o) => o[self.at] = uints[c],
-            }
+        self.same = false;
+        self.sent += 1;
+        if self.new.is_empty() {
+            // Room for as many new samples as input samples are left, once: a row that grows
+            // its buffer by doubling copies it again and again.
+            self.new.reserve(self.left * self.floats.len());
         }
-        self.at += 1;
+        let kinds = self.floats.iter().enumerate();
+        let bits = kinds.map(|(c, &float)| if float { floats[c].to_bits() } else { uints[c] });
+        self.new.extend(bits);
+        match self.pieces.last_mut() {
+            Some(Piece::New(n)) => *n += 1,
+            _ => self.pieces.push(Piece::New(1)),
+        }
     }
 }
+
+/// The rows' values of one channel, from the input's `values` and the rows' new samples
+/// (`new(row, k)`: channel value of the row's new sample `k`).
+fn assemble<T: Copy>(
+    rows: &[Row<'_>],
+    values: &[T],
+    total: usize,
+    new: impl Fn(&Row, usize) -> T,
+) -> Result<Vec<T>> {
+    let mut out = crate::alloc::with_capacity(total)?;
+    for row in rows {
+        let mut k = 0;
+        for piece in &row.pieces {
+            match piece {
+                Piece::Copy(r) if r.len() <= SHORT => out.extend(values[r.clone()].iter()),
+                Piece::Copy(r) => out.extend_from_slice(&values[r.clone()]),
+                Piece::Marked { first, marks } => out.extend(
+                    row.marks[marks.clone()]
+                        .iter()
+                        .zip(&values[*first..])
+                        .filter(|(keep, _)| **keep)
+                        .map(|(_, v)| *v),
+                ),
+                Piece::New(n) => {
+                    out.extend((k..k + n).map(|j| new(row, j)));
+                    k += n;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Copies at most this long go value by value: a call to copy memory costs more.
+const SHORT: usize = 4;
 
 /// Rebuilds `image` through `rule`, reporting samples in and out and the largest per-pixel
 /// error the rule reported.
@@ -230,28 +174,37 @@ pub(crate) fn rebuild<R: Rule>(
 ) -> Result<(DeepImage, Reduction)> {
     let window = image.window();
     let width = window.width();
-    let pixels = window.pixel_count()?;
     let offsets_in = image.offsets();
-    let error = AtomicU64::new(0);
-    // Errors are non-negative, so their bit patterns order like the values.
-    let report = |worst: f64| error.fetch_max(worst.to_bits(), Ordering::Relaxed);
-    let changed = AtomicBool::new(false);
-
-    let mut counts: Vec<(usize, R::Memo)> = crate::alloc::filled(pixels, Default::default())?;
-    parallel::for_each_row(
+    let channels = image.channels().len();
+    let floats: Vec<bool> = image
+        .channels()
+        .iter()
+        .map(|c| matches!(c.data, ChannelData::Float(_)))
+        .collect();
+    let rows: Vec<usize> = (0..window.height()).collect();
+    let rows = parallel::try_map(
         threads,
-        &mut counts,
-        width,
+        rows,
         || rule.scratch(),
-        |s, row, out| {
+        |s, row| {
             let y = window.y_min + row as i32;
-            let mut worst = 0.0f64;
-            let mut same = true;
             let first = row * width;
+            let mut out = Row {
+                counts: vec![0; width],
+                pieces: Vec::new(),
+                marks: Vec::new(),
+                new: Vec::new(),
+                floats: &floats,
+                sent: 0,
+                next: offsets_in[first],
+                same: true,
+                error: 0.0,
+                left: 0,
+            };
             if offsets_in[first] == offsets_in[first + width] {
-                return;
+                return Ok::<_, Error>(out);
             }
-            for (px, slot) in out.iter_mut().enumerate() {
+            for px in 0..width {
                 let range = offsets_in[first + px]..offsets_in[first + px + 1];
                 if range.is_empty() {
                     continue;
@@ -261,115 +214,54 @@ pub(crate) fn rebuild<R: Rule>(
                     y,
                     index: first + px,
                 };
-                let n = range.len();
-                let c = rule.count(s, at, range);
-                worst = worst.max(c.error);
-                same &= rule.same(n, c.samples, &c.memo);
-                *slot = (c.samples, c.memo);
+                out.sent = 0;
+                out.same &= out.next == range.start;
+                out.next = range.start;
+                let end = range.end;
+                let e = rule.pixel(s, at, range, &mut out);
+                out.same &= out.next == end;
+                out.next = end;
+                out.counts[px] = out.sent;
+                out.error = out.error.max(e);
             }
-            report(worst);
-            if !same {
-                changed.store(true, Ordering::Relaxed);
-            }
+            Ok(out)
         },
-    );
-    if !changed.into_inner() {
+    )?;
+    let error = rows.iter().fold(0.0f64, |m, r| m.max(r.error));
+    let samples_in = image.total_samples() as u64;
+    if rows.iter().all(|r| r.same) {
         let reduction = Reduction {
-            samples_in: image.total_samples() as u64,
-            samples_out: image.total_samples() as u64,
-            max_error: f64::from_bits(error.into_inner()),
+            samples_in,
+            samples_out: samples_in,
+            max_error: error,
         };
         return Ok((image.try_clone()?, reduction));
     }
-    let mut offsets = crate::alloc::with_capacity(pixels + 1)?;
+    let mut offsets = crate::alloc::with_capacity(window.pixel_count()? + 1)?;
     offsets.push(0usize);
     let mut total = 0usize;
-    for (n, _) in &counts {
+    for n in rows.iter().flat_map(|r| &r.counts) {
         total += n;
         offsets.push(total);
     }
-
-    let mut data: Vec<ChannelData> = image
-        .channels()
-        .iter()
-        .map(|c| {
-            Ok(match c.data {
-                ChannelData::Float(_) => ChannelData::Float(crate::alloc::filled(total, 0.0)?),
-                ChannelData::Uint(_) => ChannelData::Uint(crate::alloc::filled(total, 0)?),
-            })
-        })
-        .collect::<Result<_>>()?;
-
-    // Cut every channel at the row boundaries of the output.
-    let height = window.height();
-    let mut rows: Vec<Vec<Slot>> = (0..height)
-        .map(|_| Vec::with_capacity(data.len()))
-        .collect();
-    for d in data.iter_mut() {
-        let mut start = 0;
-        match d {
-            ChannelData::Float(v) => {
-                let mut rest = v.as_mut_slice();
-                for (r, row) in rows.iter_mut().enumerate() {
-                    let end = offsets[(r + 1) * width];
-                    let (head, tail) = std::mem::take(&mut rest).split_at_mut(end - start);
-                    row.push(Slot::Float(head));
-                    rest = tail;
-                    start = end;
-                }
-            }
-            ChannelData::Uint(v) => {
-                let mut rest = v.as_mut_slice();
-                for (r, row) in rows.iter_mut().enumerate() {
-                    let end = offsets[(r + 1) * width];
-                    let (head, tail) = std::mem::take(&mut rest).split_at_mut(end - start);
-                    row.push(Slot::Uint(head));
-                    rest = tail;
-                    start = end;
-                }
-            }
-        }
-    }
-    let work: Vec<(usize, Vec<Slot>)> = rows.into_iter().enumerate().collect();
-    let counts = &counts;
-    parallel::for_each(
+    let rows = &rows;
+    let data = parallel::try_map(
         threads,
-        work,
-        || rule.scratch(),
-        |s, (row, out)| {
-            let y = window.y_min + row as i32;
-            let mut w = Writer {
-                input: image.channels(),
-                out,
-                at: 0,
-                run: 0..0,
-            };
-            let mut worst = 0.0f64;
-            for px in 0..width {
-                let p = row * width + px;
-                let (n, memo) = counts[p];
-                let range = offsets_in[p]..offsets_in[p + 1];
-                if n == 0 {
-                    continue;
+        (0..channels).collect(),
+        || (),
+        |_, c| {
+            Ok::<_, Error>(match &image.channels()[c].data {
+                ChannelData::Float(v) => {
+                    let new = |r: &Row, k: usize| f32::from_bits(r.new[k * channels + c]);
+                    ChannelData::Float(assemble(rows, v, total, new)?)
                 }
-                if rule.same(range.len(), n, &memo) {
-                    w.copy_range(range);
-                    continue;
+                ChannelData::Uint(v) => {
+                    let new = |r: &Row, k: usize| r.new[k * channels + c];
+                    ChannelData::Uint(assemble(rows, v, total, new)?)
                 }
-                let before = w.len();
-                let at = Pixel {
-                    x: window.x_min + px as i32,
-                    y,
-                    index: p,
-                };
-                worst = worst.max(rule.fill(s, at, range, memo, &mut w));
-                debug_assert_eq!(w.len() - before, n);
-            }
-            w.flush();
-            report(worst);
+            })
         },
-    );
-
+    )?;
     let channels: Vec<Channel> = image
         .channels()
         .iter()
@@ -390,9 +282,9 @@ pub(crate) fn rebuild<R: Rule>(
     };
     let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?;
     let reduction = Reduction {
-        samples_in: image.total_samples() as u64,
+        samples_in,
         samples_out: total as u64,
-        max_error: f64::from_bits(error.into_inner()),
+        max_error: error,
     };
     Ok((out, reduction))
 }
@@ -433,40 +325,23 @@ mod tests {
 
     impl Rule for Toy {
         type Scratch = Vec<bool>;
-        /// True for a pixel left as it is: it may gain as many samples as it loses.
-        type Memo = bool;
 
         fn scratch(&self) -> Vec<bool> {
             Vec::new()
         }
 
-        fn same(&self, _: usize, _: usize, same: &bool) -> bool {
-            *same
-        }
-
-        fn count(&self, _: &mut Vec<bool>, _: Pixel, samples: Range<usize>) -> Counted<bool> {
-            let n = samples.len();
-            let kept = if n == 1 {
-                1
-            } else {
-                (0..n).filter(|&k| self.keeps(k)).count() + usize::from(self.grows(n))
-            };
-            Counted {
-                samples: kept,
-                error: n as f64,
-                memo: n == 1 || self.all,
-            }
-        }
-
-        fn fill<S: Sink>(
+        fn pixel<S: Sink>(
             &self,
             marks: &mut Vec<bool>,
             at: Pixel,
             samples: Range<usize>,
-            _: bool,
             sink: &mut S,
         ) -> f64 {
             let n = samples.len();
+            if n == 1 || self.all {
+                sink.copy_range(samples);
+                return n as f64;
+            }
             if at.index % 2 == 0 {
                 marks.clear();
                 marks.extend((0..n).map(|k| self.keeps(k)));
@@ -481,7 +356,7 @@ mod tests {
             if self.grows(n) {
                 sink.push(&vec![0.5; self.channels], &vec![7; self.channels]);
             }
-            0.5
+            n as f64
         }
     }
 
@@ -534,7 +409,6 @@ mod tests {
                 }
                 let most = img.counts().max().unwrap() as f64;
                 assert_eq!(r.samples_out, *offsets.last().unwrap() as u64);
-                // Every pixel counted, and filled unless it is left as it is.
                 assert_eq!(r.max_error, most);
                 if all {
                     assert_eq!(out, img);

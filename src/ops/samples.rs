@@ -8,33 +8,48 @@ use crate::plan::{Part, Plan};
 use crate::sweep::Lane;
 use std::ops::Range;
 
-/// A pixel's alpha lanes, read by lane and sample index, without a branch on where they come
-/// from (see [`Samples::channels`] and [`Samples::copied`]).
+/// A pixel's alpha lanes, as slices from its first sample, without a branch on where they
+/// come from (see [`Samples::channels`] and [`Samples::copied`]).
 pub(crate) trait Alphas {
-    fn at(&self, lane: usize, sample: usize) -> f64;
+    type Value: Copy + Into<f64>;
+    /// Lane `l`'s alphas, one per sample of the pixel.
+    fn lane(&self, l: usize) -> &[Self::Value];
+    /// Lane `l`'s alpha of the pixel's `k`-th sample.
+    #[inline]
+    fn at(&self, l: usize, k: usize) -> f64 {
+        self.lane(l)[k].into()
+    }
+}
+
+/// Work on a pixel's alpha lanes, with their number `L` and their reader known at compile
+/// time (see [`Samples::on_alphas`]).
+pub(crate) trait OnAlphas {
+    type Out;
+    fn run<const L: usize>(self, alphas: &impl Alphas) -> Self::Out;
 }
 
 /// Alpha lanes that are channels, read in place.
 pub(crate) struct Channels<'a, const L: usize>([&'a [f32]; L]);
 
 impl<const L: usize> Alphas for Channels<'_, L> {
+    type Value = f32;
     #[inline]
-    fn at(&self, lane: usize, sample: usize) -> f64 {
-        f64::from(self.0[lane][sample])
+    fn lane(&self, l: usize) -> &[f32] {
+        self.0[l]
     }
 }
 
-/// Alpha lanes of one pixel copied out, lane after lane, from sample `start`.
+/// Alpha lanes of one pixel copied out, lane after lane.
 pub(crate) struct Copied<'s> {
     values: &'s [f64],
     n: usize,
-    start: usize,
 }
 
 impl Alphas for Copied<'_> {
+    type Value = f64;
     #[inline]
-    fn at(&self, lane: usize, sample: usize) -> f64 {
-        self.values[lane * self.n + sample - self.start]
+    fn lane(&self, l: usize) -> &[f64] {
+        &self.values[l * self.n..(l + 1) * self.n]
     }
 }
 
@@ -76,16 +91,38 @@ impl<'a> Samples<'a> {
         self.lane[l].at(i)
     }
 
-    /// The first `L` alpha lanes read in place, when each is a channel (not a mean).
-    pub fn channels<const L: usize>(&self) -> Option<Channels<'a, L>> {
+    /// The first `L` alpha lanes of samples `range` read in place, when each is a channel
+    /// (not a mean).
+    pub fn channels<const L: usize>(&self, range: Range<usize>) -> Option<Channels<'a, L>> {
         let mut lanes: [&[f32]; L] = [&[]; L];
         for (out, lane) in lanes.iter_mut().zip(&self.lane) {
             match lane {
-                Lane::One(a) => *out = a,
+                Lane::One(a) => *out = &a[range.clone()],
                 Lane::Mean(_) => return None,
             }
         }
         Some(Channels(lanes))
+    }
+
+    /// Runs `work` on the alpha lanes in use of samples `range`: read in place when every lane
+    /// is a channel, else copied into `room` once (see [`Samples::copied`]).
+    pub fn on_alphas<W: OnAlphas>(
+        &self,
+        range: Range<usize>,
+        room: &mut Vec<f64>,
+        work: W,
+    ) -> W::Out {
+        if self.lanes == 1 {
+            match self.channels::<1>(range.clone()) {
+                Some(a) => work.run::<1>(&a),
+                None => work.run::<1>(&self.copied(range, room, 1)),
+            }
+        } else {
+            match self.channels::<LANES>(range.clone()) {
+                Some(a) => work.run::<LANES>(&a),
+                None => work.run::<LANES>(&self.copied(range, room, LANES)),
+            }
+        }
     }
 
     /// The first `L` alpha lanes of samples `range`, copied into `room` as [`Samples::alpha`]
@@ -103,7 +140,6 @@ impl<'a> Samples<'a> {
         Copied {
             values: room,
             n: range.len(),
-            start: range.start,
         }
     }
 
