@@ -8,7 +8,8 @@
 //! rows whose "input / operation" contains it (e.g. `points 256`, `compress`). With
 //! `--calls K` nothing is timed: the operation FILTER names exactly ("input / operation",
 //! `flatten` among the operations) runs K times alone, for instruction counts (`valgrind --tool=callgrind`, K = 1 and 3, the difference
-//! halved is one call).
+//! halved is one call). With `--digest` each selected result is printed as a hash of its
+//! samples and its report, to compare two builds' outputs.
 
 use deepcut::exr::{read_deep, PartSelector};
 use deepcut::{
@@ -116,7 +117,7 @@ fn lowres() -> Vec<(String, DeepImage)> {
     out
 }
 
-type Op = Box<dyn Fn(&DeepImage, &Options) -> Reduction>;
+type Op = Box<dyn Fn(&DeepImage, &Options) -> (DeepImage, Reduction)>;
 
 /// The reductions and their settings.
 fn operations() -> Vec<(String, Op)> {
@@ -124,28 +125,43 @@ fn operations() -> Vec<(String, Op)> {
     for t in [1.0, 0.99, 0.9] {
         ops.push((
             format!("cull {t}"),
-            Box::new(move |i, o| cull(i, t, o).unwrap().1),
+            Box::new(move |i, o| cull(i, t, o).unwrap()),
         ));
     }
     for t in [1e-4, 1e-2] {
         ops.push((
             format!("drop {t:e}"),
-            Box::new(move |i, o| drop_transparent(i, t, o).unwrap().1),
+            Box::new(move |i, o| drop_transparent(i, t, o).unwrap()),
         ));
     }
     for (dz, da) in [(0.1, 1.0), (1.0, 1.0), (1.0, 0.01)] {
         ops.push((
             format!("consolidate {dz}:{da}"),
-            Box::new(move |i, o| consolidate(i, dz, da, o).unwrap().1),
+            Box::new(move |i, o| consolidate(i, dz, da, o).unwrap()),
         ));
     }
     for t in [1e-3, 1e-2, 1e-1] {
         ops.push((
             format!("compress {t:e}"),
-            Box::new(move |i, o| compress(i, t, o).unwrap().1),
+            Box::new(move |i, o| compress(i, t, o).unwrap()),
         ));
     }
     ops
+}
+
+/// A hash of an image's offsets and every channel's values, bit for bit.
+fn fingerprint(img: &DeepImage) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    img.offsets().hash(&mut h);
+    for c in img.channels() {
+        c.name.hash(&mut h);
+        match &c.data {
+            deepcut::ChannelData::Float(v) => v.iter().for_each(|x| x.to_bits().hash(&mut h)),
+            deepcut::ChannelData::Uint(v) => v.hash(&mut h),
+        }
+    }
+    h.finish()
 }
 
 fn seconds(f: impl FnOnce()) -> f64 {
@@ -161,6 +177,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn main() {
     let (mut reps, mut threads, mut calls, mut filter) = (5, 2, 0, None);
+    let mut digest = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut number = || args.next().and_then(|v| v.parse().ok()).expect("a number");
@@ -168,6 +185,7 @@ fn main() {
             "--reps" => reps = number(),
             "--threads" => threads = number(),
             "--calls" => calls = number(),
+            "--digest" => digest = true,
             _ if a.starts_with('-') => {}
             _ => filter = Some(a),
         }
@@ -213,7 +231,7 @@ fn main() {
                 "flatten".into(),
                 Box::new(|i: &DeepImage, o: &Options| {
                     std::hint::black_box(flatten(i, o).unwrap());
-                    Reduction::default()
+                    (i.clone(), Reduction::default())
                 }),
             ),
         );
@@ -243,7 +261,11 @@ fn main() {
             if !wanted(&format!("{name} / {op}")) {
                 continue;
             }
-            let report = run(img, &options);
+            let (out, report) = run(img, &options);
+            if digest {
+                println!("{name} / {op}: {:016x} {report:?}", fingerprint(&out));
+                continue;
+            }
             let (mut flat, mut reduce, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
             for _ in 0..reps {
                 let f = seconds(|| {

@@ -1,11 +1,12 @@
 //! Error-bounded compression of deep pixels: a one-pass piecewise-linear fit of every pixel's
 //! accumulated functions (after Lokovic and Veach's deep shadow maps), written back as samples
 //! of the linear model. Per pixel: the tidy walk in f64 (`polyline`), the slope-interval fit
-//! (`fit`), f32 samples and the exact check of what they read back as (`samples`), and, if
+//! (`fit`), f32 samples (`samples`) and the exact check of what they read back as (`gap`), and, if
 //! rounding broke the bound, a refit with a quarter of the tolerance (three times, then every
 //! vertex is kept).
 
 mod fit;
+mod gap;
 mod polyline;
 mod samples;
 
@@ -18,8 +19,9 @@ use crate::plan::Part;
 use crate::reduction::Reduction;
 use crate::sweep::{Scratch, Sweep};
 use fit::Fit;
+use gap::max_gap;
 use polyline::{Polyline, Rises, Shape};
-use samples::{max_gap, Samples};
+use samples::Samples;
 
 /// Each retry fits with a quarter of the previous tolerance; after the last, every vertex is
 /// kept.

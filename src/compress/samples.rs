@@ -1,5 +1,4 @@
-//! A fitted polyline as linear-model samples in f32, and the exact distance between two
-//! polylines. Under the linear model a sample over `[Z, ZBack]` of alpha `α` and colour `c`,
+//! A fitted polyline as linear-model samples in f32. Under the linear model a sample over `[Z, ZBack]` of alpha `α` and colour `c`,
 //! seen through transmittance `T`, raises `A` by `T·α` and `C` by `T·c` linearly across it
 //! (a point steps), so the fit's increments give `α = ΔA / T`, `c = ΔC / T`.
 
@@ -86,72 +85,5 @@ impl Samples {
         self.values
             .extend(self.trans[..lanes].iter().map(|t| 1.0 - t));
         self.values.extend_from_slice(&self.acc);
-    }
-}
-
-/// The value of channel `c` of a polyline at depth `d`, from below (`right` false: the left
-/// limit) or at and beyond it (`right` true). Before the first vertex every channel is 0;
-/// after the last, it keeps its last value.
-fn value_at(depth: &[f64], values: &[f64], m: usize, c: usize, d: f64, right: bool) -> f64 {
-    let n = depth.len();
-    let i = if right {
-        depth.partition_point(|&z| z <= d)
-    } else {
-        depth.partition_point(|&z| z < d)
-    };
-    let v = |k: usize| values[k * m + c];
-    if right && i > 0 && depth[i - 1] == d {
-        return v(i - 1);
-    }
-    if !right && i < n && depth[i] == d {
-        return v(i);
-    }
-    if i == 0 {
-        return 0.0;
-    }
-    if i == n {
-        return v(n - 1);
-    }
-    let (z0, z1) = (depth[i - 1], depth[i]);
-    v(i - 1) + (v(i) - v(i - 1)) * ((d - z0) / (z1 - z0))
-}
-
-/// `max |p - q| / scale[c]` over every channel: two piecewise-linear functions differ most at
-/// a vertex of one of them, so both one-sided limits at every vertex of either are enough.
-pub(crate) fn max_gap(p: (&[f64], &[f64]), q: (&[f64], &[f64]), scale: &[f64]) -> f64 {
-    let m = scale.len();
-    let mut worst = 0.0f64;
-    for &d in p.0.iter().chain(q.0) {
-        for right in [false, true] {
-            for (c, s) in scale.iter().enumerate() {
-                let a = value_at(p.0, p.1, m, c, d, right);
-                let b = value_at(q.0, q.1, m, c, d, right);
-                worst = worst.max((a - b).abs() / s);
-            }
-        }
-    }
-    worst
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn one_sided_limits_of_a_step() {
-        let depth = [1.0, 1.0, 3.0];
-        let values = [0.0, 0.5, 0.7];
-        assert_eq!(value_at(&depth, &values, 1, 0, 1.0, false), 0.0);
-        assert_eq!(value_at(&depth, &values, 1, 0, 1.0, true), 0.5);
-        assert!((value_at(&depth, &values, 1, 0, 2.0, true) - 0.6).abs() < 1e-15);
-        assert_eq!(value_at(&depth, &values, 1, 0, 0.5, true), 0.0);
-        assert_eq!(value_at(&depth, &values, 1, 0, 9.0, false), 0.7);
-    }
-
-    #[test]
-    fn the_gap_peaks_at_a_vertex() {
-        let p = ([0.0, 2.0].as_slice(), [0.0, 1.0].as_slice());
-        let q = ([0.0, 1.0, 2.0].as_slice(), [0.0, 0.6, 1.0].as_slice());
-        assert!((max_gap(p, q, &[1.0]) - 0.1).abs() < 1e-15);
     }
 }
