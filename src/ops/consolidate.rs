@@ -1,7 +1,8 @@
 //! Consolidation: runs of near-coincident point samples become one point sample, their exact
 //! composite (over in depth order, coincident groups by the coincidence policy).
 
-use super::rebuild::{rebuild, Counted, Counter, Rule, Sink};
+use super::consolidate_fast;
+use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::{Error, Result};
@@ -11,31 +12,34 @@ use crate::options::{Coincidence, Options};
 use crate::reduction::Reduction;
 use std::ops::Range;
 
-struct Consolidate<'a> {
-    samples: Samples<'a>,
+pub(super) struct Consolidate<'a> {
+    pub samples: Samples<'a>,
+    image: &'a DeepImage,
     layout: &'a Layout,
     ids: Vec<&'a [u32]>,
     channels: usize,
     policy: Coincidence,
-    depth_tolerance: f64,
-    alpha_tolerance: f64,
+    pub depth_tolerance: f64,
+    pub alpha_tolerance: f64,
+    /// Layered pixels by the fast path (true) or all by the general rule (the reference).
+    fast: bool,
 }
 
 /// What a group of coincident points (or a run of groups) adds, relative to the transmittance
 /// in front of it.
 #[derive(Clone, Default)]
-struct Piece {
-    alpha: [f64; LANES],
-    trans: [f64; LANES],
-    colour: Vec<f64>,
+pub(super) struct Piece {
+    pub alpha: [f64; LANES],
+    pub trans: [f64; LANES],
+    pub colour: Vec<f64>,
     /// The member seen most (lane 0) and how much of it is seen.
-    best: usize,
-    seen: f64,
-    members: usize,
+    pub best: usize,
+    pub seen: f64,
+    pub members: usize,
 }
 
 impl Piece {
-    fn clear(&mut self, colours: usize) {
+    pub fn clear(&mut self, colours: usize) {
         self.alpha = [0.0; LANES];
         self.trans = [1.0; LANES];
         self.colour.clear();
@@ -46,20 +50,22 @@ impl Piece {
 }
 
 #[derive(Default)]
-struct ConsolidateScratch {
+pub(super) struct ConsolidateScratch {
     points: Vec<usize>,
     volumes: Vec<(f32, f32)>,
     alphas: Vec<f64>,
     weights: Vec<f64>,
     coincident: coincident::Scratch,
     group: Piece,
-    run: Piece,
+    pub run: Piece,
     /// Per colour channel, Σ|c| over the pixel: what a change of a run's alpha can reach.
-    reach: Vec<f64>,
-    error_alpha: [f64; LANES],
-    error_colour: Vec<f64>,
+    pub reach: Vec<f64>,
+    pub error_alpha: [f64; LANES],
+    pub error_colour: Vec<f64>,
     floats: Vec<f32>,
     uints: Vec<u32>,
+    /// The fast path's alphas, when a lane is a mean of others.
+    lanes: Vec<f64>,
 }
 
 impl Consolidate<'_> {
@@ -123,58 +129,61 @@ impl Consolidate<'_> {
 
     /// Writes the run (front depth `front`) as one sample and adds the error of storing it in
     /// f32 to the pixel's.
-    fn emit_run<S: Sink>(&self, s: &mut ConsolidateScratch, front: f32, sink: &mut S) {
-        let run = &s.run;
+    pub(super) fn emit_run<S: Sink>(&self, s: &mut ConsolidateScratch, front: f32, sink: &mut S) {
+        let ConsolidateScratch {
+            run,
+            floats,
+            uints,
+            reach,
+            error_alpha,
+            error_colour,
+            ..
+        } = s;
         let layout = self.layout;
-        s.floats.clear();
-        s.floats.resize(self.channels, 0.0);
-        s.uints.clear();
-        s.uints.resize(self.channels, 0);
-        s.floats[layout.z] = front;
-        if let Some(zb) = layout.zback {
-            s.floats[zb] = front;
+        // Every float channel and every UINT channel is written below: no clearing needed.
+        if floats.len() != self.channels {
+            floats.resize(self.channels, 0.0);
+            uints.resize(self.channels, 0);
         }
+        floats[layout.z] = front;
+        if let Some(zb) = layout.zback {
+            floats[zb] = front;
+        }
+        let stored = run.alpha.map(|a| a as f32);
         if let Some(a) = layout.alpha {
-            s.floats[a] = run.alpha[0] as f32;
+            floats[a] = stored[0];
         }
         if let Some(rgb) = layout.coloured_alpha {
-            for (k, c) in rgb.iter().enumerate() {
-                s.floats[*c] = run.alpha[k + 1] as f32;
+            for (c, v) in rgb.iter().zip(&stored[1..]) {
+                floats[*c] = *v;
             }
-        }
-        for ((c, _, _), v) in self.samples.colours.iter().zip(&run.colour) {
-            s.floats[*c] = *v as f32;
-        }
-        for (&c, ids) in layout.ids.iter().zip(&self.ids) {
-            s.uints[c] = ids[run.best];
         }
         // How far each lane reads back from the exact composite: f32 rounding, and for a mono
         // lane read as the mean of the coloured alphas, the mean of the rounded lanes.
         let mut off = [0.0f64; LANES];
         for (l, o) in off.iter_mut().enumerate().take(self.samples.lanes) {
-            let stored = match (l, layout.alpha, layout.coloured_alpha) {
-                (0, None, Some(rgb)) => {
-                    rgb.iter().map(|&c| f64::from(s.floats[c])).sum::<f64>() / 3.0
-                }
-                (0, Some(a), _) => f64::from(s.floats[a]),
-                (_, _, Some(rgb)) => f64::from(s.floats[rgb[l - 1]]),
-                _ => unreachable!("lanes above 0 come with coloured alpha"),
+            let back = match (l, layout.alpha) {
+                (0, None) => stored[1..].iter().map(|&v| f64::from(v)).sum::<f64>() / 3.0,
+                _ => f64::from(stored[l]),
             };
-            *o = (run.alpha[l] - stored).abs();
+            *o = (run.alpha[l] - back).abs();
         }
         // f64 evaluation differs from the flattening walk's by a few ulps per member.
         let slack = 4.0 * run.members as f64 * f64::EPSILON;
-        for (l, e) in s.error_alpha.iter_mut().enumerate() {
-            *e += off[l] + slack;
+        for (e, o) in error_alpha.iter_mut().zip(&off) {
+            *e += o + slack;
         }
-        for (ch, (c, _, l)) in self.samples.colours.iter().enumerate() {
-            let stored = f64::from(s.floats[*c]);
+        let colours = self.samples.colours.iter().zip(&run.colour);
+        for ((e, r), ((c, _, l), v)) in error_colour.iter_mut().zip(reach.iter()).zip(colours) {
+            let f = *v as f32;
+            floats[*c] = f;
             // The run's own colour, plus everything behind it seen through a changed alpha.
-            s.error_colour[ch] += (run.colour[ch] - stored).abs()
-                + off[*l] * s.reach[ch]
-                + slack * (s.reach[ch] + 1.0);
+            *e += (v - f64::from(f)).abs() + off[*l] * r + slack * (r + 1.0);
         }
-        sink.push(&s.floats, &s.uints);
+        for (&c, ids) in layout.ids.iter().zip(&self.ids) {
+            uints[c] = ids[run.best];
+        }
+        sink.push(floats, uints);
     }
 
     /// Emits pixel `range`'s output samples into `sink`; returns the error introduced.
@@ -262,34 +271,45 @@ impl Consolidate<'_> {
     }
 }
 
+impl Consolidate<'_> {
+    /// True when pixel `at` takes the fast path: layered, and consolidation is on.
+    fn layered(&self, at: Pixel) -> bool {
+        self.fast && self.depth_tolerance > 0.0 && self.image.layered().at(at.index)
+    }
+}
+
 impl Rule for Consolidate<'_> {
     type Scratch = ConsolidateScratch;
-    type Memo = ();
 
     fn scratch(&self) -> ConsolidateScratch {
         ConsolidateScratch::default()
     }
 
-    fn count(&self, s: &mut ConsolidateScratch, _: i32, _: i32, r: Range<usize>) -> Counted<()> {
-        let mut n = Counter(0);
-        let error = self.pixel(s, r, &mut n);
-        Counted {
-            samples: n.0,
-            error,
-            memo: (),
-        }
-    }
-
-    fn fill<S: Sink>(
+    fn pixel<S: Sink>(
         &self,
         s: &mut ConsolidateScratch,
-        _: i32,
-        _: i32,
+        at: Pixel,
         r: Range<usize>,
-        _: (),
         sink: &mut S,
-    ) {
-        self.pixel(s, r, sink);
+    ) -> f64 {
+        if r.len() == 1 {
+            // A sample alone is copied, whatever it is.
+            sink.copy_range(r);
+            return 0.0;
+        }
+        if !self.layered(at) {
+            return self.pixel(s, r, sink);
+        }
+        let mut room = std::mem::take(&mut s.lanes);
+        let work = consolidate_fast::Pixel {
+            rule: self,
+            range: r.clone(),
+            s,
+            sink,
+        };
+        let error = self.samples.on_alphas(r, &mut room, work);
+        s.lanes = room;
+        error
     }
 }
 
@@ -315,6 +335,17 @@ pub fn consolidate(
     alpha_tolerance: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    consolidate_with(image, depth_tolerance, alpha_tolerance, options, true)
+}
+
+/// [`consolidate`], with layered pixels by the fast path (`fast`) or by the general rule.
+pub(super) fn consolidate_with(
+    image: &DeepImage,
+    depth_tolerance: f64,
+    alpha_tolerance: f64,
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, Reduction)> {
     if depth_tolerance.is_nan() || depth_tolerance < 0.0 {
         return Err(Error::invalid_argument(format!(
             "depth tolerance {depth_tolerance} is not a depth of 0 or more"
@@ -324,6 +355,7 @@ pub fn consolidate(
     let layout = image.layout();
     let rule = Consolidate {
         samples: Samples::new(image)?,
+        image,
         layout,
         ids: layout
             .ids
@@ -334,6 +366,7 @@ pub fn consolidate(
         policy: options.coincidence.resolve(options.model),
         depth_tolerance,
         alpha_tolerance,
+        fast,
     };
     rebuild(image, &rule, options.threads)
 }

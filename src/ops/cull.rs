@@ -1,7 +1,8 @@
 //! Occlusion culling: per pixel, drop every sample that lies entirely behind the depth at which
 //! the accumulated alpha reaches a threshold in every lane.
 
-use super::rebuild::{rebuild, Counted, Rule, Sink};
+use super::cull_fast;
+use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use super::samples::Samples;
 use crate::channel::LANES;
 use crate::error::Result;
@@ -17,7 +18,7 @@ use std::ops::Range;
 /// whether that event was a group of points (kept) or a span ending there (points at its end
 /// come after it).
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Cut {
+struct Cut {
     depth: f32,
     by_points: bool,
     any: bool,
@@ -34,13 +35,18 @@ impl Cut {
 struct Cull<'a> {
     sweep: Sweep<'a>,
     samples: Samples<'a>,
+    image: &'a DeepImage,
     /// Largest transmittance at which a lane counts as hidden: `1 - alpha_threshold`.
     clear: f64,
+    /// Layered pixels by the fast path (true) or all by the engine (the reference).
+    fast: bool,
 }
 
-/// Per-thread memory: the sweep's, and what lies behind the cut per lane and colour.
+/// Per-thread memory: the sweep's, the fast path's, and what lies behind the cut per lane
+/// and colour.
 struct CullScratch {
     sweep: Scratch,
+    layered: cull_fast::Scratch,
     colour: Vec<Sum>,
     dropped: Vec<f64>,
     tails: Vec<f64>,
@@ -48,18 +54,47 @@ struct CullScratch {
 
 impl Rule for Cull<'_> {
     type Scratch = CullScratch;
-    type Memo = Cut;
 
     fn scratch(&self) -> CullScratch {
         CullScratch {
             sweep: Scratch::default(),
+            layered: cull_fast::Scratch::default(),
             colour: Vec::new(),
             dropped: Vec::new(),
             tails: Vec::new(),
         }
     }
 
-    fn count(&self, s: &mut CullScratch, x: i32, y: i32, range: Range<usize>) -> Counted<Cut> {
+    fn pixel<S: Sink>(
+        &self,
+        s: &mut CullScratch,
+        at: Pixel,
+        range: Range<usize>,
+        sink: &mut S,
+    ) -> f64 {
+        if self.fast && self.image.layered().at(at.index) {
+            let (kept, error) =
+                cull_fast::layered(&self.samples, range.clone(), self.clear, &mut s.layered);
+            sink.copy_range(range.start..range.start + kept);
+            return error;
+        }
+        let (cut, error) = self.engine(s, at, range.clone());
+        if !cut.any {
+            sink.copy_range(range);
+            return error;
+        }
+        for i in range {
+            if cut.keeps(self.samples.z[i], self.samples.is_volume(i)) {
+                sink.copy(i);
+            }
+        }
+        error
+    }
+}
+
+impl Cull<'_> {
+    /// The engine's cut of pixel `at` (input samples `range`) and the error it introduces.
+    fn engine(&self, s: &mut CullScratch, at: Pixel, range: Range<usize>) -> (Cut, f64) {
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();
         let mut cut = Cut::default();
@@ -71,7 +106,7 @@ impl Rule for Cull<'_> {
         let colour = &mut s.colour;
         // One walk: find the cut, then sum what the rest adds to the flat pixel (seen through
         // the transmittance at the cut), which is the error when nothing kept reaches past it.
-        self.sweep.pixel(x, y, &mut s.sweep, |g, front| {
+        self.sweep.pixel(at.x, at.y, &mut s.sweep, |g, front| {
             if cut.any {
                 for l in 0..lanes {
                     alpha[l].add(front[l] * g.visible[l]);
@@ -94,7 +129,6 @@ impl Rule for Cull<'_> {
                 };
             }
         });
-        let mut kept = 0;
         let mut tails = false;
         s.dropped.clear();
         s.dropped.resize(ncol, 0.0);
@@ -103,7 +137,6 @@ impl Rule for Cull<'_> {
         for i in range {
             let volume = self.samples.is_volume(i);
             let keep = cut.keeps(self.samples.z[i], volume);
-            kept += usize::from(keep);
             let reaches_past = keep && cut.any && self.samples.zback(i) > cut.depth;
             tails |= reaches_past;
             let sums = if keep { &mut s.tails } else { &mut s.dropped };
@@ -130,27 +163,7 @@ impl Rule for Cull<'_> {
             };
             error = error.max(e);
         }
-        Counted {
-            samples: kept,
-            error,
-            memo: cut,
-        }
-    }
-
-    fn fill<S: Sink>(
-        &self,
-        _: &mut CullScratch,
-        _: i32,
-        _: i32,
-        range: Range<usize>,
-        cut: Cut,
-        sink: &mut S,
-    ) {
-        for i in range {
-            if cut.keeps(self.samples.z[i], self.samples.is_volume(i)) {
-                sink.copy(i);
-            }
-        }
+        (cut, error)
     }
 }
 
@@ -168,11 +181,23 @@ pub fn cull(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    cull_with(image, alpha_threshold, options, true)
+}
+
+/// [`cull`], with layered pixels by the fast path (`fast`) or by the engine.
+pub(super) fn cull_with(
+    image: &DeepImage,
+    alpha_threshold: f64,
+    options: &Options,
+    fast: bool,
+) -> Result<(DeepImage, Reduction)> {
     super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Cull {
         sweep: Sweep::new(&[(image, Part::Element)], options)?,
         samples: Samples::new(image)?,
+        image,
         clear: 1.0 - alpha_threshold,
+        fast,
     };
     rebuild(image, &rule, options.threads)
 }

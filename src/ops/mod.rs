@@ -4,10 +4,13 @@
 //! consolidate), each reporting the error it introduces.
 
 mod consolidate;
+mod consolidate_fast;
 mod cull;
+mod cull_fast;
 mod deep_fast;
 mod deep_out;
 mod drop;
+mod drop_fast;
 mod flat_fast;
 mod flat_out;
 mod rebuild;
