@@ -34,7 +34,7 @@ impl Accumulate for Plain {
     }
 }
 
-/// A running sum with its rounding error carried alongside.
+/// A running sum with its rounding error carried alongside (Neumaier's compensated sum).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sum {
     sum: f64,
@@ -42,17 +42,16 @@ pub struct Sum {
 }
 
 impl Sum {
-    /// Adds `x`.
+    /// Adds `x`, carrying the exact rounding error of the addition. Neumaier takes it as
+    /// `(big - t) + small` after comparing magnitudes; Knuth's TwoSum gives the same value
+    /// (the exact error, +0 when the addition is exact, NaN once the sum overflows) without
+    /// the comparison, so no branch depends on the data.
     #[inline]
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        // The larger operand first; chosen by a select, not a branch the data would mislead.
-        let (big, small) = if self.sum.abs() >= x.abs() {
-            (self.sum, x)
-        } else {
-            (x, self.sum)
-        };
-        self.carry += (big - t) + small;
+        let x_part = t - self.sum;
+        let sum_part = t - x_part;
+        self.carry += (self.sum - sum_part) + (x - x_part);
         self.sum = t;
     }
 
@@ -78,6 +77,62 @@ impl Accumulate for Sum {
 #[cfg(test)]
 mod tests {
     use super::Sum;
+
+    /// Neumaier's running sum, as this module first computed it: (sum, carry).
+    fn neumaier(s: &mut (f64, f64), x: f64) {
+        let t = s.0 + x;
+        let (big, small) = if s.0.abs() >= x.abs() {
+            (s.0, x)
+        } else {
+            (x, s.0)
+        };
+        s.1 += (big - t) + small;
+        s.0 = t;
+    }
+
+    #[test]
+    fn sums_are_neumaiers_bit_for_bit() {
+        // Runs of terms of every magnitude and sign, with zeros of both signs, subnormals,
+        // exact cancellations (a term and its negation) and overflow; every partial sum must
+        // read the same.
+        let mut next = crate::test_rng::uniform(7);
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-300,
+            5e-324,
+            1e300,
+            f64::MAX,
+            f64::MIN,
+        ];
+        for run in 0..3000 {
+            let (mut ours, mut theirs) = (Sum::default(), (0.0, 0.0));
+            let mut terms: Vec<f64> = Vec::new();
+            for _ in 0..1 + run % 40 {
+                let pick = next();
+                let x = if pick < 0.15 {
+                    special[(next() * special.len() as f32) as usize]
+                } else if pick < 0.3 && !terms.is_empty() {
+                    -terms[(next() * terms.len() as f32) as usize]
+                } else {
+                    let e = (next() * 120.0) as i32 - 60;
+                    (f64::from(next()) - 0.3) * 2f64.powi(e)
+                };
+                terms.push(x);
+                ours.add(x);
+                neumaier(&mut theirs, x);
+                let want = theirs.0 + theirs.1;
+                assert!(
+                    ours.value().to_bits() == want.to_bits()
+                        || (ours.value().is_nan() && want.is_nan()),
+                    "{terms:?}: {:e}, Neumaier {want:e}",
+                    ours.value()
+                );
+            }
+        }
+    }
 
     #[test]
     fn small_terms_survive_a_large_one() {
