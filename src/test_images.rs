@@ -167,6 +167,99 @@ pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: boo
     DeepImage::new(window, &counts, chans).expect("generated values are valid")
 }
 
+/// An image over `window` of pixels crowded with overlapping volumes, from `seed`: up to 40
+/// samples a pixel, mostly volumes, with opaque (in every lane or one), nearly opaque, tiny,
+/// clear and emitting alpha-0 samples, thin volumes, points inside and at the ends of
+/// volumes, ends that coincide, signed zeros, far back depths, stored unsorted or sorted by
+/// value. Depths mix a coarse grid (so breakpoints and inputs coincide) with arbitrary
+/// floats. With `coloured`, `AR, AG, AB` replace `A`; a fourth colour `N` is carried either
+/// way.
+pub(crate) fn crowded(seed: u64, window: Window, coloured: bool) -> DeepImage {
+    let mut next = uniform(seed);
+    let mut samples: Vec<S> = Vec::new();
+    let mut counts = Vec::new();
+    for _ in 0..window.width() * window.height() {
+        let n = match (next() * 8.0) as u32 {
+            0 => 0,
+            1 => 1,
+            2 => 2 + (next() * 4.0) as usize,
+            _ => 2 + (next() * 38.0) as usize,
+        };
+        let grid = next() < 0.5;
+        let start = samples.len();
+        for _ in 0..n {
+            let depth = |n: &mut dyn FnMut() -> f32| {
+                if grid {
+                    (n() * 40.0).floor() * 0.25 - 2.0
+                } else {
+                    n() * 12.0 - 2.0
+                }
+            };
+            let z = match (next() * 50.0) as u32 {
+                0 => -0.0,
+                1 => 0.0,
+                _ => depth(&mut next),
+            };
+            let zb = match (next() * 40.0) as u32 {
+                0..=3 => z,
+                4 => z + 1e7,
+                _ if grid => z + 0.25 * (1.0 + (next() * 16.0).floor()),
+                5 | 6 => z + next() * 1e-3 + 1e-4,
+                _ => z + next() * 6.0 + 1e-3,
+            };
+            let pick = next();
+            let a = if pick < 0.05 {
+                1.0
+            } else if pick < 0.1 {
+                0.0
+            } else if pick < 0.13 {
+                1.0 - f32::EPSILON / 2.0
+            } else if pick < 0.16 {
+                1e-30
+            } else {
+                next() * 0.6
+            };
+            let mut lanes = [a, a * next(), a * next(), (a + next() * 0.3).min(1.0)];
+            if next() < 0.05 {
+                lanes[1 + (next() * 3.0) as usize] = 1.0;
+            }
+            samples.push(S {
+                z,
+                zb,
+                a: lanes,
+                c: [
+                    lanes[1] * next(),
+                    lanes[2] * next(),
+                    lanes[3] * next(),
+                    next() - 0.5,
+                ],
+                id: 0,
+            });
+        }
+        if next() < 0.5 {
+            // By value, stably: -0 may stay behind +0.
+            samples[start..].sort_by(|p, q| p.z.partial_cmp(&q.z).expect("no NaN"));
+        }
+        counts.push(n as u32);
+    }
+    let column = |f: &dyn Fn(&S) -> f32| samples.iter().map(f).collect::<Vec<f32>>();
+    let mut chans = vec![
+        Channel::float("Z", column(&|s| s.z)),
+        Channel::float("ZBack", column(&|s| s.zb)),
+    ];
+    if coloured {
+        for (l, name) in ["AR", "AG", "AB"].iter().enumerate() {
+            chans.push(Channel::float(*name, column(&|s| s.a[l + 1])));
+        }
+    } else {
+        chans.push(Channel::float("A", column(&|s| s.a[0])));
+    }
+    for (ch, name) in ["R", "G", "B", "N"].iter().enumerate() {
+        chans.push(Channel::float(*name, column(&|s| s.c[ch])));
+    }
+    DeepImage::new(window, &counts, chans).expect("generated values are valid")
+}
+
 /// The shared real files the fast paths are also held to the engine on: the LowRes set
 /// (Balls, Leaves, Trunks) and OpenEXR's deep-ID images, read from `$DEEPCUT_DATA` or
 /// `../shared/data`. `None`, after saying so, when the data is absent.
