@@ -39,20 +39,19 @@ pub(crate) fn layer_terms(
     out: &mut [f64],
 ) {
     let (density, emitted) = out.split_at_mut(alphas.len());
-    for (d, &a) in density.iter_mut().zip(alphas) {
-        *d = if a >= 1.0 {
-            f64::INFINITY
+    // Per lane its density and the emission of a unit of colour, once for all the lane's
+    // channels; 1 where opaque, which leaves the colour as it is (exactly).
+    let mut emission = [1.0; LANES];
+    for ((d, e), &a) in density.iter_mut().zip(&mut emission).zip(alphas) {
+        if a >= 1.0 {
+            *d = f64::INFINITY;
         } else {
-            split::density(a, len)
-        };
+            *d = split::density(a, len);
+            *e = split::emission_of_density(a, *d, len);
+        }
     }
     for (ch, (e, &l)) in emitted.iter_mut().zip(lanes_of).enumerate() {
-        let (a, d, c) = (alphas[l], density[l], colour(ch));
-        *e = if a >= 1.0 {
-            c
-        } else {
-            c * split::emission_of_density(a, d, len)
-        };
+        *e = colour(ch) * emission[l];
     }
 }
 
@@ -80,8 +79,8 @@ impl Media {
         }
     }
 
-    /// Adds (`sign` = 1) or removes (`sign` = -1) a layer by its [`Layer::terms`] over
-    /// `lanes` lanes.
+    /// Adds (`sign` = 1) or removes (`sign` = -1) a layer by its [`layer_terms`] over
+    /// `lanes` lanes (1 or [`LANES`]).
     pub fn apply(
         &mut self,
         terms: &[f64],
@@ -90,7 +89,23 @@ impl Media {
         lanes_of: &[usize],
         sign: f64,
     ) {
-        let (density, emitted) = terms.split_at(lanes);
+        if lanes == 1 {
+            self.apply_lanes::<1>(terms, element, lanes_of, sign);
+        } else {
+            self.apply_lanes::<LANES>(terms, element, lanes_of, sign);
+        }
+    }
+
+    /// [`Media::apply`] with the number of lanes known when compiling.
+    #[inline]
+    pub fn apply_lanes<const L: usize>(
+        &mut self,
+        terms: &[f64],
+        element: bool,
+        lanes_of: &[usize],
+        sign: f64,
+    ) {
+        let (density, emitted) = terms.split_at(L);
         for (l, &d) in density.iter().enumerate() {
             if d == f64::INFINITY {
                 self.opaque[l] += sign as i64;
@@ -119,10 +134,19 @@ impl Media {
         } else {
             self.open -= 1;
             if self.open == 0 {
-                let n = self.emission.len();
-                self.reset(n, self.holdouts);
+                self.clear();
             }
         }
+    }
+
+    /// Back to exactly nothing open, keeping the sizes.
+    fn clear(&mut self) {
+        self.density = Default::default();
+        self.element_density = Default::default();
+        self.opaque = [0; LANES];
+        self.opaque_elements = [0; LANES];
+        self.emission.fill(Sum::default());
+        self.opaque_colour.fill(Sum::default());
     }
 
     /// A bound on how far a re-expressed (cutout) exponential span of width `width` can be,
@@ -171,40 +195,83 @@ impl Media {
     }
 
     /// What a span needs of the sums, read where the walk reaches it: per lane into `lanes`
-    /// and per colour channel into `colour` (its emission, or its share of the opaque
-    /// colour), so that the span's exponentials can be taken later (see [`span_of`]).
+    /// (1 or [`LANES`] of them) and per colour channel into `colour` (its emission, or its
+    /// share of the opaque colour), so that the span's exponentials can be taken later (see
+    /// [`span_of`]).
     pub fn state(&self, lanes: &mut [LaneState], lanes_of: &[usize], colour: &mut [f64]) {
+        if let Ok(one) = <&mut [LaneState; 1]>::try_from(&mut *lanes) {
+            self.state_lanes(one, lanes_of, colour);
+        } else {
+            let all: &mut [LaneState; LANES] = lanes.try_into().expect("1 or 4 lanes");
+            self.state_lanes(all, lanes_of, colour);
+        }
+    }
+
+    /// [`Media::state`] with the number of lanes known when compiling.
+    #[inline]
+    pub fn state_lanes<const L: usize>(
+        &self,
+        lanes: &mut [LaneState; L],
+        lanes_of: &[usize],
+        colour: &mut [f64],
+    ) {
         for (l, st) in lanes.iter_mut().enumerate() {
-            *st = if self.opaque[l] > 0 {
-                LaneState {
-                    opaque: true,
-                    total: 0.0,
-                    share: self.opaque_elements[l] as f64 / self.opaque[l] as f64,
-                }
-            } else {
-                let total = self.density[l].value().max(0.0);
-                let share = if !self.holdouts {
-                    1.0
-                } else if total > 0.0 {
-                    (self.element_density[l].value().max(0.0) / total).min(1.0)
-                } else {
-                    0.0
-                };
-                LaneState {
-                    opaque: false,
-                    total,
-                    share,
-                }
-            };
+            *st = lane_state(
+                self.opaque[l] as f64,
+                self.opaque_elements[l] as f64,
+                self.density[l].value(),
+                self.element_density[l].value(),
+                self.holdouts,
+            );
         }
-        for (ch, c) in colour.iter_mut().enumerate() {
-            let l = lanes_of[ch];
-            *c = if self.opaque[l] > 0 {
-                self.opaque_colour[ch].value() / self.opaque[l] as f64
-            } else {
-                self.emission[ch].value()
-            };
+        let sums = self.emission.iter().zip(&self.opaque_colour);
+        for ((c, &l), (emission, opaque)) in colour.iter_mut().zip(lanes_of).zip(sums) {
+            *c = colour_state(self.opaque[l] as f64, opaque.value(), emission.value());
         }
+    }
+}
+
+/// One lane's state where a span starts, from the open media: `opaque` layers (of them
+/// `opaque_elements` elements) hide the rest and share it; otherwise the total `density`,
+/// and (with `holdouts`) the elements' share of it from their `element_density`.
+#[inline]
+pub(crate) fn lane_state(
+    opaque: f64,
+    opaque_elements: f64,
+    density: f64,
+    element_density: f64,
+    holdouts: bool,
+) -> LaneState {
+    if opaque > 0.0 {
+        return LaneState {
+            opaque: true,
+            total: 0.0,
+            share: opaque_elements / opaque,
+        };
+    }
+    let total = density.max(0.0);
+    let share = if !holdouts {
+        1.0
+    } else if total > 0.0 {
+        (element_density.max(0.0) / total).min(1.0)
+    } else {
+        0.0
+    };
+    LaneState {
+        opaque: false,
+        total,
+        share,
+    }
+}
+
+/// One colour channel's state where a span starts: its share of the colour of the `opaque`
+/// layers of its lane when there are any, else its summed `emission`.
+#[inline]
+pub(crate) fn colour_state(opaque: f64, opaque_colour: f64, emission: f64) -> f64 {
+    if opaque > 0.0 {
+        opaque_colour / opaque
+    } else {
+        emission
     }
 }
 
@@ -219,14 +286,65 @@ pub(crate) struct LaneState {
     pub share: f64,
 }
 
-/// The span of width `width` through media in `lanes`; `colour` holds the colour state on the
-/// way in and the span's colours on the way out. Opaque media at the span's front hide the rest
-/// and share it equally; otherwise the span is OpenEXR's log-weighted merge in closed form.
-// One lane indexes several per-lane arrays at once: a range loop reads best.
-#[allow(clippy::needless_range_loop)]
+/// The span of width `width` through media in `lanes` (1 or [`LANES`] of them); `colour`
+/// holds the colour state on the way in and the span's colours on the way out. Opaque media
+/// at the span's front hide the rest and share it equally; otherwise the span is OpenEXR's
+/// log-weighted merge in closed form.
 pub(crate) fn span_of(
     lanes: &[LaneState],
     width: f64,
+    lanes_of: &[usize],
+    colour: &mut [f64],
+) -> MediaSpan {
+    if let Ok(one) = <&[LaneState; 1]>::try_from(lanes) {
+        span_of_lanes(one, width, lanes_of, colour)
+    } else {
+        let all: &[LaneState; LANES] = lanes.try_into().expect("1 or 4 lanes");
+        span_of_lanes(all, width, lanes_of, colour)
+    }
+}
+
+/// [`span_of`] with the number of lanes known when compiling.
+#[inline]
+pub(crate) fn span_of_lanes<const L: usize>(
+    lanes: &[LaneState; L],
+    width: f64,
+    lanes_of: &[usize],
+    colour: &mut [f64],
+) -> MediaSpan {
+    let depths = span_depths(lanes, width);
+    span_from_exps(
+        lanes,
+        width,
+        &depths,
+        &depths.map(split::span_exp),
+        lanes_of,
+        colour,
+    )
+}
+
+/// The optical depth of each lane of a span of width `width`, the argument of its one
+/// exponential ([`split::span_exp`]); 0 where it needs none (opaque or empty media, whose
+/// exponential is then taken in vain and not read).
+#[inline]
+pub(crate) fn span_depths<const L: usize>(lanes: &[LaneState; L], width: f64) -> [f64; L] {
+    lanes.map(|st| {
+        if st.opaque || st.total <= 0.0 {
+            0.0
+        } else {
+            st.total * width
+        }
+    })
+}
+
+/// [`span_of`] from the lanes' [`span_depths`] and their exponentials, so that many spans'
+/// exponentials can be taken in one loop between the two.
+#[inline]
+pub(crate) fn span_from_exps<const L: usize>(
+    lanes: &[LaneState; L],
+    width: f64,
+    depths: &[f64; L],
+    exps: &[f64; L],
     lanes_of: &[usize],
     colour: &mut [f64],
 ) -> MediaSpan {
@@ -235,7 +353,7 @@ pub(crate) fn span_of(
         trans: [1.0; LANES],
         visible: [0.0; LANES],
     };
-    let mut factor = [0.0; LANES];
+    let mut factor = [0.0; L];
     for (l, st) in lanes.iter().enumerate() {
         if st.opaque {
             s.alpha[l] = 1.0;
@@ -244,14 +362,22 @@ pub(crate) fn span_of(
             factor[l] = 1.0;
             continue;
         }
-        let (a, t, k) = split::media_span(st.total, width);
+        let (a, t, k) = if st.total <= 0.0 {
+            split::media_span(st.total, width)
+        } else {
+            split::media_span_of(st.total, depths[l], exps[l])
+        };
         s.alpha[l] = a;
         s.trans[l] = t;
         s.visible[l] = a * st.share;
         factor[l] = k;
     }
-    for (c, &l) in colour.iter_mut().zip(lanes_of) {
-        *c *= factor[l];
+    if L == 1 {
+        colour.iter_mut().for_each(|c| *c *= factor[0]);
+    } else {
+        for (c, &l) in colour.iter_mut().zip(lanes_of) {
+            *c *= factor[l];
+        }
     }
     s
 }

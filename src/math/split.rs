@@ -90,15 +90,31 @@ pub fn media_span(total: f64, width: f64) -> (f64, f64, f64) {
         return (0.0, 1.0, width);
     }
     let u = total * width;
-    // One exponential per span. Thin spans (α < 1/2) need `expm1` for α's digits, and then
-    // `1 - α` is the transmittance to within an ulp; dense ones need `e^-u` for tiny
-    // transmittances, and then `1 - T` is α to within an ulp (T ≤ 1/2, no cancellation).
+    media_span_of(total, u, span_exp(u))
+}
+
+/// The one exponential of a [`media_span`] of optical depth `u > 0`. Thin spans (α < 1/2)
+/// need `expm1` for α's digits, and then `1 - α` is the transmittance to within an ulp; dense
+/// ones need `e^-u` for tiny transmittances, and then `1 - T` is α to within an ulp (T ≤ 1/2,
+/// no cancellation).
+#[inline]
+pub fn span_exp(u: f64) -> f64 {
+    if u < std::f64::consts::LN_2 {
+        (-u).exp_m1()
+    } else {
+        (-u).exp()
+    }
+}
+
+/// [`media_span`] from its total density, optical depth `u` and [`span_exp`]`(u)`, for
+/// callers that take many spans' exponentials in one loop.
+#[inline]
+pub fn media_span_of(total: f64, u: f64, exp: f64) -> (f64, f64, f64) {
     let (alpha, trans) = if u < std::f64::consts::LN_2 {
-        let alpha = -(-u).exp_m1();
+        let alpha = -exp;
         (alpha, 1.0 - alpha)
     } else {
-        let trans = (-u).exp();
-        (1.0 - trans, trans)
+        (1.0 - exp, exp)
     };
     (alpha, trans, alpha / total)
 }

@@ -96,28 +96,52 @@ fn composite_pixel<A: Accumulate>(
     colour: &mut Vec<A>,
     out: &mut [f64],
 ) {
+    if sweep.plan.lanes == 1 {
+        composite_lanes::<A, 1>(sweep, x, y, mode, scratch, colour, out);
+    } else {
+        composite_lanes::<A, LANES>(sweep, x, y, mode, scratch, colour, out);
+    }
+}
+
+/// [`composite_pixel`] with the plan's `L` alpha lanes known when compiling.
+fn composite_lanes<A: Accumulate, const L: usize>(
+    sweep: &Sweep,
+    x: i32,
+    y: i32,
+    mode: DepthMode,
+    scratch: &mut Scratch,
+    colour: &mut Vec<A>,
+    out: &mut [f64],
+) {
     let plan = &sweep.plan;
-    let (ncol, lanes) = (plan.colour_names.len(), plan.lanes);
+    let ncol = plan.colour_names.len();
     colour.clear();
     colour.resize(ncol, A::default());
-    let mut alpha = [A::default(); LANES];
+    let mut alpha = [A::default(); L];
     let mut depth = Depth::new(mode);
     sweep.pixel(x, y, scratch, |g, front| {
         if !g.elements {
             return;
         }
-        for l in 0..lanes {
+        for l in 0..L {
             alpha[l].add(front[l] * g.visible[l]);
         }
-        for (ch, c) in colour.iter_mut().enumerate() {
-            c.add(front[plan.colour_lanes[ch]] * g.colour[ch]);
+        if L == 1 {
+            for (c, &v) in colour.iter_mut().zip(g.colour) {
+                c.add(front[0] * v);
+            }
+        } else {
+            let channels = colour.iter_mut().zip(g.colour).zip(&plan.colour_lanes);
+            for ((c, &v), &l) in channels {
+                c.add(front[l] * v);
+            }
         }
         depth.add(g.z, g.zback, front[0] * g.visible[0], alpha[0].value());
     });
     for (o, c) in out.iter_mut().zip(colour.iter()) {
         *o = c.value();
     }
-    for l in 0..lanes {
+    for l in 0..L {
         out[ncol + l] = alpha[l].value();
     }
     let last = out.len() - 1;

@@ -9,6 +9,7 @@
 
 mod batch;
 mod flags;
+mod media_walk;
 mod merge;
 mod rows;
 
@@ -164,6 +165,8 @@ pub(crate) struct Scratch {
     layer_terms: Vec<f64>,
     /// The events of a batched walk.
     steps: batch::Steps,
+    /// The lean exponential walk's memory.
+    media_walk: media_walk::Scratch,
     /// The largest interior-error bound of the spans walked so far (deep outputs).
     pub bound: f64,
     /// Members of the current event (indices into `keys`).
@@ -208,6 +211,9 @@ pub(crate) struct Sweep<'a> {
     media_spans: bool,
     /// Exponential walks in batches (true) or in one pass (a cross-check).
     batched: bool,
+    /// Pixels of volumes through the lean exponential walk where it applies (true), or the
+    /// engine's walk alone (a cross-check).
+    media_walk: bool,
     /// Deep outputs: bound the interior error of spans, subdividing to this tolerance.
     subdivide: Option<f64>,
 }
@@ -283,6 +289,7 @@ impl<'a> Sweep<'a> {
             model: options.model,
             media_spans: true,
             batched: true,
+            media_walk: true,
             subdivide: None,
         })
     }
@@ -595,6 +602,17 @@ impl<'a> Sweep<'a> {
         scratch: &mut Scratch,
         mut visit: impl FnMut(&Group, &[f64; LANES]),
     ) {
+        if self.media_walks() {
+            let s = &mut scratch.media_walk;
+            let done = if self.plan.lanes == 1 {
+                self.media_walk::<1>(x, y, s, &mut visit)
+            } else {
+                self.media_walk::<LANES>(x, y, s, &mut visit)
+            };
+            if done {
+                return;
+            }
+        }
         self.gather(x, y, scratch);
         let mut front = [1.0f64; LANES];
         let lanes = self.plan.lanes;
