@@ -115,17 +115,25 @@ void check_targets(Results& res) {
     }
   }
 
-  // Exact operations: every deepcut result that is not a reduction's, against the oracle.
-  {
-    const double goal = 3.9e-8;
-    Target t{"deepcut max error against the oracle, every case (exact operations; not the reductions)",
-             "≤ " + text("%.1e", goal), NAN, false, "not measured"};
+  // Exact operations: every deepcut result that is not a reduction's, against the oracle, with
+  // the bound of its output type. A flat f32 value is the f64 result rounded once: within half
+  // an ulp of 1, 2^-25, plus the f64 summation bound (n-1)·2^-53·Σ|x| ≤ 2^-41 (n ≤ 4096, the
+  // fast paths' limit; compensated beyond). A deep result stores every sample's alpha and colour
+  // as f32 (relative error 2^-24 each); flattened, C = Σ c_i T_i with |∂C/∂a_j| ≤ T_j and
+  // |∂C/∂c_j| = T_j for premultiplied colour, so its error is at most 2^-24 · (C + A) ≤ 2^-23,
+  // plus the same 2^-41.
+  for (const bool deep : {false, true}) {
+    const double goal = deep ? std::ldexp(1.0, -23) + std::ldexp(1.0, -41) : std::ldexp(1.0, -25) + std::ldexp(1.0, -41);
+    Target t{std::string("deepcut max error against the oracle, every ") + (deep ? "deep" : "flat") +
+                 " result (exact operations; not the reductions)",
+             "≤ " + text("%.3g", goal) + (deep ? " (2^-24 · (C + A))" : " (half an f32 ulp at 1)"), NAN, false,
+             "not measured"};
     double worst = -1;
     std::string where;
     int cases = 0;
     for (const Row& r : res.rows) {
       if (r.group == "whole process" || !std::isnan(r.reduce_s) || !r.run || r.tool.rfind("deepcut", 0) != 0 ||
-          std::isnan(r.max_error)) {
+          std::isnan(r.max_error) || (r.op == "merge (deep)") != deep) {
         continue;
       }
       ++cases;
@@ -137,8 +145,8 @@ void check_targets(Results& res) {
     if (worst >= 0) {
       t.measured = worst;
       t.met = worst <= goal;
-      t.detail = text("%.2e", worst) + " (" + where + ") over " + std::to_string(cases) + " rows";
-      if (!t.met) t.detail += text("; %.1f× over", worst / goal);
+      t.detail = text("%.3g", worst) + " (" + where + ") over " + std::to_string(cases) + " rows";
+      if (!t.met) t.detail += text("; %.2f× over", worst / goal);
     }
     res.targets.push_back(t);
   }
