@@ -1,0 +1,87 @@
+"""deepcut: exact compositing of deep images, from Python.
+
+A thin layer over deepcut's C ABI (``libdeepcut``, loaded with ctypes): every operation runs
+in the library, with the GIL released during the call. NumPy arrays go in and come out;
+OpenImageIO is optional (:mod:`deepcut.oiio`).
+
+>>> import deepcut, numpy as np
+>>> counts = np.array([[2]], dtype=np.uint32)
+>>> img = deepcut.Image(counts, {"Z": np.float32([1, 2]), "A": np.float32([.5, .5]),
+...                              "R": np.float32([.5, .5])})
+>>> float(deepcut.flatten(img).channel("A")[0, 0])
+0.75
+"""
+
+from ._capi import Error, library_path
+from .images import (
+    COINCIDENCES,
+    COMPRESSIONS,
+    DEPTHS,
+    MODELS,
+    PARTS,
+    VALUE_POLICIES,
+    Flat,
+    Image,
+    Options,
+    Reduction,
+    Report,
+    Window,
+    composite,
+    composite_deep,
+    composite_pixel,
+    compress,
+    consolidate,
+    cull,
+    cutout,
+    cutout_deep,
+    drop_transparent,
+    flatten,
+    merge,
+    merge_flat,
+    read,
+    set_memory_limit,
+    tidy,
+    version,
+    write,
+)
+from .render import Compositor, ShadowMap, merge_shadow_maps, shadow_map
+
+__version__ = version()
+
+__all__ = [
+    "COINCIDENCES",
+    "COMPRESSIONS",
+    "DEPTHS",
+    "MODELS",
+    "PARTS",
+    "VALUE_POLICIES",
+    "Compositor",
+    "Error",
+    "Flat",
+    "Image",
+    "Options",
+    "Reduction",
+    "Report",
+    "ShadowMap",
+    "Window",
+    "composite",
+    "composite_deep",
+    "composite_pixel",
+    "compress",
+    "consolidate",
+    "cull",
+    "cutout",
+    "cutout_deep",
+    "drop_transparent",
+    "flatten",
+    "library_path",
+    "merge",
+    "merge_flat",
+    "merge_shadow_maps",
+    "read",
+    "set_memory_limit",
+    "shadow_map",
+    "tidy",
+    "version",
+    "write",
+]

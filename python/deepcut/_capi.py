@@ -1,0 +1,219 @@
+"""The C ABI of libdeepcut (include/deepcut.h) through ctypes.
+
+The library is loaded with ``ctypes.CDLL``, which releases the GIL for the duration of every
+foreign call, so long operations (merges, cutouts, file reads) let other Python threads run.
+deepcut's last-error message is thread-local on the C side; it is read right after the failing
+call on the same thread, so concurrent calls from several threads do not mix their messages.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import sys
+from ctypes import (
+    POINTER,
+    Structure,
+    c_char_p,
+    c_double,
+    c_float,
+    c_int32,
+    c_int64,
+    c_size_t,
+    c_ssize_t,
+    c_uint32,
+    c_uint64,
+    c_void_p,
+)
+from pathlib import Path
+from typing import Optional
+
+__all__ = ["lib", "library_path", "check"]
+
+
+class DeepcutOptions(Structure):
+    _fields_ = [
+        ("model", c_uint32),
+        ("coincidence", c_uint32),
+        ("depth", c_uint32),
+        ("threads", c_uint32),
+        ("tolerance", c_double),
+    ]
+
+
+class DeepcutReduction(Structure):
+    _fields_ = [("samples_in", c_uint64), ("samples_out", c_uint64), ("max_error", c_double)]
+
+
+class DeepcutReport(Structure):
+    _fields_ = [
+        ("alpha_clamped", c_uint64),
+        ("colour_nan_zeroed", c_uint64),
+        ("colour_inf_clamped", c_uint64),
+        ("zback_raised", c_uint64),
+    ]
+
+
+class DeepcutWindow(Structure):
+    _fields_ = [("x_min", c_int32), ("y_min", c_int32), ("x_max", c_int32), ("y_max", c_int32)]
+
+
+class DeepcutChannel(Structure):
+    _fields_ = [
+        ("name", c_char_p),
+        ("sample_type", c_uint32),
+        ("layout", c_uint32),
+        ("data", c_void_p),
+        ("sample_stride", c_ssize_t),
+        ("pixel_pointers", c_void_p),
+        ("pointer_x_stride", c_ssize_t),
+        ("pointer_y_stride", c_ssize_t),
+    ]
+
+
+class DeepcutImageDesc(Structure):
+    _fields_ = [
+        ("window", DeepcutWindow),
+        ("counts", c_void_p),
+        ("count_x_stride", c_ssize_t),
+        ("count_y_stride", c_ssize_t),
+        ("channels", POINTER(DeepcutChannel)),
+        ("channel_count", c_size_t),
+        ("value_policy", c_uint32),
+    ]
+
+
+# Opaque handles are plain addresses on the Python side.
+Handle = c_void_p
+PHandle = POINTER(c_void_p)
+Status = c_uint32
+P = POINTER
+
+# name: (restype, argtypes). Every fallible function returns a DeepcutStatus.
+_SIGNATURES = {
+    "deepcut_version": (c_char_p, []),
+    "deepcut_options_default": (Status, [P(DeepcutOptions)]),
+    "deepcut_set_memory_limit": (Status, [c_uint64, P(c_uint64)]),
+    "deepcut_compress": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
+    "deepcut_read_exr": (Status, [c_char_p, c_char_p, c_int64, c_uint32, P(DeepcutReport), PHandle]),
+    "deepcut_write_exr": (Status, [Handle, c_char_p, c_uint32, c_uint32]),
+    "deepcut_write_flat_exr": (Status, [Handle, c_char_p, c_uint32]),
+    "deepcut_flat_free": (None, [Handle]),
+    "deepcut_flat_window": (Status, [Handle, P(DeepcutWindow)]),
+    "deepcut_flat_channel_count": (Status, [Handle, P(c_size_t)]),
+    "deepcut_flat_channel_name": (Status, [Handle, c_size_t, P(c_char_p)]),
+    "deepcut_flat_read": (Status, [Handle, c_char_p, c_void_p, c_ssize_t, c_ssize_t]),
+    "deepcut_image_new": (Status, [P(DeepcutImageDesc), P(DeepcutReport), PHandle]),
+    "deepcut_image_free": (None, [Handle]),
+    "deepcut_image_window": (Status, [Handle, P(DeepcutWindow)]),
+    "deepcut_image_total_samples": (Status, [Handle, P(c_uint64)]),
+    "deepcut_image_sample_counts": (Status, [Handle, c_void_p, c_size_t]),
+    "deepcut_image_channel_count": (Status, [Handle, P(c_size_t)]),
+    "deepcut_image_channel_info": (Status, [Handle, c_size_t, P(c_char_p), P(c_uint32)]),
+    "deepcut_image_read": (Status, [Handle, P(DeepcutChannel), c_size_t]),
+    "deepcut_flatten": (Status, [Handle, P(DeepcutOptions), PHandle]),
+    "deepcut_merge": (Status, [PHandle, c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_merge_flat": (Status, [PHandle, c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_cutout": (Status, [Handle, PHandle, c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_cutout_deep": (Status, [Handle, PHandle, c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_tidy": (Status, [Handle, P(DeepcutOptions), PHandle]),
+    "deepcut_composite": (Status, [PHandle, P(c_uint32), c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_composite_deep": (Status, [PHandle, P(c_uint32), c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_composite_pixel": (
+        Status,
+        [PHandle, P(c_uint32), c_size_t, c_int32, c_int32, P(DeepcutOptions), P(c_char_p), c_size_t, P(c_double)],
+    ),
+    "deepcut_composite_deep_bounded": (
+        Status,
+        [PHandle, P(c_uint32), c_size_t, P(DeepcutOptions), PHandle, P(c_double)],
+    ),
+    "deepcut_cull": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
+    "deepcut_drop_transparent": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
+    "deepcut_consolidate": (
+        Status,
+        [Handle, P(DeepcutOptions), c_double, c_double, PHandle, P(DeepcutReduction)],
+    ),
+    "deepcut_compositor_new": (
+        Status,
+        [c_uint32, c_uint32, c_uint32, P(c_char_p), c_size_t, c_uint32, c_uint32, PHandle],
+    ),
+    "deepcut_compositor_add": (
+        Status,
+        [Handle, c_uint32, c_uint32, c_uint32, c_uint32, c_float, P(c_float), c_size_t, P(c_float), c_size_t, c_uint32],
+    ),
+    "deepcut_compositor_finish": (Status, [Handle, PHandle]),
+    "deepcut_compositor_finish_deep": (Status, [Handle, PHandle, PHandle]),
+    "deepcut_compositor_free": (None, [Handle]),
+    "deepcut_shadow_from_image": (Status, [Handle, P(DeepcutOptions), PHandle]),
+    "deepcut_shadow_from_visibility": (Status, [Handle, P(DeepcutOptions), PHandle]),
+    "deepcut_shadow_from_compositor": (Status, [Handle, P(DeepcutOptions), PHandle]),
+    "deepcut_shadow_merge": (Status, [PHandle, c_size_t, P(DeepcutOptions), PHandle]),
+    "deepcut_shadow_compress": (Status, [Handle, c_double, PHandle, P(DeepcutReduction)]),
+    "deepcut_shadow_transmittance": (Status, [Handle, c_int32, c_int32, c_float, P(c_double)]),
+    "deepcut_shadow_filtered": (Status, [Handle, c_double, c_double, c_float, P(c_double)]),
+    "deepcut_shadow_lookup_many": (Status, [Handle, c_void_p, c_void_p, c_void_p, c_size_t, c_void_p]),
+    "deepcut_shadow_image": (Status, [Handle, PHandle]),
+    "deepcut_shadow_window": (Status, [Handle, P(DeepcutWindow)]),
+    "deepcut_shadow_free": (None, [Handle]),
+    "deepcut_last_error": (c_char_p, []),
+    "deepcut_status_name": (c_char_p, [c_uint32]),
+}
+
+
+def _library_name() -> str:
+    if sys.platform == "darwin":
+        return "libdeepcut.dylib"
+    if os.name == "nt":
+        return "deepcut.dll"
+    return "libdeepcut.so"
+
+
+def _find_library() -> Path:
+    override = os.environ.get("DEEPCUT_LIBRARY")
+    if override:
+        return Path(override)
+    here = Path(__file__).resolve().parent / _library_name()
+    if here.exists():
+        return here
+    raise ImportError(
+        f"deepcut: {_library_name()} is not installed beside {Path(__file__).parent}; "
+        "install the package with `pip install ./python` from a deepcut checkout, "
+        "or point DEEPCUT_LIBRARY at a built library"
+    )
+
+
+def _load() -> tuple[ctypes.CDLL, Path]:
+    path = _find_library()
+    try:
+        handle = ctypes.CDLL(str(path))
+    except OSError as e:
+        raise ImportError(f"deepcut: cannot load {path}: {e}") from e
+    for name, (restype, argtypes) in _SIGNATURES.items():
+        try:
+            fn = getattr(handle, name)
+        except AttributeError as e:
+            raise ImportError(f"deepcut: {path} has no {name}: it is older than this package") from e
+        fn.restype = restype
+        fn.argtypes = argtypes
+    return handle, path
+
+
+lib, library_path = _load()
+
+
+class Error(Exception):
+    """A call deepcut refused: ``status`` is the ``DeepcutStatus`` value, ``status_name`` its
+    C name (such as ``"DEEPCUT_STATUS_INVALID_VALUE"``), ``message`` deepcut's explanation."""
+
+    def __init__(self, status: int, message: str, status_name: Optional[str] = None) -> None:
+        self.status = int(status)
+        self.message = message
+        self.status_name = status_name or lib.deepcut_status_name(self.status).decode()
+        super().__init__(f"{self.status_name}: {message}")
+
+
+def check(status: int) -> None:
+    """Raises :class:`Error` for a non-zero status, with this thread's last-error message."""
+    if status != 0:
+        message = lib.deepcut_last_error()
+        raise Error(status, message.decode("utf-8", "replace") if message else "")
