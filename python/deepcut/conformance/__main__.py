@@ -54,6 +54,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--cases", help="only cases whose name matches (a substring or a glob)")
     parser.add_argument("--vectors", help="the vectors file (default: %(default)s)", default=None)
     parser.add_argument("--json", dest="json_out", help="also write every row as JSON to this file")
+    parser.add_argument("--label", help="the implementation's name in the table (default: from --impl)")
     args = parser.parse_args(argv)
 
     try:
@@ -84,8 +85,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             return 2
         impl = Command(adaptor)
     else:
-        label = impl_name.split()[0].rsplit("/", 1)[-1]
+        label = "command"
         impl = Command(impl_name)
+    label = args.label or label
 
     rows = []
     for c in cases:
