@@ -1,0 +1,76 @@
+"""The shared real files: reading them, and the ADD identity against the command's outputs.
+
+Flat files written by the command are read back with OpenImageIO's Python module (skipped
+without it: deepcut reads deep files only).
+"""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+import deepcut
+
+
+def read_flat(path):
+    oiio = pytest.importorskip("OpenImageIO", reason="reading flat files back needs OpenImageIO's Python module")
+    buf = oiio.ImageBuf(str(path))
+    spec = buf.spec()
+    pixels = buf.get_pixels(oiio.FLOAT)
+    window = (spec.x, spec.y, spec.x + spec.width - 1, spec.y + spec.height - 1)
+    return window, {n: pixels[:, :, i] for i, n in enumerate(spec.channelnames)}
+
+
+def placed(window, plane, into):
+    """``plane`` over ``window``, as an array over the window ``into`` (0 outside)."""
+    out = np.zeros((into[3] - into[1] + 1, into[2] - into[0] + 1), dtype=np.float64)
+    out[window[1] - into[1] : window[3] - into[1] + 1, window[0] - into[0] : window[2] - into[0] + 1] = plane
+    return out
+
+
+def test_flatten_equals_the_command(low_res_left_view, cli, tmp_path):
+    # Same library function, same options, FLOAT output: bit for bit.
+    balls = low_res_left_view[0]
+    out = tmp_path / "balls.exr"
+    subprocess.run([cli, "flatten", str(balls), "-o", str(out), "--float", "--quiet"], check=True)
+    window, planes = read_flat(out)
+    flat = deepcut.flatten(deepcut.read(balls))
+    assert flat.window == window
+    for ch in ("R", "G", "B", "A"):
+        np.testing.assert_array_equal(flat.channel(ch), planes[ch])
+
+
+def test_add_identity_against_merge_flat_of_the_command(low_res_left_view, cli, tmp_path):
+    # The three cutouts (each image by the other two) add up to the merge. Each cutout and the
+    # merge are rounded to f32 once, so per pixel the sum may be off by half an ulp of each of
+    # the four values (the f64 engine's own error, < 1e-12 here, is far below).
+    images = [deepcut.read(p) for p in low_res_left_view]
+    merged = tmp_path / "merged.exr"
+    flat_path = tmp_path / "merged-flat.exr"
+    subprocess.run(
+        [cli, "merge", *map(str, low_res_left_view), "-o", str(merged), "--flat", str(flat_path), "--float", "--quiet"],
+        check=True,
+    )
+    window, planes = read_flat(flat_path)
+    cutouts = [deepcut.cutout(img, [o for o in images if o is not img]) for img in images]
+    assert deepcut.merge_flat(images).window == window
+    for ch in ("R", "G", "B", "A"):
+        want = planes[ch].astype(np.float64)
+        total = np.zeros_like(want)
+        slack = 0.5 * np.spacing(np.abs(planes[ch]).astype(np.float32)).astype(np.float64)
+        for c in cutouts:
+            part = placed(c.window, c.channel(ch), window)
+            total += part
+            slack += 0.5 * placed(c.window, np.spacing(np.abs(c.channel(ch))), window)
+        err = np.abs(total - want)
+        assert np.all(err <= slack + 1e-12), (ch, float(err.max()))
+    # and the deep merge the command wrote reads back as the library's merge
+    back = deepcut.read(merged)
+    np.testing.assert_array_equal(back.sample_counts(), deepcut.merge(images).sample_counts())
+
+
+def test_part_by_name_and_index(low_res_left_view):
+    img = deepcut.read(low_res_left_view[2], part=0)
+    assert img.total_samples == 49_152  # README: the Trunks sample count both loaders agree on
+    with pytest.raises(deepcut.Error):
+        deepcut.read(low_res_left_view[2], part="no such part")
