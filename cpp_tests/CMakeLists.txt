@@ -53,6 +53,13 @@ target_link_libraries(deepcut_cpp_tests PRIVATE
   nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# OpenEXR's CompositeDeepScanLine behind the conformance runner's stdin/stdout protocol
+# (python -m deepcut.conformance --impl openexr); built, run by the Python tests.
+add_executable(deepcut_openexr_adaptor openexr_adaptor.cpp)
+target_compile_features(deepcut_openexr_adaptor PRIVATE cxx_std_17)
+target_compile_options(deepcut_openexr_adaptor PRIVATE -Wall -Wextra)
+target_link_libraries(deepcut_openexr_adaptor PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
 target_compile_features(bench_io PRIVATE cxx_std_17)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's one test command: system packages, Rust formatting, lints and tests, then the
 # CMake build (Release) and every ctest (C++ tests against OpenEXR and OpenImageIO, the
-# installed package, the installed headers).
+# installed package, the installed headers), then the Python package installed into a venv
+# and its pytest tests, and the conformance runner on deepcut and its peers.
 #
 #   bash scripts/test.sh [build-dir]     (default: build/, or $DEEPCUT_BUILD_DIR)
 #
@@ -22,7 +23,8 @@ START=$SECONDS
 step() { printf '\n===== %s [%ss] =====\n' "$*" "$((SECONDS - START))"; }
 
 step "System packages"
-PACKAGES=(libopenexr-dev libopenimageio-dev openimageio-tools libgtest-dev nlohmann-json3-dev cmake pkg-config g++)
+PACKAGES=(libopenexr-dev libopenimageio-dev openimageio-tools libgtest-dev nlohmann-json3-dev cmake pkg-config g++
+  python3-venv python3-pip python3-numpy python3-pytest python3-openimageio)
 if command -v dpkg >/dev/null 2>&1; then
   MISSING=()
   for p in "${PACKAGES[@]}"; do
@@ -71,6 +73,32 @@ cmake --build "$BUILD_DIR" -j "$JOBS"
 step "ctest"
 JUNIT="$BUILD_DIR/ctest-results.xml"
 (cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" --output-junit "$JUNIT")
+
+step "Python package: pip install ./python into a venv, pytest"
+# Debian's python3 (where apt put numpy, pytest and OpenImageIO), not another one on PATH.
+PYTHON="${DEEPCUT_PYTHON:-$(command -v /usr/bin/python3 || command -v python3)}"
+VENV="$BUILD_DIR/venv"
+"$PYTHON" -m venv --system-site-packages "$VENV"
+# Offline: the build uses the system's setuptools; cargo finds the library CMake just built.
+"$VENV/bin/python" -m pip install -q --no-build-isolation --force-reinstall --no-deps "$ROOT/python"
+cargo build --release --locked --bin deepcut
+export DEEPCUT_CLI="$CARGO_TARGET_DIR/release/deepcut"
+export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
+# From outside the checkout, so that the installed package is the one imported.
+(cd "$BUILD_DIR" && "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/python/tests")
+
+step "Conformance runner: deepcut, OpenImageIO, OpenEXR"
+for impl in deepcut openimageio openexr; do
+  # 1 = some cases outside their bound: the peers' known failures, reported, not fatal.
+  rc=0
+  (cd "$BUILD_DIR" && "$VENV/bin/python" -m deepcut.conformance --impl "$impl") >"$BUILD_DIR/conformance-$impl.md" || rc=$?
+  grep -v '^|' "$BUILD_DIR/conformance-$impl.md"
+  if [ "$rc" -ne 0 ] && { [ "$impl" = deepcut ] || [ "$rc" -ne 1 ]; }; then
+    echo "conformance runner failed for $impl (exit $rc)" >&2
+    exit 1
+  fi
+done
+echo "tables: $BUILD_DIR/conformance-{deepcut,openimageio,openexr}.md"
 
 step "Measured figures"
 # Every test's output is kept in the JUnit file; the figures are its [figures] lines.
