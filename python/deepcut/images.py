@@ -188,7 +188,7 @@ def _strided_view(array: np.ndarray, dtype: np.dtype, what: str) -> np.ndarray:
         return array
     if array.size <= 1 and array.dtype == dtype and array.dtype.isnative:
         return array
-    if array.dtype.kind not in "fiu" or (dtype.kind == "u" and array.dtype.kind == "f"):
+    if array.dtype.kind not in "fiub" or (dtype.kind == "u" and array.dtype.kind == "f"):
         raise TypeError(f"{what} has dtype {array.dtype}, which deepcut cannot take as {dtype}")
     return np.ascontiguousarray(array, dtype=dtype)
 
@@ -255,7 +255,14 @@ class Image(_Handle):
                 raise ValueError(f"channel {name!r} must be 1-D (every sample in pixel order), not {a.ndim}-D")
             if a.shape[0] != total:
                 raise ValueError(f"channel {name!r} has {a.shape[0]} values but the counts sum to {total} samples")
-            target = a.dtype if a.dtype in _SAMPLE_TYPES else np.dtype(np.float32)
+            if a.dtype in _SAMPLE_TYPES:
+                target = a.dtype
+            elif a.dtype.kind in "iub":  # integers (ids) are stored as UINT, never rounded
+                if a.size and (a.min() < 0 or a.max() > np.iinfo(np.uint32).max):
+                    raise ValueError(f"integer channel {name!r} must lie in [0, 2^32)")
+                target = np.dtype(np.uint32)
+            else:
+                target = np.dtype(np.float32)
             a = _strided_view(a, target, f"channel {name!r}")
             arrays.append(a)
             names.append(name.encode("utf-8"))
@@ -576,13 +583,15 @@ def tidy(image: Image, options: Optional[Options] = None, **opts: Any) -> Image:
     return Image._wrap(out.value)
 
 
-def _parts(images: Sequence[Image], parts: Optional[Sequence[Union[str, int]]]) -> "ctypes.Array[ctypes.c_uint32]":
+def _parts(count: int, parts: Optional[Sequence[Union[str, int]]]) -> "ctypes.Array[ctypes.c_uint32]":
     if parts is None:
-        values = [0] * len(images)
+        values = [0] * count
     else:
+        if isinstance(parts, str):
+            raise TypeError("parts must be a sequence, one per image")
         values = [_enum(p, PARTS, "part") for p in parts]
-        if len(values) != len(images):
-            raise ValueError(f"{len(images)} images but {len(values)} parts")
+        if len(values) != count:
+            raise ValueError(f"{count} images but {len(values)} parts")
     return (ctypes.c_uint32 * len(values))(*values)
 
 
@@ -596,7 +605,7 @@ def composite(
     (only cuts out what is behind it); default every image an element."""
     c = _options(options, opts)
     hs = _handles(images, Image, "images")
-    ps = _parts(images, parts)
+    ps = _parts(len(hs), parts)
     out = _out()
     check(lib.deepcut_composite(hs, ps, len(hs), ctypes.byref(c), ctypes.byref(out)))
     return Flat._wrap(out.value)
@@ -612,7 +621,7 @@ def composite_deep(
     stored volume sample (0 where exact; kept below ``tolerance``)."""
     c = _options(options, opts)
     hs = _handles(images, Image, "images")
-    ps = _parts(images, parts)
+    ps = _parts(len(hs), parts)
     out = _out()
     bound = ctypes.c_double()
     check(lib.deepcut_composite_deep_bounded(hs, ps, len(hs), ctypes.byref(c), ctypes.byref(out), ctypes.byref(bound)))
@@ -632,7 +641,7 @@ def composite_pixel(
     ``names`` (colours, ``A``, ``AR``, ``AG``, ``AB``, ``Z``) to their values."""
     c = _options(options, opts)
     hs = _handles(images, Image, "images")
-    ps = _parts(images, parts)
+    ps = _parts(len(hs), parts)
     encoded = [n.encode("utf-8") for n in names]
     cnames = (ctypes.c_char_p * max(1, len(encoded)))(*encoded)
     values = (ctypes.c_double * max(1, len(encoded)))()

@@ -164,6 +164,18 @@ def test_shapes_that_would_read_past_a_buffer_are_refused_before_the_call():
         deepcut.Image(np.array([[-1]]), {"Z": np.float32([])})
     with pytest.raises(TypeError, match="dtype"):
         deepcut.Image(np.array([[1]]), {"Z": np.array(["x"]), "A": np.float32([1])})
+    with pytest.raises(ValueError, match="parts"):
+        deepcut.composite([one_pixel([[1, 0.5, 0, 0, 0]])], ["element", "holdout"])
+
+
+def test_integer_channels_are_kept_whole():
+    # 2^24 + 1 is not a float32: an id channel given as int64 must not be rounded to one
+    ids = np.array([2**24 + 1, 3], dtype=np.int64)
+    img = deepcut.Image(np.array([[2]]), {"Z": np.float32([1, 2]), "A": np.float32([0.5, 0.5]), "id": ids})
+    assert img.channel_types["id"] == np.uint32
+    np.testing.assert_array_equal(img.channel("id"), ids)
+    with pytest.raises(ValueError, match="2\\^32"):
+        deepcut.Image(np.array([[1]]), {"Z": np.float32([1]), "A": np.float32([1]), "id": np.int64([-1])})
 
 
 def test_file_errors(tmp_path):
@@ -386,7 +398,7 @@ def test_shadow_maps():
     np.testing.assert_array_equal(got, [[1, 1, 1], [0.5, 0.5, 0.5], [1, 1, 1]])
     # halfway between the two pixels' centres: the mean of .5 and 1
     assert light.filtered(1.0, 0.5, 3.0) == (0.75, 0.75, 0.75)
-    both = deepcut.merge_shadow_maps([light, light])
+    both = deepcut.merge_shadow_maps(iter([light, light]))
     assert both.transmittance(0, 0, 3.0) == (0.25, 0.25, 0.25)
     again = deepcut.ShadowMap.from_visibility(light.image())
     assert again.transmittance(0, 0, 3.0) == (0.5, 0.5, 0.5)
