@@ -7,6 +7,7 @@ neighbour, so the bound is one f32 ulp at the value (`ulp`). Cases through log/e
 
 import ctypes
 import threading
+import time
 import tracemalloc
 
 import numpy as np
@@ -301,10 +302,56 @@ def test_outputs_are_written_in_place():
         img.channel("A", out=np.empty(3, dtype=np.float32))
 
 
-def test_the_library_is_called_without_the_gil():
-    # ctypes.CDLL (unlike ctypes.PyDLL) releases the GIL around every foreign call.
+def _longest_stall(call):
+    """Runs ``call`` in a thread and returns (how long it took, the longest time this thread
+    could not run Python meanwhile)."""
+    took = []
+
+    def worker():
+        t0 = time.perf_counter()
+        call()
+        took.append(time.perf_counter() - t0)
+
+    t = threading.Thread(target=worker)
+    last = time.perf_counter()
+    stall = 0.0
+    t.start()
+    while t.is_alive():
+        now = time.perf_counter()
+        stall = max(stall, now - last)
+        last = now
+    t.join()
+    return took[0], stall
+
+
+def test_the_gil_is_released_during_calls():
+    # ctypes.CDLL (unlike ctypes.PyDLL) releases the GIL around every foreign call: while a
+    # long merge runs in another thread, this one keeps running Python. The control calls the
+    # same function through PyDLL, which holds the GIL: this thread then stalls for about the
+    # whole call, which shows the measurement sees a held GIL.
     assert type(_capi.lib) is ctypes.CDLL
-    # and deepcut's thread-local message stays with the thread that failed
+    counts, channels = _large(2_000_000)
+    a = deepcut.Image(counts, channels)
+    b = deepcut.Image(counts, {k: v[::-1].copy() for k, v in channels.items()})
+    hs = (ctypes.c_void_p * 2)(a._live, b._live)
+    opts = deepcut.Options(threads=1).to_c()
+    holding = ctypes.PyDLL(str(_capi.library_path)).deepcut_merge_flat
+    holding.restype = ctypes.c_uint32
+    holding.argtypes = _capi.lib.deepcut_merge_flat.argtypes
+
+    def through(fn):
+        out = ctypes.c_void_p()
+        assert fn(hs, 2, ctypes.byref(opts), ctypes.byref(out)) == 0
+        _capi.lib.deepcut_flat_free(out)
+
+    took, stall = _longest_stall(lambda: through(_capi.lib.deepcut_merge_flat))
+    took_held, stall_held = _longest_stall(lambda: through(holding))
+    assert took > 0.05 and took_held > 0.05, (took, took_held)  # long enough to tell apart
+    assert stall_held > 0.5 * took_held, (stall_held, took_held)
+    assert stall < 0.5 * took, (stall, took)
+
+
+def test_error_messages_stay_with_their_thread():
     errors = []
 
     def fail():
