@@ -466,3 +466,19 @@ def test_memory_limit_is_enforced_and_restored():
     finally:
         deepcut.set_memory_limit(previous)
     assert deepcut.set_memory_limit(previous) == previous
+
+
+def test_openimageio_round_trip():
+    pytest.importorskip("OpenImageIO", reason="needs OpenImageIO's Python module")
+    from deepcut import oiio
+
+    counts = np.array([[2, 0, 1]], dtype=np.uint32)
+    channels = {"Z": np.float32([1, 2, 4]), "A": np.float16([0.5, 0.25, 1]), "id": np.uint32([3, 4, 5])}
+    img = deepcut.Image(counts, channels, window=(5, 7, 7, 7))
+    buf = oiio.imagebuf_from_image(img)
+    assert buf.deep and buf.deep_samples(5, 7, 0) == 2 and buf.deep_value(7, 7, 0, 0, 0) == 4.0
+    back = deepcut.Image.from_deepdata(img.to_deepdata(), img.window)
+    assert back.channel_types == img.channel_types
+    for name, values in channels.items():
+        np.testing.assert_array_equal(back.channel(name, dtype=values.dtype), values)
+    np.testing.assert_array_equal(back.sample_counts(), counts)

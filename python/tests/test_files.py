@@ -74,3 +74,20 @@ def test_part_by_name_and_index(low_res_left_view):
     assert img.total_samples == 49_152  # README: the Trunks sample count both loaders agree on
     with pytest.raises(deepcut.Error):
         deepcut.read(low_res_left_view[2], part="no such part")
+
+
+def test_openimageio_deepdata_gives_the_same_image(low_res_left_view):
+    # Both read the file's values without rounding: equal sample for sample.
+    oiio = pytest.importorskip("OpenImageIO", reason="needs OpenImageIO's Python module")
+    from deepcut.oiio import image_from_imagebuf
+
+    trunks = low_res_left_view[2]
+    buf = oiio.ImageBuf(str(trunks))
+    assert buf.read(0, 0, True), buf.geterror()
+    via_oiio = image_from_imagebuf(buf)
+    ours = deepcut.read(trunks)
+    assert via_oiio.window == ours.window
+    np.testing.assert_array_equal(via_oiio.sample_counts(), ours.sample_counts())
+    assert set(via_oiio.channel_names) == set(ours.channel_names)
+    for name in ours.channel_names:
+        np.testing.assert_array_equal(via_oiio.channel(name), ours.channel(name))
