@@ -87,18 +87,16 @@ export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
 # From outside the checkout, so that the installed package is the one imported.
 (cd "$BUILD_DIR" && "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/python/tests")
 
-step "Conformance runner: deepcut, OpenImageIO, OpenEXR"
-for impl in deepcut openimageio openexr; do
-  # 1 = some cases outside their bound: the peers' known failures, reported, not fatal.
-  rc=0
-  (cd "$BUILD_DIR" && "$VENV/bin/python" -m deepcut.conformance --impl "$impl") >"$BUILD_DIR/conformance-$impl.md" || rc=$?
-  grep -v '^|' "$BUILD_DIR/conformance-$impl.md"
-  if [ "$rc" -ne 0 ] && { [ "$impl" = deepcut ] || [ "$rc" -ne 1 ]; }; then
-    echo "conformance runner failed for $impl (exit $rc)" >&2
-    exit 1
-  fi
-done
-echo "tables: $BUILD_DIR/conformance-{deepcut,openimageio,openexr}.md"
+step "Conformance runner: deepcut, then OpenEXR and OpenImageIO beside it"
+(cd "$BUILD_DIR" && "$VENV/bin/python" -m deepcut.conformance) >"$BUILD_DIR/conformance-deepcut.md"
+grep -v '^|' "$BUILD_DIR/conformance-deepcut.md"
+# Exit 1 = some cases outside their bound: the peers' known failures, reported, not fatal.
+rc=0
+(cd "$BUILD_DIR" && "$VENV/bin/python" -m deepcut.conformance --impl openexr --impl openimageio) \
+  >"$BUILD_DIR/conformance-peers.md" || rc=$?
+grep -v '^|' "$BUILD_DIR/conformance-peers.md"
+if [ "$rc" -gt 1 ]; then echo "the conformance runner could not run the peers (exit $rc)" >&2; exit 1; fi
+echo "tables: $BUILD_DIR/conformance-deepcut.md, $BUILD_DIR/conformance-peers.md"
 
 step "Measured figures"
 # Every test's output is kept in the JUnit file; the figures are its [figures] lines.

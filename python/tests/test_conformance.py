@@ -4,6 +4,7 @@ reported, not failing this suite)."""
 
 import json
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -84,13 +85,17 @@ def run(tmp_path, *args):
     return status, rows
 
 
+def results(rows, impl):
+    return {name: r["results"][impl] for name, r in rows.items()}
+
+
 def test_runner_passes_for_deepcut(tmp_path, capsys):
     status, rows = run(tmp_path)
     printed = capsys.readouterr().out
     assert status == 0
     assert len(rows) == len(conformance.load()) == 113
     assert all(r["deepcut_within"] for r in rows.values())
-    assert "| case | model/coincidence | inputs | deepcut rel (f64) | deepcut abs (f32) | verdict | notes |" in printed
+    assert "| case | model/coincidence | inputs | deepcut rel (f64) | deepcut abs (f32) | deepcut verdict | notes |" in printed
     assert "deepcut: 113/113 within their bound" in printed
 
 
@@ -105,25 +110,29 @@ def test_runner_reports_openimageio_failures(tmp_path, capsys):
     status, rows = run(tmp_path, "--impl", "openimageio")
     printed = capsys.readouterr().out
     assert status == 1  # outside some bounds: reported, and the run itself worked
+    assert all(r["deepcut_within"] for r in rows.values())
+    rows = results(rows, "openimageio")
     assert rows["single_point"]["within"] is True
     # deep_holdout truncates at opaque holdout samples only: the half-transparent holdout in
     # front is ignored, so OpenImageIO shows both surfaces uncut, A = .5 + .25 = .75, where
     # the cutout is .375 (seed §3.3): an error of .375, exact in f32.
     seed = rows["seed_three_layer_holdout_first"]
     assert seed["within"] is False and seed["error"] == 0.375
-    assert "OpenImageIO abs | OpenImageIO verdict" in printed
+    assert "OpenImageIO abs | OpenImageIO verdict | OpenImageIO op |" in printed
 
 
 def test_runner_through_a_command(tmp_path):
-    status, rows = run(tmp_path, "--impl", f"{sys.executable} {OVER}", "--cases", "*point*")
+    command = f"{sys.executable} {OVER}"
+    status, rows = run(tmp_path, "--impl", command, "--cases", "*point*")
     assert status == 1
+    rows = results(rows, command)
     assert rows["single_point"]["within"] is True
     # The adaptor takes a volume for a point at its front: a point at the front of an opaque
     # volume then coincides with it and goes over it whole, where the exact answer shares
     # the depth between the two.
     assert rows["point_at_front_of_opaque_volume_exp"]["within"] is False
     declined = [r for r in rows.values() if r["ran"] is False]
-    assert declined and all(any("n/a" in n for n in r["notes"]) for r in declined)
+    assert declined and all("n/a" in r["note"] for r in declined)
 
 
 def test_runner_survives_a_broken_command(tmp_path, capsys):
@@ -142,5 +151,31 @@ def test_openexr_runs_through_its_adaptor_or_says_why(tmp_path, capsys):
         return
     status, rows = run(tmp_path, "--impl", "openexr")
     assert status == 1
+    rows = results(rows, "openexr")
     assert rows["single_point"]["within"] is True
     assert rows["seed_three_layer_holdout_first"]["ran"] is False  # no holdouts in OpenEXR
+
+
+def test_several_implementations_side_by_side(tmp_path, capsys):
+    pytest.importorskip("OpenImageIO", reason="the OpenImageIO adaptor needs its Python module")
+    command = f"{sys.executable} {OVER}"
+    status, rows = run(tmp_path, "--impl", "openimageio", "--impl", command, "--label", "OIIO", "--label", "over",
+                       "--cases", "single_point")
+    printed = capsys.readouterr().out
+    assert status == 0
+    assert "| OIIO abs | OIIO verdict | OIIO op | over abs | over verdict | notes |" in printed
+    assert rows["single_point"]["results"][command]["within"] is True
+
+
+def test_the_package_imports_without_openimageio(tmp_path):
+    # OpenImageIO blocked from import: deepcut works, its bridge says why not, the runner too
+    code = (
+        "import sys; sys.modules['OpenImageIO'] = None\n"
+        "import deepcut, deepcut.oiio\n"
+        "assert not deepcut.oiio.available()\n"
+        "from deepcut.conformance.__main__ import main\n"
+        "sys.exit(main(['--impl', 'openimageio', '--cases', 'single_point']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert "python3-openimageio" in done.stderr
