@@ -482,3 +482,9 @@ def test_openimageio_round_trip():
     for name, values in channels.items():
         np.testing.assert_array_equal(back.channel(name, dtype=values.dtype), values)
     np.testing.assert_array_equal(back.sample_counts(), counts)
+
+
+def test_the_package_docstring_example():
+    import doctest
+
+    assert doctest.testmod(deepcut, verbose=False).failed == 0
