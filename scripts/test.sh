@@ -85,6 +85,7 @@ cargo build --release --locked --bin deepcut
 export DEEPCUT_CLI="$CARGO_TARGET_DIR/release/deepcut"
 export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
 # From outside the checkout, so that the installed package is the one imported.
+(cd "$BUILD_DIR" && "$VENV/bin/python" -c 'import deepcut; print("deepcut", deepcut.__version__, "from", deepcut.library_path)')
 (cd "$BUILD_DIR" && "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/python/tests")
 
 step "Conformance runner: deepcut, then OpenEXR and OpenImageIO beside it"
