@@ -5,6 +5,7 @@
 
 use crate::channel::{Channel, ChannelData};
 use crate::image::DeepImage;
+use crate::options::{Coincidence, Model, Options};
 use crate::test_rng::uniform;
 use crate::window::Window;
 
@@ -347,6 +348,23 @@ pub(crate) fn crowded(seed: u64, window: Window, coloured: bool) -> DeepImage {
         chans.push(Channel::float(*name, column(&|s| s.c[ch])));
     }
     DeepImage::new(window, &counts, chans).expect("generated values are valid")
+}
+
+/// Options for every model and both kinds of coincidence policy, one thread: the settings
+/// each fast path is held to the engine under.
+pub(crate) fn every_policy() -> Vec<Options> {
+    let mut all = Vec::new();
+    for model in [Model::Exponential, Model::Linear] {
+        for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
+            all.push(Options {
+                model,
+                coincidence,
+                threads: 1,
+                ..Options::default()
+            });
+        }
+    }
+    all
 }
 
 /// The shared real files the fast paths are also held to the engine on: the LowRes set

@@ -166,9 +166,8 @@ fn join<const L: usize>(
 mod tests {
     use super::super::consolidate::consolidate_with;
     use crate::image::DeepImage;
-    use crate::options::{Coincidence, Model, Options};
     use crate::test_images::{
-        assert_same_reduction, dense, layered_shares, real_files, varied, Channels,
+        assert_same_reduction, dense, every_policy, layered_shares, real_files, varied, Channels,
     };
     use crate::window::Window;
 
@@ -182,29 +181,21 @@ mod tests {
             layered > 0 && (other > 0 || !mixed),
             "{what}: {layered} layered, {other} not"
         );
-        for model in [Model::Exponential, Model::Linear] {
-            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
-                let options = Options {
-                    model,
-                    coincidence,
-                    threads: 1,
-                    ..Options::default()
-                };
-                for (dz, da) in [
-                    (0.0, 1.0),
-                    (0.01, 1.0),
-                    (0.1, 1.0),
-                    (0.5, 0.05),
-                    (1.0, 1.0),
-                    (4.0, 0.2),
-                    (f64::INFINITY, 1.0),
-                    (f64::INFINITY, 0.0),
-                ] {
-                    let fast = consolidate_with(img, dz, da, &options, true).unwrap();
-                    let rule = consolidate_with(img, dz, da, &options, false).unwrap();
-                    let what = format!("{what}, {options:?}, {dz}:{da}");
-                    assert_same_reduction(&fast, &rule, &what);
-                }
+        for options in every_policy() {
+            for (dz, da) in [
+                (0.0, 1.0),
+                (0.01, 1.0),
+                (0.1, 1.0),
+                (0.5, 0.05),
+                (1.0, 1.0),
+                (4.0, 0.2),
+                (f64::INFINITY, 1.0),
+                (f64::INFINITY, 0.0),
+            ] {
+                let fast = consolidate_with(img, dz, da, &options, true).unwrap();
+                let rule = consolidate_with(img, dz, da, &options, false).unwrap();
+                let what = format!("{what}, {options:?}, {dz}:{da}");
+                assert_same_reduction(&fast, &rule, &what);
             }
         }
     }

@@ -112,9 +112,9 @@ fn cut<const L: usize>(
 mod tests {
     use super::super::cull::cull_with;
     use crate::image::DeepImage;
-    use crate::options::{Coincidence, Model, Options};
+    use crate::options::Options;
     use crate::test_images::{
-        assert_same_reduction, dense, layered_shares, real_files, varied, Channels,
+        assert_same_reduction, dense, every_policy, layered_shares, real_files, varied, Channels,
     };
     use crate::window::Window;
 
@@ -127,19 +127,11 @@ mod tests {
             layered > 0 && (other > 0 || !mixed),
             "{what}: {layered} layered, {other} not"
         );
-        for model in [Model::Exponential, Model::Linear] {
-            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
-                let options = Options {
-                    model,
-                    coincidence,
-                    threads: 1,
-                    ..Options::default()
-                };
-                for t in [1.0, 0.999, 0.9, 0.5, 0.0] {
-                    let fast = cull_with(img, t, &options, true).unwrap();
-                    let engine = cull_with(img, t, &options, false).unwrap();
-                    assert_same_reduction(&fast, &engine, &format!("{what}, {options:?}, {t}"));
-                }
+        for options in every_policy() {
+            for t in [1.0, 0.999, 0.9, 0.5, 0.0] {
+                let fast = cull_with(img, t, &options, true).unwrap();
+                let engine = cull_with(img, t, &options, false).unwrap();
+                assert_same_reduction(&fast, &engine, &format!("{what}, {options:?}, {t}"));
             }
         }
     }

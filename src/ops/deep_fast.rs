@@ -177,10 +177,10 @@ mod tests {
     use super::DeepFast;
     use crate::channel::ChannelData;
     use crate::image::DeepImage;
-    use crate::options::{Coincidence, Model, Options};
+    use crate::options::Options;
     use crate::plan::Part;
     use crate::sweep::{RowScan, Sweep};
-    use crate::test_images::{real_files, varied, Channels};
+    use crate::test_images::{every_policy, real_files, varied, Channels};
     use crate::window::Window;
 
     /// How many non-empty pixels the fast path takes, and how many it leaves to the engine.
@@ -213,32 +213,24 @@ mod tests {
             fast > 0 && (engine > 0 || !mixed),
             "{what}: {fast} fast, {engine} engine"
         );
-        for model in [Model::Exponential, Model::Linear] {
-            for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
-                let options = Options {
-                    model,
-                    coincidence,
-                    threads: 1,
-                    ..Options::default()
+        for options in every_policy() {
+            let (fast, fb) = composite(inputs, &options, true).unwrap();
+            let (engine, eb) = composite(inputs, &options, false).unwrap();
+            assert_eq!(fb.to_bits(), eb.to_bits(), "{what}: bounds");
+            assert_eq!(fast.offsets(), engine.offsets(), "{what}, {options:?}");
+            for (f, e) in fast.channels().iter().zip(engine.channels()) {
+                assert_eq!((&f.name, f.sample_type), (&e.name, e.sample_type));
+                let same = match (&f.data, &e.data) {
+                    (ChannelData::Float(f), ChannelData::Float(e)) => f
+                        .iter()
+                        .zip(e)
+                        .position(|(a, b)| a.to_bits() != b.to_bits()),
+                    (ChannelData::Uint(f), ChannelData::Uint(e)) => {
+                        f.iter().zip(e).position(|(a, b)| a != b)
+                    }
+                    _ => Some(0),
                 };
-                let (fast, fb) = composite(inputs, &options, true).unwrap();
-                let (engine, eb) = composite(inputs, &options, false).unwrap();
-                assert_eq!(fb.to_bits(), eb.to_bits(), "{what}: bounds");
-                assert_eq!(fast.offsets(), engine.offsets(), "{what}, {options:?}");
-                for (f, e) in fast.channels().iter().zip(engine.channels()) {
-                    assert_eq!((&f.name, f.sample_type), (&e.name, e.sample_type));
-                    let same = match (&f.data, &e.data) {
-                        (ChannelData::Float(f), ChannelData::Float(e)) => f
-                            .iter()
-                            .zip(e)
-                            .position(|(a, b)| a.to_bits() != b.to_bits()),
-                        (ChannelData::Uint(f), ChannelData::Uint(e)) => {
-                            f.iter().zip(e).position(|(a, b)| a != b)
-                        }
-                        _ => Some(0),
-                    };
-                    assert_eq!(same, None, "{what}, {options:?}: channel {}", f.name);
-                }
+                assert_eq!(same, None, "{what}, {options:?}: channel {}", f.name);
             }
         }
     }
