@@ -158,6 +158,32 @@ class _Handle:
     def __exit__(self, *exc: object) -> None:
         self.free()
 
+    @classmethod
+    def _wrap(cls, pointer: Optional[int]):
+        """A handle of this class around ``pointer``, which deepcut returned (NULL refused)."""
+        self = cls.__new__(cls)
+        _Handle.__init__(self, pointer or 0)
+        return self
+
+
+class _Windowed(_Handle):
+    """A handle with a data window, read through the C function named ``_window_name``."""
+
+    _window_name = ""
+
+    @property
+    def window(self) -> Window:
+        """(x_min, y_min, x_max, y_max), inclusive."""
+        w = _capi.DeepcutWindow()
+        check(getattr(lib, self._window_name)(self._live, ctypes.byref(w)))
+        return _window(w)
+
+    @property
+    def shape(self) -> Tuple[int, int]:
+        """(height, width) of the window."""
+        x0, y0, x1, y1 = self.window
+        return (y1 - y0 + 1, x1 - x0 + 1)
+
 
 def _handle(obj: object, cls: type, what: str) -> Optional[int]:
     """The pointer of ``obj`` if it is a ``cls``; anything else is refused before reaching C."""
@@ -205,7 +231,7 @@ def _counts_array(counts: Any) -> np.ndarray:
     return _strided_view(a, np.dtype(np.uint32), "sample counts")
 
 
-class Image(_Handle):
+class Image(_Windowed):
     """A deep image held by deepcut (``DeepcutImage``): immutable, channels stored as UINT,
     HALF or FLOAT.
 
@@ -223,6 +249,7 @@ class Image(_Handle):
     """
 
     _free_name = "deepcut_image_free"
+    _window_name = "deepcut_image_window"
     _kind = "image"
 
     report: Report
@@ -289,8 +316,7 @@ class Image(_Handle):
 
     @classmethod
     def _wrap(cls, pointer: Optional[int], report: Optional[Report] = None) -> "Image":
-        self = cls.__new__(cls)
-        _Handle.__init__(self, pointer or 0)
+        self = super()._wrap(pointer)
         self.report = report or Report()
         return self
 
@@ -313,18 +339,6 @@ class Image(_Handle):
         return image_from_deepdata(deepdata, window, value_policy=value_policy)
 
     # -- what is in it
-
-    @property
-    def window(self) -> Window:
-        w = _capi.DeepcutWindow()
-        check(lib.deepcut_image_window(self._live, ctypes.byref(w)))
-        return _window(w)
-
-    @property
-    def shape(self) -> Tuple[int, int]:
-        """(height, width) of the data window."""
-        x0, y0, x1, y1 = self.window
-        return (y1 - y0 + 1, x1 - x0 + 1)
 
     @property
     def total_samples(self) -> int:
@@ -416,29 +430,12 @@ _NO_SAMPLES = ctypes.c_uint32(0)
 _NO_SAMPLES_OUT = ctypes.c_uint32(0)
 
 
-class Flat(_Handle):
+class Flat(_Windowed):
     """A flat result held by deepcut (``DeepcutFlat``): float channels over a window."""
 
     _free_name = "deepcut_flat_free"
+    _window_name = "deepcut_flat_window"
     _kind = "flat image"
-
-    @classmethod
-    def _wrap(cls, pointer: Optional[int]) -> "Flat":
-        self = cls.__new__(cls)
-        _Handle.__init__(self, pointer or 0)
-        return self
-
-    @property
-    def window(self) -> Window:
-        w = _capi.DeepcutWindow()
-        check(lib.deepcut_flat_window(self._live, ctypes.byref(w)))
-        return _window(w)
-
-    @property
-    def shape(self) -> Tuple[int, int]:
-        """(height, width) of the window."""
-        x0, y0, x1, y1 = self.window
-        return (y1 - y0 + 1, x1 - x0 + 1)
 
     @property
     def channel_names(self) -> List[str]:

@@ -7,8 +7,8 @@ from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._capi import DeepcutReduction, DeepcutWindow, check, lib
-from .images import Flat, Image, _Handle, Options, Reduction, Window, _handle, _handles, _options, _out, _window
+from ._capi import DeepcutReduction, check, lib
+from .images import Flat, Image, _Handle, _Windowed, Options, Reduction, _handle, _handles, _options, _out
 
 
 class Compositor(_Handle):
@@ -102,17 +102,12 @@ class Compositor(_Handle):
 
 
 
-class ShadowMap(_Handle):
+class ShadowMap(_Windowed):
     """``DeepcutShadowMap``: what a light sees, for transmittance lookups."""
 
     _free_name = "deepcut_shadow_free"
+    _window_name = "deepcut_shadow_window"
     _kind = "shadow map"
-
-    @classmethod
-    def _wrap(cls, pointer: Optional[int]) -> "ShadowMap":
-        self = cls.__new__(cls)
-        _Handle.__init__(self, pointer or 0)
-        return self
 
     @classmethod
     def from_image(cls, image: Image, options: Optional[Options] = None, **opts: Any) -> "ShadowMap":
@@ -131,12 +126,6 @@ class ShadowMap(_Handle):
         out = _out()
         check(lib.deepcut_shadow_from_visibility(_handle(image, Image, "image"), ctypes.byref(c), ctypes.byref(out)))
         return cls._wrap(out.value)
-
-    @property
-    def window(self) -> Window:
-        w = DeepcutWindow()
-        check(lib.deepcut_shadow_window(self._live, ctypes.byref(w)))
-        return _window(w)
 
     def transmittance(self, x: int, y: int, z: float) -> Tuple[float, float, float]:
         """R, G, B transmittance at depth ``z`` through pixel (``x``, ``y``): 1 outside the
