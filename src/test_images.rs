@@ -350,6 +350,27 @@ pub(crate) fn crowded(seed: u64, window: Window, coloured: bool) -> DeepImage {
     DeepImage::new(window, &counts, chans).expect("generated values are valid")
 }
 
+/// The generated inputs every reduction's fast path is held to its general rule on, from
+/// `seed`: [`varied`] pixels of every kind (points; volumes; coloured alpha) over a 24×18
+/// window, then [`dense`] long pixels (up to 300 samples, so cuts land deep inside and runs
+/// are long) over 16×12, each with what it is.
+pub(crate) fn reduction_inputs(seed: u64) -> Vec<(DeepImage, &'static str)> {
+    let kinds = [
+        (Channels::RGBA, false),
+        (Channels::VOLUMES, true),
+        (Channels::COLOURED, true),
+    ];
+    let (w, long) = (Window::new(0, 0, 23, 17), Window::new(0, 0, 15, 11));
+    let mut all = Vec::new();
+    for (k, &(ch, volumes)) in kinds.iter().enumerate() {
+        all.push((varied(seed + k as u64, w, ch, volumes), "generated"));
+    }
+    for (k, &(ch, volumes)) in kinds.iter().enumerate() {
+        all.push((dense(seed + 3 + k as u64, long, ch, volumes, 300), "dense"));
+    }
+    all
+}
+
 /// Options for every model and both kinds of coincidence policy, one thread: the settings
 /// each fast path is held to the engine under.
 pub(crate) fn every_policy() -> Vec<Options> {

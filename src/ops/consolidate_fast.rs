@@ -167,9 +167,8 @@ mod tests {
     use super::super::consolidate::consolidate_with;
     use crate::image::DeepImage;
     use crate::test_images::{
-        assert_same_reduction, dense, every_policy, layered_shares, real_files, varied, Channels,
+        assert_same_reduction, every_policy, layered_shares, real_files, reduction_inputs,
     };
-    use crate::window::Window;
 
     /// The fast path's consolidation of `img` and the general rule's, bit for bit, from
     /// tolerances that merge nothing to ones that merge whole pixels, with and without an
@@ -202,21 +201,8 @@ mod tests {
 
     #[test]
     fn consolidations_are_the_general_rules_bit_for_bit() {
-        let w = Window::new(0, 0, 23, 17);
-        for (seed, ch, volumes) in [
-            (61, Channels::RGBA, false),
-            (62, Channels::VOLUMES, true),
-            (63, Channels::COLOURED, true),
-        ] {
-            assert_same(&varied(seed, w, ch, volumes), true, "generated");
-        }
-        let w = Window::new(0, 0, 15, 11);
-        for (seed, ch, volumes) in [
-            (64, Channels::RGBA, false),
-            (65, Channels::VOLUMES, true),
-            (66, Channels::COLOURED, true),
-        ] {
-            assert_same(&dense(seed, w, ch, volumes, 300), true, "dense");
+        for (img, what) in reduction_inputs(61) {
+            assert_same(&img, true, what);
         }
     }
 

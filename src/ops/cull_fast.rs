@@ -114,9 +114,8 @@ mod tests {
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{
-        assert_same_reduction, dense, every_policy, layered_shares, real_files, varied, Channels,
+        assert_same_reduction, every_policy, layered_shares, real_files, reduction_inputs,
     };
-    use crate::window::Window;
 
     /// The fast path's cull of `img` and the engine's, bit for bit, at thresholds from "only
     /// what is hidden" to "everything behind the first sample", under both models; the fast
@@ -138,22 +137,8 @@ mod tests {
 
     #[test]
     fn culls_are_the_engines_bit_for_bit() {
-        let w = Window::new(0, 0, 23, 17);
-        for (seed, ch, volumes) in [
-            (31, Channels::RGBA, false),
-            (32, Channels::VOLUMES, true),
-            (33, Channels::COLOURED, true),
-        ] {
-            assert_same(&varied(seed, w, ch, volumes), true, "generated");
-        }
-        // Long pixels: cuts deep inside, long runs of drops.
-        let w = Window::new(0, 0, 15, 11);
-        for (seed, ch, volumes) in [
-            (34, Channels::RGBA, false),
-            (35, Channels::VOLUMES, true),
-            (36, Channels::COLOURED, true),
-        ] {
-            assert_same(&dense(seed, w, ch, volumes, 300), true, "dense");
+        for (img, what) in reduction_inputs(31) {
+            assert_same(&img, true, what);
         }
     }
 

@@ -153,8 +153,7 @@ mod tests {
     use super::super::drop::drop_with;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::test_images::{assert_same_reduction, dense, real_files, varied, Channels};
-    use crate::window::Window;
+    use crate::test_images::{assert_same_reduction, real_files, reduction_inputs};
 
     /// Lane by lane and sample by sample, bit for bit, from dropping nothing to everything.
     fn assert_same(img: &DeepImage, what: &str) {
@@ -171,22 +170,8 @@ mod tests {
 
     #[test]
     fn drops_are_the_sample_by_sample_rules_bit_for_bit() {
-        let w = Window::new(0, 0, 23, 17);
-        for (seed, ch, volumes) in [
-            (41, Channels::RGBA, false),
-            (42, Channels::VOLUMES, true),
-            (43, Channels::COLOURED, true),
-        ] {
-            assert_same(&varied(seed, w, ch, volumes), "generated");
-        }
-        // Long pixels: cuts deep inside, long runs of drops.
-        let w = Window::new(0, 0, 15, 11);
-        for (seed, ch, volumes) in [
-            (44, Channels::RGBA, false),
-            (45, Channels::VOLUMES, true),
-            (46, Channels::COLOURED, true),
-        ] {
-            assert_same(&dense(seed, w, ch, volumes, 300), "dense");
+        for (img, what) in reduction_inputs(41) {
+            assert_same(&img, what);
         }
     }
 

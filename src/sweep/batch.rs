@@ -143,17 +143,7 @@ mod tests {
         for y in w.y_min..=w.y_max {
             for x in w.x_min..=w.x_max {
                 sweep.pixel(x, y, &mut s, |g, front| {
-                    out.extend([g.z, g.zback].map(|v| u64::from(v.to_bits())));
-                    let lanes = g
-                        .alpha
-                        .iter()
-                        .chain(&g.trans)
-                        .chain(&g.visible)
-                        .chain(front);
-                    out.extend(lanes.chain(g.colour).map(|v| v.to_bits()));
-                    out.extend(g.ids.iter().map(|&i| u64::from(i)));
-                    out.push(g.id_weight.to_bits());
-                    out.push(u64::from(g.elements));
+                    super::super::event_bits(g, front, &mut out);
                 });
             }
         }

@@ -606,17 +606,7 @@ mod tests {
     fn events(sweep: &Sweep, x: i32, y: i32, s: &mut Scratch, out: &mut Vec<u64>) {
         out.clear();
         sweep.pixel(x, y, s, |g, front| {
-            out.extend([g.z, g.zback].map(|v| u64::from(v.to_bits())));
-            let lanes = g
-                .alpha
-                .iter()
-                .chain(&g.trans)
-                .chain(&g.visible)
-                .chain(front);
-            out.extend(lanes.chain(g.colour).map(|v| v.to_bits()));
-            out.extend(g.ids.iter().map(|&i| u64::from(i)));
-            out.push(g.id_weight.to_bits());
-            out.push(u64::from(g.elements));
+            super::super::event_bits(g, front, out);
         });
     }
 

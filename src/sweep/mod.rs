@@ -894,6 +894,23 @@ impl<'a> Sweep<'a> {
     }
 }
 
+/// Every value a group and the transmittance in front of it hand a consumer, as bits,
+/// appended to `out`: what the tests of the walks compare, event by event.
+#[cfg(test)]
+fn event_bits(g: &Group, front: &[f64; LANES], out: &mut Vec<u64>) {
+    out.extend([g.z, g.zback].map(|v| u64::from(v.to_bits())));
+    let lanes = g
+        .alpha
+        .iter()
+        .chain(&g.trans)
+        .chain(&g.visible)
+        .chain(front);
+    out.extend(lanes.chain(g.colour).map(|v| v.to_bits()));
+    out.extend(g.ids.iter().map(|&i| u64::from(i)));
+    out.push(g.id_weight.to_bits());
+    out.push(u64::from(g.elements));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
