@@ -24,17 +24,23 @@ set(DEEPCUT_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
 find_package(Threads REQUIRED)
 find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
 
-set(DEEPCUT_STATIC_LIB
+set(DEEPCUT_CARGO_LIB
     "${DEEPCUT_CARGO_TARGET_DIR}/release/${CMAKE_STATIC_LIBRARY_PREFIX}deepcut${CMAKE_STATIC_LIBRARY_SUFFIX}")
+# The library as this build made it: copied out of cargo's folder, so that the install and the
+# imported target only ever see a library this build's `all` produced (a shared
+# DEEPCUT_CARGO_TARGET_DIR may hold one from another build).
+set(DEEPCUT_STATIC_LIB
+    "${PROJECT_BINARY_DIR}/${CMAKE_STATIC_LIBRARY_PREFIX}deepcut${CMAKE_STATIC_LIBRARY_SUFFIX}")
 
-# Always run: cargo knows better than CMake whether the Rust sources changed, and is quick
-# when nothing did.
-add_custom_target(deepcut_cargo
+# Part of `all`: `cmake --build` then `cmake --install` works without the tests. Always run:
+# cargo knows better than CMake whether the Rust sources changed, and is quick when nothing did.
+add_custom_target(deepcut_cargo ALL
   COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}"
           ${CARGO_EXECUTABLE} build --release --locked --lib
           --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${DEEPCUT_CARGO_LIB}" "${DEEPCUT_STATIC_LIB}"
   WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-  BYPRODUCTS "${DEEPCUT_STATIC_LIB}"
+  BYPRODUCTS "${DEEPCUT_CARGO_LIB}" "${DEEPCUT_STATIC_LIB}"
   COMMENT "cargo build --release (libdeepcut)"
   USES_TERMINAL
   VERBATIM)
@@ -47,10 +53,25 @@ set_target_properties(deepcut PROPERTIES
   INTERFACE_LINK_LIBRARIES "Threads::Threads;${CMAKE_DL_LIBS};m")
 add_dependencies(deepcut deepcut_cargo)
 
+# The header-only adapters (include/deepcut/oiio.hpp, openexr.hpp) as deepcut::oiio and
+# deepcut::openexr, when OpenImageIO and OpenEXR are installed; the installed package defines
+# the same targets as the components OpenImageIO and OpenEXR.
+include(cmake/deepcutComponents.cmake)
+deepcut_openimageio_target(deepcut_oiio "")
+if(TARGET deepcut_oiio)
+  add_library(deepcut::oiio ALIAS deepcut_oiio)
+endif()
+deepcut_openexr_target(deepcut_openexr "")
+if(TARGET deepcut_openexr)
+  add_library(deepcut::openexr ALIAS deepcut_openexr)
+endif()
+
 # --- install: library, headers, CMake package, pkg-config file ------------------------------
 set(DEEPCUT_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/deepcut")
 install(FILES "${DEEPCUT_STATIC_LIB}" DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(FILES include/deepcut.h include/deepcut.hpp DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(FILES include/deepcut/oiio.hpp include/deepcut/openexr.hpp
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/deepcut")
 
 configure_package_config_file(cmake/deepcutConfig.cmake.in
   "${PROJECT_BINARY_DIR}/deepcutConfig.cmake"
@@ -60,6 +81,7 @@ configure_package_config_file(cmake/deepcutConfig.cmake.in
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/deepcutConfigVersion.cmake"
   COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/deepcutConfig.cmake" "${PROJECT_BINARY_DIR}/deepcutConfigVersion.cmake"
+              cmake/deepcutComponents.cmake
         DESTINATION "${DEEPCUT_CMAKE_DIR}")
 
 # The .pc file finds its prefix from its own location, so `cmake --install --prefix` anywhere
@@ -69,8 +91,10 @@ if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDE
 endif()
 file(RELATIVE_PATH DEEPCUT_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 string(REGEX REPLACE "/$" "" DEEPCUT_PC_TO_PREFIX "${DEEPCUT_PC_TO_PREFIX}")
-configure_file(cmake/deepcut.pc.in "${PROJECT_BINARY_DIR}/deepcut.pc" @ONLY)
-install(FILES "${PROJECT_BINARY_DIR}/deepcut.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+foreach(_pc deepcut deepcut-oiio deepcut-openexr)
+  configure_file(cmake/${_pc}.pc.in "${PROJECT_BINARY_DIR}/${_pc}.pc" @ONLY)
+  install(FILES "${PROJECT_BINARY_DIR}/${_pc}.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+endforeach()
 
 if(DEEPCUT_BUILD_TESTS)
   enable_testing()

@@ -6,22 +6,11 @@ find_package(OpenImageIO CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 include(GoogleTest)
 
-# Debian 12's OpenImageIO package names /usr/include/opencv4 in its targets without depending
-# on OpenCV; CMake refuses targets with missing include directories, so drop those.
-foreach(_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
-  foreach(_property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-    get_target_property(_dirs ${_target} ${_property})
-    if(_dirs)
-      set(_kept "")
-      foreach(_dir IN LISTS _dirs)
-        if(EXISTS "${_dir}" OR _dir MATCHES "\\$<")
-          list(APPEND _kept "${_dir}")
-        endif()
-      endforeach()
-      set_target_properties(${_target} PROPERTIES ${_property} "${_kept}")
-    endif()
-  endforeach()
-endforeach()
+# OpenImageIO's targets were found (and Debian 12's missing /usr/include/opencv4 dropped from
+# them) by cmake/deepcutComponents.cmake for deepcut::oiio.
+if(NOT TARGET deepcut::oiio OR NOT TARGET deepcut::openexr)
+  message(FATAL_ERROR "the tests need OpenImageIO and OpenEXR (deepcut::oiio, deepcut::openexr)")
+endif()
 
 add_executable(deepcut_cpp_tests
   test_data.cpp
@@ -52,6 +41,22 @@ target_link_libraries(deepcut_cpp_tests PRIVATE
   deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main
   nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The adapters (include/deepcut/oiio.hpp, openexr.hpp) and their drop-ins, through the
+# in-tree deepcut::oiio and deepcut::openexr targets; the headers are held to -Werror.
+add_executable(deepcut_adapter_tests
+  test_data.cpp
+  loaders.cpp
+  peers.cpp
+  vectors.cpp
+  oiio_dropins_test.cpp
+  openexr_adapters_test.cpp)
+target_compile_options(deepcut_adapter_tests PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(deepcut_adapter_tests PRIVATE
+  "DEEPCUT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+target_link_libraries(deepcut_adapter_tests PRIVATE
+  deepcut::oiio deepcut::openexr GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+gtest_discover_tests(deepcut_adapter_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
@@ -128,3 +133,79 @@ add_test(NAME consumer.pkg_config
 set_tests_properties(installed_header.c99 installed_header.cxx17 installed_wrapper.cxx17
                      consumer.find_package consumer.pkg_config
   PROPERTIES FIXTURES_REQUIRED deepcut_installed)
+
+# --- the install as a user makes it: no tests, `all`, then install -------------------------
+# A fresh build tree of this source with DEEPCUT_BUILD_TESTS=OFF, built with the default target
+# and installed; the consumers below are built against that install only. cargo's folder is
+# shared so the Rust library is not compiled twice, but the build tree gets its library only
+# if `all` runs cargo (the install takes it from the build tree).
+set(DEEPCUT_PLAIN_BUILD "${PROJECT_BINARY_DIR}/plain-build")
+set(DEEPCUT_PLAIN_PREFIX "${PROJECT_BINARY_DIR}/plain-install")
+add_test(NAME plain_install.clean
+  COMMAND ${CMAKE_COMMAND} -E rm -rf "${DEEPCUT_PLAIN_BUILD}" "${DEEPCUT_PLAIN_PREFIX}")
+add_test(NAME plain_install.configure
+  COMMAND ${CMAKE_COMMAND} -S "${PROJECT_SOURCE_DIR}" -B "${DEEPCUT_PLAIN_BUILD}"
+          -G "${CMAKE_GENERATOR}" -DDEEPCUT_BUILD_TESTS=OFF -DCMAKE_BUILD_TYPE=Release
+          "-DDEEPCUT_CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}")
+add_test(NAME plain_install.build COMMAND ${CMAKE_COMMAND} --build "${DEEPCUT_PLAIN_BUILD}")
+add_test(NAME plain_install.install
+  COMMAND ${CMAKE_COMMAND} --install "${DEEPCUT_PLAIN_BUILD}" --prefix "${DEEPCUT_PLAIN_PREFIX}")
+set_tests_properties(plain_install.clean PROPERTIES FIXTURES_SETUP deepcut_plain_clean)
+set_tests_properties(plain_install.configure PROPERTIES
+  FIXTURES_REQUIRED deepcut_plain_clean FIXTURES_SETUP deepcut_plain_configured)
+set_tests_properties(plain_install.build PROPERTIES TIMEOUT 1800
+  FIXTURES_REQUIRED deepcut_plain_configured FIXTURES_SETUP deepcut_plain_built)
+set_tests_properties(plain_install.install PROPERTIES
+  FIXTURES_REQUIRED deepcut_plain_built FIXTURES_SETUP deepcut_plain_installed)
+
+add_test(NAME plain_consumer.find_package
+  COMMAND ${CMAKE_CTEST_COMMAND}
+    --build-and-test "${CMAKE_CURRENT_SOURCE_DIR}/consumer" "${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-cmake"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options
+      "-DCMAKE_PREFIX_PATH=${DEEPCUT_PLAIN_PREFIX}"
+      "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
+      "-DCMAKE_BUILD_TYPE=Release"
+      "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DDEEPCUT_EXPECT_DIR=${DEEPCUT_PLAIN_PREFIX}"
+    --test-command "${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-cmake/deepcut_consumer")
+add_test(NAME plain_consumer.components
+  COMMAND ${CMAKE_CTEST_COMMAND}
+    --build-and-test "${CMAKE_CURRENT_SOURCE_DIR}/consumer_adapters" "${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-adapters"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options
+      "-DCMAKE_PREFIX_PATH=${DEEPCUT_PLAIN_PREFIX}"
+      "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
+      "-DCMAKE_BUILD_TYPE=Release"
+      "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DDEEPCUT_EXPECT_DIR=${DEEPCUT_PLAIN_PREFIX}"
+    --test-command "${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-adapters/deepcut_consumer_adapters")
+# A component that does not exist fails find_package, saying which.
+add_test(NAME plain_consumer.unknown_component
+  COMMAND ${CMAKE_COMMAND} -S "${CMAKE_CURRENT_SOURCE_DIR}/find_components"
+          -B "${CMAKE_CURRENT_BINARY_DIR}/plain-find-components"
+          "-DCMAKE_PREFIX_PATH=${DEEPCUT_PLAIN_PREFIX}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+          -DCOMPONENTS=NoSuchPeer)
+set_tests_properties(plain_consumer.unknown_component PROPERTIES
+  PASS_REGULAR_EXPRESSION "unknown component NoSuchPeer")
+add_test(NAME plain_consumer.pkg_config
+  COMMAND ${CMAKE_COMMAND}
+    "-DPREFIX=${DEEPCUT_PLAIN_PREFIX}"
+    "-DLIBDIR=${CMAKE_INSTALL_LIBDIR}"
+    "-DCXX=${CMAKE_CXX_COMPILER}"
+    "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/main.cpp"
+    "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-pkgconfig"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer_pkg_config.cmake")
+add_test(NAME plain_consumer.pkg_config_adapters
+  COMMAND ${CMAKE_COMMAND}
+    "-DPREFIX=${DEEPCUT_PLAIN_PREFIX}"
+    "-DLIBDIR=${CMAKE_INSTALL_LIBDIR}"
+    "-DCXX=${CMAKE_CXX_COMPILER}"
+    "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer_adapters/main.cpp"
+    "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/plain-consumer-pkgconfig-adapters"
+    "-DMODULES=deepcut-oiio deepcut-openexr"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer_pkg_config.cmake")
+set_tests_properties(plain_consumer.find_package plain_consumer.components
+                     plain_consumer.unknown_component plain_consumer.pkg_config
+                     plain_consumer.pkg_config_adapters
+  PROPERTIES FIXTURES_REQUIRED deepcut_plain_installed)
