@@ -18,6 +18,8 @@ include(CMakePackageConfigHelpers)
 # ON for a top-level build; a project that add_subdirectory()s deepcut does not get its tests.
 option(DEEPCUT_BUILD_TESTS "Build the C++ tests (needs GoogleTest, OpenEXR, OpenImageIO)"
        ${PROJECT_IS_TOP_LEVEL})
+option(DEEPCUT_BUILD_EXAMPLES "Build examples/ (those whose peer library is installed)"
+       ${DEEPCUT_BUILD_TESTS})
 set(DEEPCUT_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
     "Where cargo builds the library (point it at <source>/target to share cargo's own builds)")
 
@@ -99,4 +101,7 @@ endforeach()
 if(DEEPCUT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(cpp_tests)
+endif()
+if(DEEPCUT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
