@@ -55,6 +55,20 @@ impl FlatImage {
         Some(self.get(x, y, c).unwrap_or(0.0))
     }
 
+    /// Sets channel `Z` to `depth` wherever it is +inf, the flattened depth of a pixel nothing
+    /// is seen in (oiiotool writes 1e30 there); nothing changes without a `Z` channel.
+    pub fn set_empty_depth(&mut self, depth: f32) {
+        let Some(c) = self.channel_index("Z") else {
+            return;
+        };
+        let n = self.channels.len();
+        for z in self.data.iter_mut().skip(c).step_by(n) {
+            if *z == f32::INFINITY {
+                *z = depth;
+            }
+        }
+    }
+
     /// The values of one pixel (empty outside the window).
     pub fn pixel(&self, x: i32, y: i32) -> &[f32] {
         let n = self.channels.len();
@@ -62,5 +76,27 @@ impl FlatImage {
             Some(p) => &self.data[p * n..(p + 1) * n],
             None => &[],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_depth_replaces_only_infinite_z() {
+        let w = Window::new(0, 0, 2, 0);
+        let inf = f32::INFINITY;
+        let data = vec![0.5, inf, 0.0, 1.0, 0.25, 3.0, inf, inf, -inf];
+        let mut img = FlatImage::from_parts(w, vec!["A".into(), "Z".into(), "R".into()], data);
+        img.set_empty_depth(1e30);
+        // Z of pixel 0 and 2 were +inf; A and R keep their infinities, -inf is not empty.
+        assert_eq!(
+            img.data(),
+            &[0.5, 1e30, 0.0, 1.0, 0.25, 3.0, inf, 1e30, -inf]
+        );
+        let mut no_z = FlatImage::from_parts(w, vec!["A".into()], vec![inf; 3]);
+        no_z.set_empty_depth(0.0);
+        assert_eq!(no_z.data(), &[inf; 3]);
     }
 }

@@ -393,3 +393,102 @@ fn demo_writes_files_and_report() {
         assert!(report.contains(&format!("{name}.png")));
     }
 }
+
+/// The storage type of each channel of a flat file, from its header.
+fn channel_types(path: &str) -> Vec<(String, exr::meta::attribute::SampleType)> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).expect("a header");
+    meta.headers[0]
+        .channels
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_type))
+        .collect()
+}
+
+/// Flat outputs keep each channel's input type: Balls stores HALF colour and alpha and FLOAT
+/// Z, the deep-ID files HALF Z. `--half` / `--float` force one type; `--empty-depth` replaces
+/// the +inf depth of pixels nothing is seen in.
+#[test]
+fn flat_outputs_keep_their_inputs_channel_types() {
+    use exr::meta::attribute::SampleType::{F16, F32};
+    let Some(d) = data_or_skip("flat_outputs_keep_their_inputs_channel_types") else {
+        return;
+    };
+    let t = Tmp::new("types");
+    let balls = lowres(&d, "Balls");
+    let (kept, half, float, far) = (
+        t.file("kept.exr"),
+        t.file("half.exr"),
+        t.file("float.exr"),
+        t.file("far.exr"),
+    );
+    ok(&["flatten", &balls, "-o", &kept, "-q"]);
+    ok(&["flatten", &balls, "-o", &half, "--half", "-q"]);
+    ok(&["flatten", &balls, "-o", &float, "--float", "-q"]);
+    ok(&["flatten", &balls, "-o", &far, "--empty-depth", "1e30", "-q"]);
+    for (name, ty) in channel_types(&kept) {
+        assert_eq!(ty, if name == "Z" { F32 } else { F16 }, "{name}");
+    }
+    assert!(channel_types(&half).iter().all(|c| c.1 == F16));
+    assert!(channel_types(&float).iter().all(|c| c.1 == F32));
+
+    // Z kept as FLOAT is the --float Z, bit for bit; as HALF it would not be (Balls' depths
+    // are not all halfs), so the comparison can tell.
+    let bits = |f: &Flat| -> Vec<u32> { f.channel("Z").iter().map(|z| z.to_bits()).collect() };
+    let (k, h, fl) = (read_flat(&kept), read_flat(&half), read_flat(&float));
+    assert_eq!(bits(&k), bits(&fl));
+    assert_ne!(bits(&h), bits(&fl));
+
+    // --empty-depth: +inf becomes 1e30, every other value stays.
+    let e = read_flat(&far);
+    let empty = k
+        .channel("Z")
+        .iter()
+        .filter(|z| **z == f32::INFINITY)
+        .count();
+    assert!(empty > 0, "Balls has empty pixels");
+    for (a, b) in k.channel("Z").iter().zip(e.channel("Z")) {
+        if *a == f32::INFINITY {
+            assert_eq!(*b, 1e30);
+        } else {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+    }
+    assert_eq!(k.channel("R"), e.channel("R"));
+
+    // The deep-ID files store Z as HALF: so does their flat result.
+    if let Some(id) = ids(&d).first() {
+        let out = t.file("id.exr");
+        ok(&["flatten", id, "-o", &out, "-q"]);
+        assert!(channel_types(&out).iter().all(|c| c.1 == F16), "{id}");
+    }
+    // Several inputs: FLOAT where any input stores the channel as FLOAT.
+    let merged = t.file("merged.exr");
+    let leaves = lowres(&d, "Leaves");
+    ok(&[
+        "merge",
+        &balls,
+        &leaves,
+        "-o",
+        &t.file("m.exr"),
+        "--flat",
+        &merged,
+        "-q",
+    ]);
+    for (name, ty) in channel_types(&merged) {
+        assert_eq!(ty, if name == "Z" { F32 } else { F16 }, "{name}");
+    }
+}
+
+#[test]
+fn version_and_suggestions_for_misspellings() {
+    assert_eq!(
+        ok(&["--version"]),
+        format!("deepcut {}\n", env!("CARGO_PKG_VERSION"))
+    );
+    let err = refused(&["flatten", "a.exr", "-o", "b.exr", "--flot"], 2);
+    assert!(err.contains("did you mean --float?"), "{err}");
+    let err = refused(&["flaten", "a.exr"], 2);
+    assert!(err.contains("did you mean flatten?"), "{err}");
+    refused(&["flatten", "a.exr", "-o", "b.exr", "--half", "--float"], 2);
+}

@@ -175,6 +175,7 @@ fn flat_files_of_real_scenes_have_the_same_bytes_on_any_thread_count() {
                 ty,
                 display_window: None,
                 threads,
+                ..Default::default()
             };
             let one = write_flat_to_vec_with(&flat, &on(1)).unwrap();
             for threads in [2, 3] {

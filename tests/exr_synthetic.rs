@@ -315,3 +315,54 @@ fn flat_results_write_as_half_and_float_exr() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Per-channel types: Z written FLOAT among HALF colours (as `deepcut flatten` does for an
+/// input whose Z is FLOAT), each channel's bits read back by the `exr` crate.
+#[test]
+fn flat_results_write_each_channel_in_its_own_type() {
+    use ::exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
+    use deepcut::exr::{FlatType, FlatWriteOptions};
+    let img = synthetic(|p| (p % 3) as u32);
+    let flat = deepcut::flatten(&img, &deepcut::Options::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("deepcut-exr-mixed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mixed.exr");
+    let options = FlatWriteOptions {
+        ty: FlatType::Half,
+        channel_types: vec![
+            ("Z".into(), FlatType::Float),
+            ("NotThere".into(), FlatType::Float),
+        ],
+        ..Default::default()
+    };
+    deepcut::exr::write_flat_with(&path, &flat, &options).unwrap();
+    let back = read_all_flat_layers_from_file(&path).unwrap();
+    let n = flat.channel_names().len();
+    let mut seen = 0;
+    for ch in &back.layer_data[0].channel_data.list {
+        let name = ch.name.to_string();
+        let c = flat.channel_index(&name).unwrap();
+        let expected: Vec<f32> = flat.data().iter().skip(c).step_by(n).copied().collect();
+        match &ch.sample_data {
+            FlatSamples::F32(v) => {
+                assert_eq!(name, "Z", "only Z is FLOAT");
+                let got: Vec<u32> = v.iter().map(|a| a.to_bits()).collect();
+                let want: Vec<u32> = expected.iter().map(|b| b.to_bits()).collect();
+                assert_eq!(got, want, "{name}");
+            }
+            FlatSamples::F16(v) => {
+                assert_ne!(name, "Z");
+                let got: Vec<u16> = v.iter().map(|a| a.to_bits()).collect();
+                let want: Vec<u16> = expected
+                    .iter()
+                    .map(|&b| half::f16::from_f32(b).to_bits())
+                    .collect();
+                assert_eq!(got, want, "{name}");
+            }
+            FlatSamples::U32(_) => panic!("{name}: UINT"),
+        }
+        seen += 1;
+    }
+    assert_eq!(seen, n);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,7 +1,7 @@
 //! Flat EXR output of flattened results: a single-part scanline file, ZIP blocks of 16
-//! scanlines encoded in parallel, channels in name byte order, every channel HALF or FLOAT,
-//! display window as given (else the data window). No channel claims pLinear (a hint for B44
-//! only).
+//! scanlines encoded in parallel, channels in name byte order, each channel HALF or FLOAT
+//! (one type for all, or per channel), display window as given (else the data window). No
+//! channel claims pLinear (a hint for B44 only).
 
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
@@ -27,10 +27,13 @@ pub enum FlatType {
 const LINES_PER_BLOCK: usize = 16;
 
 /// How to write a flat file.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FlatWriteOptions {
-    /// The storage type of every channel.
+    /// The storage type of every channel not named in `channel_types`.
     pub ty: FlatType,
+    /// Storage types of named channels (e.g. each channel's type in the input it came from);
+    /// names the image lacks are ignored.
+    pub channel_types: Vec<(String, FlatType)>,
     /// `displayWindow` (the frame the data window lies in); the data window when `None`.
     pub display_window: Option<Window>,
     /// Worker threads for encoding (0: every core); the bytes do not depend on it.
@@ -76,6 +79,7 @@ pub fn write_flat_with(
 pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> Result<Vec<u8>> {
     let FlatWriteOptions {
         ty,
+        ref channel_types,
         display_window,
         threads,
     } = *options;
@@ -95,7 +99,17 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
             names[p[0]]
         )));
     }
-    let sample_type = match ty {
+    // The type of each channel, in file order.
+    let types: Vec<FlatType> = order
+        .iter()
+        .map(|&c| {
+            channel_types
+                .iter()
+                .find(|(n, _)| *n == names[c])
+                .map_or(ty, |&(_, t)| t)
+        })
+        .collect();
+    let sample_type = |t: FlatType| match t {
         FlatType::Half => SampleType::Half,
         FlatType::Float => SampleType::Float,
     };
@@ -113,21 +127,25 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
         volume_model: None,
         channels: order
             .iter()
-            .map(|&c| ChannelInfo {
+            .zip(&types)
+            .map(|(&c, &t)| ChannelInfo {
                 name: names[c].clone(),
-                sample_type,
+                sample_type: sample_type(t),
             })
             .collect(),
         chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
     };
     let head = write_flat_header(&header)?;
     let width = w.width();
-    let value_bytes = match ty {
-        FlatType::Half => 2,
-        FlatType::Float => 4,
-    };
+    let pixel_bytes: usize = types
+        .iter()
+        .map(|t| match t {
+            FlatType::Half => 2,
+            FlatType::Float => 4,
+        })
+        .sum();
     let block_bytes = (LINES_PER_BLOCK * width)
-        .checked_mul(value_bytes * names.len())
+        .checked_mul(pixel_bytes)
         .filter(|&b| b <= i32::MAX as usize)
         .ok_or_else(|| {
             Error::unsupported("the image is too wide for an OpenEXR block of 16 scanlines")
@@ -140,7 +158,7 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
         |b, block| {
             let rows = block * LINES_PER_BLOCK..((block + 1) * LINES_PER_BLOCK).min(w.height());
             let y = w.y_min + rows.start as i32;
-            Ok::<_, Error>(b.encode(image, &order, ty, rows, y))
+            Ok::<_, Error>(b.encode(image, &order, &types, rows, y))
         },
     )?;
     let table_len = chunks.len() * 8;
@@ -186,7 +204,7 @@ impl Block {
         &mut self,
         image: &FlatImage,
         order: &[usize],
-        ty: FlatType,
+        types: &[FlatType],
         rows: std::ops::Range<usize>,
         y: i32,
     ) -> Vec<u8> {
@@ -195,7 +213,7 @@ impl Block {
         self.raw.clear();
         for row in rows {
             let values = &image.data()[row * row_len..(row + 1) * row_len];
-            for &c in order {
+            for (&c, &ty) in order.iter().zip(types) {
                 for (v, px) in self.line.iter_mut().zip(values.chunks_exact(n)) {
                     *v = px[c];
                 }
@@ -239,6 +257,7 @@ mod tests {
         for ty in [FlatType::Half, FlatType::Float] {
             let on = |threads| FlatWriteOptions {
                 ty,
+                channel_types: vec![("Z".into(), FlatType::Float)],
                 display_window: None,
                 threads,
             };

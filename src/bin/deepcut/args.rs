@@ -1,7 +1,7 @@
 //! Hand-rolled argument parsing: each command names the options it accepts, anything else
 //! is a usage error (exit 2) with a one-line message.
 
-use deepcut::exr::{Compression, PartSelector};
+use deepcut::exr::{Compression, FlatType, PartSelector};
 use deepcut::{Coincidence, DepthMode, Model, Options};
 
 /// Why the command stopped: a usage error (exit 2) or a failure of the work (exit 1).
@@ -38,7 +38,10 @@ pub struct Parsed {
     pub flat: Option<String>,
     pub deep: Option<String>,
     pub by: Vec<String>,
-    pub float: bool,
+    /// `--half` / `--float`: one type for every flat channel; `None` keeps the inputs' types.
+    pub flat_type: Option<FlatType>,
+    /// `--empty-depth Z`: the flattened depth of a pixel nothing is seen in (default +inf).
+    pub empty_depth: Option<f32>,
     pub out_dir: Option<String>,
     pub size: Option<u32>,
     pub tolerance: Option<f64>,
@@ -75,11 +78,13 @@ const VALUED: &[(&str, &str)] = &[
     ("--cull", "--cull"),
     ("--drop", "--drop"),
     ("--consolidate", "--consolidate"),
+    ("--empty-depth", "--empty-depth"),
 ];
 
 /// Switches, with their canonical spelling.
 const SWITCHES: &[(&str, &str)] = &[
     ("--float", "--float"),
+    ("--half", "--half"),
     ("--quiet", "--quiet"),
     ("-q", "--quiet"),
     ("--sanitise", "--sanitise"),
@@ -87,6 +92,37 @@ const SWITCHES: &[(&str, &str)] = &[
     ("--help", "--help"),
     ("-h", "--help"),
 ];
+
+/// ", did you mean X?" for the option of `allowed` (or --help) closest to `flag`, when one is
+/// within two edits; "" otherwise.
+pub fn suggestion(flag: &str, allowed: &[&str]) -> String {
+    let spellings = VALUED
+        .iter()
+        .chain(SWITCHES)
+        .filter(|(_, canon)| *canon == "--help" || allowed.contains(canon));
+    spellings
+        .map(|(s, _)| (edit_distance(flag, s), *s))
+        .filter(|&(d, s)| d <= 2 && s.len() > 2)
+        .min()
+        .map(|(_, s)| format!(", did you mean {s}?"))
+        .unwrap_or_default()
+}
+
+/// Levenshtein distance between two short strings.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}
 
 /// Parses `args` for command `cmd`, accepting only the canonical options in `allowed`
 /// (`--help` is always accepted).
@@ -106,7 +142,8 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         flat: None,
         deep: None,
         by: Vec::new(),
-        float: false,
+        flat_type: None,
+        empty_depth: None,
         out_dir: None,
         size: None,
         tolerance: None,
@@ -138,7 +175,17 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
                 return Err(usage(format!("{flag} takes no value")));
             }
             match canon {
-                "--float" => p.float = true,
+                "--float" | "--half" => {
+                    let ty = if canon == "--float" {
+                        FlatType::Float
+                    } else {
+                        FlatType::Half
+                    };
+                    if p.flat_type.is_some_and(|t| t != ty) {
+                        return Err(usage("--half and --float exclude each other".into()));
+                    }
+                    p.flat_type = Some(ty);
+                }
                 "--quiet" => p.common.quiet = true,
                 "--sanitise" => p.common.sanitise = true,
                 _ => p.help = true,
@@ -146,7 +193,10 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
             continue;
         }
         let Some(&(_, canon)) = VALUED.iter().find(|(s, _)| *s == flag) else {
-            return Err(usage(format!("unknown option {flag}")));
+            return Err(usage(format!(
+                "unknown option {flag}{}",
+                suggestion(flag, allowed)
+            )));
         };
         if !allowed.contains(&canon) {
             return Err(usage(format!("option {flag} does not apply here")));
@@ -218,6 +268,17 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
                 }
                 p.tolerance = Some(t);
             }
+            "--empty-depth" => {
+                let z = match value.as_str() {
+                    "inf" | "+inf" => f32::INFINITY,
+                    v => v
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|z| !z.is_nan())
+                        .ok_or_else(|| bad("a depth (a number, or inf)"))?,
+                };
+                p.empty_depth = Some(z);
+            }
             "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--consolidate" => {
@@ -287,6 +348,54 @@ mod tests {
         assert_eq!(p.common.options.model, Model::Linear);
         assert_eq!(p.common.model, Some(Model::Linear));
         assert_eq!(p.common.part, PartSelector::Index(2));
+    }
+
+    #[test]
+    fn flat_types_and_empty_depth() {
+        let allowed = ["-o", "--half", "--float", "--empty-depth"];
+        let p = parse("flatten", &allowed, &strings(&["a.exr", "--half"])).unwrap();
+        assert_eq!(p.flat_type, Some(FlatType::Half));
+        let p = parse("flatten", &allowed, &strings(&["--empty-depth=1e30"])).unwrap();
+        assert_eq!(p.empty_depth, Some(1e30));
+        assert_eq!(p.flat_type, None, "the inputs' types by default");
+        let p = parse("flatten", &allowed, &strings(&["--empty-depth", "inf"])).unwrap();
+        assert_eq!(p.empty_depth, Some(f32::INFINITY));
+        for bad in [
+            &["--half", "--float"][..],
+            &["--empty-depth", "nan"],
+            &["--empty-depth", "deep"],
+        ] {
+            assert!(
+                matches!(
+                    parse("flatten", &allowed, &strings(bad)),
+                    Err(Failure::Usage(_))
+                ),
+                "{bad:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn misspelt_options_get_a_suggestion() {
+        let allowed = ["-o", "--float", "--threads", "--empty-depth"];
+        for (typo, want) in [
+            ("--flot", "--float"),
+            ("--thread", "--threads"),
+            ("--empty-dpth", "--empty-depth"),
+        ] {
+            let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&[typo])) else {
+                panic!("{typo} accepted");
+            };
+            assert!(m.contains(&format!("did you mean {want}?")), "{typo}: {m}");
+        }
+        // Nothing close, or close only to an option the command does not take: no suggestion.
+        let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&["--zzzzzz"])) else {
+            panic!()
+        };
+        assert!(!m.contains("did you mean"), "{m}");
+        assert_eq!(suggestion("--tolerence", &allowed), "");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
     }
 
     #[test]

@@ -178,27 +178,62 @@ pub(crate) fn save_deep(
     write_deep(path, image, &options).map_err(in_file(path))
 }
 
+/// Storage types of a flat result's channels: each in the type the inputs store it in (FLOAT
+/// if any input stores it as FLOAT), coloured alphas as their inputs' A when they have none;
+/// HALF for the rest. `--half` / `--float` make every channel that type.
+fn flat_types(
+    flat: &FlatImage,
+    inputs: &[&DeepImage],
+    forced: Option<FlatType>,
+) -> (FlatType, Vec<(String, FlatType)>) {
+    if let Some(ty) = forced {
+        return (ty, Vec::new());
+    }
+    let stored = |name: &str| {
+        let types = inputs
+            .iter()
+            .filter_map(|i| i.channel(name).map(|c| c.sample_type));
+        types.fold(None, |acc, t| match (acc, t) {
+            (Some(FlatType::Float), _) | (_, SampleType::Float) => Some(FlatType::Float),
+            (_, SampleType::Half) => Some(FlatType::Half),
+            (acc, SampleType::Uint) => acc,
+        })
+    };
+    let types = flat
+        .channel_names()
+        .iter()
+        .filter_map(|n| {
+            let coloured_alpha = matches!(n.as_str(), "AR" | "AG" | "AB");
+            let ty = stored(n).or_else(|| coloured_alpha.then(|| stored("A")).flatten())?;
+            Some((n.clone(), ty))
+        })
+        .collect();
+    (FlatType::Half, types)
+}
+
 /// Writes a flat result in the display window of the input it came from (the first input's
-/// when there are several, as for deep results).
+/// when there are several, as for deep results), each channel in its inputs' type unless
+/// `--half` / `--float`, with `--empty-depth` where nothing is seen.
 fn save_flat(
     path: &str,
-    image: &FlatImage,
+    mut image: FlatImage,
+    inputs: &[&DeepImage],
     display: Window,
-    float: bool,
-    common: &Common,
+    p: &Parsed,
     progress: &Progress,
 ) -> Result<(), Failure> {
     progress.stage(format!("writing {path}"));
+    if let Some(z) = p.empty_depth {
+        image.set_empty_depth(z);
+    }
+    let (ty, channel_types) = flat_types(&image, inputs, p.flat_type);
     let options = FlatWriteOptions {
-        ty: if float {
-            FlatType::Float
-        } else {
-            FlatType::Half
-        },
+        ty,
+        channel_types,
         display_window: Some(display),
-        threads: common.options.threads,
+        threads: p.common.options.threads,
     };
-    write_flat_with(path, image, &options).map_err(in_file(path))
+    write_flat_with(path, &image, &options).map_err(in_file(path))
 }
 
 pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
@@ -253,10 +288,10 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     let flat = deepcut::flatten(&input.image, &o)?;
     save_flat(
         &out,
-        &flat,
+        flat,
+        &[&input.image],
         input.header.display_window,
-        p.float,
-        &p.common,
+        p,
         &progress,
     )?;
     drop(progress);
@@ -287,7 +322,7 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
             Some(flat_path) => {
                 let flat = deepcut::merge_flat(&images, &o)?;
                 let display = inputs[0].header.display_window;
-                save_flat(flat_path, &flat, display, p.float, &p.common, &progress)
+                save_flat(flat_path, flat, &images, display, p, &progress)
             }
             None => Ok(()),
         },
@@ -331,7 +366,7 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
         || -> Result<(), Failure> {
             let flat = deepcut::cutout(&input.image, &by, &o)?;
             let display = input.header.display_window;
-            save_flat(&out, &flat, display, p.float, &p.common, &progress)
+            save_flat(&out, flat, &[&input.image], display, p, &progress)
         },
         || match &p.deep {
             Some(deep_path) => {

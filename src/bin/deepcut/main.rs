@@ -33,7 +33,10 @@ const DEEP_OUT: &str =
     "  --compression none|rle|zips      compression of deep outputs (default zips)";
 
 const FLAT_OUT: &str =
-    "  --float                          write flat outputs as FLOAT (default HALF)";
+    "  --half, --float                  write every flat channel as HALF / FLOAT (default: each
+                                   channel in its input's type, e.g. HALF colour, FLOAT Z)
+  --empty-depth Z                  flattened Z where nothing is seen (default inf; oiiotool
+                                   writes 1e30)";
 
 struct Command {
     name: &'static str,
@@ -56,10 +59,10 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "flatten",
-        synopsis: "deepcut flatten IN.exr -o OUT.exr [--float] [options]",
+        synopsis: "deepcut flatten IN.exr -o OUT.exr [--half|--float] [options]",
         about: "Composites a deep image to a flat EXR (colour, A, Z).",
         allowed: &[
-            "-o", "--float", "--model", "--coincident", "--depth", "--part", "--sanitise",
+            "-o", "--float", "--half", "--empty-depth", "--model", "--coincident", "--depth", "--part", "--sanitise",
             "--threads", "--quiet",
         ],
         run: commands::flatten,
@@ -70,7 +73,7 @@ const COMMANDS: &[Command] = &[
         about: "Merges deep images into one tidy deep image over the union of their windows; \
                 --flat also writes the flattened merge.",
         allowed: &[
-            "-o", "--flat", "--float", "--compression", "--model", "--coincident", "--depth",
+            "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident", "--depth",
             "--part", "--sanitise", "--threads", "--quiet",
         ],
         run: commands::merge,
@@ -82,7 +85,7 @@ const COMMANDS: &[Command] = &[
                 --deep also writes the deep cutout (it flattens to the flat one, and the cutouts \
                 of a scene's images by each other add up to the merge).",
         allowed: &[
-            "-o", "--by", "--deep", "--float", "--compression", "--model", "--coincident",
+            "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident",
             "--depth", "--part", "--sanitise", "--threads", "--quiet",
         ],
         run: commands::cutout,
@@ -227,7 +230,7 @@ fn wrap(text: &str) -> String {
 
 fn overview() -> String {
     let mut s = String::from(
-        "deepcut: exact compositing of deep OpenEXR images\n\nusage: deepcut COMMAND [ARGS]\n\n",
+        "deepcut: exact compositing of deep OpenEXR images\n\nusage: deepcut COMMAND [ARGS]\n       deepcut --version\n\n",
     );
     for c in COMMANDS {
         s += &format!("  {}\n", c.synopsis);
@@ -245,9 +248,19 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     if matches!(first.as_str(), "--help" | "-h" | "help") {
         return out!("{}", overview());
     }
+    if matches!(first.as_str(), "--version" | "-V") {
+        return out!("deepcut {}\n", env!("CARGO_PKG_VERSION"));
+    }
     let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
+        let near = COMMANDS
+            .iter()
+            .map(|c| (args::edit_distance(first, c.name), c.name))
+            .filter(|&(d, _)| d <= 2)
+            .min()
+            .map(|(_, n)| format!(", did you mean {n}?"))
+            .unwrap_or_default();
         return Err(Failure::Usage(format!(
-            "unknown command {first:?} (see deepcut --help)"
+            "unknown command {first:?}{near} (see deepcut --help)"
         )));
     };
     let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
