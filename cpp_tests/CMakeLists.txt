@@ -57,6 +57,16 @@ target_compile_definitions(deepcut_adapter_tests PRIVATE
 target_link_libraries(deepcut_adapter_tests PRIVATE
   deepcut::oiio deepcut::openexr GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_adapter_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# Nothing leaked through the adapters, also on their failure paths (when valgrind is
+# installed; definite leaks only: rayon's pool keeps its memory).
+find_program(VALGRIND valgrind)
+if(VALGRIND)
+  add_test(NAME adapters.no_leaks
+    COMMAND ${VALGRIND} --leak-check=full --errors-for-leak-kinds=definite --error-exitcode=3
+            $<TARGET_FILE:deepcut_adapter_tests>
+            "--gtest_filter=OiioDropIns.BadInput*:OiioAdapters.*:OiioDropInsVsImageBufAlgo.*:OpenExrCompositing.BadSamples*:OpenExrAdapters.Bad*")
+  set_tests_properties(adapters.no_leaks PROPERTIES TIMEOUT 600)
+endif()
 
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
