@@ -344,6 +344,24 @@ TEST(OiioDropIns, RoiAndThreadsGiveTheSamePixels) {
   EXPECT_EQ(outside_nonzero, 0u);
 }
 
+TEST(OiioDropIns, ValueReturningFormsAsImageBufAlgos) {
+  // The forms `ImageBuf r = ImageBufAlgo::deep_merge(a, b)` switch by namespace too.
+  const OIIO::ImageBuf a = synthetic(12, 9, 4, 2), b = synthetic(12, 9, 4, 3);
+  OIIO::ImageBuf merged, flat, held;
+  ASSERT_TRUE(deepcut::oiio::deep_merge(merged, a, b)) << merged.geterror();
+  ASSERT_TRUE(deepcut::oiio::flatten(flat, merged)) << flat.geterror();
+  ASSERT_TRUE(deepcut::oiio::deep_holdout(held, a, b)) << held.geterror();
+  const OIIO::ImageBuf m = deepcut::oiio::deep_merge(a, b), f = deepcut::oiio::flatten(m),
+                       h = deepcut::oiio::deep_holdout(a, b);
+  ASSERT_FALSE(m.has_error() || f.has_error() || h.has_error());
+  expect_same_deep(merged, m);
+  expect_same_deep(held, h);
+  EXPECT_EQ(OIIO::ImageBufAlgo::compare(flat, f, 0.0f, 0.0f).nfail, 0u);
+  const OIIO::ImageBuf bad = deepcut::oiio::flatten(OIIO::ImageBuf(OIIO::ImageSpec(2, 2, 4, OIIO::TypeDesc::FLOAT)));
+  EXPECT_TRUE(bad.has_error());
+  EXPECT_NE(bad.geterror().find("not deep"), std::string::npos);
+}
+
 // --- drop-ins against ImageBufAlgo where both mean the same --------------------------------
 
 TEST(OiioDropInsVsImageBufAlgo, FlattenOfSortedDistinctPoints) {

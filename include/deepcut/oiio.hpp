@@ -431,6 +431,29 @@ inline bool deep_holdout(OIIO::ImageBuf& dst, const OIIO::ImageBuf& src,
   });
 }
 
+/// ImageBufAlgo's value-returning forms: the result, or an ImageBuf whose has_error() and
+/// geterror() say why.
+inline OIIO::ImageBuf flatten(const OIIO::ImageBuf& src, OIIO::ROI roi = {}, int nthreads = 0) {
+  OIIO::ImageBuf dst;
+  flatten(dst, src, roi, nthreads);
+  return dst;
+}
+
+inline OIIO::ImageBuf deep_merge(const OIIO::ImageBuf& A, const OIIO::ImageBuf& B,
+                                 bool occlusion_cull = true, OIIO::ROI roi = {},
+                                 int nthreads = 0) {
+  OIIO::ImageBuf dst;
+  deep_merge(dst, A, B, occlusion_cull, roi, nthreads);
+  return dst;
+}
+
+inline OIIO::ImageBuf deep_holdout(const OIIO::ImageBuf& src, const OIIO::ImageBuf& holdout,
+                                   OIIO::ROI roi = {}, int nthreads = 0) {
+  OIIO::ImageBuf dst;
+  deep_holdout(dst, src, holdout, roi, nthreads);
+  return dst;
+}
+
 /// Every input merged into one deep image (`opts` NULL: the defaults).
 inline bool merge(OIIO::ImageBuf& dst, OIIO::cspan<const OIIO::ImageBuf*> images,
                   const DeepcutOptions* opts = nullptr, OIIO::ROI roi = {},
