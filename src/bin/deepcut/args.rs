@@ -1,5 +1,6 @@
-//! Hand-rolled argument parsing: each command names the options it accepts, anything else
-//! is a usage error (exit 2) with a one-line message.
+//! Argument parsing on clap: each command names the options it accepts, anything else is a
+//! usage error (exit 2) with a one-line message (with clap's suggestion for a misspelling);
+//! values are checked here, into library types. Help text is the command's own (main.rs).
 
 use deepcut::exr::{Compression, FlatType, PartSelector};
 use deepcut::{Coincidence, DepthMode, Model, Options};
@@ -93,19 +94,91 @@ const SWITCHES: &[(&str, &str)] = &[
     ("-h", "--help"),
 ];
 
-/// ", did you mean X?" for the option of `allowed` (or --help) closest to `flag`, when one is
-/// within two edits; "" otherwise.
-pub fn suggestion(flag: &str, allowed: &[&str]) -> String {
-    let spellings = VALUED
-        .iter()
-        .chain(SWITCHES)
-        .filter(|(_, canon)| *canon == "--help" || allowed.contains(canon));
-    spellings
-        .map(|(s, _)| (edit_distance(flag, s), *s))
-        .filter(|&(d, s)| d <= 2 && s.len() > 2)
-        .min()
-        .map(|(_, s)| format!(", did you mean {s}?"))
-        .unwrap_or_default()
+/// The canonical names of `table`, each once, in table order.
+fn canons(table: &'static [(&'static str, &'static str)]) -> Vec<&'static str> {
+    let mut out: Vec<&'static str> = Vec::new();
+    for &(_, c) in table {
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The clap command of `cmd`: the positional inputs, `--help`, and the options of `allowed`
+/// under every spelling of VALUED / SWITCHES (long names, aliases, short letters). Values may
+/// start with '-' (`--cull -0.1` is a bad alpha, not an unknown option).
+fn clap_command(cmd: &'static str, allowed: &[&str]) -> clap::Command {
+    use clap::{Arg, ArgAction};
+    let mut command = clap::Command::new(cmd)
+        .no_binary_name(true)
+        .disable_help_flag(true)
+        .disable_version_flag(true)
+        .args_override_self(true)
+        .arg(Arg::new("inputs").action(ArgAction::Append));
+    for (table, takes_value) in [(VALUED, true), (SWITCHES, false)] {
+        for canon in canons(table) {
+            if canon != "--help" && !allowed.contains(&canon) {
+                continue;
+            }
+            let mut arg = Arg::new(canon);
+            let mut longs = Vec::new();
+            for &(spelling, c) in table.iter().filter(|(_, c)| *c == canon) {
+                debug_assert_eq!(c, canon);
+                match spelling.strip_prefix("--") {
+                    Some(long) => longs.push(long),
+                    None => arg = arg.short(spelling.chars().nth(1).expect("-X")),
+                }
+            }
+            if let Some((first, rest)) = longs.split_first() {
+                arg = arg.long(*first).aliases(rest.to_vec());
+            }
+            arg = if takes_value {
+                arg.action(ArgAction::Append)
+                    .num_args(1)
+                    .allow_hyphen_values(true)
+            } else {
+                arg.action(ArgAction::SetTrue)
+            };
+            command = command.arg(arg);
+        }
+    }
+    command
+}
+
+/// clap's error as one line in this command's words.
+fn clap_message(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let context = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        Some(ContextValue::Strings(v)) => v.first().cloned(),
+        _ => None,
+    };
+    let arg = context(ContextKind::InvalidArg).unwrap_or_default();
+    let flag = arg.split(['=', ' ']).next().unwrap_or_default().to_string();
+    let known = VALUED.iter().chain(SWITCHES).any(|(s, _)| *s == flag);
+    match e.kind() {
+        ErrorKind::UnknownArgument if known => format!("option {flag} does not apply here"),
+        ErrorKind::UnknownArgument => {
+            let tip = context(ContextKind::SuggestedArg)
+                .map(|s| format!(", did you mean {s}?"))
+                .unwrap_or_default();
+            format!("unknown option {flag}{tip}")
+        }
+        ErrorKind::InvalidValue
+            if context(ContextKind::InvalidValue).is_none_or(|v| v.is_empty()) =>
+        {
+            format!("{flag} needs a value")
+        }
+        ErrorKind::TooManyValues if SWITCHES.iter().any(|(s, _)| *s == flag) => {
+            format!("{flag} takes no value")
+        }
+        _ => {
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or_default();
+            first.trim_start_matches("error: ").to_string()
+        }
+    }
 }
 
 /// Levenshtein distance between two short strings.
@@ -126,7 +199,7 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 
 /// Parses `args` for command `cmd`, accepting only the canonical options in `allowed`
 /// (`--help` is always accepted).
-pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Failure> {
+pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Parsed, Failure> {
     let usage = |m: String| Failure::Usage(format!("{cmd}: {m} (see deepcut {cmd} --help)"));
     let mut p = Parsed {
         common: Common {
@@ -152,59 +225,53 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         consolidate: None,
         help: false,
     };
-    let mut it = args.iter();
-    let mut only_positional = false;
-    while let Some(arg) = it.next() {
-        if only_positional || !arg.starts_with('-') || arg == "-" {
-            p.inputs.push(arg.clone());
+    let matches = clap_command(cmd, allowed)
+        .try_get_matches_from(args)
+        .map_err(|e| usage(clap_message(&e)))?;
+    if let Some(inputs) = matches.get_many::<String>("inputs") {
+        p.inputs = inputs.cloned().collect();
+    }
+    for canon in canons(SWITCHES) {
+        if !matches
+            .try_get_one::<bool>(canon)
+            .ok()
+            .flatten()
+            .copied()
+            .unwrap_or(false)
+        {
             continue;
         }
-        if arg == "--" {
-            only_positional = true;
-            continue;
-        }
-        let (flag, inline) = match arg.split_once('=') {
-            Some((f, v)) if f.starts_with("--") => (f, Some(v.to_string())),
-            _ => (arg.as_str(), None),
-        };
-        if let Some(&(_, canon)) = SWITCHES.iter().find(|(s, _)| *s == flag) {
-            if canon != "--help" && !allowed.contains(&canon) {
-                return Err(usage(format!("option {flag} does not apply here")));
-            }
-            if inline.is_some() {
-                return Err(usage(format!("{flag} takes no value")));
-            }
-            match canon {
-                "--float" | "--half" => {
-                    let ty = if canon == "--float" {
-                        FlatType::Float
-                    } else {
-                        FlatType::Half
-                    };
-                    if p.flat_type.is_some_and(|t| t != ty) {
-                        return Err(usage("--half and --float exclude each other".into()));
-                    }
-                    p.flat_type = Some(ty);
+        match canon {
+            "--float" | "--half" => {
+                let ty = if canon == "--float" {
+                    FlatType::Float
+                } else {
+                    FlatType::Half
+                };
+                if p.flat_type.is_some_and(|t| t != ty) {
+                    return Err(usage("--half and --float exclude each other".into()));
                 }
-                "--quiet" => p.common.quiet = true,
-                "--sanitise" => p.common.sanitise = true,
-                _ => p.help = true,
+                p.flat_type = Some(ty);
             }
-            continue;
+            "--quiet" => p.common.quiet = true,
+            "--sanitise" => p.common.sanitise = true,
+            _ => p.help = true,
         }
-        let Some(&(_, canon)) = VALUED.iter().find(|(s, _)| *s == flag) else {
-            return Err(usage(format!(
-                "unknown option {flag}{}",
-                suggestion(flag, allowed)
-            )));
-        };
-        if !allowed.contains(&canon) {
-            return Err(usage(format!("option {flag} does not apply here")));
-        }
-        let value = match inline.or_else(|| it.next().cloned()) {
-            Some(v) => v,
-            None => return Err(usage(format!("{flag} needs a value"))),
-        };
+    }
+    // Each option's values in the order given: a later one replaces an earlier (--by gathers
+    // them all).
+    let given: Vec<(&str, String)> = canons(VALUED)
+        .into_iter()
+        .flat_map(|canon| {
+            let values = matches.try_get_many::<String>(canon).ok().flatten();
+            values
+                .into_iter()
+                .flatten()
+                .map(move |v| (canon, v.clone()))
+        })
+        .collect();
+    for (canon, value) in given {
+        let flag = canon;
         let bad = |what: &str| usage(format!("{flag} {value:?}: expected {what}"));
         let o = &mut p.common.options;
         match canon {
@@ -393,7 +460,12 @@ mod tests {
             panic!()
         };
         assert!(!m.contains("did you mean"), "{m}");
-        assert_eq!(suggestion("--tolerence", &allowed), "");
+        // Close to --tolerance, which flatten does not take.
+        let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&["--tolerence", "1"]))
+        else {
+            panic!()
+        };
+        assert!(!m.contains("did you mean"), "{m}");
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("", "abc"), 3);
     }
