@@ -1,7 +1,8 @@
-//! Hand-rolled argument parsing: each command names the options it accepts, anything else
-//! is a usage error (exit 2) with a one-line message.
+//! Argument parsing on clap: each command names the options it accepts, anything else is a
+//! usage error (exit 2) with a one-line message (with clap's suggestion for a misspelling);
+//! values are checked here, into library types. Help text is the command's own (main.rs).
 
-use deepcut::exr::{Compression, PartSelector};
+use deepcut::exr::{Compression, FlatType, PartSelector};
 use deepcut::{Coincidence, DepthMode, Model, Options};
 
 /// Why the command stopped: a usage error (exit 2) or a failure of the work (exit 1).
@@ -38,7 +39,10 @@ pub struct Parsed {
     pub flat: Option<String>,
     pub deep: Option<String>,
     pub by: Vec<String>,
-    pub float: bool,
+    /// `--half` / `--float`: one type for every flat channel; `None` keeps the inputs' types.
+    pub flat_type: Option<FlatType>,
+    /// `--empty-depth Z`: the flattened depth of a pixel nothing is seen in (default +inf).
+    pub empty_depth: Option<f32>,
     pub out_dir: Option<String>,
     pub size: Option<u32>,
     pub tolerance: Option<f64>,
@@ -75,11 +79,13 @@ const VALUED: &[(&str, &str)] = &[
     ("--cull", "--cull"),
     ("--drop", "--drop"),
     ("--consolidate", "--consolidate"),
+    ("--empty-depth", "--empty-depth"),
 ];
 
 /// Switches, with their canonical spelling.
 const SWITCHES: &[(&str, &str)] = &[
     ("--float", "--float"),
+    ("--half", "--half"),
     ("--quiet", "--quiet"),
     ("-q", "--quiet"),
     ("--sanitise", "--sanitise"),
@@ -88,9 +94,112 @@ const SWITCHES: &[(&str, &str)] = &[
     ("-h", "--help"),
 ];
 
+/// The canonical names of `table`, each once, in table order.
+fn canons(table: &'static [(&'static str, &'static str)]) -> Vec<&'static str> {
+    let mut out: Vec<&'static str> = Vec::new();
+    for &(_, c) in table {
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The clap command of `cmd`: the positional inputs, `--help`, and the options of `allowed`
+/// under every spelling of VALUED / SWITCHES (long names, aliases, short letters). Values may
+/// start with '-' (`--cull -0.1` is a bad alpha, not an unknown option).
+fn clap_command(cmd: &'static str, allowed: &[&str]) -> clap::Command {
+    use clap::{Arg, ArgAction};
+    let mut command = clap::Command::new(cmd)
+        .no_binary_name(true)
+        .disable_help_flag(true)
+        .disable_version_flag(true)
+        .args_override_self(true)
+        .arg(Arg::new("inputs").action(ArgAction::Append));
+    for (table, takes_value) in [(VALUED, true), (SWITCHES, false)] {
+        for canon in canons(table) {
+            if canon != "--help" && !allowed.contains(&canon) {
+                continue;
+            }
+            let mut arg = Arg::new(canon);
+            let mut longs = Vec::new();
+            for &(spelling, c) in table.iter().filter(|(_, c)| *c == canon) {
+                debug_assert_eq!(c, canon);
+                match spelling.strip_prefix("--") {
+                    Some(long) => longs.push(long),
+                    None => arg = arg.short(spelling.chars().nth(1).expect("-X")),
+                }
+            }
+            if let Some((first, rest)) = longs.split_first() {
+                arg = arg.long(*first).aliases(rest.to_vec());
+            }
+            arg = if takes_value {
+                arg.action(ArgAction::Append)
+                    .num_args(1)
+                    .allow_hyphen_values(true)
+            } else {
+                arg.action(ArgAction::SetTrue)
+            };
+            command = command.arg(arg);
+        }
+    }
+    command
+}
+
+/// clap's error as one line in this command's words.
+fn clap_message(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let context = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        Some(ContextValue::Strings(v)) => v.first().cloned(),
+        _ => None,
+    };
+    let arg = context(ContextKind::InvalidArg).unwrap_or_default();
+    let flag = arg.split(['=', ' ']).next().unwrap_or_default().to_string();
+    let known = VALUED.iter().chain(SWITCHES).any(|(s, _)| *s == flag);
+    match e.kind() {
+        ErrorKind::UnknownArgument if known => format!("option {flag} does not apply here"),
+        ErrorKind::UnknownArgument => {
+            let tip = context(ContextKind::SuggestedArg)
+                .map(|s| format!(", did you mean {s}?"))
+                .unwrap_or_default();
+            format!("unknown option {flag}{tip}")
+        }
+        ErrorKind::InvalidValue
+            if context(ContextKind::InvalidValue).is_none_or(|v| v.is_empty()) =>
+        {
+            format!("{flag} needs a value")
+        }
+        ErrorKind::TooManyValues if SWITCHES.iter().any(|(s, _)| *s == flag) => {
+            format!("{flag} takes no value")
+        }
+        _ => {
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or_default();
+            first.trim_start_matches("error: ").to_string()
+        }
+    }
+}
+
+/// Levenshtein distance between two short strings.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+        }
+    }
+    row[b.len()]
+}
+
 /// Parses `args` for command `cmd`, accepting only the canonical options in `allowed`
 /// (`--help` is always accepted).
-pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Failure> {
+pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Parsed, Failure> {
     let usage = |m: String| Failure::Usage(format!("{cmd}: {m} (see deepcut {cmd} --help)"));
     let mut p = Parsed {
         common: Common {
@@ -106,7 +215,8 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         flat: None,
         deep: None,
         by: Vec::new(),
-        float: false,
+        flat_type: None,
+        empty_depth: None,
         out_dir: None,
         size: None,
         tolerance: None,
@@ -115,46 +225,53 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
         consolidate: None,
         help: false,
     };
-    let mut it = args.iter();
-    let mut only_positional = false;
-    while let Some(arg) = it.next() {
-        if only_positional || !arg.starts_with('-') || arg == "-" {
-            p.inputs.push(arg.clone());
+    let matches = clap_command(cmd, allowed)
+        .try_get_matches_from(args)
+        .map_err(|e| usage(clap_message(&e)))?;
+    if let Some(inputs) = matches.get_many::<String>("inputs") {
+        p.inputs = inputs.cloned().collect();
+    }
+    for canon in canons(SWITCHES) {
+        if !matches
+            .try_get_one::<bool>(canon)
+            .ok()
+            .flatten()
+            .copied()
+            .unwrap_or(false)
+        {
             continue;
         }
-        if arg == "--" {
-            only_positional = true;
-            continue;
-        }
-        let (flag, inline) = match arg.split_once('=') {
-            Some((f, v)) if f.starts_with("--") => (f, Some(v.to_string())),
-            _ => (arg.as_str(), None),
-        };
-        if let Some(&(_, canon)) = SWITCHES.iter().find(|(s, _)| *s == flag) {
-            if canon != "--help" && !allowed.contains(&canon) {
-                return Err(usage(format!("option {flag} does not apply here")));
+        match canon {
+            "--float" | "--half" => {
+                let ty = if canon == "--float" {
+                    FlatType::Float
+                } else {
+                    FlatType::Half
+                };
+                if p.flat_type.is_some_and(|t| t != ty) {
+                    return Err(usage("--half and --float exclude each other".into()));
+                }
+                p.flat_type = Some(ty);
             }
-            if inline.is_some() {
-                return Err(usage(format!("{flag} takes no value")));
-            }
-            match canon {
-                "--float" => p.float = true,
-                "--quiet" => p.common.quiet = true,
-                "--sanitise" => p.common.sanitise = true,
-                _ => p.help = true,
-            }
-            continue;
+            "--quiet" => p.common.quiet = true,
+            "--sanitise" => p.common.sanitise = true,
+            _ => p.help = true,
         }
-        let Some(&(_, canon)) = VALUED.iter().find(|(s, _)| *s == flag) else {
-            return Err(usage(format!("unknown option {flag}")));
-        };
-        if !allowed.contains(&canon) {
-            return Err(usage(format!("option {flag} does not apply here")));
-        }
-        let value = match inline.or_else(|| it.next().cloned()) {
-            Some(v) => v,
-            None => return Err(usage(format!("{flag} needs a value"))),
-        };
+    }
+    // Each option's values in the order given: a later one replaces an earlier (--by gathers
+    // them all).
+    let given: Vec<(&str, String)> = canons(VALUED)
+        .into_iter()
+        .flat_map(|canon| {
+            let values = matches.try_get_many::<String>(canon).ok().flatten();
+            values
+                .into_iter()
+                .flatten()
+                .map(move |v| (canon, v.clone()))
+        })
+        .collect();
+    for (canon, value) in given {
+        let flag = canon;
         let bad = |what: &str| usage(format!("{flag} {value:?}: expected {what}"));
         let o = &mut p.common.options;
         match canon {
@@ -217,6 +334,17 @@ pub fn parse(cmd: &str, allowed: &[&str], args: &[String]) -> Result<Parsed, Fai
                     return Err(bad("a finite number above 0"));
                 }
                 p.tolerance = Some(t);
+            }
+            "--empty-depth" => {
+                let z = match value.as_str() {
+                    "inf" | "+inf" => f32::INFINITY,
+                    v => v
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|z| !z.is_nan())
+                        .ok_or_else(|| bad("a depth (a number, or inf)"))?,
+                };
+                p.empty_depth = Some(z);
             }
             "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
@@ -287,6 +415,59 @@ mod tests {
         assert_eq!(p.common.options.model, Model::Linear);
         assert_eq!(p.common.model, Some(Model::Linear));
         assert_eq!(p.common.part, PartSelector::Index(2));
+    }
+
+    #[test]
+    fn flat_types_and_empty_depth() {
+        let allowed = ["-o", "--half", "--float", "--empty-depth"];
+        let p = parse("flatten", &allowed, &strings(&["a.exr", "--half"])).unwrap();
+        assert_eq!(p.flat_type, Some(FlatType::Half));
+        let p = parse("flatten", &allowed, &strings(&["--empty-depth=1e30"])).unwrap();
+        assert_eq!(p.empty_depth, Some(1e30));
+        assert_eq!(p.flat_type, None, "the inputs' types by default");
+        let p = parse("flatten", &allowed, &strings(&["--empty-depth", "inf"])).unwrap();
+        assert_eq!(p.empty_depth, Some(f32::INFINITY));
+        for bad in [
+            &["--half", "--float"][..],
+            &["--empty-depth", "nan"],
+            &["--empty-depth", "deep"],
+        ] {
+            assert!(
+                matches!(
+                    parse("flatten", &allowed, &strings(bad)),
+                    Err(Failure::Usage(_))
+                ),
+                "{bad:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn misspelt_options_get_a_suggestion() {
+        let allowed = ["-o", "--float", "--threads", "--empty-depth"];
+        for (typo, want) in [
+            ("--flot", "--float"),
+            ("--thread", "--threads"),
+            ("--empty-dpth", "--empty-depth"),
+        ] {
+            let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&[typo])) else {
+                panic!("{typo} accepted");
+            };
+            assert!(m.contains(&format!("did you mean {want}?")), "{typo}: {m}");
+        }
+        // Nothing close, or close only to an option the command does not take: no suggestion.
+        let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&["--zzzzzz"])) else {
+            panic!()
+        };
+        assert!(!m.contains("did you mean"), "{m}");
+        // Close to --tolerance, which flatten does not take.
+        let Err(Failure::Usage(m)) = parse("flatten", &allowed, &strings(&["--tolerence", "1"]))
+        else {
+            panic!()
+        };
+        assert!(!m.contains("did you mean"), "{m}");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
     }
 
     #[test]
