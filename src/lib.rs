@@ -10,6 +10,7 @@
 //! - [`ops`]: flatten, merge, cutout, tidy; cull, drop and consolidate (approximating);
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
+//! - [`output_file`]: files written whole through a temporary file and a rename;
 //! - `sweep`, `plan`, `parallel`: the engine behind every operation;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
@@ -25,6 +26,7 @@ pub mod math;
 mod media;
 pub mod ops;
 pub mod options;
+pub mod output_file;
 mod parallel;
 mod plan;
 pub mod reduction;

@@ -68,8 +68,7 @@ pub fn write_flat_with(
 ) -> Result<()> {
     let path = path.as_ref();
     let bytes = write_flat_to_vec_with(image, options)?;
-    std::fs::write(path, bytes)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))
+    crate::output_file::write_atomically(path, &bytes)
 }
 
 /// [`write_flat_to_vec`] with a choice of display window and threads.

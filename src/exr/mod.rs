@@ -3,7 +3,8 @@
 //!
 //! Hostile files give errors, never panics: every size is checked against the file length,
 //! what the compression can unpack, and [`crate::memory_limit`]. Deep tiled parts are read at
-//! level 0 only (mip/rip levels are skipped).
+//! level 0 only (mip/rip levels are skipped). Files are written whole or not at all, through a
+//! temporary file and a rename ([`crate::output_file`]).
 
 mod bytes;
 mod chunk;

@@ -77,9 +77,9 @@ pub fn write_deep_part(
     save(path.as_ref(), &write_deep_part_to_vec(part, options)?)
 }
 
+/// Through a temporary file and a rename: a crash never leaves a truncated file.
 fn save(path: &Path, bytes: &[u8]) -> Result<()> {
-    std::fs::write(path, bytes)
-        .map_err(|e| Error::new(ErrorKind::Io, format!("{}: {e}", path.display())))
+    crate::output_file::write_atomically(path, bytes)
 }
 
 fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader {

@@ -6,10 +6,11 @@ use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
-    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep, write_flat_with,
-    Compression, DeepImageState, DeepPart, FlatType, FlatWriteOptions, LevelMode, PartHeader,
-    Storage, WriteOptions,
+    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep_to_vec,
+    write_flat_to_vec_with, Compression, DeepImageState, DeepPart, FlatType, FlatWriteOptions,
+    LevelMode, PartHeader, Storage, WriteOptions,
 };
+use deepcut::output_file::{self, PendingFile};
 use deepcut::{DeepImage, FlatImage, Model, Options, SampleType, ValuePolicy, Window};
 use std::time::Instant;
 
@@ -26,9 +27,12 @@ fn read_file(path: &str) -> Result<Vec<u8>, Failure> {
     std::fs::read(path).map_err(io)
 }
 
-/// Prefixes a library error with the file it concerns.
+/// Prefixes a library error with the file it concerns (unless it names it already).
 fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
-    move |e| Failure::Run(format!("{path}: {e}"))
+    move |e| match e.message().starts_with(&format!("{path}: ")) {
+        true => Failure::Run(e.message().to_string()),
+        false => Failure::Run(format!("{path}: {e}")),
+    }
 }
 
 /// One input: the deep image of the selected part, its header and its path.
@@ -159,6 +163,19 @@ pub(crate) fn save_deep(
     common: &Common,
     progress: &Progress,
 ) -> Result<(), Failure> {
+    let pending = stage_deep(path, image, display, model, common, progress)?;
+    pending.commit().map_err(in_file(path))
+}
+
+/// [`save_deep`] up to a flushed temporary file: the final name is replaced on commit.
+fn stage_deep(
+    path: &str,
+    image: &DeepImage,
+    display: Option<Window>,
+    model: Model,
+    common: &Common,
+    progress: &Progress,
+) -> Result<PendingFile, Failure> {
     progress.stage(format!("writing {path}"));
     let st = image_stats(image);
     let state = if st.tidy() {
@@ -175,7 +192,8 @@ pub(crate) fn save_deep(
         volume_model: (model == Model::Linear).then_some(model),
         threads: common.options.threads,
     };
-    write_deep(path, image, &options).map_err(in_file(path))
+    let bytes = write_deep_to_vec(image, &options).map_err(in_file(path))?;
+    output_file::stage(path, &bytes).map_err(in_file(path))
 }
 
 /// Writes a flat result in the display window of the input it came from (the first input's
@@ -188,6 +206,19 @@ fn save_flat(
     common: &Common,
     progress: &Progress,
 ) -> Result<(), Failure> {
+    let pending = stage_flat(path, image, display, float, common, progress)?;
+    pending.commit().map_err(in_file(path))
+}
+
+/// [`save_flat`] up to a flushed temporary file: the final name is replaced on commit.
+fn stage_flat(
+    path: &str,
+    image: &FlatImage,
+    display: Window,
+    float: bool,
+    common: &Common,
+    progress: &Progress,
+) -> Result<PendingFile, Failure> {
     progress.stage(format!("writing {path}"));
     let options = FlatWriteOptions {
         ty: if float {
@@ -198,7 +229,17 @@ fn save_flat(
         display_window: Some(display),
         threads: common.options.threads,
     };
-    write_flat_with(path, image, &options).map_err(in_file(path))
+    let bytes = write_flat_to_vec_with(image, &options).map_err(in_file(path))?;
+    output_file::stage(path, &bytes).map_err(in_file(path))
+}
+
+/// Replaces the final names of staged outputs, only once every one of them is complete:
+/// a command that fails leaves all its existing outputs untouched.
+fn commit_all(staged: [Option<PendingFile>; 2]) -> Result<(), Failure> {
+    for pending in staged.into_iter().flatten() {
+        pending.commit()?; // the message names the file
+    }
+    Ok(())
 }
 
 pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
@@ -282,18 +323,18 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     let deep = deepcut::merge(&images, &o)?;
     let display = Some(inputs[0].header.display_window);
     let (written, flat) = concurrently(
-        || save_deep(&out, &deep, display, o.model, &p.common, &progress),
+        || stage_deep(&out, &deep, display, o.model, &p.common, &progress),
         || match &p.flat {
             Some(flat_path) => {
                 let flat = deepcut::merge_flat(&images, &o)?;
                 let display = inputs[0].header.display_window;
-                save_flat(flat_path, &flat, display, p.float, &p.common, &progress)
+                stage_flat(flat_path, &flat, display, p.float, &p.common, &progress).map(Some)
             }
-            None => Ok(()),
+            None => Ok(None),
         },
     );
-    written?;
-    flat?;
+    let (written, flat) = (written?, flat?);
+    commit_all([Some(written), flat])?;
     drop(progress);
     let total: usize = images.iter().map(|i| i.total_samples()).sum();
     done(
@@ -328,22 +369,22 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let by: Vec<&DeepImage> = holdouts.iter().map(|i| &i.image).collect();
     progress.stage("cutting out");
     let (flat, deep) = concurrently(
-        || -> Result<(), Failure> {
+        || -> Result<PendingFile, Failure> {
             let flat = deepcut::cutout(&input.image, &by, &o)?;
             let display = input.header.display_window;
-            save_flat(&out, &flat, display, p.float, &p.common, &progress)
+            stage_flat(&out, &flat, display, p.float, &p.common, &progress)
         },
         || match &p.deep {
             Some(deep_path) => {
                 let deep = deepcut::cutout_deep(&input.image, &by, &o)?;
                 let display = Some(input.header.display_window);
-                save_deep(deep_path, &deep, display, o.model, &p.common, &progress)
+                stage_deep(deep_path, &deep, display, o.model, &p.common, &progress).map(Some)
             }
-            None => Ok(()),
+            None => Ok(None),
         },
     );
-    flat?;
-    deep?;
+    let (flat, deep) = (flat?, deep?);
+    commit_all([Some(flat), deep])?;
     drop(progress);
     done(
         &p.common,

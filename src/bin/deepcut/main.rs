@@ -6,6 +6,7 @@ mod args;
 mod commands;
 mod demo;
 mod output;
+mod paths;
 mod preview;
 mod progress;
 mod reduce;
@@ -254,6 +255,7 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     if parsed.help {
         return out!("{}", help(cmd));
     }
+    paths::check_distinct(&parsed)?;
     (cmd.run)(&parsed)
 }
 

@@ -3,7 +3,6 @@
 
 use crate::args::Failure;
 use deepcut::FlatImage;
-use std::io::BufWriter;
 
 /// The sRGB transfer function of a linear value, clamped to [0, 1] (NaN as 0).
 fn srgb8(linear: f32) -> u8 {
@@ -35,8 +34,8 @@ pub fn rgb8(image: &FlatImage) -> Vec<u8> {
 pub fn write_png(path: &std::path::Path, image: &FlatImage) -> Result<(), Failure> {
     let w = image.window();
     let fail = |e: &dyn std::fmt::Display| Failure::Run(format!("{}: {e}", path.display()));
-    let file = std::fs::File::create(path).map_err(|e| fail(&e))?;
-    let mut enc = png::Encoder::new(BufWriter::new(file), w.width() as u32, w.height() as u32);
+    let mut bytes = Vec::new();
+    let mut enc = png::Encoder::new(&mut bytes, w.width() as u32, w.height() as u32);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
@@ -44,7 +43,8 @@ pub fn write_png(path: &std::path::Path, image: &FlatImage) -> Result<(), Failur
     writer
         .write_image_data(&rgb8(image))
         .map_err(|e| fail(&e))?;
-    writer.finish().map_err(|e| fail(&e))
+    writer.finish().map_err(|e| fail(&e))?;
+    deepcut::output_file::write_atomically(path, &bytes).map_err(Failure::from)
 }
 
 #[cfg(test)]

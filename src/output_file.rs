@@ -1,0 +1,314 @@
+//! Output files that appear whole or not at all. Every file deepcut writes goes first to a
+//! temporary file in the destination's folder, is flushed to the disk (`sync_all`), and is
+//! then renamed over the final name. A process killed at any moment leaves the old file or
+//! the new one under the final name, never a truncated one; a write that fails (a full disk,
+//! a read-only folder) removes its temporary file and leaves an existing output untouched.
+//!
+//! The temporary file is named `.NAME.deepcut-tmp.HOST.PID.N` next to `NAME` (see
+//! [`TEMP_MARKER`]). Only a killed process leaves one behind; on Linux the next write of the
+//! same `NAME` from the same host removes those whose process is gone. A file name too long
+//! to take the suffix (near the file system's 255 bytes) fails with the system's error.
+
+use crate::error::{Error, ErrorKind, Result};
+use std::ffi::OsString;
+use std::fs::{self, File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+
+/// What every temporary name holds between the final name and the host, pid and counter.
+pub const TEMP_MARKER: &str = ".deepcut-tmp.";
+
+/// Counts the temporary files of this process, so concurrent writes never share a name.
+static NEXT: AtomicU64 = AtomicU64::new(0);
+
+/// A complete, flushed temporary file waiting to be renamed over its final name. Dropping it
+/// without [`PendingFile::commit`] removes the temporary file, so a command that produces
+/// several outputs can stage them all and replace none when one of them fails.
+#[derive(Debug)]
+pub struct PendingFile {
+    temp: Option<PathBuf>,
+    target: PathBuf,
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename (see the module docs).
+pub fn write_atomically(path: impl AsRef<Path>, bytes: &[u8]) -> Result<()> {
+    stage(path, bytes)?.commit()
+}
+
+/// Writes `bytes` to a flushed temporary file beside `path`; the final name is not touched
+/// until [`PendingFile::commit`]. A symbolic link at `path` is followed: the file it names
+/// is the one replaced, and the link stays.
+pub fn stage(path: impl AsRef<Path>, bytes: &[u8]) -> Result<PendingFile> {
+    let path = path.as_ref();
+    let fail = |what: &str, e: std::io::Error| {
+        Error::new(ErrorKind::Io, format!("{}: {what}{e}", path.display()))
+    };
+    let target = resolve(path);
+    let old = fs::metadata(&target).ok();
+    if old.as_ref().is_some_and(|m| m.is_dir()) {
+        return Err(Error::new(
+            ErrorKind::Io,
+            format!("{}: is a folder, not a file", path.display()),
+        ));
+    }
+    let Some(name) = target.file_name().map(|n| n.to_os_string()) else {
+        return Err(Error::new(
+            ErrorKind::Io,
+            format!("{}: names no file", path.display()),
+        ));
+    };
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    remove_stale(&dir, &name);
+    let mut temp_name = OsString::from(".");
+    temp_name.push(&name);
+    temp_name.push(format!(
+        "{TEMP_MARKER}{}.{}.{}",
+        host(),
+        std::process::id(),
+        NEXT.fetch_add(1, Ordering::Relaxed)
+    ));
+    let temp = dir.join(temp_name);
+    let mut file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temp)
+        .map_err(|e| fail("cannot create a file in its folder: ", e))?;
+    let pending = PendingFile {
+        temp: Some(temp),
+        target,
+    };
+    if let Some(m) = old {
+        // Keep the mode of the file being replaced (a failure leaves the default mode).
+        let _ = file.set_permissions(m.permissions());
+    }
+    write_all(&mut file, bytes).map_err(|e| fail("", e))?;
+    Ok(pending)
+}
+
+fn write_all(file: &mut File, bytes: &[u8]) -> std::io::Result<()> {
+    file.write_all(bytes)?;
+    file.sync_all()
+}
+
+impl PendingFile {
+    /// The file that [`PendingFile::commit`] replaces.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Renames the temporary file over the final name and flushes the folder, so the new
+    /// name survives a power cut too. On failure the temporary file is removed.
+    pub fn commit(mut self) -> Result<()> {
+        let Some(temp) = self.temp.take() else {
+            return Ok(());
+        };
+        if let Err(e) = fs::rename(&temp, &self.target) {
+            let _ = fs::remove_file(&temp);
+            return Err(Error::new(
+                ErrorKind::Io,
+                format!("{}: {e}", self.target.display()),
+            ));
+        }
+        if let Some(dir) = self.target.parent() {
+            let dir = if dir.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                dir
+            };
+            // Folders cannot be opened as files everywhere (Windows); the rename stands.
+            if let Ok(d) = File::open(dir) {
+                let _ = d.sync_all();
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for PendingFile {
+    fn drop(&mut self) {
+        if let Some(temp) = self.temp.take() {
+            let _ = fs::remove_file(temp);
+        }
+    }
+}
+
+/// The file a write to `path` replaces: the target of a symbolic link, else `path`.
+fn resolve(path: &Path) -> PathBuf {
+    match fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => match fs::canonicalize(path) {
+            Ok(p) => p,
+            // A dangling link: the file it names is created where the link points.
+            Err(_) => match fs::read_link(path) {
+                Ok(t) if t.is_absolute() => t,
+                Ok(t) => path.parent().map_or(t.clone(), |d| d.join(t)),
+                Err(_) => path.to_path_buf(),
+            },
+        },
+        _ => path.to_path_buf(),
+    }
+}
+
+/// This machine's name as it appears in temporary names (letters, digits and `-` only), so
+/// the clean-up never touches a file being written by another host of a shared folder.
+fn host() -> &'static str {
+    static HOST: OnceLock<String> = OnceLock::new();
+    HOST.get_or_init(|| {
+        let raw = fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+        let clean: String = raw
+            .trim()
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+            .take(32)
+            .collect();
+        if clean.is_empty() {
+            "host".into()
+        } else {
+            clean
+        }
+    })
+}
+
+/// Removes the temporary files of `name` in `dir` left by killed processes of this host (a
+/// pid with no `/proc` entry). Does nothing where `/proc` is missing; errors are ignored.
+fn remove_stale(dir: &Path, name: &std::ffi::OsStr) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let (Some(name), Ok(entries)) = (name.to_str(), fs::read_dir(dir)) else {
+        return;
+    };
+    let prefix = format!(".{name}{TEMP_MARKER}{}.", host());
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(rest) = file.to_str().and_then(|f| f.strip_prefix(&prefix)) else {
+            continue;
+        };
+        let Some((pid, n)) = rest.split_once('.') else {
+            continue;
+        };
+        let numeric = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+        if numeric(pid) && numeric(n) && !Path::new("/proc").join(pid).exists() {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(tag: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("deepcut-output-file-{tag}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn replaces_a_file_whole_and_leaves_nothing_else() {
+        let d = folder("replace");
+        let p = d.join("out.exr");
+        write_atomically(&p, b"old contents").unwrap();
+        write_atomically(&p, b"new").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"new");
+        assert_eq!(names(&d), ["out.exr"]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn keeps_the_mode_of_the_replaced_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = folder("mode");
+        let p = d.join("out.exr");
+        fs::write(&p, b"old").unwrap();
+        fs::set_permissions(&p, fs::Permissions::from_mode(0o640)).unwrap();
+        write_atomically(&p, b"new").unwrap();
+        let mode = fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o640);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_dropped_pending_file_leaves_the_old_one() {
+        let d = folder("drop");
+        let p = d.join("out.exr");
+        fs::write(&p, b"old").unwrap();
+        let pending = stage(&p, b"new").unwrap();
+        assert_eq!(
+            names(&d).len(),
+            2,
+            "the temporary file exists while pending"
+        );
+        assert_eq!(fs::read(&p).unwrap(), b"old");
+        drop(pending);
+        assert_eq!(names(&d), ["out.exr"]);
+        assert_eq!(fs::read(&p).unwrap(), b"old");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_missing_folder_or_a_folder_target_is_an_io_error() {
+        let d = folder("missing");
+        let e = write_atomically(d.join("no/such/out.exr"), b"x").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Io);
+        assert!(e.message().contains("out.exr"), "{}", e.message());
+        let e = write_atomically(&d, b"x").unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Io);
+        assert!(names(&d).is_empty());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symbolic_link_keeps_pointing_at_the_new_file() {
+        let d = folder("link");
+        fs::write(d.join("real.exr"), b"old").unwrap();
+        std::os::unix::fs::symlink("real.exr", d.join("link.exr")).unwrap();
+        write_atomically(d.join("link.exr"), b"new").unwrap();
+        assert!(fs::symlink_metadata(d.join("link.exr"))
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(fs::read(d.join("real.exr")).unwrap(), b"new");
+        assert_eq!(names(&d), ["link.exr", "real.exr"]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_next_write_removes_what_a_killed_writer_left() {
+        let d = folder("stale");
+        // pid_max is at most 2^22 on Linux: this pid never runs. Our own pid does.
+        let dead = d.join(format!(".out.exr{TEMP_MARKER}{}.4999999.0", host()));
+        let live = d.join(format!(
+            ".out.exr{TEMP_MARKER}{}.{}.999999",
+            host(),
+            std::process::id()
+        ));
+        let other_host = d.join(format!(".out.exr{TEMP_MARKER}elsewhere.4999999.0"));
+        let other_name = d.join(format!(".b.exr{TEMP_MARKER}{}.4999999.0", host()));
+        for f in [&dead, &live, &other_host, &other_name] {
+            fs::write(f, b"partial").unwrap();
+        }
+        write_atomically(d.join("out.exr"), b"new").unwrap();
+        assert!(!dead.exists());
+        assert!(live.exists() && other_host.exists() && other_name.exists());
+        fs::remove_dir_all(&d).unwrap();
+    }
+}
