@@ -42,7 +42,8 @@ add_executable(deepcut_cpp_tests
   reduce_test.cpp
   procedural_scene.cpp
   procedural_render_test.cpp
-  shadow_oracle_test.cpp)
+  shadow_oracle_test.cpp
+  threads_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.

@@ -298,7 +298,8 @@ typedef uint32_t DeepcutCompression;
 #endif // __cplusplus
 
 /**
- * A streaming compositor. Unlike images it is mutable: one thread at a time may use it.
+ * A streaming compositor. Unlike images it is mutable; it may still be shared between
+ * threads: every call on it takes its lock, so calls on one compositor run one at a time.
  */
 typedef struct DeepcutCompositor DeepcutCompositor;
 

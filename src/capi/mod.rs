@@ -4,7 +4,8 @@
 //! through trailing out-parameters only on success; `deepcut_last_error()` explains the latest
 //! failure on the calling thread. Handles come in `_new`/`_free` pairs and `_free(NULL)` is a
 //! no-op. Buffers passed in are borrowed for the call only. Handles are immutable once made and
-//! may be shared between threads for reading.
+//! may be shared between threads for reading; the compositor, the one mutable handle, takes a
+//! lock in every call, so it may be shared too.
 
 #![allow(non_camel_case_types)]
 

@@ -4,13 +4,25 @@
 use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
 use super::status::{guard, CError, DeepcutStatus};
-use super::{need, slice, text, write};
+use super::{need, reference, slice, text, write};
 use crate::error::Error;
 use crate::render::{Alpha, Arrival, Compositor};
 use std::ffi::c_char;
+use std::sync::{Mutex, MutexGuard};
 
-/// A streaming compositor. Unlike images it is mutable: one thread at a time may use it.
-pub struct DeepcutCompositor(pub(crate) Compositor);
+/// A streaming compositor. Unlike images it is mutable; it may still be shared between
+/// threads: every call on it takes its lock, so calls on one compositor run one at a time.
+pub struct DeepcutCompositor(Mutex<Compositor>);
+
+impl DeepcutCompositor {
+    /// The compositor, once the calls of other threads on it are over. A call that panicked
+    /// while holding it (turned into a status) leaves it as that call left it.
+    pub(crate) fn lock(&self) -> MutexGuard<'_, Compositor> {
+        self.0
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
 
 /// Makes a compositor for `width`×`height` pixels of `subpixels`² subpixels with the named
 /// premultiplied colour channels. `unsorted` ≠ 0: fragments may come in any order (they are
@@ -42,7 +54,8 @@ pub unsafe extern "C" fn deepcut_compositor_new(
             Arrival::FrontToBack
         };
         let c = Compositor::new(width, height, subpixels, &names, arrival, record != 0)?;
-        unsafe { write(out, Box::into_raw(Box::new(DeepcutCompositor(c))), "out") }
+        let handle = Box::new(DeepcutCompositor(Mutex::new(c)));
+        unsafe { write(out, Box::into_raw(handle), "out") }
     })
 }
 
@@ -67,7 +80,7 @@ pub unsafe extern "C" fn deepcut_compositor_add(
     cutout: u32,
 ) -> DeepcutStatus {
     guard(|| {
-        let c = unsafe { compositor.as_mut() }.ok_or(CError::Null("compositor"))?;
+        let c = unsafe { reference(compositor, "compositor") }?;
         let colour = unsafe { slice(colour, colour_count, "colour") }?;
         let a = match unsafe { slice(alpha, alpha_count, "alpha") }? {
             [m] => Alpha::Mono(*m),
@@ -76,7 +89,7 @@ pub unsafe extern "C" fn deepcut_compositor_add(
                 return Err(Error::invalid_argument("alpha_count must be 1 or 3").into());
             }
         };
-        c.0.add(x, y, sx, sy, z, colour, a, cutout != 0)?;
+        c.lock().add(x, y, sx, sy, z, colour, a, cutout != 0)?;
         Ok(())
     })
 }
@@ -93,8 +106,8 @@ pub unsafe extern "C" fn deepcut_compositor_finish(
 ) -> DeepcutStatus {
     guard(|| {
         need(out, "out")?;
-        let c = unsafe { compositor.as_mut() }.ok_or(CError::Null("compositor"))?;
-        let flat = c.0.finish()?;
+        let c = unsafe { reference(compositor, "compositor") }?;
+        let flat = c.lock().finish()?;
         unsafe { write(out, DeepcutFlat::boxed(flat), "out") }
     })
 }
@@ -113,8 +126,8 @@ pub unsafe extern "C" fn deepcut_compositor_finish_deep(
     guard(|| {
         need(elements, "elements")?;
         need(holdouts, "holdouts")?;
-        let c = unsafe { compositor.as_ref() }.ok_or(CError::Null("compositor"))?;
-        let (e, h) = c.0.finish_deep()?;
+        let c = unsafe { reference(compositor, "compositor") }?;
+        let (e, h) = c.lock().finish_deep()?;
         unsafe { write(elements, DeepcutImage::boxed(e), "elements") }?;
         unsafe { write(holdouts, DeepcutImage::boxed(h), "holdouts") }
     })

@@ -81,7 +81,7 @@ pub unsafe extern "C" fn deepcut_shadow_from_compositor(
         need(out, "out")?;
         let c = unsafe { reference(compositor, "compositor") }?;
         let o = unsafe { self::options(options) }?;
-        unsafe { put_map(out, ShadowMap::from_compositor(&c.0, &o)) }
+        unsafe { put_map(out, ShadowMap::from_compositor(&c.lock(), &o)) }
     })
 }
 
