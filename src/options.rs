@@ -74,7 +74,8 @@ pub struct Options {
     pub coincidence: Coincidence,
     /// Flattened depth.
     pub depth: DepthMode,
-    /// Worker threads; 0 uses every core. Results do not depend on it.
+    /// Worker threads; 0 uses every core; more than four per core (at least 16) are taken
+    /// as that many. Results do not depend on it.
     pub threads: usize,
     /// Deep outputs only: the largest error allowed inside a stored volume sample (absolute,
     /// in alpha and premultiplied-colour units). Where the composite inside a span is not of

@@ -6,11 +6,24 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Runs `f` on a pool of `threads` workers (0: rayon's global pool, one per core).
+/// The most workers one pool gets: four per core, at least 16. A caller asking for more
+/// (a hostile `u32::MAX`) gets this many; results do not depend on the count, and the pools
+/// kept for reuse hold at most 1 + 2 + ... + this many threads.
+pub(crate) fn max_threads() -> usize {
+    static MAX: OnceLock<usize> = OnceLock::new();
+    *MAX.get_or_init(|| {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        cores.saturating_mul(4).max(16)
+    })
+}
+
+/// Runs `f` on a pool of `threads` workers (0: rayon's global pool, one per core; more than
+/// [`max_threads`]: that many).
 pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
     if threads == 0 {
         return f();
     }
+    let threads = threads.min(max_threads());
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
     let pool = {
         let mut pools = POOLS
@@ -95,4 +108,15 @@ where
         items.into_par_iter().map_init(&init, &f).collect()
     });
     results.into_iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_huge_thread_count_gets_a_bounded_pool() {
+        let cap = super::max_threads();
+        assert!(cap >= 16);
+        assert_eq!(super::install(usize::MAX, rayon::current_num_threads), cap);
+        assert_eq!(super::install(3, rayon::current_num_threads), 3);
+    }
 }
