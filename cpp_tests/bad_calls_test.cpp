@@ -151,6 +151,33 @@ TEST(BadCalls, ArgumentsThatDoNotFit) {
   EXPECT_EQ(flat, kFlatSentinel);
 }
 
+// Windows touching the ends of int32 are valid (found by fuzzing: the size check computed
+// x_min - 1 in int32, which overflows at INT32_MIN).
+TEST(BadCalls, WindowsAtTheEndsOfInt32) {
+  TinyImage tiny;
+  for (const DeepcutWindow w : {DeepcutWindow{INT32_MIN, INT32_MIN, INT32_MIN + 1, INT32_MIN},
+                                DeepcutWindow{INT32_MAX - 1, INT32_MAX, INT32_MAX, INT32_MAX}}) {
+    DeepcutImageDesc d = tiny.desc();
+    d.window = w;
+    DeepcutImage* out = nullptr;
+    ASSERT_EQ(deepcut_image_new(&d, nullptr, &out), DEEPCUT_STATUS_OK) << deepcut_last_error();
+    DeepcutWindow got{};
+    uint64_t total = 0;
+    EXPECT_EQ(deepcut_image_window(out, &got), DEEPCUT_STATUS_OK);
+    EXPECT_EQ(deepcut_image_total_samples(out, &total), DEEPCUT_STATUS_OK);
+    EXPECT_EQ(got.x_min, w.x_min);
+    EXPECT_EQ(got.y_max, w.y_max);
+    EXPECT_EQ(total, 3u);
+    deepcut_image_free(out);
+  }
+  // Below the first column by more than one: negative size, even at INT32_MIN.
+  DeepcutImageDesc d = tiny.desc();
+  d.window = DeepcutWindow{INT32_MIN + 2, 0, INT32_MIN, 0};
+  DeepcutImage* out = kSentinel;
+  EXPECT_FAILS(deepcut_image_new(&d, nullptr, &out), DEEPCUT_STATUS_INVALID_ARGUMENT);
+  EXPECT_EQ(out, kSentinel);
+}
+
 TEST(BadCalls, UnknownEnumValues) {
   TinyImage tiny;
   const deepcut::Image img = tiny.image();

@@ -233,7 +233,9 @@ pub unsafe extern "C" fn deepcut_image_new(
         let d = unsafe { reference(desc, "desc") }?;
         let policy = value_policy(d.value_policy)?;
         let window: Window = d.window.into();
-        if window.x_max < window.x_min - 1 || window.y_max < window.y_min - 1 {
+        // In i64: x_min - 1 overflows i32 at i32::MIN (found by fuzz/fuzz_targets/capi_calls).
+        let below = |max: i32, min: i32| i64::from(max) < i64::from(min) - 1;
+        if below(window.x_max, window.x_min) || below(window.y_max, window.y_min) {
             return Err(Error::invalid_argument("window has negative size").into());
         }
         let offsets = unsafe { read_offsets(d, &window) }?;
