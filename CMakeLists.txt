@@ -21,17 +21,27 @@ option(DEEPCUT_BUILD_TESTS "Build the C++ tests (needs GoogleTest, OpenEXR, Open
 set(DEEPCUT_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
     "Where cargo builds the library (point it at <source>/target to share cargo's own builds)")
 
+# An explicit target triple (scripts/sanitize.sh): with one, RUSTFLAGS such as
+# -Zsanitizer=address reach the library but not build scripts and proc macros.
+set(DEEPCUT_RUST_TARGET "" CACHE STRING "cargo --target for the library (empty: the host)")
+
 find_package(Threads REQUIRED)
 find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.cargo/bin" REQUIRED)
 
+set(_deepcut_profile_dir "${DEEPCUT_CARGO_TARGET_DIR}/release")
+set(_deepcut_target_args "")
+if(DEEPCUT_RUST_TARGET)
+  set(_deepcut_profile_dir "${DEEPCUT_CARGO_TARGET_DIR}/${DEEPCUT_RUST_TARGET}/release")
+  set(_deepcut_target_args --target "${DEEPCUT_RUST_TARGET}")
+endif()
 set(DEEPCUT_STATIC_LIB
-    "${DEEPCUT_CARGO_TARGET_DIR}/release/${CMAKE_STATIC_LIBRARY_PREFIX}deepcut${CMAKE_STATIC_LIBRARY_SUFFIX}")
+    "${_deepcut_profile_dir}/${CMAKE_STATIC_LIBRARY_PREFIX}deepcut${CMAKE_STATIC_LIBRARY_SUFFIX}")
 
 # Always run: cargo knows better than CMake whether the Rust sources changed, and is quick
 # when nothing did.
 add_custom_target(deepcut_cargo
   COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}"
-          ${CARGO_EXECUTABLE} build --release --locked --lib
+          ${CARGO_EXECUTABLE} build --release --locked --lib ${_deepcut_target_args}
           --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
   WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
   BYPRODUCTS "${DEEPCUT_STATIC_LIB}"

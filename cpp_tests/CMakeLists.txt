@@ -54,6 +54,13 @@ target_link_libraries(deepcut_cpp_tests PRIVATE
   nlohmann_json::nlohmann_json)
 gtest_discover_tests(deepcut_cpp_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The C ABI tests alone (bad calls, the wrapper, threads; also in deepcut_cpp_tests), quick to
+# build for valgrind and ThreadSanitizer (scripts/sanitize.sh); built, not run by ctest.
+add_executable(deepcut_capi_tests bad_calls_test.cpp wrapper_test.cpp threads_test.cpp)
+target_compile_features(deepcut_capi_tests PRIVATE cxx_std_17)
+target_compile_options(deepcut_capi_tests PRIVATE -Wall -Wextra)
+target_link_libraries(deepcut_capi_tests PRIVATE deepcut::deepcut GTest::gtest GTest::gtest_main)
+
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
 target_compile_features(bench_io PRIVATE cxx_std_17)

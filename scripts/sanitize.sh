@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# Memory, undefined-behaviour and thread checks of the C ABI, one command, zero reports:
+#
+#   1. asan:     the Rust library built with -Zsanitizer=address (and debug assertions and
+#                overflow checks), the C++ tests with -fsanitize=address,undefined; every
+#                C++ test runs (ctest), any report fails it.
+#   2. valgrind: memcheck over the C ABI tests (deepcut_capi_tests: BadCalls, Wrapper,
+#                Threads) of a plain build,
+#                definite leaks as errors (rayon's pool holds memory until exit: "possibly
+#                lost" and "still reachable" are not errors).
+#   3. tsan:     the concurrency test (Threads.*) with the Rust library built with
+#                -Zsanitizer=thread and the C++ side with -fsanitize=thread.
+#
+#   bash scripts/sanitize.sh [build-dir] [steps]   (default build-sanitize/, "asan valgrind tsan")
+#
+# Only the stable toolchain is needed: -Zsanitizer is a nightly flag that stable rustc accepts
+# with RUSTC_BOOTSTRAP=1 (as in scripts/fuzz.sh). The library is built with an explicit
+# --target (CMake's DEEPCUT_RUST_TARGET) so the flag reaches it and not build scripts or proc
+# macros. Environment: DEEPCUT_JOBS (default 2), DEEPCUT_DATA (as for scripts/test.sh),
+# SANITIZE_FILTER (ctest -R regex for the asan step, default every C++ test).
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+ROOT="$(pwd)"
+BUILD="${1:-build-sanitize}"
+STEPS="${2:-asan valgrind tsan}"
+mkdir -p "$BUILD"
+BUILD="$(cd "$BUILD" && pwd)"
+JOBS="${DEEPCUT_JOBS:-2}"
+export CARGO_BUILD_JOBS="$JOBS"
+HOST="$(rustc -vV | sed -n 's/^host: //p')"
+START=$SECONDS
+step() { printf '\n===== %s [%ss] =====\n' "$*" "$((SECONDS - START))"; }
+has() { [[ " $STEPS " == *" $1 "* ]]; }
+
+# Configures $1 with C/C++ flags $2 and RUSTFLAGS $3 (empty: a plain build for the host) and
+# builds the C++ test program $4.
+build() {
+  local dir="$1" cflags="$2" rustflags="$3" program="$4"
+  local target=() env=(env -u RUSTFLAGS -u RUSTC_BOOTSTRAP)
+  if [ -n "$rustflags" ]; then
+    target=("-DDEEPCUT_RUST_TARGET=$HOST")
+    env=(env "RUSTFLAGS=$rustflags" RUSTC_BOOTSTRAP=1)
+  fi
+  "${env[@]}" cmake -S "$ROOT" -B "$dir" \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_C_FLAGS=$cflags" "-DCMAKE_CXX_FLAGS=$cflags" \
+    "-DCMAKE_EXE_LINKER_FLAGS=$cflags" \
+    "-DDEEPCUT_CARGO_TARGET_DIR=$dir/cargo" "${target[@]}" >"$dir.configure.log"
+  "${env[@]}" cmake --build "$dir" -j "$JOBS" --target "$program"
+}
+
+if has asan; then
+  step "asan: AddressSanitizer + UndefinedBehaviorSanitizer build"
+  build "$BUILD/asan" "-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
+    "-Zsanitizer=address -Cdebug-assertions=on -Coverflow-checks=on -Cforce-frame-pointers=yes" \
+    deepcut_cpp_tests
+  step "asan: ctest"
+  export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:detect_stack_use_after_return=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  (cd "$BUILD/asan" && ctest --output-on-failure -j "$JOBS" \
+    -E '^(install|installed_|consumer)' ${SANITIZE_FILTER:+-R "$SANITIZE_FILTER"})
+  unset ASAN_OPTIONS UBSAN_OPTIONS
+fi
+
+if has valgrind; then
+  command -v valgrind >/dev/null || { echo "valgrind not found (apt-get install valgrind)" >&2; exit 1; }
+  step "valgrind: plain build"
+  build "$BUILD/plain" "" "" deepcut_capi_tests
+  step "valgrind: memcheck over the C ABI tests"
+  valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
+    --show-leak-kinds=definite --fair-sched=yes --quiet \
+    "$BUILD/plain/cpp_tests/deepcut_capi_tests"
+fi
+
+if has tsan; then
+  step "tsan: ThreadSanitizer build"
+  build "$BUILD/tsan" "-fsanitize=thread -fno-omit-frame-pointer" \
+    "-Zsanitizer=thread -Cforce-frame-pointers=yes" deepcut_capi_tests
+  step "tsan: the concurrency test"
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \
+    "$BUILD/tsan/cpp_tests/deepcut_capi_tests" --gtest_filter='Threads.*'
+fi
+
+step "Clean in $((SECONDS - START)) s"
