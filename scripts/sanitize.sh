@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Memory, undefined-behaviour and thread checks of the C ABI, one command, zero reports:
+# Memory and undefined-behaviour checks of the C ABI, one command, zero reports:
 #
 #   1. asan:     the Rust library built with -Zsanitizer=address (and debug assertions and
 #                overflow checks), the C++ tests with -fsanitize=address,undefined; every
@@ -8,10 +8,17 @@
 #                Threads) of a plain build,
 #                definite leaks as errors (rayon's pool holds memory until exit: "possibly
 #                lost" and "still reachable" are not errors).
-#   3. tsan:     the concurrency test (Threads.*) with the Rust library built with
-#                -Zsanitizer=thread and the C++ side with -fsanitize=thread.
 #
-#   bash scripts/sanitize.sh [build-dir] [steps]   (default build-sanitize/, "asan valgrind tsan")
+# ThreadSanitizer is not run: rustc only links -Zsanitizer=thread code against a standard
+# library rebuilt with TSan (-Zbuild-std, from the rust-src component, not installed here and
+# not downloadable offline). Forced past that (-Cunsafe-allow-abi-mismatch=sanitizer, linked
+# with rustc's TSan runtime, as GCC's lacks the __tsan_memcpy LLVM emits), the prebuilt std
+# hides the synchronisation of rayon's job hand-offs and every result a worker hands back is
+# reported as a race: 5427 reports over the concurrency test (in deepcut, rayon and the test,
+# on data written by rayon's workers), which cannot be told from real races without an
+# instrumented std. Install rust-src and build std with TSan to run it.
+#
+#   bash scripts/sanitize.sh [build-dir] [steps]   (default build-sanitize/, "asan valgrind")
 #
 # Only the stable toolchain is needed: -Zsanitizer is a nightly flag that stable rustc accepts
 # with RUSTC_BOOTSTRAP=1 (as in scripts/fuzz.sh). The library is built with an explicit
@@ -23,7 +30,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 ROOT="$(pwd)"
 BUILD="${1:-build-sanitize}"
-STEPS="${2:-asan valgrind tsan}"
+STEPS="${2:-asan valgrind}"
 mkdir -p "$BUILD"
 BUILD="$(cd "$BUILD" && pwd)"
 JOBS="${DEEPCUT_JOBS:-2}"
@@ -71,15 +78,6 @@ if has valgrind; then
   valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
     --show-leak-kinds=definite --fair-sched=yes --quiet \
     "$BUILD/plain/cpp_tests/deepcut_capi_tests"
-fi
-
-if has tsan; then
-  step "tsan: ThreadSanitizer build"
-  build "$BUILD/tsan" "-fsanitize=thread -fno-omit-frame-pointer" \
-    "-Zsanitizer=thread -Cforce-frame-pointers=yes" deepcut_capi_tests
-  step "tsan: the concurrency test"
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" \
-    "$BUILD/tsan/cpp_tests/deepcut_capi_tests" --gtest_filter='Threads.*'
 fi
 
 step "Clean in $((SECONDS - START)) s"
