@@ -31,7 +31,8 @@ add_executable(deepcut_cpp_tests
   reduce_test.cpp
   procedural_scene.cpp
   procedural_render_test.cpp
-  shadow_oracle_test.cpp)
+  shadow_oracle_test.cpp
+  threads_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.
@@ -74,6 +75,13 @@ if(VALGRIND)
             "--gtest_filter=OiioDropIns.BadInput*:OiioAdapters.*:OiioDropInsVsImageBufAlgo.*:OpenExrCompositing.BadSamples*:OpenExrAdapters.Bad*")
   set_tests_properties(adapters.no_leaks PROPERTIES TIMEOUT 600)
 endif()
+
+# The C ABI tests alone (bad calls, the wrapper, threads; also in deepcut_cpp_tests), quick to
+# build for valgrind and ThreadSanitizer (scripts/sanitize.sh); built, not run by ctest.
+add_executable(deepcut_capi_tests bad_calls_test.cpp wrapper_test.cpp threads_test.cpp)
+target_compile_features(deepcut_capi_tests PRIVATE cxx_std_17)
+target_compile_options(deepcut_capi_tests PRIVATE -Wall -Wextra)
+target_link_libraries(deepcut_capi_tests PRIVATE deepcut::deepcut GTest::gtest GTest::gtest_main)
 
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
