@@ -31,7 +31,7 @@ pub struct Common {
 }
 
 /// Everything a command line can say; each command reads the fields it allows.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Parsed {
     pub common: Common,
     pub inputs: Vec<String>,
@@ -49,6 +49,12 @@ pub struct Parsed {
     pub cull: Option<f64>,
     pub drop: Option<f64>,
     pub consolidate: Option<Consolidation>,
+    /// The shot options: `--frames` as given, `--frame-jobs`, `--skip-missing`,
+    /// `--skip-existing` (read by `shot.rs`).
+    pub frames: Option<String>,
+    pub frame_jobs: Option<usize>,
+    pub skip_missing: bool,
+    pub skip_existing: bool,
     pub help: bool,
 }
 
@@ -80,6 +86,8 @@ const VALUED: &[(&str, &str)] = &[
     ("--drop", "--drop"),
     ("--consolidate", "--consolidate"),
     ("--empty-depth", "--empty-depth"),
+    ("--frames", "--frames"),
+    ("--frame-jobs", "--frame-jobs"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -90,6 +98,8 @@ const SWITCHES: &[(&str, &str)] = &[
     ("-q", "--quiet"),
     ("--sanitise", "--sanitise"),
     ("--sanitize", "--sanitise"),
+    ("--skip-missing", "--skip-missing"),
+    ("--skip-existing", "--skip-existing"),
     ("--help", "--help"),
     ("-h", "--help"),
 ];
@@ -223,6 +233,10 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         cull: None,
         drop: None,
         consolidate: None,
+        frames: None,
+        frame_jobs: None,
+        skip_missing: false,
+        skip_existing: false,
         help: false,
     };
     let matches = clap_command(cmd, allowed)
@@ -255,6 +269,8 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
             }
             "--quiet" => p.common.quiet = true,
             "--sanitise" => p.common.sanitise = true,
+            "--skip-missing" => p.skip_missing = true,
+            "--skip-existing" => p.skip_existing = true,
             _ => p.help = true,
         }
     }
@@ -345,6 +361,14 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                         .ok_or_else(|| bad("a depth (a number, or inf)"))?,
                 };
                 p.empty_depth = Some(z);
+            }
+            "--frames" => p.frames = Some(value),
+            "--frame-jobs" => {
+                let n: usize = value.parse().map_err(|_| bad("a number of frames"))?;
+                if n == 0 {
+                    return Err(bad("at least 1 frame at a time"));
+                }
+                p.frame_jobs = Some(n);
             }
             "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),

@@ -11,6 +11,7 @@ mod progress;
 mod reduce;
 mod scene;
 mod shadow;
+mod shot;
 mod stats;
 
 use args::{parse, Failure};
@@ -28,6 +29,16 @@ const COMMON: &str =
   --sanitise                       repair bad sample values instead of refusing the file
   --threads N                      worker threads, 0 = every core (results do not depend on it)
   --quiet, -q                      no summary, no progress";
+
+/// Option lines of the commands that run on shots.
+const SHOT: &str =
+    "  --frames LIST                    run on every frame of LIST (1-240, 1-240x2, 1,5,9-12,
+                                   -5--1): file names carry # (4 digits), @ (1 digit each),
+                                   %04d or %d, as oiiotool's
+  --frame-jobs N                   frames at once (default: one per core, fewer when the
+                                   inputs are large; see README \"Shots\")
+  --skip-missing                   skip a frame whose input is missing (default: it fails)
+  --skip-existing                  skip a frame whose outputs all exist";
 
 const DEEP_OUT: &str =
     "  --compression none|rle|zips      compression of deep outputs (default zips)";
@@ -63,7 +74,7 @@ const COMMANDS: &[Command] = &[
         about: "Composites a deep image to a flat EXR (colour, A, Z).",
         allowed: &[
             "-o", "--float", "--half", "--empty-depth", "--model", "--coincident", "--depth", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::flatten,
     },
@@ -74,7 +85,7 @@ const COMMANDS: &[Command] = &[
                 --flat also writes the flattened merge.",
         allowed: &[
             "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident", "--depth",
-            "--part", "--sanitise", "--threads", "--quiet",
+            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::merge,
     },
@@ -86,7 +97,7 @@ const COMMANDS: &[Command] = &[
                 of a scene's images by each other add up to the merge).",
         allowed: &[
             "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident",
-            "--depth", "--part", "--sanitise", "--threads", "--quiet",
+            "--depth", "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::cutout,
     },
@@ -97,7 +108,7 @@ const COMMANDS: &[Command] = &[
                 deep image.",
         allowed: &[
             "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::tidy,
     },
@@ -111,7 +122,7 @@ const COMMANDS: &[Command] = &[
                 the file (deepcutVolumeModel), so lookup needs no --model for it.",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: shadow::shadow,
     },
@@ -132,7 +143,7 @@ const COMMANDS: &[Command] = &[
                 to be read with --model linear, which it records (deepcutVolumeModel).",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
-            "--sanitise", "--threads", "--quiet",
+            "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::compress,
     },
@@ -150,7 +161,7 @@ const COMMANDS: &[Command] = &[
                 consolidated points are composited behind the others in their depth range.",
         allowed: &[
             "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
-            "--part", "--sanitise", "--threads", "--quiet",
+            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: reduce::reduce,
     },
@@ -199,6 +210,10 @@ fn help(cmd: &Command) -> String {
         s +=
             "  --consolidate DZ[:DA]            merge runs of points DZ deep, alpha rising by DA\n";
     }
+    if has("--frames") {
+        s += SHOT;
+        s.push('\n');
+    }
     if has("--compression") {
         s += DEEP_OUT;
         s.push('\n');
@@ -239,17 +254,19 @@ fn overview() -> String {
     s
 }
 
-fn run(argv: &[String]) -> Result<(), Failure> {
+/// Runs the command line; the exit status when the command ran (0, or a shot's count of
+/// failed frames).
+fn run(argv: &[String]) -> Result<u8, Failure> {
     let Some(first) = argv.first() else {
         return Err(Failure::Usage(
             "no command given (see deepcut --help)".into(),
         ));
     };
     if matches!(first.as_str(), "--help" | "-h" | "help") {
-        return out!("{}", overview());
+        return out!("{}", overview()).map(|()| 0);
     }
     if matches!(first.as_str(), "--version" | "-V") {
-        return out!("deepcut {}\n", env!("CARGO_PKG_VERSION"));
+        return out!("deepcut {}\n", env!("CARGO_PKG_VERSION")).map(|()| 0);
     }
     let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
         let near = COMMANDS
@@ -265,15 +282,18 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     };
     let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
     if parsed.help {
-        return out!("{}", help(cmd));
+        return out!("{}", help(cmd)).map(|()| 0);
     }
-    (cmd.run)(&parsed)
+    if cmd.allowed.contains(&"--frames") && shot::applies(&parsed) {
+        return shot::run_shot(cmd.name, cmd.run, &parsed);
+    }
+    (cmd.run)(&parsed).map(|()| 0)
 }
 
 fn main() -> ExitCode {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     match run(&argv) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status),
         Err(Failure::Usage(m)) => {
             eprintln!("deepcut: {}", m.replace('\n', "; "));
             ExitCode::from(2)

@@ -8,14 +8,36 @@
 //! at once. Any other write error (a full disk) is a failure, status 1.
 
 use crate::args::Failure;
+use std::cell::RefCell;
 use std::io::{ErrorKind, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set when a write found stdout's reader gone; every later write is skipped.
 static CLOSED: AtomicBool = AtomicBool::new(false);
 
+thread_local! {
+    /// What this thread's command printed, while [`capture`] runs it.
+    static CAPTURED: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Runs `f`, returning its result and what it printed on this thread instead of printing it
+/// (a shot prints each frame's report as one line of its own).
+pub fn capture<R>(f: impl FnOnce() -> R) -> (R, String) {
+    CAPTURED.with(|c| *c.borrow_mut() = Some(String::new()));
+    let r = f();
+    let text = CAPTURED.with(|c| c.borrow_mut().take()).unwrap_or_default();
+    (r, text)
+}
+
 /// Writes to stdout and flushes, so a write error is seen here and not lost at exit.
 pub fn write(args: std::fmt::Arguments) -> Result<(), Failure> {
+    let captured = CAPTURED.with(|c| match c.borrow_mut().as_mut() {
+        Some(text) => std::fmt::Write::write_fmt(text, args).is_ok(),
+        None => false,
+    });
+    if captured {
+        return Ok(());
+    }
     if closed() {
         return Ok(());
     }

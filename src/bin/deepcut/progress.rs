@@ -7,6 +7,14 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+/// Set while a shot runs: its frames' stages are not shown (the shot's own bar is).
+static OFF: AtomicBool = AtomicBool::new(false);
+
+/// No stage lines from here on (a shot draws one bar for all its frames).
+pub fn switch_off() {
+    OFF.store(true, Ordering::Relaxed);
+}
+
 /// The stage text and its start, and the flag that stops the ticker.
 type Shared = (Mutex<(String, Instant)>, AtomicBool);
 
@@ -19,7 +27,7 @@ pub struct Progress {
 impl Progress {
     /// Progress on stderr if it is a terminal and `quiet` is false; otherwise silent.
     pub fn new(quiet: bool) -> Self {
-        if quiet || !std::io::stderr().is_terminal() {
+        if quiet || OFF.load(Ordering::Relaxed) || !std::io::stderr().is_terminal() {
             return Progress {
                 shared: None,
                 ticker: None,
