@@ -151,6 +151,11 @@ fn bad_frame_lists_and_patterns_are_refused_with_a_message() {
         "0",
     ]));
     assert!(err.contains("--frame-jobs"), "{err}");
+    // What the one-frame command refuses, the shot refuses as a whole.
+    write_frame(&t.file("a.0001.exr"), 1, 0);
+    let err = usage_error(&strings(&["merge", &a, "-o", &out, "--frames", "1"]));
+    assert!(err.contains("at least two input files"), "{err}");
+    std::fs::remove_file(t.file("a.0001.exr")).unwrap();
     let err = usage_error(&strings(&["info", &a, "--frames", "1"]));
     assert!(err.contains("--frames does not apply"), "{err}");
 

@@ -265,6 +265,9 @@ enum Outcome {
     Done(String),
     Skipped(String),
     Failed(String),
+    /// The command line is wrong for every frame (the commands find that before any file
+    /// is read): the shot stops as a usage error.
+    Usage(String),
 }
 
 /// The temporary name `final_path` is written under: a hidden file beside it, named after it
@@ -316,7 +319,8 @@ fn one_frame(run: fn(&Parsed) -> Result<(), Failure>, p: &Parsed, frame: i64) ->
         output::capture(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&one))));
     let failure = match result {
         Ok(Ok(())) => None,
-        Ok(Err(Failure::Run(m) | Failure::Usage(m))) => Some(named(m)),
+        Ok(Err(Failure::Usage(m))) => return Outcome::Usage(m),
+        Ok(Err(Failure::Run(m))) => Some(named(m)),
         Err(_) => Some("an internal error (a panic, reported above)".to_string()),
     };
     if let Some(m) = failure {
@@ -457,6 +461,7 @@ pub fn run_shot(
     let next = AtomicUsize::new(0);
     let outcomes: Mutex<Vec<(i64, Outcome)>> = Mutex::new(Vec::new());
     let printing = Mutex::new(Ok(()));
+    let usage: Mutex<Option<String>> = Mutex::new(None);
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
@@ -464,10 +469,16 @@ pub fn run_shot(
                 let Some(&frame) = frames.get(i) else { break };
                 let started = Instant::now();
                 let outcome = one_frame(run, p, frame);
+                if let Outcome::Usage(m) = outcome {
+                    next.store(frames.len(), Ordering::Relaxed);
+                    *usage.lock().unwrap_or_else(|e| e.into_inner()) = Some(m);
+                    break;
+                }
                 let secs = started.elapsed().as_secs_f64();
                 // One line per frame, printed whole between redraws of the bar.
                 let mut printed = printing.lock().unwrap_or_else(|e| e.into_inner());
                 bar.suspend(|| match &outcome {
+                    Outcome::Usage(_) => {}
                     Outcome::Failed(m) => {
                         eprintln!("deepcut: frame {frame}: {}", m.replace('\n', "; "))
                     }
@@ -498,6 +509,9 @@ pub fn run_shot(
         }
     });
     bar.finish_and_clear();
+    if let Some(m) = usage.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(Failure::Usage(m));
+    }
     printing.into_inner().unwrap_or_else(|e| e.into_inner())?;
     let outcomes = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut failed: Vec<i64> = Vec::new();
@@ -506,7 +520,7 @@ pub fn run_shot(
         match o {
             Outcome::Failed(_) => failed.push(*frame),
             Outcome::Skipped(_) => skipped.push(*frame),
-            Outcome::Done(_) => {}
+            Outcome::Done(_) | Outcome::Usage(_) => {}
         }
     }
     // In the order of --frames, not of completion.
