@@ -132,6 +132,15 @@ fn bad_frame_lists_and_patterns_are_refused_with_a_message() {
         "flatten", &plain, "-o", &out, "--frames", "1-2",
     ]));
     assert!(err.contains("no input is a frame pattern"), "{err}");
+    // A file whose name has a wildcard is read as that file without --frames, but not
+    // written: an output with a wildcard is always a pattern.
+    let literal = t.file("l.#.exr");
+    write_frame(&literal, 1, 0);
+    let (code, _, err) = status(&strings(&["flatten", &literal, "-o", &t.file("l.exr")]));
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_file(t.file("l.exr")).unwrap();
+    let err = usage_error(&strings(&["flatten", &plain, "-o", &literal]));
+    assert!(err.contains("l.#.exr is a frame pattern"), "{err}");
     let err = usage_error(&strings(&[
         "flatten",
         &plain,
@@ -462,4 +471,66 @@ fn patterns_name_the_files_oiiotool_names() {
         );
         assert_eq!(names(&ours, "x.").len(), list.len(), "{pattern} {frames}");
     }
+}
+
+/// Every command that reads and writes files runs on a shot, each frame's outputs the bytes
+/// the one-frame command writes.
+#[test]
+fn every_file_command_runs_on_a_shot() {
+    let t = Tmp::new("shot-commands");
+    for f in [1i64, 2] {
+        write_frame(&t.file(&format!("a.{f:04}.exr")), f, 0);
+        write_frame(&t.file(&format!("b.{f:04}.exr")), f, 1);
+    }
+    // Each command with its options, inputs and outputs: `{}` is the frame's part of a name.
+    let commands: [(&str, &[&str]); 6] = [
+        ("flatten", &["a{}", "-o", "flat{}", "--float"]),
+        (
+            "cutout",
+            &["a{}", "--by", "b{}", "-o", "cut{}", "--deep", "cutdeep{}"],
+        ),
+        ("tidy", &["b{}", "-o", "tidy{}", "--compression", "rle"]),
+        ("compress", &["a{}", "-o", "small{}", "--tolerance", "0.01"]),
+        (
+            "reduce",
+            &["a{}", "-o", "lean{}", "--cull", "1", "--drop", "0.01"],
+        ),
+        ("shadow", &["a{}", "b{}", "-o", "light{}"]),
+    ];
+    for (cmd, args) in commands {
+        let with = |part: &str| -> Vec<String> {
+            let mut v = vec![cmd.to_string()];
+            v.extend(args.iter().map(|a| match a.strip_suffix("{}") {
+                Some(stem) => t.file(&format!("{stem}.{part}.exr")),
+                None => a.to_string(),
+            }));
+            v
+        };
+        let mut shot = with("#");
+        shot.extend(strings(&["--frames", "1-2"]));
+        let (code, out, err) = status(&shot);
+        assert_eq!(code, 0, "{cmd}: {err}");
+        assert!(out.contains("shot: 2 frames, 2 done"), "{cmd}: {out}");
+        // The outputs: a name after an option other than --by.
+        let outputs: Vec<(usize, &str)> = (1..args.len())
+            .filter(|&i| args[i - 1].starts_with('-') && args[i - 1] != "--by")
+            .filter_map(|i| args[i].strip_suffix("{}").map(|stem| (i, stem)))
+            .collect();
+        assert!(!outputs.is_empty(), "{cmd}");
+        for f in [1, 2] {
+            // The one-frame command on the frame's inputs, writing under other names.
+            let mut single = with(&format!("{f:04}"));
+            for &(i, stem) in &outputs {
+                single[i + 1] = t.file(&format!("single-{stem}.{f}.exr"));
+            }
+            let (code, _, err) = status(&single);
+            assert_eq!(code, 0, "{cmd} frame {f}: {err}");
+            for &(_, stem) in &outputs {
+                let shot_file = std::fs::read(t.file(&format!("{stem}.{f:04}.exr"))).unwrap();
+                let single_file = std::fs::read(t.file(&format!("single-{stem}.{f}.exr"))).unwrap();
+                assert!(shot_file == single_file, "{cmd} frame {f}: {stem} differs");
+            }
+        }
+    }
+    no_leftovers(&t.0);
 }

@@ -250,6 +250,8 @@ fn overview() -> String {
     for c in COMMANDS {
         s += &format!("  {}\n", c.synopsis);
     }
+    s += "\nThe commands that write files run on shots: frame patterns (shot.#.exr, shot.%04d.exr)\n";
+    s += "with --frames 1-240 (see a command's --help).\n";
     s += "\n`deepcut COMMAND --help` describes a command and its options.\n";
     s
 }

@@ -198,16 +198,15 @@ fn leading_number(text: &str) -> Option<(i64, &str)> {
     Some((n, &text[sign + digits..]))
 }
 
-/// Whether this command line is a shot: `--frames`, or a file name with a wildcard that is
-/// not an existing file (that is an error: a shot needs `--frames`).
+/// Whether this command line is a shot: a shot option, an output name with a wildcard, or
+/// an input name with one that is not an existing file (without `--frames`, an error).
 pub fn applies(p: &Parsed) -> bool {
     p.frames.is_some()
         || p.skip_missing
         || p.skip_existing
         || p.frame_jobs.is_some()
-        || inputs(p)
-            .chain(outputs(p))
-            .any(|f| Pattern::parse(f).is_some() && !Path::new(f).is_file())
+        || outputs(p).any(|f| Pattern::parse(f).is_some())
+        || inputs(p).any(|f| Pattern::parse(f).is_some() && !Path::new(f).is_file())
 }
 
 fn inputs(p: &Parsed) -> impl Iterator<Item = &String> {
