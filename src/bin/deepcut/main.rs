@@ -12,6 +12,7 @@ mod progress;
 mod reduce;
 mod scene;
 mod shadow;
+mod shot;
 mod stats;
 
 use args::{parse, Failure};
@@ -29,6 +30,16 @@ const COMMON: &str =
   --sanitise                       repair bad sample values instead of refusing the file
   --threads N                      worker threads, 0 = every core (results do not depend on it)
   --quiet, -q                      no summary, no progress";
+
+/// Option lines of the commands that run on shots.
+const SHOT: &str =
+    "  --frames LIST                    run on every frame of LIST (1-240, 1-240x2, 1,5,9-12,
+                                   -5--1): file names carry # (4 digits), @ (1 digit each),
+                                   %04d or %d, as oiiotool's
+  --frame-jobs N                   frames at once (default: one per core, fewer when the
+                                   inputs are large; see README \"Shots\")
+  --skip-missing                   skip a frame whose input is missing (default: it fails)
+  --skip-existing                  skip a frame whose outputs all exist";
 
 const DEEP_OUT: &str =
     "  --compression none|rle|zips      compression of deep outputs (default zips)";
@@ -64,7 +75,7 @@ const COMMANDS: &[Command] = &[
         about: "Composites a deep image to a flat EXR (colour, A, Z).",
         allowed: &[
             "-o", "--float", "--half", "--empty-depth", "--model", "--coincident", "--depth", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::flatten,
     },
@@ -75,7 +86,7 @@ const COMMANDS: &[Command] = &[
                 --flat also writes the flattened merge.",
         allowed: &[
             "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident", "--depth",
-            "--part", "--sanitise", "--threads", "--quiet",
+            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::merge,
     },
@@ -87,7 +98,7 @@ const COMMANDS: &[Command] = &[
                 of a scene's images by each other add up to the merge).",
         allowed: &[
             "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident",
-            "--depth", "--part", "--sanitise", "--threads", "--quiet",
+            "--depth", "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::cutout,
     },
@@ -98,7 +109,7 @@ const COMMANDS: &[Command] = &[
                 deep image.",
         allowed: &[
             "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::tidy,
     },
@@ -112,7 +123,7 @@ const COMMANDS: &[Command] = &[
                 the file (deepcutVolumeModel), so lookup needs no --model for it.",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part", "--sanitise",
-            "--threads", "--quiet",
+            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: shadow::shadow,
     },
@@ -133,7 +144,7 @@ const COMMANDS: &[Command] = &[
                 to be read with --model linear, which it records (deepcutVolumeModel).",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
-            "--sanitise", "--threads", "--quiet",
+            "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::compress,
     },
@@ -151,7 +162,7 @@ const COMMANDS: &[Command] = &[
                 consolidated points are composited behind the others in their depth range.",
         allowed: &[
             "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
-            "--part", "--sanitise", "--threads", "--quiet",
+            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: reduce::reduce,
     },
@@ -200,6 +211,10 @@ fn help(cmd: &Command) -> String {
         s +=
             "  --consolidate DZ[:DA]            merge runs of points DZ deep, alpha rising by DA\n";
     }
+    if has("--frames") {
+        s += SHOT;
+        s.push('\n');
+    }
     if has("--compression") {
         s += DEEP_OUT;
         s.push('\n');
@@ -236,21 +251,25 @@ fn overview() -> String {
     for c in COMMANDS {
         s += &format!("  {}\n", c.synopsis);
     }
+    s += "\nThe commands that write files run on shots: frame patterns (shot.#.exr, shot.%04d.exr)\n";
+    s += "with --frames 1-240 (see a command's --help).\n";
     s += "\n`deepcut COMMAND --help` describes a command and its options.\n";
     s
 }
 
-fn run(argv: &[String]) -> Result<(), Failure> {
+/// Runs the command line; the exit status when the command ran (0, or a shot's count of
+/// failed frames).
+fn run(argv: &[String]) -> Result<u8, Failure> {
     let Some(first) = argv.first() else {
         return Err(Failure::Usage(
             "no command given (see deepcut --help)".into(),
         ));
     };
     if matches!(first.as_str(), "--help" | "-h" | "help") {
-        return out!("{}", overview());
+        return out!("{}", overview()).map(|()| 0);
     }
     if matches!(first.as_str(), "--version" | "-V") {
-        return out!("deepcut {}\n", env!("CARGO_PKG_VERSION"));
+        return out!("deepcut {}\n", env!("CARGO_PKG_VERSION")).map(|()| 0);
     }
     let Some(cmd) = COMMANDS.iter().find(|c| c.name == first) else {
         let near = COMMANDS
@@ -266,16 +285,19 @@ fn run(argv: &[String]) -> Result<(), Failure> {
     };
     let parsed = parse(cmd.name, cmd.allowed, &argv[1..])?;
     if parsed.help {
-        return out!("{}", help(cmd));
+        return out!("{}", help(cmd)).map(|()| 0);
+    }
+    if cmd.allowed.contains(&"--frames") && shot::applies(&parsed) {
+        return shot::run_shot(cmd.name, cmd.run, &parsed);
     }
     paths::check_distinct(&parsed)?;
-    (cmd.run)(&parsed)
+    (cmd.run)(&parsed).map(|()| 0)
 }
 
 fn main() -> ExitCode {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     match run(&argv) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(status),
         Err(Failure::Usage(m)) => {
             eprintln!("deepcut: {}", m.replace('\n', "; "));
             ExitCode::from(2)
