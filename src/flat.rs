@@ -1,14 +1,30 @@
-//! Flat (ordinary) images: the result of flattening, stored interleaved, one f32 per channel.
+//! Flat (ordinary) images: the result of flattening, stored interleaved, one f32 per channel,
+//! and beside the floats the UINT (id) channels, one u32 per channel, also interleaved.
 
 use crate::window::Window;
 
-/// A flat image: `channels.len()` interleaved f32 values per pixel, row-major over `window`.
+/// A flat image: `channels.len()` interleaved f32 values per pixel, row-major over `window`,
+/// and `id_names.len()` interleaved u32 values per pixel for its id (UINT) channels.
+///
+/// The ids of a composite are those of the front-most visible sample: at each pixel, the
+/// element sample nearest the front whose visible contribution, the transmittance in front of
+/// it times its share of its coincident group's alpha (lane 0, as `DepthMode::Front` sees
+/// it), is positive. Among coincident samples the largest share wins, then the first input,
+/// then the first stored sample. A pixel in which nothing is seen (and a sample without the
+/// channel) has id [`NO_ID`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlatImage {
     window: Window,
     channels: Vec<String>,
     data: Vec<f32>,
+    id_names: Vec<String>,
+    ids: Vec<u32>,
 }
+
+/// The id of a flat pixel in which no sample is seen: 0, the background of OpenEXR's
+/// `objectid` convention and of Cryptomatte, and what a deep sample without the channel
+/// carries. A sample whose own id is 0 reads the same; its alpha tells the two apart.
+pub const NO_ID: u32 = 0;
 
 impl FlatImage {
     pub(crate) fn from_parts(window: Window, channels: Vec<String>, data: Vec<f32>) -> Self {
@@ -20,7 +36,42 @@ impl FlatImage {
             window,
             channels,
             data,
+            id_names: Vec::new(),
+            ids: Vec::new(),
         }
+    }
+
+    /// Adds the id channels `names`, `ids` holding `names.len()` values per pixel.
+    pub(crate) fn with_ids(mut self, names: Vec<String>, ids: Vec<u32>) -> Self {
+        debug_assert_eq!(
+            ids.len(),
+            self.window.width() * self.window.height() * names.len()
+        );
+        self.id_names = names;
+        self.ids = ids;
+        self
+    }
+
+    /// Names of the id (UINT) channels, in storage order; none are float channels.
+    pub fn id_names(&self) -> &[String] {
+        &self.id_names
+    }
+
+    /// The position of id channel `name`.
+    pub fn id_index(&self, name: &str) -> Option<usize> {
+        self.id_names.iter().position(|c| c == name)
+    }
+
+    /// All ids, interleaved: `id_names().len()` per pixel, row-major.
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
+    /// The id of channel `name` at (`x`, `y`), if both exist.
+    pub fn id(&self, x: i32, y: i32, name: &str) -> Option<u32> {
+        let c = self.id_index(name)?;
+        let p = self.window.index(x, y)?;
+        Some(self.ids[p * self.id_names.len() + c])
     }
 
     /// The data window.

@@ -66,6 +66,38 @@ where
     })
 }
 
+/// [`for_each_row`] over two outputs at once: `f(scratch, row, chunk, chunk2)` with the
+/// `row_len2`-sized chunk of `out2` for the same row (empty chunks when `row_len2` is 0).
+pub(crate) fn for_each_row2<T, U, S, I, F>(
+    threads: usize,
+    out: &mut [T],
+    row_len: usize,
+    out2: &mut [U],
+    row_len2: usize,
+    init: I,
+    f: F,
+) where
+    T: Send,
+    U: Send,
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, usize, &mut [T], &mut [U]) + Sync + Send,
+{
+    if row_len2 == 0 {
+        return for_each_row(threads, out, row_len, init, |s, row, chunk| {
+            f(s, row, chunk, &mut [])
+        });
+    }
+    if row_len == 0 {
+        return;
+    }
+    install(threads, || {
+        out.par_chunks_mut(row_len)
+            .zip(out2.par_chunks_mut(row_len2))
+            .enumerate()
+            .for_each_init(&init, |s, (row, (chunk, chunk2))| f(s, row, chunk, chunk2))
+    })
+}
+
 /// Calls `f(scratch, item)` for every item, in parallel.
 pub(crate) fn for_each<T, S, I, F>(threads: usize, items: Vec<T>, init: I, f: F)
 where

@@ -3,9 +3,12 @@
 //! no keys, sort or groups; an empty pixel costs its output only. Every other pixel, and every
 //! pixel longer than [`PLAIN_MAX`] samples, is the engine's. The result is the engine's bit for
 //! bit (tests below): the engine evaluates such a pixel sample by sample with the same
-//! products, sums and order.
+//! products, sums and order. Its ids are those of the first element sample whose
+//! transmittance in front times alpha (lane 0) is positive, the same product the engine tests;
+//! without id channels nothing of that is done.
 
 use super::flat_out::Depth;
+use crate::flat::NO_ID;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
 use crate::sweep::{Lane, RowScan, Source, Sweep};
@@ -30,19 +33,22 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     }
 
     /// Composites row `y` of the output window into `out` (its pixels' flat channels:
-    /// colours, alpha lanes, depth), handing the pixels it cannot take to
-    /// `engine(x, pixel)`.
+    /// colours, alpha lanes, depth) and `ids` (its pixels' id channels, none without them),
+    /// handing the pixels it cannot take to `engine(x, pixel, pixel_ids)`.
     pub fn row(
         &self,
         y: i32,
         out: &mut [f32],
+        ids: &mut [u32],
         s: &mut Scratch<'a>,
-        mut engine: impl FnMut(i32, &mut [f32]),
+        mut engine: impl FnMut(i32, &mut [f32], &mut [u32]),
     ) {
         let plan = &self.sweep.plan;
         let nch = plan.colour_names.len() + plan.lanes + 1;
+        let nid = plan.id_names.len();
         if !s.scan.start(self.sweep, y) {
             empty(out, nch);
+            ids.fill(NO_ID);
             return;
         }
         // Empty pixels are written a run at a time, when the run ends.
@@ -50,38 +56,50 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         let Scratch { scan, weights } = s;
         scan.each_column(|scan, px, n| {
             empty(&mut out[run * nch..px * nch], nch);
+            // (A fill of nothing still costs a call per pixel: skipped without ids.)
+            if nid > 0 {
+                ids[run * nid..px * nid].fill(NO_ID);
+            }
             run = px + 1;
             let pixel = &mut out[px * nch..run * nch];
+            let pixel_ids = &mut ids[px * nid..run * nid];
             let done = match n {
-                Some(1) if plan.lanes == 1 => self.one::<1>(scan, pixel),
-                Some(1) => self.one::<4>(scan, pixel),
+                Some(1) if plan.lanes == 1 => self.one::<1>(scan, pixel, pixel_ids),
+                Some(1) => self.one::<4>(scan, pixel, pixel_ids),
                 Some(n) if n <= PLAIN_MAX && scan.merge(self.sweep) => {
                     if plan.lanes == 1 {
-                        self.over::<1>(scan, weights, pixel)
+                        self.over::<1>(scan, weights, pixel, pixel_ids)
                     } else {
-                        self.over::<4>(scan, weights, pixel)
+                        self.over::<4>(scan, weights, pixel, pixel_ids)
                     }
                 }
                 _ => false,
             };
             if !done {
-                engine(plan.window.x_min + px as i32, pixel);
+                engine(plan.window.x_min + px as i32, pixel, pixel_ids);
             }
         });
         empty(&mut out[run * nch..], nch);
+        ids[run * nid..].fill(NO_ID);
     }
 
     /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
     /// set-up. In front of it the transmittance is 1, which leaves every product and sum
     /// exact: the result is the sample's own values (a holdout's: nothing).
-    fn one<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32]) -> bool {
+    fn one<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32], ids: &mut [u32]) -> bool {
         let (input, range) = &scan.active[0];
         let (src, i) = (&self.sweep.sources()[*input as usize], range.start);
         let plan = &self.sweep.plan;
         let ncol = plan.colour_names.len();
         if src.holdout {
             empty(pixel, ncol + L + 1);
+            if !ids.is_empty() {
+                ids.fill(NO_ID);
+            }
             return true;
+        }
+        if !ids.is_empty() {
+            first_seen(ids, std::iter::once((src, i, 1.0)));
         }
         for (out, c) in pixel.iter_mut().zip(&src.colours) {
             *out = c.map_or(0.0, |c| (0.0 + f64::from(c[i])) as f32);
@@ -110,11 +128,12 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         scan: &RowScan<'a>,
         weights: &mut Vec<f64>,
         pixel: &mut [f32],
+        ids: &mut [u32],
     ) -> bool {
         if let [(input, range)] = &scan.active[..] {
             let src = &self.sweep.sources()[*input as usize];
             if let Some(lanes) = single_lanes::<L>(src) {
-                self.over_input(src, lanes, range.clone(), weights, pixel);
+                self.over_input(src, lanes, range.clone(), weights, pixel, ids);
                 return true;
             }
         }
@@ -157,6 +176,16 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         });
         if engine {
             return false;
+        }
+        if !ids.is_empty() {
+            let fronts = weights.chunks_exact(L).map(|w| w[0]);
+            if let [(input, range)] = &scan.active[..] {
+                let src = &sources[*input as usize];
+                first_seen(ids, fronts.zip(range.clone()).map(|(f, i)| (src, i, f)));
+            } else {
+                let samples = scan.merged.iter().map(|&(k, i)| (&sources[k as usize], i));
+                first_seen(ids, samples.zip(fronts).map(|((s, i), f)| (s, i, f)));
+            }
         }
         let (colours, rest) = pixel.split_at_mut(plan.colour_names.len());
         for (ch, out) in colours.iter_mut().enumerate() {
@@ -201,11 +230,15 @@ impl<'a> FlatFast<'_, 'a> {
         range: std::ops::Range<usize>,
         weights: &mut Vec<f64>,
         pixel: &mut [f32],
+        ids: &mut [u32],
     ) {
         let plan = &self.sweep.plan;
         let ncol = plan.colour_names.len();
         if src.holdout {
             empty(pixel, ncol + L + 1);
+            if !ids.is_empty() {
+                ids.fill(NO_ID);
+            }
             return;
         }
         let (z, zb) = (&src.z[range.clone()], &src.zback[range.clone()]);
@@ -232,6 +265,10 @@ impl<'a> FlatFast<'_, 'a> {
                 break;
             }
         }
+        if !ids.is_empty() {
+            let fronts = weights[..seen * L].chunks_exact(L).map(|w| w[0]);
+            first_seen(ids, fronts.zip(range.clone()).map(|(f, i)| (src, i, f)));
+        }
         let (colours, rest) = pixel.split_at_mut(ncol);
         for ((out, c), &lane) in colours.iter_mut().zip(&src.colours).zip(&plan.colour_lanes) {
             let mut sum = 0.0f64;
@@ -247,6 +284,24 @@ impl<'a> FlatFast<'_, 'a> {
             *o = a as f32;
         }
         rest[L] = depth.value();
+    }
+}
+
+/// Writes to `ids` the ids of the first of `samples` (source, sample, transmittance in front,
+/// lane 0) that is seen: an element whose transmittance times alpha is positive, as the
+/// engine tests it; [`NO_ID`] when none is, and where the source lacks a channel.
+fn first_seen<'s, 'a: 's>(
+    ids: &mut [u32],
+    samples: impl Iterator<Item = (&'s Source<'a>, usize, f64)>,
+) {
+    ids.fill(NO_ID);
+    for (src, i, front) in samples {
+        if !src.holdout && front * (0.0 + src.lanes[0].at(i)) > 0.0 {
+            for (d, c) in ids.iter_mut().zip(&src.ids) {
+                *d = c.map_or(NO_ID, |c| c[i]);
+            }
+            return;
+        }
     }
 }
 
@@ -292,9 +347,12 @@ mod tests {
         let w = sweep.plan.window;
         let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
         let mut out = vec![0.0; w.width() * nch];
+        let mut ids = vec![0; w.width() * sweep.plan.id_names.len()];
         let mut engine = 0;
         for y in w.y_min..=w.y_max {
-            path.row(y, &mut out, &mut Scratch::default(), |_, _| engine += 1);
+            path.row(y, &mut out, &mut ids, &mut Scratch::default(), |_, _, _| {
+                engine += 1
+            });
         }
         (w.width() * w.height() - engine, engine)
     }
@@ -321,6 +379,17 @@ mod tests {
                     let fast = composite(inputs, &options, true).unwrap();
                     let engine = composite(inputs, &options, false).unwrap();
                     assert_eq!(fast.channel_names(), engine.channel_names());
+                    assert_eq!(fast.id_names(), engine.id_names());
+                    let nid = fast.id_names().len();
+                    for (i, (f, e)) in fast.ids().iter().zip(engine.ids()).enumerate() {
+                        assert_eq!(
+                            f,
+                            e,
+                            "{what}, {options:?}: pixel {}, id {}",
+                            i / nid,
+                            fast.id_names()[i % nid]
+                        );
+                    }
                     let n = fast.channel_names().len();
                     for (i, (f, e)) in fast.data().iter().zip(engine.data()).enumerate() {
                         assert_eq!(
@@ -343,6 +412,24 @@ mod tests {
             (1, Channels::RGBA, false),
             (2, Channels::VOLUMES, true),
             (3, Channels::COLOURED, true),
+            // With an id channel: points only, where the fast path takes most pixels, and
+            // with coloured alphas.
+            (
+                4,
+                Channels {
+                    extra: true,
+                    ..Channels::RGBA
+                },
+                false,
+            ),
+            (
+                5,
+                Channels {
+                    extra: true,
+                    ..Channels::COLOURED
+                },
+                true,
+            ),
         ] {
             let img = varied(seed, w, ch, volumes);
             assert_same(&[(&img, Part::Element)], true, "flatten");

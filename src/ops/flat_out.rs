@@ -1,10 +1,11 @@
-//! Flat output of a composite: colour, alpha lanes and one depth per pixel.
+//! Flat output of a composite: colour, alpha lanes and one depth per pixel, and the ids of
+//! the front-most visible sample (see [`FlatImage`]).
 
 use super::check_inputs;
 use super::flat_fast::{self, FlatFast};
 use crate::channel::LANES;
 use crate::error::Result;
-use crate::flat::FlatImage;
+use crate::flat::{FlatImage, NO_ID};
 use crate::image::DeepImage;
 use crate::math::sum::{Accumulate, Plain, Sum, PLAIN_MAX};
 use crate::options::{DepthMode, Options};
@@ -83,10 +84,13 @@ struct Work {
     plain: Vec<Plain>,
     compensated: Vec<Sum>,
     values: Vec<f64>,
+    ids: Vec<u32>,
 }
 
 /// Composites pixel (`x`, `y`) into `out` (one f64 per flat channel, in [`flat_channels`]
-/// order) through the engine, with the sums `A` (see [`crate::math::sum`]).
+/// order) and `ids` (one per id channel of the plan, or none) through the engine, with the
+/// sums `A` (see [`crate::math::sum`]).
+#[allow(clippy::too_many_arguments)]
 fn composite_pixel<A: Accumulate>(
     sweep: &Sweep,
     x: i32,
@@ -95,15 +99,18 @@ fn composite_pixel<A: Accumulate>(
     scratch: &mut Scratch,
     colour: &mut Vec<A>,
     out: &mut [f64],
+    ids: &mut [u32],
 ) {
     if sweep.plan.lanes == 1 {
-        composite_lanes::<A, 1>(sweep, x, y, mode, scratch, colour, out);
+        composite_lanes::<A, 1>(sweep, x, y, mode, scratch, colour, out, ids);
     } else {
-        composite_lanes::<A, LANES>(sweep, x, y, mode, scratch, colour, out);
+        composite_lanes::<A, LANES>(sweep, x, y, mode, scratch, colour, out, ids);
     }
 }
 
-/// [`composite_pixel`] with the plan's `L` alpha lanes known when compiling.
+/// [`composite_pixel`] with the plan's `L` alpha lanes known when compiling. The ids are
+/// those of the first group whose chosen element is seen (`front[0] * id_weight > 0`).
+#[allow(clippy::too_many_arguments)]
 fn composite_lanes<A: Accumulate, const L: usize>(
     sweep: &Sweep,
     x: i32,
@@ -112,6 +119,7 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     scratch: &mut Scratch,
     colour: &mut Vec<A>,
     out: &mut [f64],
+    ids: &mut [u32],
 ) {
     let plan = &sweep.plan;
     let ncol = plan.colour_names.len();
@@ -119,9 +127,17 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     colour.resize(ncol, A::default());
     let mut alpha = [A::default(); L];
     let mut depth = Depth::new(mode);
+    let mut id_found = ids.is_empty();
+    if !id_found {
+        ids.fill(NO_ID);
+    }
     sweep.pixel(x, y, scratch, |g, front| {
         if !g.elements {
             return;
+        }
+        if !id_found && front[0] * g.id_weight > 0.0 {
+            ids.copy_from_slice(g.ids);
+            id_found = true;
         }
         for l in 0..L {
             alpha[l].add(front[l] * g.visible[l]);
@@ -164,39 +180,48 @@ pub(super) fn composite(
     let sweep = Sweep::new(inputs, options)?;
     let window = sweep.plan.window;
     let names = flat_channels(&sweep.plan);
-    let nch = names.len();
+    let id_names = sweep.plan.id_names.clone();
+    let (nch, nid) = (names.len(), id_names.len());
     let mut data = crate::alloc::filled(window.pixel_count()? * nch, 0.0f32)?;
+    let mut ids = crate::alloc::filled(window.pixel_count()? * nid, NO_ID)?;
     let width = window.width();
     let path = FlatFast::new(&sweep, options.depth);
-    parallel::for_each_row(
+    parallel::for_each_row2(
         options.threads,
         &mut data,
         width * nch,
+        &mut ids,
+        width * nid,
         || {
             let work = Work {
                 values: vec![0.0; nch],
+                ids: vec![NO_ID; nid],
                 ..Work::default()
             };
             (flat_fast::Scratch::default(), work)
         },
-        |(scratch, w), row, out| {
+        |(scratch, w), row, out, out_ids| {
             let y = window.y_min + row as i32;
-            let mut engine = |x: i32, pixel: &mut [f32]| {
+            let mut engine = |x: i32, pixel: &mut [f32], pixel_ids: &mut [u32]| {
                 engine_pixel(&sweep, x, y, options.depth, w);
                 for (o, v) in pixel.iter_mut().zip(w.values.iter()) {
                     *o = *v as f32;
                 }
+                if !pixel_ids.is_empty() {
+                    pixel_ids.copy_from_slice(&w.ids);
+                }
             };
             if fast {
-                path.row(y, out, scratch, engine);
+                path.row(y, out, out_ids, scratch, engine);
             } else {
                 for (px, pixel) in out.chunks_exact_mut(nch).enumerate() {
-                    engine(window.x_min + px as i32, pixel);
+                    let pixel_ids = &mut out_ids[px * nid..(px + 1) * nid];
+                    engine(window.x_min + px as i32, pixel, pixel_ids);
                 }
             }
         },
     );
-    Ok(FlatImage::from_parts(window, names, data))
+    Ok(FlatImage::from_parts(window, names, data).with_ids(id_names, ids))
 }
 
 /// The engine's pixel of an f32 result: plain sums up to [`PLAIN_MAX`] samples, compensated
@@ -207,12 +232,12 @@ fn engine_pixel(sweep: &Sweep, x: i32, y: i32, mode: DepthMode, w: &mut Work) {
         plain,
         compensated,
         values,
-        ..
+        ids,
     } = w;
     if sweep.sample_count(x, y) <= PLAIN_MAX {
-        composite_pixel(sweep, x, y, mode, scratch, plain, values);
+        composite_pixel(sweep, x, y, mode, scratch, plain, values, ids);
     } else {
-        composite_pixel(sweep, x, y, mode, scratch, compensated, values);
+        composite_pixel(sweep, x, y, mode, scratch, compensated, values, ids);
     }
 }
 
@@ -253,6 +278,7 @@ pub fn composite_pixel_f64(
         &mut Scratch::default(),
         &mut Vec::new(),
         &mut values,
+        &mut [],
     );
     Ok(PixelValues { channels, values })
 }
