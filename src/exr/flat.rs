@@ -1,12 +1,12 @@
 //! Flat EXR output of flattened results: a single-part scanline file, ZIP blocks of 16
-//! scanlines encoded in parallel, channels in name byte order, each channel HALF or FLOAT
-//! (one type for all, or per channel), display window as given (else the data window). No
-//! channel claims pLinear (a hint for B44 only).
+//! scanlines encoded in parallel, channels in name byte order, each float channel HALF or
+//! FLOAT (one type for all, or per channel) and each id channel UINT, display window as given
+//! (else the data window). No channel claims pLinear (a hint for B44 only).
 
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
 use super::header::{write_flat_header, ChannelInfo, LineOrder, PartHeader, Storage};
-use super::values::put_floats;
+use super::values::{put_floats, put_uints};
 use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
@@ -29,7 +29,8 @@ const LINES_PER_BLOCK: usize = 16;
 /// How to write a flat file.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FlatWriteOptions {
-    /// The storage type of every channel not named in `channel_types`.
+    /// The storage type of every float channel not named in `channel_types` (id channels
+    /// are always UINT).
     pub ty: FlatType,
     /// Storage types of named channels (e.g. each channel's type in the input it came from);
     /// names the image lacks are ignored.
@@ -84,7 +85,14 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
         threads,
     } = *options;
     let w = image.window();
-    let names = image.channel_names();
+    // Float channels, then id channels: an index into `names` is one into the floats below
+    // `nf`, else one into the ids.
+    let nf = image.channel_names().len();
+    let names: Vec<&String> = image
+        .channel_names()
+        .iter()
+        .chain(image.id_names())
+        .collect();
     if w.is_empty() || names.is_empty() {
         return Err(Error::invalid_argument(
             "a flat EXR needs a non-empty window and at least one channel",
@@ -100,19 +108,22 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
         )));
     }
     // The type of each channel, in file order.
-    let types: Vec<FlatType> = order
+    let types: Vec<SampleType> = order
         .iter()
         .map(|&c| {
-            channel_types
+            if c >= nf {
+                return SampleType::Uint;
+            }
+            let t = channel_types
                 .iter()
-                .find(|(n, _)| *n == names[c])
-                .map_or(ty, |&(_, t)| t)
+                .find(|(n, _)| n == names[c])
+                .map_or(ty, |&(_, t)| t);
+            match t {
+                FlatType::Half => SampleType::Half,
+                FlatType::Float => SampleType::Float,
+            }
         })
         .collect();
-    let sample_type = |t: FlatType| match t {
-        FlatType::Half => SampleType::Half,
-        FlatType::Float => SampleType::Float,
-    };
     let header = PartHeader {
         name: None,
         storage: Storage::Flat,
@@ -130,7 +141,7 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
             .zip(&types)
             .map(|(&c, &t)| ChannelInfo {
                 name: names[c].clone(),
-                sample_type: sample_type(t),
+                sample_type: t,
             })
             .collect(),
         chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
@@ -140,8 +151,8 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
     let pixel_bytes: usize = types
         .iter()
         .map(|t| match t {
-            FlatType::Half => 2,
-            FlatType::Float => 4,
+            SampleType::Half => 2,
+            SampleType::Float | SampleType::Uint => 4,
         })
         .sum();
     let block_bytes = (LINES_PER_BLOCK * width)
@@ -184,6 +195,7 @@ struct Block {
     packed: Vec<u8>,
     scratch: Vec<u8>,
     line: Vec<f32>,
+    id_line: Vec<u32>,
     bits: Vec<u16>,
 }
 
@@ -194,33 +206,43 @@ impl Block {
             packed: Vec::new(),
             scratch: Vec::new(),
             line: vec![0.0; width],
+            id_line: vec![0; width],
             bits: Vec::with_capacity(width),
         }
     }
 
     /// The chunk of scanlines `rows` (from the window's top), first line `y`: y, packed size,
-    /// then per scanline every channel's values in file order, ZIP-packed.
+    /// then per scanline every channel's values in file order, ZIP-packed. `order` indexes
+    /// the float channels, then the id channels.
     fn encode(
         &mut self,
         image: &FlatImage,
         order: &[usize],
-        types: &[FlatType],
+        types: &[SampleType],
         rows: std::ops::Range<usize>,
         y: i32,
     ) -> Vec<u8> {
-        let n = image.channel_names().len();
-        let row_len = self.line.len() * n;
+        let width = self.line.len();
+        let (n, nid) = (image.channel_names().len(), image.id_names().len());
         self.raw.clear();
         for row in rows {
-            let values = &image.data()[row * row_len..(row + 1) * row_len];
+            let values = &image.data()[row * width * n..(row + 1) * width * n];
+            let ids = &image.ids()[row * width * nid..(row + 1) * width * nid];
             for (&c, &ty) in order.iter().zip(types) {
+                if c >= n {
+                    for (v, px) in self.id_line.iter_mut().zip(ids.chunks_exact(nid)) {
+                        *v = px[c - n];
+                    }
+                    put_uints(&mut self.raw, &self.id_line);
+                    continue;
+                }
                 for (v, px) in self.line.iter_mut().zip(values.chunks_exact(n)) {
                     *v = px[c];
                 }
                 put_floats(
                     &mut self.raw,
                     &self.line,
-                    ty == FlatType::Half,
+                    ty == SampleType::Half,
                     &mut self.bits,
                 );
             }
