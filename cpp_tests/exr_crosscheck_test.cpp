@@ -711,7 +711,8 @@ TEST(ExrCrosscheck, DeepcutWrittenFilesReadBackIdenticallyInOpenExrAndOpenImageI
 }
 
 // deepcut_write_flat_exr output read by Imf::InputFile equals deepcut_flat_read, rounded to
-// half when written as half.
+// half when written as half; the id channels (the synthetic scene's and objectid's) are UINT
+// channels equal to deepcut_flat_read_ids.
 TEST(ExrCrosscheck, DeepcutWrittenFlatFilesReadBackInOpenExr) {
   TempDir tmp;
   std::vector<std::pair<std::string, deepcut::Flat>> flats;
@@ -721,13 +722,33 @@ TEST(ExrCrosscheck, DeepcutWrittenFlatFilesReadBackInOpenExr) {
     ASSERT_EQ(r.status, DEEPCUT_STATUS_OK) << r.error;
     flats.emplace_back("Balls", deepcut::flatten(r.image));
   }
+  const std::string objectid = test_data::file("openexr-test-images/objectid.deep.exr");
+  if (test_data::missing({objectid}).empty()) {
+    ReadResult r = deepcut_read(objectid, -1);
+    ASSERT_EQ(r.status, DEEPCUT_STATUS_OK) << r.error;
+    flats.emplace_back("objectid", deepcut::flatten(r.image));
+    EXPECT_FALSE(flats.back().second.id_names().empty()) << "objectid has UINT channels";
+  }
   flats.emplace_back("synthetic", deepcut::flatten(to_deepcut(synthetic({-3, 2, 40, 30}, 20, 9))));
-  uint64_t values_compared = 0, mismatches = 0;
+  uint64_t values_compared = 0, mismatches = 0, ids_compared = 0, id_mismatches = 0;
   for (const auto& [name, flat] : flats) {
     const DeepcutWindow w = flat.window();
     const std::size_t width = std::size_t(w.x_max - w.x_min + 1);
     const std::size_t pixels = width * std::size_t(w.y_max - w.y_min + 1);
     const std::vector<std::string> names = flat.channel_names();
+    const std::vector<std::string> id_names = flat.id_names();
+    if (name == "synthetic") {
+      std::vector<std::string> sorted_ids = id_names;
+      std::sort(sorted_ids.begin(), sorted_ids.end());
+      EXPECT_EQ(sorted_ids, (std::vector<std::string>{"id", "objectid"}));
+    }
+    // Bad calls are refused with a status: an id channel that is not there, a float channel
+    // asked for as ids, an index past the end.
+    uint32_t one_id = 0;
+    const char* id_name = nullptr;
+    EXPECT_EQ(deepcut_flat_read_ids(flat.get(), "no such id", &one_id, 0, 0), DEEPCUT_STATUS_INVALID_ARGUMENT);
+    EXPECT_EQ(deepcut_flat_read_ids(flat.get(), "A", &one_id, 0, 0), DEEPCUT_STATUS_INVALID_ARGUMENT);
+    EXPECT_EQ(deepcut_flat_id_name(flat.get(), id_names.size(), &id_name), DEEPCUT_STATUS_INVALID_ARGUMENT);
     for (const bool as_half : {true, false}) {
       const std::string path = tmp.file(name + (as_half ? ".half.exr" : ".float.exr"));
       ASSERT_EQ(deepcut_write_flat_exr(flat.get(), path.c_str(), as_half ? 1 : 0), DEEPCUT_STATUS_OK)
@@ -741,9 +762,12 @@ TEST(ExrCrosscheck, DeepcutWrittenFlatFilesReadBackInOpenExr) {
       std::vector<std::string> file_names;
       for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
         file_names.push_back(it.name());
-        EXPECT_EQ(it.channel().type, as_half ? Imf::HALF : Imf::FLOAT) << name << " " << it.name();
+        const bool is_id = std::find(id_names.begin(), id_names.end(), it.name()) != id_names.end();
+        EXPECT_EQ(it.channel().type, is_id ? Imf::UINT : as_half ? Imf::HALF : Imf::FLOAT)
+            << name << " " << it.name();
       }
       std::vector<std::string> sorted = names;
+      sorted.insert(sorted.end(), id_names.begin(), id_names.end());
       std::sort(sorted.begin(), sorted.end());
       ASSERT_EQ(file_names, sorted) << name;
       // Read each channel as stored: half bits or float bits.
@@ -762,8 +786,25 @@ TEST(ExrCrosscheck, DeepcutWrittenFlatFilesReadBackInOpenExr) {
                                          4 * width));
         }
       }
+      std::vector<std::vector<uint32_t>> stored_ids(id_names.size(), std::vector<uint32_t>(pixels));
+      for (std::size_t c = 0; c < id_names.size(); ++c) {
+        fb.insert(id_names[c], Imf::Slice(Imf::UINT, reinterpret_cast<char*>(stored_ids[c].data()) - origin * 4,
+                                          4, 4 * width));
+      }
       file.setFrameBuffer(fb);
       file.readPixels(dw.min.y, dw.max.y);
+      for (std::size_t c = 0; c < id_names.size(); ++c) {
+        const std::vector<uint32_t> want = flat.read_ids(id_names[c]);
+        for (std::size_t p = 0; p < pixels; ++p) {
+          if (want[p] != stored_ids[c][p]) {
+            ADD_FAILURE() << name << " " << id_names[c] << " pixel " << p << ": want " << want[p] << ", file "
+                          << stored_ids[c][p];
+            ++id_mismatches;
+            break;
+          }
+        }
+        ids_compared += pixels;
+      }
       uint64_t m = 0;
       std::string first;
       for (std::size_t c = 0; c < names.size(); ++c) {
@@ -794,7 +835,8 @@ TEST(ExrCrosscheck, DeepcutWrittenFlatFilesReadBackInOpenExr) {
   }
   std::cout << "[figures] deepcut-written flat files: " << flats.size() * 2
             << " files (half and float) read by Imf::InputFile, " << values_compared
-            << " values compared, " << mismatches << " mismatches" << std::endl;
+            << " values compared, " << mismatches << " mismatches; " << ids_compared << " ids compared, "
+            << id_mismatches << " mismatches" << std::endl;
 }
 
 // Restores the memory limit however the test ends.

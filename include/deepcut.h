@@ -29,6 +29,13 @@
 #define DEEPCUT_DEFAULT_MEMORY_LIMIT 8589934592
 
 /**
+ * The id of a flat pixel in which no sample is seen: 0, the background of OpenEXR's
+ * `objectid` convention and of Cryptomatte, and what a deep sample without the channel
+ * carries. A sample whose own id is 0 reads the same; its alpha tells the two apart.
+ */
+#define NO_ID 0
+
+/**
  * What a call did. 0 is success; the values are fixed forever.
  */
 typedef enum DeepcutStatus {
@@ -604,6 +611,39 @@ enum DeepcutStatus deepcut_flat_read(const struct DeepcutFlat *flat,
                                      float *out,
                                      ptrdiff_t x_stride,
                                      ptrdiff_t y_stride);
+
+/**
+ * The number of id (UINT) channels: those of the inputs, each holding the id of the
+ * front-most visible sample per pixel (0 where nothing is seen). They are not among the
+ * float channels.
+ *
+ * # Safety
+ * `flat` is a live flat image; `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_id_count(const struct DeepcutFlat *flat, size_t *out);
+
+/**
+ * The name of id channel `index`, NUL-terminated, living as long as the flat image.
+ *
+ * # Safety
+ * `flat` is a live flat image; `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_id_name(const struct DeepcutFlat *flat,
+                                        size_t index,
+                                        const char **out);
+
+/**
+ * Copies id channel `name` into `out` as 32-bit unsigned integers, placed as
+ * `deepcut_flat_read` places floats (0 strides: tightly packed).
+ *
+ * # Safety
+ * `flat` is a live flat image; `out` has room for every pixel at the strides.
+ */
+enum DeepcutStatus deepcut_flat_read_ids(const struct DeepcutFlat *flat,
+                                         const char *name,
+                                         uint32_t *out,
+                                         ptrdiff_t x_stride,
+                                         ptrdiff_t y_stride);
 
 /**
  * Creates a deep image from the caller's buffers, which are copied (borrowed for the call

@@ -160,6 +160,27 @@ class Flat : public detail::Handle<DeepcutFlat, deepcut_flat_free> {
     check(deepcut_flat_read(get(), name.c_str(), v.data(), 0, 0));
     return v;
   }
+
+  /// The id (UINT) channels: per pixel, the id of the front-most visible sample, 0 where
+  /// nothing is seen. They are not among channel_names().
+  std::vector<std::string> id_names() const {
+    std::size_t n = 0;
+    check(deepcut_flat_id_count(get(), &n));
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* name = nullptr;
+      check(deepcut_flat_id_name(get(), i, &name));
+      names.emplace_back(name);
+    }
+    return names;
+  }
+
+  /// Id channel `name`, row-major over the window.
+  std::vector<std::uint32_t> read_ids(const std::string& name) const {
+    std::vector<std::uint32_t> v(pixel_count(window()));
+    check(deepcut_flat_read_ids(get(), name.c_str(), v.data(), 0, 0));
+    return v;
+  }
 };
 
 /// A channel's name and stored type.

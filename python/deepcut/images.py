@@ -431,7 +431,9 @@ _NO_SAMPLES_OUT = ctypes.c_uint32(0)
 
 
 class Flat(_Windowed):
-    """A flat result held by deepcut (``DeepcutFlat``): float channels over a window."""
+    """A flat result held by deepcut (``DeepcutFlat``): float channels over a window, and
+    the inputs' id (UINT) channels, each pixel holding the id of its front-most visible
+    sample (0 where nothing is seen)."""
 
     _free_name = "deepcut_flat_free"
     _window_name = "deepcut_flat_window"
@@ -471,6 +473,27 @@ class Flat(_Windowed):
     def channels(self) -> Dict[str, np.ndarray]:
         """Every channel, by name."""
         return {n: self.channel(n) for n in self.channel_names}
+
+    @property
+    def id_names(self) -> List[str]:
+        """The id (UINT) channels; they are not among :attr:`channel_names`."""
+        n = ctypes.c_size_t()
+        check(lib.deepcut_flat_id_count(self._live, ctypes.byref(n)))
+        names = []
+        for i in range(n.value):
+            name = ctypes.c_char_p()
+            check(lib.deepcut_flat_id_name(self._live, i, ctypes.byref(name)))
+            names.append((name.value or b"").decode("utf-8"))
+        return names
+
+    def ids(self, name: str) -> np.ndarray:
+        """Id channel ``name`` as a (height, width) uint32 array."""
+        h, w = self.shape
+        out = np.empty((h, w), dtype=np.uint32)
+        if out.size == 0:
+            return out
+        check(lib.deepcut_flat_read_ids(self._live, name.encode("utf-8"), out.ctypes.data, out.strides[1], out.strides[0]))
+        return out
 
     def write(self, path: PathLike, half: bool = True) -> None:
         """Writes a scanline OpenEXR file, as half floats (default) or floats."""
