@@ -488,3 +488,26 @@ def test_the_package_docstring_example():
     import doctest
 
     assert doctest.testmod(deepcut, verbose=False).failed == 0
+
+
+def test_flat_ids_are_the_front_most_visible_sample():
+    # Pixel 0: a clear sample (id 7) in front of a half-transparent one (id 9), then an
+    # opaque one (id 11) behind: 9 is the first seen. Pixel 1: empty, no id (0).
+    counts = np.array([[3, 0]], dtype=np.uint32)
+    img = deepcut.Image(
+        counts,
+        {
+            "Z": np.array([1, 2, 3], dtype=np.float32),
+            "A": np.array([0, 0.5, 1], dtype=np.float32),
+            "R": np.array([0, 0.25, 1], dtype=np.float32),
+            "id": np.array([7, 9, 11], dtype=np.uint32),
+        },
+    )
+    flat = deepcut.flatten(img)
+    assert flat.id_names == ["id"]
+    assert "id" not in flat.channel_names
+    ids = flat.ids("id")
+    assert ids.dtype == np.uint32 and ids.shape == (1, 2)
+    assert ids.tolist() == [[9, 0]]
+    with pytest.raises(deepcut.Error):
+        flat.ids("objectid")
