@@ -410,7 +410,7 @@ fn channel_types(path: &str) -> Vec<(String, exr::meta::attribute::SampleType)> 
 /// the +inf depth of pixels nothing is seen in.
 #[test]
 fn flat_outputs_keep_their_inputs_channel_types() {
-    use exr::meta::attribute::SampleType::{F16, F32};
+    use exr::meta::attribute::SampleType::{F16, F32, U32};
     let Some(d) = data_or_skip("flat_outputs_keep_their_inputs_channel_types") else {
         return;
     };
@@ -456,11 +456,16 @@ fn flat_outputs_keep_their_inputs_channel_types() {
     }
     assert_eq!(k.channel("R"), e.channel("R"));
 
-    // The deep-ID files store Z as HALF: so does their flat result.
+    // The deep-ID files store Z as HALF: so does their flat result; their ids stay UINT.
     if let Some(id) = ids(&d).first() {
         let out = t.file("id.exr");
         ok(&["flatten", id, "-o", &out, "-q"]);
-        assert!(channel_types(&out).iter().all(|c| c.1 == F16), "{id}");
+        let deep = read_deep(id, PartSelector::FirstDeep).unwrap();
+        for (name, ty) in channel_types(&out) {
+            let uint = deep.channel(&name).is_some_and(|c| c.data.as_uint().is_some());
+            assert_eq!(ty, if uint { U32 } else { F16 }, "{id}: {name}");
+        }
+        assert!(channel_types(&out).iter().any(|c| c.1 == U32), "{id}");
     }
     // Several inputs: FLOAT where any input stores the channel as FLOAT.
     let merged = t.file("merged.exr");
