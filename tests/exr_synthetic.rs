@@ -273,11 +273,27 @@ fn multipart_file_with_a_mipmapped_deep_tiled_part() {
     assert_eq!(all.parts[1].index(), 1);
 }
 
+/// True when `name` is an id channel of `flat`, after checking that the file holds it as
+/// UINT with the same values; false for a float channel.
+fn ids_match(flat: &deepcut::FlatImage, name: &str, data: &::exr::prelude::FlatSamples) -> bool {
+    let Some(c) = flat.id_index(name) else {
+        return false;
+    };
+    let n = flat.id_names().len();
+    let want: Vec<u32> = flat.ids().iter().skip(c).step_by(n).copied().collect();
+    match data {
+        ::exr::prelude::FlatSamples::U32(v) => assert_eq!(v, &want, "{name}"),
+        _ => panic!("{name}: an id channel not written as UINT"),
+    }
+    true
+}
+
 #[test]
 fn flat_results_write_as_half_and_float_exr() {
     use ::exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
     let img = synthetic(|p| (p % 3) as u32);
     let flat = deepcut::flatten(&img, &deepcut::Options::default()).unwrap();
+    assert!(!flat.id_names().is_empty(), "the synthetic image has ids");
     let dir = std::env::temp_dir().join(format!("deepcut-exr-flat-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for ty in [deepcut::exr::FlatType::Half, deepcut::exr::FlatType::Float] {
@@ -290,6 +306,9 @@ fn flat_results_write_as_half_and_float_exr() {
         assert_eq!(layer.attributes.layer_position.0, w.x_min);
         assert_eq!(layer.attributes.layer_position.1, w.y_min);
         for ch in &layer.channel_data.list {
+            if ids_match(&flat, &ch.name.to_string(), &ch.sample_data) {
+                continue;
+            }
             let c = flat.channel_index(&ch.name.to_string()).unwrap();
             let n = flat.channel_names().len();
             let expected: Vec<f32> = flat.data().iter().skip(c).step_by(n).copied().collect();
@@ -341,6 +360,10 @@ fn flat_results_write_each_channel_in_its_own_type() {
     let mut seen = 0;
     for ch in &back.layer_data[0].channel_data.list {
         let name = ch.name.to_string();
+        if ids_match(&flat, &name, &ch.sample_data) {
+            seen += 1;
+            continue;
+        }
         let c = flat.channel_index(&name).unwrap();
         let expected: Vec<f32> = flat.data().iter().skip(c).step_by(n).copied().collect();
         match &ch.sample_data {
@@ -363,6 +386,6 @@ fn flat_results_write_each_channel_in_its_own_type() {
         }
         seen += 1;
     }
-    assert_eq!(seen, n);
+    assert_eq!(seen, n + flat.id_names().len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
