@@ -462,7 +462,9 @@ fn flat_outputs_keep_their_inputs_channel_types() {
         ok(&["flatten", id, "-o", &out, "-q"]);
         let deep = read_deep(id, PartSelector::FirstDeep).unwrap();
         for (name, ty) in channel_types(&out) {
-            let uint = deep.channel(&name).is_some_and(|c| c.data.as_uint().is_some());
+            let uint = deep
+                .channel(&name)
+                .is_some_and(|c| c.data.as_uint().is_some());
             assert_eq!(ty, if uint { U32 } else { F16 }, "{id}: {name}");
         }
         assert!(channel_types(&out).iter().any(|c| c.1 == U32), "{id}");
