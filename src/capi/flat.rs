@@ -4,7 +4,7 @@
 use super::status::{guard, CResult, DeepcutStatus};
 use super::types::DeepcutWindow;
 use super::{need, reference, text, write};
-use crate::error::Error;
+use crate::error::{Error, Result};
 use crate::flat::FlatImage;
 use std::ffi::{c_char, CString};
 
@@ -89,12 +89,7 @@ pub unsafe extern "C" fn deepcut_flat_channel_name(
 ) -> DeepcutStatus {
     guard(|| {
         let f = unsafe { reference(flat, "flat") }?;
-        let name = f.names.get(index).ok_or_else(|| {
-            Error::invalid_argument(format!(
-                "channel index {index} out of range ({} channels)",
-                f.names.len()
-            ))
-        })?;
+        let name = nth_name(&f.names, index, "channel")?;
         unsafe { write(out, name.as_ptr(), "out") }
     })
 }
@@ -152,12 +147,7 @@ pub unsafe extern "C" fn deepcut_flat_id_name(
 ) -> DeepcutStatus {
     guard(|| {
         let f = unsafe { reference(flat, "flat") }?;
-        let name = f.id_names.get(index).ok_or_else(|| {
-            Error::invalid_argument(format!(
-                "id channel index {index} out of range ({} id channels)",
-                f.id_names.len()
-            ))
-        })?;
+        let name = nth_name(&f.id_names, index, "id channel")?;
         unsafe { write(out, name.as_ptr(), "out") }
     })
 }
@@ -236,4 +226,14 @@ unsafe fn copy_plane<T: Copy>(
         }
     }
     Ok(())
+}
+
+/// Name `index` of `names` (float or id channels, said as `kind` in the error).
+fn nth_name<'a>(names: &'a [CString], index: usize, kind: &str) -> Result<&'a CString> {
+    names.get(index).ok_or_else(|| {
+        Error::invalid_argument(format!(
+            "{kind} index {index} out of range ({} {kind}s)",
+            names.len()
+        ))
+    })
 }
