@@ -12,7 +12,7 @@
 use crate::error::{Error, ErrorKind, Result};
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
-use std::io::Write;
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
@@ -41,6 +41,54 @@ pub fn write_atomically(path: impl AsRef<Path>, bytes: &[u8]) -> Result<()> {
 /// until [`PendingFile::commit`]. A symbolic link at `path` is followed: the file it names
 /// is the one replaced, and the link stays.
 pub fn stage(path: impl AsRef<Path>, bytes: &[u8]) -> Result<PendingFile> {
+    let mut staged = create(path)?;
+    staged.write_all(bytes)?;
+    staged.finish()
+}
+
+/// A temporary file beside its final name, written piece by piece (a streamed output); its
+/// final name is untouched until [`StagedFile::finish`] and [`PendingFile::commit`], and
+/// dropping it removes the temporary file.
+#[derive(Debug)]
+pub struct StagedFile {
+    file: File,
+    pending: PendingFile,
+    /// The shown name, for messages.
+    shown: PathBuf,
+}
+
+impl StagedFile {
+    fn fail(&self, e: std::io::Error) -> Error {
+        Error::new(ErrorKind::Io, format!("{}: {e}", self.shown.display()))
+    }
+
+    /// Appends `bytes` at the current end.
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
+        self.file.write_all(bytes).map_err(|e| self.fail(e))
+    }
+
+    /// Overwrites bytes already written at `pos`, then goes on at the end.
+    pub fn write_at(&mut self, pos: u64, bytes: &[u8]) -> Result<()> {
+        let r = (|| {
+            self.file.seek(SeekFrom::Start(pos))?;
+            self.file.write_all(bytes)?;
+            self.file.seek(SeekFrom::End(0)).map(|_| ())
+        })();
+        r.map_err(|e| self.fail(e))
+    }
+
+    /// Flushes the file to the disk: complete, waiting for [`PendingFile::commit`].
+    pub fn finish(self) -> Result<PendingFile> {
+        let r = self.file.sync_all();
+        match r {
+            Ok(()) => Ok(self.pending),
+            Err(e) => Err(self.fail(e)),
+        }
+    }
+}
+
+/// Creates the temporary file of `path` (see [`stage`]) to be written piece by piece.
+pub fn create(path: impl AsRef<Path>) -> Result<StagedFile> {
     let path = path.as_ref();
     let fail = |what: &str, e: std::io::Error| {
         Error::new(ErrorKind::Io, format!("{}: {what}{e}", path.display()))
@@ -73,7 +121,7 @@ pub fn stage(path: impl AsRef<Path>, bytes: &[u8]) -> Result<PendingFile> {
         NEXT.fetch_add(1, Ordering::Relaxed)
     ));
     let temp = dir.join(temp_name);
-    let mut file = OpenOptions::new()
+    let file = OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&temp)
@@ -86,13 +134,11 @@ pub fn stage(path: impl AsRef<Path>, bytes: &[u8]) -> Result<PendingFile> {
         // Keep the mode of the file being replaced (a failure leaves the default mode).
         let _ = file.set_permissions(m.permissions());
     }
-    write_all(&mut file, bytes).map_err(|e| fail("", e))?;
-    Ok(pending)
-}
-
-fn write_all(file: &mut File, bytes: &[u8]) -> std::io::Result<()> {
-    file.write_all(bytes)?;
-    file.sync_all()
+    Ok(StagedFile {
+        file,
+        pending,
+        shown: path.to_path_buf(),
+    })
 }
 
 impl PendingFile {

@@ -77,106 +77,20 @@ pub fn write_flat_with(
 
 /// [`write_flat_to_vec`] with a choice of display window and threads.
 pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> Result<Vec<u8>> {
-    let FlatWriteOptions {
-        ty,
-        ref channel_types,
-        display_window,
-        threads,
-    } = *options;
-    let w = image.window();
-    // Float channels, then id channels: an index into `names` is one into the floats below
-    // `nf`, else one into the ids.
-    let nf = image.channel_names().len();
-    let names: Vec<&String> = image
-        .channel_names()
-        .iter()
-        .chain(image.id_names())
-        .collect();
-    if w.is_empty() || names.is_empty() {
-        return Err(Error::invalid_argument(
-            "a flat EXR needs a non-empty window and at least one channel",
-        ));
-    }
-    // Indices of the image's channels in the file's order.
-    let mut order: Vec<usize> = (0..names.len()).collect();
-    order.sort_by(|&a, &b| names[a].as_bytes().cmp(names[b].as_bytes()));
-    if let Some(p) = order.windows(2).find(|p| names[p[0]] == names[p[1]]) {
-        return Err(Error::invalid_argument(format!(
-            "channel {} appears twice",
-            names[p[0]]
-        )));
-    }
-    // The type of each channel, in file order.
-    let types: Vec<SampleType> = order
-        .iter()
-        .map(|&c| {
-            if c >= nf {
-                return SampleType::Uint;
-            }
-            let t = channel_types
-                .iter()
-                .find(|(n, _)| n == names[c])
-                .map_or(ty, |&(_, t)| t);
-            match t {
-                FlatType::Half => SampleType::Half,
-                FlatType::Float => SampleType::Float,
-            }
-        })
-        .collect();
-    let header = PartHeader {
-        name: None,
-        storage: Storage::Flat,
-        compression: Compression::Zips,
-        line_order: LineOrder::IncreasingY,
-        data_window: w,
-        display_window: display_window.unwrap_or(w),
-        pixel_aspect_ratio: 1.0,
-        screen_window_center: [0.0, 0.0],
-        screen_window_width: 1.0,
-        deep_image_state: None,
-        volume_model: None,
-        channels: order
-            .iter()
-            .zip(&types)
-            .map(|(&c, &t)| ChannelInfo {
-                name: names[c].clone(),
-                sample_type: t,
-            })
-            .collect(),
-        chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
-    };
-    let head = write_flat_header(&header)?;
-    let width = w.width();
-    let pixel_bytes: usize = types
-        .iter()
-        .map(|t| match t {
-            SampleType::Half => 2,
-            SampleType::Float | SampleType::Uint => 4,
-        })
-        .sum();
-    let block_bytes = (LINES_PER_BLOCK * width)
-        .checked_mul(pixel_bytes)
-        .filter(|&b| b <= i32::MAX as usize)
-        .ok_or_else(|| {
-            Error::unsupported("the image is too wide for an OpenEXR block of 16 scanlines")
-        })?;
-    let blocks: Vec<usize> = (0..header.chunk_count).collect();
-    let chunks = crate::parallel::try_map(
-        threads,
-        blocks,
-        || Block::with_capacity(width, block_bytes),
-        |b, block| {
-            let rows = block * LINES_PER_BLOCK..((block + 1) * LINES_PER_BLOCK).min(w.height());
-            let y = w.y_min + rows.start as i32;
-            Ok::<_, Error>(b.encode(image, &order, &types, rows, y))
-        },
+    let layout = FlatLayout::new(
+        image.window(),
+        image.channel_names(),
+        image.id_names(),
+        options,
     )?;
+    let chunks = layout.encode_blocks(image, options.threads)?;
+    let head = &layout.head;
     let table_len = chunks.len() * 8;
     let body: usize = chunks.iter().map(Vec::len).sum();
     let mut out = Vec::new();
     out.try_reserve_exact(head.len() + table_len + body)
         .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
-    out.extend_from_slice(&head);
+    out.extend_from_slice(head);
     let mut at = (head.len() + table_len) as u64;
     for c in &chunks {
         put_u64(&mut out, at);
@@ -186,6 +100,152 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
         out.extend_from_slice(c);
     }
     Ok(out)
+}
+
+/// What every block of a flat file shares: the file's window, its channels' order and types,
+/// and the header's bytes.
+#[derive(Clone, Debug)]
+pub(crate) struct FlatLayout {
+    pub window: Window,
+    /// Indices of the float channels, then the id channels (from `float_count`), in file order.
+    order: Vec<usize>,
+    types: Vec<SampleType>,
+    float_count: usize,
+    id_count: usize,
+    block_bytes: usize,
+    /// The file up to its offset table.
+    pub head: Vec<u8>,
+    pub chunk_count: usize,
+}
+
+impl FlatLayout {
+    /// The layout of a file of `window` holding `floats` then `ids` channels.
+    pub(crate) fn new(
+        window: Window,
+        floats: &[String],
+        ids: &[String],
+        options: &FlatWriteOptions,
+    ) -> Result<FlatLayout> {
+        let FlatWriteOptions {
+            ty,
+            ref channel_types,
+            display_window,
+            threads: _,
+        } = *options;
+        let w = window;
+        // Float channels, then id channels: an index into `names` is one into the floats below
+        // `nf`, else one into the ids.
+        let nf = floats.len();
+        let names: Vec<&String> = floats.iter().chain(ids).collect();
+        if w.is_empty() || names.is_empty() {
+            return Err(Error::invalid_argument(
+                "a flat EXR needs a non-empty window and at least one channel",
+            ));
+        }
+        // Indices of the image's channels in the file's order.
+        let mut order: Vec<usize> = (0..names.len()).collect();
+        order.sort_by(|&a, &b| names[a].as_bytes().cmp(names[b].as_bytes()));
+        if let Some(p) = order.windows(2).find(|p| names[p[0]] == names[p[1]]) {
+            return Err(Error::invalid_argument(format!(
+                "channel {} appears twice",
+                names[p[0]]
+            )));
+        }
+        // The type of each channel, in file order.
+        let types: Vec<SampleType> = order
+            .iter()
+            .map(|&c| {
+                if c >= nf {
+                    return SampleType::Uint;
+                }
+                let t = channel_types
+                    .iter()
+                    .find(|(n, _)| n == names[c])
+                    .map_or(ty, |&(_, t)| t);
+                match t {
+                    FlatType::Half => SampleType::Half,
+                    FlatType::Float => SampleType::Float,
+                }
+            })
+            .collect();
+        let header = PartHeader {
+            name: None,
+            storage: Storage::Flat,
+            compression: Compression::Zips,
+            line_order: LineOrder::IncreasingY,
+            data_window: w,
+            display_window: display_window.unwrap_or(w),
+            pixel_aspect_ratio: 1.0,
+            screen_window_center: [0.0, 0.0],
+            screen_window_width: 1.0,
+            deep_image_state: None,
+            volume_model: None,
+            channels: order
+                .iter()
+                .zip(&types)
+                .map(|(&c, &t)| ChannelInfo {
+                    name: names[c].clone(),
+                    sample_type: t,
+                })
+                .collect(),
+            chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
+        };
+        let head = write_flat_header(&header)?;
+        let pixel_bytes: usize = types
+            .iter()
+            .map(|t| match t {
+                SampleType::Half => 2,
+                SampleType::Float | SampleType::Uint => 4,
+            })
+            .sum();
+        let block_bytes = (LINES_PER_BLOCK * w.width())
+            .checked_mul(pixel_bytes)
+            .filter(|&b| b <= i32::MAX as usize)
+            .ok_or_else(|| {
+                Error::unsupported("the image is too wide for an OpenEXR block of 16 scanlines")
+            })?;
+        Ok(FlatLayout {
+            window: w,
+            order,
+            types,
+            float_count: nf,
+            id_count: ids.len(),
+            block_bytes,
+            head,
+            chunk_count: header.chunk_count,
+        })
+    }
+
+    /// Scanlines per block.
+    pub(crate) const LINES: usize = LINES_PER_BLOCK;
+
+    /// The blocks of `image`, whose rows are whole blocks of the file's window (the last may
+    /// end with the window), encoded on `threads` workers.
+    pub(crate) fn encode_blocks(&self, image: &FlatImage, threads: usize) -> Result<Vec<Vec<u8>>> {
+        let w = image.window();
+        let width = self.window.width();
+        let same = w.x_min == self.window.x_min
+            && w.x_max == self.window.x_max
+            && (w.y_min - self.window.y_min) as usize % LINES_PER_BLOCK == 0
+            && image.channel_names().len() == self.float_count
+            && image.id_names().len() == self.id_count;
+        if !same {
+            return Err(Error::invalid_argument(
+                "the rows do not match the flat file's window, blocks or channels",
+            ));
+        }
+        let blocks: Vec<usize> = (0..w.height().div_ceil(LINES_PER_BLOCK)).collect();
+        crate::parallel::try_map(
+            threads,
+            blocks,
+            || Block::with_capacity(width, self.block_bytes),
+            |b, block| {
+                let rows = block * LINES_PER_BLOCK..((block + 1) * LINES_PER_BLOCK).min(w.height());
+                let y = w.y_min + rows.start as i32;
+                Ok::<_, Error>(b.encode(image, &self.order, &self.types, rows, y))
+            },
+        )
+    }
 }
 
 /// One worker's buffers for encoding blocks.

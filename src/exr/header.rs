@@ -61,6 +61,34 @@ pub enum DeepImageState {
     Tidy,
 }
 
+impl DeepImageState {
+    /// The value OpenEXR stores for this state.
+    pub fn id(self) -> u8 {
+        match self {
+            DeepImageState::Messy => 0,
+            DeepImageState::Sorted => 1,
+            DeepImageState::NonOverlapping => 2,
+            DeepImageState::Tidy => 3,
+        }
+    }
+}
+
+/// The name and the type name of the `deepImageState` attribute.
+const STATE: &str = "deepImageState";
+
+/// Where the value of the `deepImageState` attribute lies in header bytes written here.
+pub(crate) fn state_value_at(head: &[u8]) -> Option<usize> {
+    let mut key = Vec::new();
+    for _ in 0..2 {
+        key.extend_from_slice(STATE.as_bytes());
+        key.push(0);
+    }
+    key.extend_from_slice(&1i32.to_le_bytes());
+    head.windows(key.len())
+        .position(|w| w == key.as_slice())
+        .map(|p| p + key.len())
+}
+
 /// One channel as the header lists it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ChannelInfo {
@@ -543,13 +571,7 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
     let mut attrs = common_attributes(h, h.compression.id(), "deepscanline")?;
     attrs.push(("version", "int", 1i32.to_le_bytes().to_vec()));
     if let Some(s) = h.deep_image_state {
-        let v = match s {
-            DeepImageState::Messy => 0,
-            DeepImageState::Sorted => 1,
-            DeepImageState::NonOverlapping => 2,
-            DeepImageState::Tidy => 3,
-        };
-        attrs.push(("deepImageState", "deepImageState", vec![v]));
+        attrs.push((STATE, STATE, vec![s.id()]));
     }
     if let Some(m) = h.volume_model {
         attrs.push(("deepcutVolumeModel", "string", m.name().as_bytes().to_vec()));

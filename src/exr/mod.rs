@@ -6,17 +6,21 @@
 //! level 0 only (mip/rip levels are skipped). Files are written whole or not at all, through a
 //! temporary file and a rename ([`crate::output_file`]).
 
+mod blocks;
 mod bytes;
 mod chunk;
 mod compression;
 mod flat;
 mod header;
 mod read;
+mod stream_read;
+mod stream_write;
 mod transform;
 mod values;
 mod write;
 mod zlib;
 
+pub use blocks::{plan_blocks, read_block, DEFAULT_BLOCK_BYTES};
 pub use compression::Compression;
 pub use flat::{
     write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatType,
@@ -29,6 +33,8 @@ pub use read::{
     read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
     read_deep_part_bytes, read_headers, DeepFile, DeepPart, PartSelector,
 };
+pub use stream_read::DeepReader;
+pub use stream_write::{DeepWriter, FlatWriter};
 pub use write::{
     write_deep, write_deep_part, write_deep_part_to_vec, write_deep_to_vec, WriteOptions,
 };

@@ -13,6 +13,7 @@ use crate::image::DeepImage;
 use crate::options::Model;
 use crate::validate::{Report, ValuePolicy};
 use crate::window::Window;
+use std::ops::Range;
 use std::path::Path;
 
 /// Which part of a file to read.
@@ -97,6 +98,96 @@ impl DeepPart {
             })
     }
 
+    /// Rows `rows` of this part (from its window's top) as a part of their own.
+    pub(crate) fn crop_rows(self, rows: Range<usize>) -> DeepPart {
+        let w = self.header.data_window;
+        if rows.start == 0 && rows.end == w.height() {
+            return self;
+        }
+        let width = w.width();
+        let (p0, p1) = (rows.start * width, rows.end * width);
+        let (s0, s1) = (self.offsets[p0], self.offsets[p1]);
+        let offsets = self.offsets[p0..=p1].iter().map(|o| o - s0).collect();
+        let channels = self
+            .channels
+            .into_iter()
+            .map(|c| Channel {
+                data: match c.data {
+                    ChannelData::Float(v) => ChannelData::Float(v[s0..s1].to_vec()),
+                    ChannelData::Uint(v) => ChannelData::Uint(v[s0..s1].to_vec()),
+                },
+                ..c
+            })
+            .collect();
+        let mut header = self.header;
+        header.data_window = Window::new(
+            w.x_min,
+            w.y_min + rows.start as i32,
+            w.x_max,
+            w.y_min + rows.end as i32 - 1,
+        );
+        DeepPart {
+            index: self.index,
+            header,
+            offsets,
+            channels,
+        }
+    }
+
+    /// This part over rows `ys` (absolute, covering its own rows), the rows it lacks empty.
+    pub(crate) fn pad_rows(self, ys: Range<i32>) -> Result<DeepPart> {
+        let w = self.header.data_window;
+        let width = w.width();
+        let above = (w.y_min as i64 - ys.start as i64).max(0) as usize;
+        let below = (ys.end as i64 - 1 - w.y_max as i64).max(0) as usize;
+        if above == 0 && below == 0 {
+            return Ok(self);
+        }
+        let total = self.total_samples();
+        let mut offsets = with_capacity((above + below) * width + self.offsets.len())?;
+        offsets.resize(above * width, 0);
+        offsets.extend_from_slice(&self.offsets);
+        offsets.resize(offsets.len() + below * width, total);
+        let mut header = self.header;
+        header.data_window = Window::new(w.x_min, ys.start, w.x_max, ys.end - 1);
+        Ok(DeepPart {
+            index: self.index,
+            header,
+            offsets,
+            channels: self.channels,
+        })
+    }
+
+    /// A part with `header`'s channels and no samples over its columns and rows `ys`.
+    pub(crate) fn empty_rows(
+        index: usize,
+        header: &PartHeader,
+        ys: Range<i32>,
+    ) -> Result<DeepPart> {
+        let mut header = header.clone();
+        let w = header.data_window;
+        header.data_window = Window::new(w.x_min, ys.start, w.x_max, ys.end - 1);
+        let pixels = header.data_window.pixel_count()?;
+        let channels = header
+            .channels
+            .iter()
+            .map(|c| Channel {
+                name: c.name.clone(),
+                sample_type: c.sample_type,
+                data: match c.sample_type {
+                    SampleType::Uint => ChannelData::Uint(Vec::new()),
+                    _ => ChannelData::Float(Vec::new()),
+                },
+            })
+            .collect();
+        Ok(DeepPart {
+            index,
+            header,
+            offsets: filled(pixels + 1, 0usize)?,
+            channels,
+        })
+    }
+
     fn label(&self) -> String {
         match &self.header.name {
             Some(n) => format!("part {} ({n})", self.index),
@@ -155,33 +246,37 @@ pub fn read_deep_part_bytes(
 ) -> Result<DeepPart> {
     let file = read_file_header(bytes)?;
     let tables = table_starts(bytes, &file.parts, file.tables_start)?;
+    let index = select_part(&file.parts, selector)?;
+    let h = file.parts[index].clone();
+    let part = file.multipart.then_some(index as i32);
+    decode_part(bytes, index, h, tables[index], part, threads)
+}
+
+/// The index of the deep part `selector` names among `parts`.
+pub(crate) fn select_part(parts: &[PartHeader], selector: &PartSelector) -> Result<usize> {
     let index = match selector {
-        PartSelector::FirstDeep => file
-            .parts
+        PartSelector::FirstDeep => parts
             .iter()
             .position(|h| h.storage != Storage::Flat)
             .ok_or_else(|| Error::unsupported("the file has no deep part"))?,
-        PartSelector::Index(i) if *i < file.parts.len() => *i,
+        PartSelector::Index(i) if *i < parts.len() => *i,
         PartSelector::Index(i) => {
             return Err(Error::invalid_argument(format!(
                 "part {i} requested, the file has {}",
-                file.parts.len()
+                parts.len()
             )))
         }
-        PartSelector::Name(n) => file
-            .parts
+        PartSelector::Name(n) => parts
             .iter()
             .position(|h| h.name.as_deref() == Some(n.as_str()))
             .ok_or_else(|| Error::invalid_argument(format!("the file has no part named {n:?}")))?,
     };
-    let h = file.parts[index].clone();
-    if h.storage == Storage::Flat {
+    if parts[index].storage == Storage::Flat {
         return Err(Error::unsupported(format!(
             "part {index} is a flat image, not deep"
         )));
     }
-    let part = file.multipart.then_some(index as i32);
-    decode_part(bytes, index, h, tables[index], part, threads)
+    Ok(index)
 }
 
 /// Where each part's offset table starts, after checking all tables fit in the file.
@@ -205,61 +300,103 @@ fn table_starts(bytes: &[u8], parts: &[PartHeader], start: usize) -> Result<Vec<
     Ok(out)
 }
 
-/// The chunks of level 0, grouped in bands of whole rows: one scanline, or one row of tiles.
-fn locate_chunks(
+/// How the chunks of level 0 tile a part's rows: bands of `rows` whole rows (one scanline, or
+/// one row of tiles), `chunks` chunks per band, `count` bands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Bands {
+    pub rows: usize,
+    pub chunks: usize,
+    pub count: usize,
+}
+
+impl Bands {
+    pub(crate) fn of(h: &PartHeader) -> Result<Bands> {
+        let w = h.data_window;
+        match h.storage {
+            Storage::DeepScanline => Ok(Bands {
+                rows: 1,
+                chunks: 1,
+                count: w.height(),
+            }),
+            Storage::DeepTiled(t) => {
+                let (nx, ny) = tiles_in_level(&w, &t, 0, 0);
+                Ok(Bands {
+                    rows: t.y_size as usize,
+                    chunks: nx as usize,
+                    count: ny as usize,
+                })
+            }
+            Storage::Flat => Err(Error::unsupported("a flat part cannot be read as deep")),
+        }
+    }
+}
+
+/// The level-0 chunk offsets of a part, in table order, from its table at `table`.
+fn level0_offsets(bytes: &[u8], h: &PartHeader, table: usize) -> Result<Vec<u64>> {
+    let b = Bands::of(h)?;
+    let n = b.count.saturating_mul(b.chunks);
+    let mut c = Cursor::new(bytes, table);
+    let mut offsets = with_capacity(n)?;
+    for _ in 0..n {
+        offsets.push(c.u64("offset table")?);
+    }
+    Ok(offsets)
+}
+
+/// The chunks of `bands` (of level 0), grouped band by band, rows counted from the first
+/// band's top; `offsets` are those bands' chunks, in table order, into `bytes`.
+pub(crate) fn locate_chunks(
     bytes: &[u8],
     h: &PartHeader,
-    table: usize,
+    offsets: &[u64],
+    bands: Range<usize>,
     part: Option<i32>,
-) -> Result<(Vec<Vec<ChunkRef>>, usize)> {
+) -> Result<Vec<Vec<ChunkRef>>> {
     let w = h.data_window;
     let (width, height) = (w.width(), w.height());
-    let mut c = Cursor::new(bytes, table);
-    match h.storage {
-        Storage::DeepScanline => {
-            let mut bands = with_capacity(height)?;
-            for row in 0..height {
-                let offset = c.u64("offset table")?;
+    let b = Bands::of(h)?;
+    let mut out = with_capacity(bands.len())?;
+    let mut next = offsets.iter().copied();
+    let mut offset = || {
+        next.next()
+            .ok_or_else(|| format_error("the offset table ends early"))
+    };
+    for (i, band) in bands.enumerate() {
+        let mut chunks = with_capacity(b.chunks)?;
+        match h.storage {
+            Storage::DeepScanline => {
                 let want = Expected {
                     part,
-                    coords: vec![w.y_min + row as i32],
+                    coords: vec![w.y_min + band as i32],
                     x0: 0,
-                    y0: row,
+                    y0: i,
                     width,
                     height: 1,
                     full_pixels: width,
                 };
-                bands.push(vec![locate(bytes, offset, want, h.compression)?]);
+                chunks.push(locate(bytes, offset()?, want, h.compression)?);
             }
-            Ok((bands, 1))
-        }
-        Storage::DeepTiled(t) => {
-            let (nx, ny) = tiles_in_level(&w, &t, 0, 0);
-            let (nx, ny) = (nx as usize, ny as usize);
-            let (tw, th) = (t.x_size as usize, t.y_size as usize);
-            let mut bands = with_capacity(ny)?;
-            for ty in 0..ny {
-                let mut band = with_capacity(nx)?;
-                for tx in 0..nx {
-                    let offset = c.u64("offset table")?;
-                    let (x0, y0) = (tx * tw, ty * th);
+            Storage::DeepTiled(t) => {
+                let (tw, th) = (t.x_size as usize, t.y_size as usize);
+                for tx in 0..b.chunks {
+                    let x0 = tx * tw;
                     let want = Expected {
                         part,
-                        coords: vec![tx as i32, ty as i32, 0, 0],
+                        coords: vec![tx as i32, band as i32, 0, 0],
                         x0,
-                        y0,
+                        y0: i * th,
                         width: tw.min(width - x0),
-                        height: th.min(height - y0),
+                        height: th.min(height - band * th),
                         full_pixels: tw.saturating_mul(th),
                     };
-                    band.push(locate(bytes, offset, want, h.compression)?);
+                    chunks.push(locate(bytes, offset()?, want, h.compression)?);
                 }
-                bands.push(band);
             }
-            Ok((bands, th))
+            Storage::Flat => return Err(Error::unsupported("a flat part cannot be read as deep")),
         }
-        Storage::Flat => Err(Error::unsupported("a flat part cannot be read as deep")),
+        out.push(chunks);
     }
+    Ok(out)
 }
 
 fn decode_part(
@@ -270,7 +407,28 @@ fn decode_part(
     part: Option<i32>,
     threads: usize,
 ) -> Result<DeepPart> {
-    let (bands, band_rows) = locate_chunks(bytes, &header, table, part)?;
+    let offsets = level0_offsets(bytes, &header, table)?;
+    let count = Bands::of(&header)?.count;
+    decode_bands(bytes, index, header, &offsets, 0..count, part, threads)
+}
+
+/// Decodes `bands` of a part (level 0) into a part whose data window holds just their rows;
+/// `offsets` are those bands' chunks, in table order, into `bytes`.
+pub(crate) fn decode_bands(
+    bytes: &[u8],
+    index: usize,
+    mut header: PartHeader,
+    offsets: &[u64],
+    band_range: Range<usize>,
+    part: Option<i32>,
+    threads: usize,
+) -> Result<DeepPart> {
+    let band_rows = Bands::of(&header)?.rows;
+    let bands = locate_chunks(bytes, &header, offsets, band_range.clone(), part)?;
+    let full = header.data_window;
+    let first = full.y_min as i64 + (band_range.start * band_rows) as i64;
+    let last = (full.y_min as i64 + (band_range.end * band_rows) as i64 - 1).min(full.y_max as i64);
+    header.data_window = Window::new(full.x_min, first as i32, full.x_max, last as i32);
     let w = header.data_window;
     let width = w.width();
     let pixels = w.pixel_count()?;

@@ -82,7 +82,7 @@ fn save(path: &Path, bytes: &[u8]) -> Result<()> {
     crate::output_file::write_atomically(path, bytes)
 }
 
-fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader {
+pub(crate) fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader {
     PartHeader {
         name,
         storage: Storage::DeepScanline,
@@ -102,17 +102,62 @@ fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader 
 
 /// Encodes header, offset table and chunks; `channels` in any order (sorted here).
 fn encode(
-    mut header: PartHeader,
+    header: PartHeader,
     offsets: &[usize],
     channels: &[Channel],
     options: &WriteOptions,
 ) -> Result<Vec<u8>> {
+    let (sorted, header) = prepare(header, offsets, channels)?;
+    let head = write_single_part_header(&header)?;
     let w = header.data_window;
-    if w.is_empty() {
+    let chunks = encode_rows(&header, 0, offsets, &sorted, options.threads)?;
+    let table_len = chunks.len() * 8;
+    let body: usize = chunks.iter().map(Vec::len).sum();
+    let mut out = Vec::new();
+    out.try_reserve_exact(head.len() + table_len + body)
+        .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
+    out.extend_from_slice(&head);
+    debug_assert_eq!(chunks.len(), w.height());
+    let mut at = (head.len() + table_len) as u64;
+    for c in &chunks {
+        put_u64(&mut out, at);
+        at += c.len() as u64;
+    }
+    for c in &chunks {
+        out.extend_from_slice(c);
+    }
+    Ok(out)
+}
+
+/// Checks `channels` against the window and the sample count, and sorts them into the file's
+/// order (name bytes), recording them in `header`.
+pub(crate) fn prepare<'a>(
+    mut header: PartHeader,
+    offsets: &[usize],
+    channels: &'a [Channel],
+) -> Result<(Vec<&'a Channel>, PartHeader)> {
+    if header.data_window.is_empty() {
         return Err(Error::invalid_argument(
             "OpenEXR cannot store an empty data window",
         ));
     }
+    let sorted = sorted_channels(offsets, channels)?;
+    header.channels = sorted
+        .iter()
+        .map(|c| ChannelInfo {
+            name: c.name.clone(),
+            sample_type: c.sample_type,
+        })
+        .collect();
+    Ok((sorted, header))
+}
+
+/// `channels` in name byte order, refusing duplicates and data that do not match their type
+/// or the sample count `offsets` end with.
+pub(crate) fn sorted_channels<'a>(
+    offsets: &[usize],
+    channels: &'a [Channel],
+) -> Result<Vec<&'a Channel>> {
     let mut sorted: Vec<&Channel> = channels.iter().collect();
     sorted.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
     if let Some(p) = sorted.windows(2).find(|p| p[0].name == p[1].name) {
@@ -134,37 +179,27 @@ fn encode(
             )));
         }
     }
-    header.channels = sorted
-        .iter()
-        .map(|c| ChannelInfo {
-            name: c.name.clone(),
-            sample_type: c.sample_type,
-        })
-        .collect();
-    let head = write_single_part_header(&header)?;
+    Ok(sorted)
+}
+
+/// The chunks of rows `first_row..` of `header`'s window (from its top), one per scanline,
+/// encoded in parallel; `offsets` and `channels` hold just those rows.
+pub(crate) fn encode_rows(
+    header: &PartHeader,
+    first_row: usize,
+    offsets: &[usize],
+    channels: &[&Channel],
+    threads: usize,
+) -> Result<Vec<Vec<u8>>> {
+    let w = header.data_window;
     let width = w.width();
     let compression = header.compression;
-    let rows: Vec<usize> = (0..w.height()).collect();
-    let chunks = crate::parallel::try_map(options.threads, rows, RowBuffers::default, |b, row| {
+    let rows: Vec<usize> = (0..(offsets.len() - 1) / width).collect();
+    crate::parallel::try_map(threads, rows, RowBuffers::default, |b, row| {
         let px = &offsets[row * width..=(row + 1) * width];
-        let y = w.y_min + row as i32;
-        encode_row(y, px, &sorted, compression, b)
-    })?;
-    let table_len = chunks.len() * 8;
-    let body: usize = chunks.iter().map(Vec::len).sum();
-    let mut out = Vec::new();
-    out.try_reserve_exact(head.len() + table_len + body)
-        .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
-    out.extend_from_slice(&head);
-    let mut at = (head.len() + table_len) as u64;
-    for c in &chunks {
-        put_u64(&mut out, at);
-        at += c.len() as u64;
-    }
-    for c in &chunks {
-        out.extend_from_slice(c);
-    }
-    Ok(out)
+        let y = w.y_min + (first_row + row) as i32;
+        encode_row(y, px, channels, compression, b)
+    })
 }
 
 /// One worker's buffers, reused from row to row.

@@ -53,6 +53,8 @@ pub struct Parsed {
     /// `--skip-existing` (read by `shot.rs`).
     pub frames: Option<String>,
     pub frame_jobs: Option<usize>,
+    /// `--block-rows N`: rows per block of a streamed command (`Some(0)`: the whole image).
+    pub block_rows: Option<usize>,
     pub skip_missing: bool,
     pub skip_existing: bool,
     pub help: bool,
@@ -88,6 +90,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--empty-depth", "--empty-depth"),
     ("--frames", "--frames"),
     ("--frame-jobs", "--frame-jobs"),
+    ("--block-rows", "--block-rows"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -235,6 +238,7 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         consolidate: None,
         frames: None,
         frame_jobs: None,
+        block_rows: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -369,6 +373,13 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                     return Err(bad("at least 1 frame at a time"));
                 }
                 p.frame_jobs = Some(n);
+            }
+            "--block-rows" => {
+                p.block_rows = Some(
+                    value
+                        .parse()
+                        .map_err(|_| bad("a number of rows (0: the whole image)"))?,
+                )
             }
             "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),

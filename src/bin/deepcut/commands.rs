@@ -2,16 +2,16 @@
 //! one library operation and writes deep or flat EXR files.
 
 use crate::args::{Common, Failure, Parsed};
+use crate::blocks::{self, DeepOut, FlatOut, Source};
 use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
-    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep_to_vec,
-    write_flat_to_vec_with, Compression, DeepImageState, DeepPart, FlatType, FlatWriteOptions,
-    LevelMode, PartHeader, Storage, WriteOptions,
+    read_deep_file_bytes, read_deep_part_bytes, read_headers, write_deep_to_vec, Compression,
+    DeepImageState, DeepPart, LevelMode, PartHeader, Storage, WriteOptions,
 };
 use deepcut::output_file::{self, PendingFile};
-use deepcut::{DeepImage, FlatImage, Model, Options, SampleType, ValuePolicy, Window};
+use deepcut::{DeepImage, Model, Options, SampleType, ValuePolicy, Window};
 use std::time::Instant;
 
 /// Reads a whole file, refusing one larger than the library's memory limit.
@@ -28,7 +28,7 @@ fn read_file(path: &str) -> Result<Vec<u8>, Failure> {
 }
 
 /// Prefixes a library error with the file it concerns (unless it names it already).
-fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
+pub(crate) fn in_file(path: &str) -> impl Fn(deepcut::Error) -> Failure + '_ {
     move |e| match e.message().starts_with(&format!("{path}: ")) {
         true => Failure::Run(e.message().to_string()),
         false => Failure::Run(format!("{path}: {e}")),
@@ -49,10 +49,25 @@ pub(crate) fn options_for<'a>(
     common: &Common,
     inputs: impl IntoIterator<Item = &'a Input>,
 ) -> Result<Options, Failure> {
+    options_from(
+        common,
+        inputs.into_iter().map(|i| (&i.header, i.path.as_str())),
+    )
+}
+
+/// [`options_for`] from each input's header and path.
+pub(crate) fn options_from<'a>(
+    common: &Common,
+    inputs: impl IntoIterator<Item = (&'a PartHeader, &'a str)>,
+) -> Result<Options, Failure> {
+    struct Named<'a> {
+        path: &'a str,
+    }
     let mut options = common.options;
     let mut recorded: Option<(Model, &str)> = None;
-    for input in inputs {
-        let Some(m) = input.header.volume_model else {
+    for (header, path) in inputs {
+        let input = Named { path };
+        let Some(m) = header.volume_model else {
             continue;
         };
         match (common.model, recorded) {
@@ -72,7 +87,7 @@ pub(crate) fn options_for<'a>(
             }
             _ => {}
         }
-        recorded = recorded.or(Some((m, &input.path)));
+        recorded = recorded.or(Some((m, input.path)));
     }
     if let (None, Some((m, _))) = (common.model, recorded) {
         options.model = m;
@@ -196,87 +211,6 @@ fn stage_deep(
     output_file::stage(path, &bytes).map_err(in_file(path))
 }
 
-/// Storage types of a flat result's channels: each in the type the inputs store it in (FLOAT
-/// if any input stores it as FLOAT), coloured alphas as their inputs' A when they have none;
-/// HALF for the rest. `--half` / `--float` make every channel that type.
-fn flat_types(
-    flat: &FlatImage,
-    inputs: &[&DeepImage],
-    forced: Option<FlatType>,
-) -> (FlatType, Vec<(String, FlatType)>) {
-    if let Some(ty) = forced {
-        return (ty, Vec::new());
-    }
-    let stored = |name: &str| {
-        let types = inputs
-            .iter()
-            .filter_map(|i| i.channel(name).map(|c| c.sample_type));
-        types.fold(None, |acc, t| match (acc, t) {
-            (Some(FlatType::Float), _) | (_, SampleType::Float) => Some(FlatType::Float),
-            (_, SampleType::Half) => Some(FlatType::Half),
-            (acc, SampleType::Uint) => acc,
-        })
-    };
-    let types = flat
-        .channel_names()
-        .iter()
-        .filter_map(|n| {
-            let coloured_alpha = matches!(n.as_str(), "AR" | "AG" | "AB");
-            let ty = stored(n).or_else(|| coloured_alpha.then(|| stored("A")).flatten())?;
-            Some((n.clone(), ty))
-        })
-        .collect();
-    (FlatType::Half, types)
-}
-
-/// Writes a flat result in the display window of the input it came from (the first input's
-/// when there are several, as for deep results), each channel in its inputs' type unless
-/// `--half` / `--float`, with `--empty-depth` where nothing is seen.
-fn save_flat(
-    path: &str,
-    image: FlatImage,
-    inputs: &[&DeepImage],
-    display: Window,
-    p: &Parsed,
-    progress: &Progress,
-) -> Result<(), Failure> {
-    let pending = stage_flat(path, image, inputs, display, p, progress)?;
-    pending.commit().map_err(in_file(path))
-}
-
-/// [`save_flat`] up to a flushed temporary file: the final name is replaced on commit.
-fn stage_flat(
-    path: &str,
-    mut image: FlatImage,
-    inputs: &[&DeepImage],
-    display: Window,
-    p: &Parsed,
-    progress: &Progress,
-) -> Result<PendingFile, Failure> {
-    progress.stage(format!("writing {path}"));
-    if let Some(z) = p.empty_depth {
-        image.set_empty_depth(z);
-    }
-    let (ty, channel_types) = flat_types(&image, inputs, p.flat_type);
-    let options = FlatWriteOptions {
-        ty,
-        channel_types,
-        display_window: Some(display),
-        threads: p.common.options.threads,
-    };
-    let bytes = write_flat_to_vec_with(&image, &options).map_err(in_file(path))?;
-    output_file::stage(path, &bytes).map_err(in_file(path))
-}
-
-/// Replaces the final names of staged outputs, only once every one of them is complete:
-/// a command that fails leaves all its existing outputs untouched.
-fn commit_all(staged: [Option<PendingFile>; 2]) -> Result<(), Failure> {
-    for pending in staged.into_iter().flatten() {
-        pending.commit()?; // the message names the file
-    }
-    Ok(())
-}
-
 pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
     p.output.clone().ok_or_else(|| {
         Failure::Usage(format!(
@@ -318,31 +252,32 @@ pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
     }
 }
 
+/// The options for `sources` (see [`options_for`]).
+fn options_of(common: &Common, sources: &[Source]) -> Result<Options, Failure> {
+    options_from(
+        common,
+        sources.iter().map(|s| (s.header(), s.path.as_str())),
+    )
+}
+
 pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "flatten", 1, 1, "one input file")?;
     let out = need_output(p, "flatten")?;
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
-    let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let o = options_for(&p.common, [&input])?;
-    progress.stage("flattening");
-    let flat = deepcut::flatten(&input.image, &o)?;
-    save_flat(
-        &out,
-        flat,
-        &[&input.image],
-        input.header.display_window,
-        p,
-        &progress,
-    )?;
+    let mut sources = blocks::open(&p.inputs, &p.common)?;
+    let o = options_of(&p.common, &sources)?;
+    let window = blocks::union(&sources);
+    let mut flat = FlatOut::new(&out, window, sources[0].header().display_window);
+    blocks::each_block(&mut sources, window, p, &progress, "flattening", |images| {
+        flat.write(deepcut::flatten(&images[0], &o)?, &[&images[0]], p)
+    })?;
+    blocks::commit_all(vec![flat.finish()?])?;
     drop(progress);
     done(
         &p.common,
         t,
-        format!(
-            "flattened {} samples into {out}",
-            input.image.total_samples()
-        ),
+        format!("flattened {} samples into {out}", sources[0].samples),
     )
 }
 
@@ -351,34 +286,38 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     let out = need_output(p, "merge")?;
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
-    let inputs = read_inputs(&p.inputs, &p.common, &progress)?;
-    let o = options_for(&p.common, &inputs)?;
-    let images: Vec<&DeepImage> = inputs.iter().map(|i| &i.image).collect();
-    progress.stage(format!("merging {} images", images.len()));
-    let deep = deepcut::merge(&images, &o)?;
-    let display = Some(inputs[0].header.display_window);
-    let (written, flat) = concurrently(
-        || stage_deep(&out, &deep, display, o.model, &p.common, &progress),
-        || match &p.flat {
-            Some(flat_path) => {
-                let flat = deepcut::merge_flat(&images, &o)?;
-                let display = inputs[0].header.display_window;
-                stage_flat(flat_path, flat, &images, display, p, &progress).map(Some)
-            }
-            None => Ok(None),
-        },
-    );
-    let (written, flat) = (written?, flat?);
-    commit_all([Some(written), flat])?;
+    let mut sources = blocks::open(&p.inputs, &p.common)?;
+    let o = options_of(&p.common, &sources)?;
+    let window = blocks::union(&sources);
+    let display = sources[0].header().display_window;
+    let mut deep = DeepOut::new(&out, window, display, o.model, &p.common);
+    let mut flat = p.flat.as_ref().map(|f| FlatOut::new(f, window, display));
+    let what = format!("merging {} images", sources.len());
+    blocks::each_block(&mut sources, window, p, &progress, &what, |images| {
+        let images: Vec<&DeepImage> = images.iter().collect();
+        let (merged, flattened) = concurrently(
+            || -> Result<(), Failure> { deep.write(&deepcut::merge(&images, &o)?) },
+            || match &mut flat {
+                Some(f) => f.write(deepcut::merge_flat(&images, &o)?, &images, p),
+                None => Ok(()),
+            },
+        );
+        merged.and(flattened)
+    })?;
+    let samples = deep.samples;
+    let mut staged = vec![deep.finish()?];
+    if let Some(f) = flat {
+        staged.push(f.finish()?);
+    }
+    blocks::commit_all(staged)?;
     drop(progress);
-    let total: usize = images.iter().map(|i| i.total_samples()).sum();
+    let total: usize = sources.iter().map(|s| s.samples).sum();
     done(
         &p.common,
         t,
         format!(
-            "merged {} images ({total} samples) into {out} ({} samples){}",
-            images.len(),
-            deep.total_samples(),
+            "merged {} images ({total} samples) into {out} ({samples} samples){}",
+            sources.len(),
             p.flat
                 .as_ref()
                 .map(|f| format!(" and {f}"))
@@ -398,28 +337,40 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
     let paths: Vec<String> = p.inputs[..1].iter().chain(&p.by).cloned().collect();
-    let mut holdouts = read_inputs(&paths, &p.common, &progress)?;
-    let input = holdouts.remove(0);
-    let o = options_for(&p.common, std::iter::once(&input).chain(&holdouts))?;
-    let by: Vec<&DeepImage> = holdouts.iter().map(|i| &i.image).collect();
-    progress.stage("cutting out");
-    let (flat, deep) = concurrently(
-        || -> Result<PendingFile, Failure> {
-            let flat = deepcut::cutout(&input.image, &by, &o)?;
-            let display = input.header.display_window;
-            stage_flat(&out, flat, &[&input.image], display, p, &progress)
+    let mut sources = blocks::open(&paths, &p.common)?;
+    let o = options_of(&p.common, &sources)?;
+    let window = blocks::union(&sources);
+    let display = sources[0].header().display_window;
+    let mut flat = FlatOut::new(&out, window, display);
+    let mut deep = p
+        .deep
+        .as_ref()
+        .map(|d| DeepOut::new(d, window, display, o.model, &p.common));
+    blocks::each_block(
+        &mut sources,
+        window,
+        p,
+        &progress,
+        "cutting out",
+        |images| {
+            let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
+            let (f, d) = concurrently(
+                || -> Result<(), Failure> {
+                    flat.write(deepcut::cutout(input, &by, &o)?, &[input], p)
+                },
+                || match &mut deep {
+                    Some(d) => d.write(&deepcut::cutout_deep(input, &by, &o)?),
+                    None => Ok(()),
+                },
+            );
+            f.and(d)
         },
-        || match &p.deep {
-            Some(deep_path) => {
-                let deep = deepcut::cutout_deep(&input.image, &by, &o)?;
-                let display = Some(input.header.display_window);
-                stage_deep(deep_path, &deep, display, o.model, &p.common, &progress).map(Some)
-            }
-            None => Ok(None),
-        },
-    );
-    let (flat, deep) = (flat?, deep?);
-    commit_all([Some(flat), deep])?;
+    )?;
+    let mut staged = vec![flat.finish()?];
+    if let Some(d) = deep {
+        staged.push(d.finish()?);
+    }
+    blocks::commit_all(staged)?;
     drop(progress);
     done(
         &p.common,
@@ -427,7 +378,7 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
         format!(
             "cut {} out by {} holdout(s) into {out}{}",
             p.inputs[0],
-            by.len(),
+            p.by.len(),
             p.deep
                 .as_ref()
                 .map(|f| format!(" and {f}"))
@@ -436,25 +387,45 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     )
 }
 
+/// Runs a deep-to-deep operation of one input block by block into `out`, recording `model`.
+fn deep_to_deep(
+    p: &Parsed,
+    out: &str,
+    what: &str,
+    model: impl Fn(&Options) -> Model,
+    mut op: impl FnMut(&DeepImage, &Options) -> Result<DeepImage, Failure>,
+) -> Result<(Vec<Source>, usize), Failure> {
+    let progress = Progress::new(p.common.quiet);
+    let mut sources = blocks::open(&p.inputs, &p.common)?;
+    let o = options_of(&p.common, &sources)?;
+    let window = blocks::union(&sources);
+    let display = sources[0].header().display_window;
+    let mut deep = DeepOut::new(out, window, display, model(&o), &p.common);
+    blocks::each_block(&mut sources, window, p, &progress, what, |images| {
+        deep.write(&op(&images[0], &o)?)
+    })?;
+    let samples = deep.samples;
+    blocks::commit_all(vec![deep.finish()?])?;
+    Ok((sources, samples))
+}
+
 pub fn tidy(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "tidy", 1, 1, "one input file")?;
     let out = need_output(p, "tidy")?;
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
-    let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let o = options_for(&p.common, [&input])?;
-    progress.stage("tidying");
-    let tidy = deepcut::tidy(&input.image, &o)?;
-    let display = Some(input.header.display_window);
-    save_deep(&out, &tidy, display, o.model, &p.common, &progress)?;
-    drop(progress);
+    let (sources, samples) = deep_to_deep(
+        p,
+        &out,
+        "tidying",
+        |o| o.model,
+        |image, o| Ok(deepcut::tidy(image, o)?),
+    )?;
     done(
         &p.common,
         t,
         format!(
-            "tidied {} samples into {out} ({} samples)",
-            input.image.total_samples(),
-            tidy.total_samples()
+            "tidied {} samples into {out} ({samples} samples)",
+            sources[0].samples
         ),
     )
 }
@@ -466,14 +437,22 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
         Failure::Usage("compress: --tolerance T is required (see deepcut compress --help)".into())
     })?;
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
-    let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let o = options_for(&p.common, [&input])?;
-    progress.stage("compressing");
-    let (small, r) = deepcut::compress(&input.image, tolerance, &o)?;
-    let display = Some(input.header.display_window);
-    save_deep(&out, &small, display, Model::Linear, &p.common, &progress)?;
-    drop(progress);
+    let mut r = deepcut::Reduction {
+        samples_in: 0,
+        samples_out: 0,
+        max_error: 0.0,
+    };
+    deep_to_deep(
+        p,
+        &out,
+        "compressing",
+        |_| Model::Linear,
+        |image, o| {
+            let (small, block) = deepcut::compress(image, tolerance, o)?;
+            add_reduction(&mut r, &block);
+            Ok(small)
+        },
+    )?;
     let kept = kept_percent(&r);
     done(
         &p.common,
@@ -484,6 +463,13 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
             r.samples_in, r.samples_out, r.max_error
         ),
     )
+}
+
+/// Adds one block's reduction to the total: samples add up, the largest error is the largest.
+pub(crate) fn add_reduction(total: &mut deepcut::Reduction, block: &deepcut::Reduction) {
+    total.samples_in += block.samples_in;
+    total.samples_out += block.samples_out;
+    total.max_error = total.max_error.max(block.max_error);
 }
 
 fn type_name(t: SampleType) -> &'static str {

@@ -3,6 +3,7 @@
 //! `deepcut demo` on a built-in scene.
 
 mod args;
+mod blocks;
 mod commands;
 mod demo;
 mod output;
@@ -29,6 +30,9 @@ const COMMON: &str =
   --part INDEX|NAME                which part of each input (default the first deep part)
   --sanitise                       repair bad sample values instead of refusing the file
   --threads N                      worker threads, 0 = every core (results do not depend on it)
+  --block-rows N                   rows read, composited and written at a time (default: as
+                                   many as hold about 128 MiB of input samples; 0: the whole
+                                   image at once); results do not depend on it
   --quiet, -q                      no summary, no progress";
 
 /// Option lines of the commands that run on shots.
@@ -75,7 +79,7 @@ const COMMANDS: &[Command] = &[
         about: "Composites a deep image to a flat EXR (colour, A, Z).",
         allowed: &[
             "-o", "--float", "--half", "--empty-depth", "--model", "--coincident", "--depth", "--part", "--sanitise",
-            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::flatten,
     },
@@ -86,7 +90,7 @@ const COMMANDS: &[Command] = &[
                 --flat also writes the flattened merge.",
         allowed: &[
             "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident", "--depth",
-            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::merge,
     },
@@ -98,7 +102,7 @@ const COMMANDS: &[Command] = &[
                 of a scene's images by each other add up to the merge).",
         allowed: &[
             "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident",
-            "--depth", "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--depth", "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::cutout,
     },
@@ -109,7 +113,7 @@ const COMMANDS: &[Command] = &[
                 deep image.",
         allowed: &[
             "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
-            "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::tidy,
     },
@@ -144,7 +148,7 @@ const COMMANDS: &[Command] = &[
                 to be read with --model linear, which it records (deepcutVolumeModel).",
         allowed: &[
             "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
-            "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::compress,
     },
@@ -162,7 +166,7 @@ const COMMANDS: &[Command] = &[
                 consolidated points are composited behind the others in their depth range.",
         allowed: &[
             "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
-            "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+            "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: reduce::reduce,
     },

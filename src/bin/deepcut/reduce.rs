@@ -2,9 +2,8 @@
 //! step the samples kept and the largest change of the flattened image.
 
 use crate::args::{Failure, Parsed};
-use crate::commands::{
-    done, kept_percent, need_inputs, need_output, options_for, read_input, save_deep,
-};
+use crate::blocks::{self, DeepOut};
+use crate::commands::{add_reduction, done, kept_percent, need_inputs, need_output, options_from};
 use crate::output::outln;
 use crate::progress::Progress;
 use deepcut::{DeepImage, Reduction};
@@ -32,42 +31,59 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
     }
     let t = Instant::now();
     let progress = Progress::new(p.common.quiet);
-    let input = read_input(&p.inputs[0], &p.common, &progress)?;
-    let o = &options_for(&p.common, [&input])?;
-    let mut image = input.image;
-    let mut lines = Vec::new();
+    let mut sources = blocks::open(&p.inputs, &p.common)?;
+    let o = &options_from(
+        &p.common,
+        sources.iter().map(|s| (s.header(), s.path.as_str())),
+    )?;
+    let window = blocks::union(&sources);
+    let display = sources[0].header().display_window;
+    let mut out_file = DeepOut::new(&out, window, display, o.model, &p.common);
+    // Per step (cull, drop, consolidate): its name and its reduction over every block.
+    let mut steps: Vec<(String, Reduction)> = Vec::new();
+    let mut blocks_done = 0usize;
+    blocks::each_block(&mut sources, window, p, &progress, "reducing", |images| {
+        let mut image = images[0].clone();
+        let mut step = 0;
+        let mut record = |what: String, (next, r): (DeepImage, Reduction)| {
+            if blocks_done == 0 {
+                steps.push((what, Reduction::default()));
+            }
+            add_reduction(&mut steps[step].1, &r);
+            step += 1;
+            next
+        };
+        if let Some(a) = p.cull {
+            image = record(format!("cull {a}"), deepcut::cull(&image, a, o)?);
+        }
+        if let Some(a) = p.drop {
+            image = record(
+                format!("drop {a}"),
+                deepcut::drop_transparent(&image, a, o)?,
+            );
+        }
+        if let Some(c) = p.consolidate {
+            let r = deepcut::consolidate(&image, c.depth, c.alpha, o)?;
+            image = record(format!("consolidate {}:{}", c.depth, c.alpha), r);
+        }
+        blocks_done += 1;
+        out_file.write(&image)
+    })?;
+    blocks::commit_all(vec![out_file.finish()?])?;
+    drop(progress);
     // The steps change the image one after the other, so the change of its flattened pixels
     // is at most the sum of the steps' largest changes.
     let mut total = Reduction {
-        samples_in: image.total_samples() as u64,
-        samples_out: image.total_samples() as u64,
+        samples_in: sources[0].samples as u64,
+        samples_out: sources[0].samples as u64,
         max_error: 0.0,
     };
-    let mut record = |what: String, (next, r): (DeepImage, Reduction)| {
-        lines.push(step_line(&what, &r));
+    let mut lines = Vec::new();
+    for (what, r) in &steps {
+        lines.push(step_line(what, r));
         total.samples_out = r.samples_out;
         total.max_error += r.max_error;
-        next
-    };
-    if let Some(a) = p.cull {
-        progress.stage(format!("culling at alpha {a}"));
-        image = record(format!("cull {a}"), deepcut::cull(&image, a, o)?);
     }
-    if let Some(a) = p.drop {
-        progress.stage(format!("dropping below alpha {a}"));
-        image = record(
-            format!("drop {a}"),
-            deepcut::drop_transparent(&image, a, o)?,
-        );
-    }
-    if let Some(c) = p.consolidate {
-        progress.stage(format!("consolidating within {}", c.depth));
-        let r = deepcut::consolidate(&image, c.depth, c.alpha, o)?;
-        image = record(format!("consolidate {}:{}", c.depth, c.alpha), r);
-    }
-    let display = Some(input.header.display_window);
-    save_deep(&out, &image, display, o.model, &p.common, &progress)?;
-    drop(progress);
     if !p.common.quiet {
         for line in &lines {
             outln!("{line}")?;

@@ -31,6 +31,23 @@ impl Stats {
         self.has_depth && self.unsorted == 0
     }
 
+    /// Adds the statistics of more pixels (another block of rows of the same part).
+    pub fn add(&mut self, o: &Stats) {
+        let first = self.pixels == 0;
+        self.pixels += o.pixels;
+        self.total += o.total;
+        self.max = self.max.max(o.max);
+        self.volumes += o.volumes;
+        self.unsorted += o.unsorted;
+        self.overlapping += o.overlapping;
+        self.coincident += o.coincident;
+        self.has_depth = if first {
+            o.has_depth
+        } else {
+            self.has_depth && o.has_depth
+        };
+    }
+
     /// Mean samples per pixel.
     pub fn mean(&self) -> f64 {
         if self.pixels == 0 {
