@@ -36,6 +36,9 @@ TEST(BadCalls, VersionMatchesTheHeader) {
 TEST(BadCalls, FreeingNullIsANoOp) {
   deepcut_image_free(nullptr);
   deepcut_flat_free(nullptr);
+  deepcut_reader_free(nullptr);
+  deepcut_deep_writer_free(nullptr);
+  deepcut_flat_writer_free(nullptr);
 }
 
 TEST(BadCalls, SuccessClearsTheLastError) {
@@ -107,6 +110,31 @@ TEST(BadCalls, NullArguments) {
   EXPECT_FAILS(deepcut_flat_read(f.get(), nullptr, px, 0, 0), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_flat_read(f.get(), "R", nullptr, 0, 0), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_flat_channel_name(f.get(), 0, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+
+  // Reading and writing by rows.
+  DeepcutReader* reader = nullptr;
+  DeepcutDeepWriter* dw = nullptr;
+  DeepcutFlatWriter* fw = nullptr;
+  DeepcutWindow rw{0, 0, 3, 3};
+  uint64_t bytes = 0;
+  EXPECT_FAILS(deepcut_reader_open(nullptr, nullptr, -1, &reader), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_reader_open("x.exr", nullptr, -1, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_reader_window(nullptr, &rw), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_reader_sample_bytes(nullptr, 0, 1, &bytes), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_reader_read_rows(nullptr, 0, 1, 0, 0, nullptr, &out), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_create(nullptr, &rw, img.get(), 2, nullptr, -1, 0, &dw), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_create("x.exr", nullptr, img.get(), 2, nullptr, -1, 0, &dw), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_create("x.exr", &rw, nullptr, 2, nullptr, -1, 0, &dw), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_create("x.exr", &rw, img.get(), 2, nullptr, -1, 0, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_write(nullptr, img.get()), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_set_state(nullptr, 3), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_deep_writer_finish(nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_flat_writer_create("x.exr", &rw, nullptr, 1, nullptr, 0, &fw), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_flat_writer_write(nullptr, f.get()), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_flat_writer_finish(nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_EQ(reader, nullptr);
+  EXPECT_EQ(dw, nullptr);
+  EXPECT_EQ(fw, nullptr);
 }
 
 TEST(BadCalls, ArgumentsThatDoNotFit) {

@@ -321,6 +321,41 @@ std::string compare(const Deep& a, const Deep& b, uint64_t* mismatches) {
 // Samples compared by compare(): every value of every channel.
 uint64_t values(const Deep& d) { return d.total() * d.channels.size(); }
 
+// Rows [y0, y1) (absolute, within the window) of `d`.
+Deep rows_of(const Deep& d, int32_t y0, int32_t y1) {
+  Deep r;
+  r.window = {d.window.x_min, y0, d.window.x_max, y1 - 1};
+  const std::size_t p0 = std::size_t(y0 - d.window.y_min) * d.width();
+  const std::size_t p1 = std::size_t(y1 - d.window.y_min) * d.width();
+  uint64_t s0 = 0, s1 = 0;
+  for (std::size_t p = 0; p < p1; ++p) (p < p0 ? s0 : s1) += d.counts[p];
+  s1 += s0;
+  r.counts.assign(d.counts.begin() + std::ptrdiff_t(p0), d.counts.begin() + std::ptrdiff_t(p1));
+  for (const Chan& c : d.channels) {
+    const std::size_t ts = type_size(c.type);
+    r.channels.push_back({c.name, c.type,
+                          std::vector<unsigned char>(c.data.begin() + std::ptrdiff_t(s0 * ts),
+                                                     c.data.begin() + std::ptrdiff_t(s1 * ts))});
+  }
+  return r;
+}
+
+// Reads `path` by blocks of `rows` rows through deepcut::Reader and compares each block with
+// the same rows of `whole`; returns the mismatches.
+uint64_t compare_by_rows(const std::string& path, const Deep& whole, int32_t rows,
+                         int64_t part = -1) {
+  uint64_t m = 0;
+  deepcut::Reader reader = deepcut::Reader::open(path, part);
+  const DeepcutWindow w = reader.window();
+  EXPECT_EQ(std::memcmp(&w, &whole.window, sizeof w), 0);
+  for (int32_t y = w.y_min; y <= w.y_max; y += rows) {
+    const int32_t end = std::min(y + rows, w.y_max + 1);
+    const std::string diff = compare(rows_of(whole, y, end), from_deepcut(reader.read_rows(y, end)), &m);
+    EXPECT_EQ(diff, "") << path << " rows " << y << ".." << end;
+  }
+  return m;
+}
+
 struct ReadResult {
   DeepcutStatus status;
   std::string error;
@@ -591,6 +626,10 @@ TEST(ExrCrosscheck, OpenExrWrittenTiledAndMultipartFilesReadAsOpenExrReadsThem) 
     ASSERT_EQ(r.status, DEEPCUT_STATUS_OK) << r.error;
     EXPECT_EQ(compare(index == 1 ? scan : tiled, from_deepcut(r.image), &m), "") << index;
   }
+  // By rows: the DECREASING_Y scanline part and the mipmapped tiled part (tiles 8 rows high).
+  EXPECT_EQ(compare_by_rows(path, scan, 4), 0u);
+  EXPECT_EQ(compare_by_rows(path, tiled, 3, 2), 0u);
+  EXPECT_EQ(compare_by_rows(path, tiled, 8, 2), 0u);
   ReadResult flat = deepcut_read(path, 0);
   EXPECT_NE(flat.status, DEEPCUT_STATUS_OK);
   EXPECT_FALSE(flat.error.empty());
@@ -632,6 +671,10 @@ TEST_P(TiledCompression, OpenExrWrittenTiledFileWithPartialTilesReadsAsOpenExrRe
   EXPECT_EQ(t.parts, 1u);
   EXPECT_EQ(t.refused, 0u);
   EXPECT_EQ(t.mismatches, 0u);
+  // Read by rows: blocks within a row of tiles, across two, and not aligned to them.
+  for (int32_t rows : {1, 3, 5, 7}) {
+    EXPECT_EQ(compare_by_rows(path, tiled, rows), 0u) << "blocks of " << rows << " rows";
+  }
   std::cout << "[figures] OpenEXR-written single-part tiled file (partial tiles, compression "
             << int(GetParam()) << "): " << t.parts - t.refused << " of " << t.parts
             << " parts read by deepcut, " << t.samples << " samples compared, " << t.mismatches
@@ -646,6 +689,70 @@ INSTANTIATE_TEST_SUITE_P(ExrCrosscheck, TiledCompression,
                                   : info.param == Imf::RLE_COMPRESSION ? std::string("RLE")
                                                                        : std::string("ZIPS");
                          });
+
+// The LowRes scene merged a block of rows at a time through the C ABI (readers, merge and
+// merge_flat per block, writers) gives the bytes of the whole-image merge written at once,
+// and OpenEXR reads the streamed file as the whole one; misuse of the writers is an error.
+TEST(ExrCrosscheck, MergingByBlocksOfRowsWritesTheWholeMergesBytes) {
+  const std::vector<std::string> paths = {test_data::lowres("Balls.exr"),
+                                          test_data::lowres("Leaves.exr"),
+                                          test_data::lowres("Trunks.exr")};
+  REQUIRE_DATA(paths[0], paths[1], paths[2]);
+  TempDir tmp;
+  std::vector<deepcut::Image> owned;
+  for (const std::string& p : paths) owned.push_back(std::move(deepcut_read(p, -1).image));
+  const deepcut::Images whole(owned.begin(), owned.end());
+  const deepcut::Image merged = deepcut::merge(whole);
+  const deepcut::Flat flat = deepcut::merge_flat(whole);
+  const std::string want_deep = tmp.file("whole.exr"), want_flat = tmp.file("whole_flat.exr");
+  deepcut::check(deepcut_write_exr(merged.get(), want_deep.c_str(), DEEPCUT_COMPRESSION_ZIPS, 0));
+  deepcut::check(deepcut_write_flat_exr(flat.get(), want_flat.c_str(), 1));
+
+  std::vector<deepcut::Reader> readers;
+  for (const std::string& p : paths) readers.push_back(deepcut::Reader::open(p));
+  const DeepcutWindow w = merged.window();
+  const std::string got_deep = tmp.file("streamed.exr"), got_flat = tmp.file("streamed_flat.exr");
+  deepcut::DeepWriter deep;
+  deepcut::FlatWriter flat_out;
+  for (int32_t y = w.y_min; y <= w.y_max; y += 37) {
+    const int32_t end = std::min(y + 37, w.y_max + 1);
+    std::vector<deepcut::Image> rows;
+    for (const deepcut::Reader& r : readers) rows.push_back(r.read_rows(y, end));
+    const deepcut::Images block(rows.begin(), rows.end());
+    const deepcut::Image m = deepcut::merge(block);
+    const deepcut::Flat f = deepcut::merge_flat(block);
+    if (!deep) {
+      deep = deepcut::DeepWriter::create(got_deep, w, m);
+      flat_out = deepcut::FlatWriter::create(got_flat, w, f);
+    }
+    deep.write(m);
+    flat_out.write(f);
+  }
+  deep.finish();
+  flat_out.finish();
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_TRUE(bytes(got_deep) == bytes(want_deep)) << "deep output";
+  EXPECT_TRUE(bytes(got_flat) == bytes(want_flat)) << "flat output";
+  uint64_t m = 0;
+  EXPECT_EQ(compare(read_openexr(want_deep), read_openexr(got_deep), &m), "");
+
+  // Misuse: rows out of order, an unfinished file, an empty row range, a finished writer.
+  const std::string bad = tmp.file("bad.exr");
+  deepcut::DeepWriter w2 = deepcut::DeepWriter::create(bad, w, merged);
+  const deepcut::Image late = readers[0].read_rows(w.y_min + 10, w.y_min + 20);
+  EXPECT_THROW(w2.write(late), deepcut::Error);
+  EXPECT_THROW(w2.finish(), deepcut::Error);
+  EXPECT_FALSE(fs::exists(bad)) << "nothing under the final name";
+  EXPECT_THROW(w2.finish(), deepcut::Error) << "a finished writer";
+  EXPECT_THROW(readers[0].read_rows(5, 5), deepcut::Error);
+  EXPECT_THROW(deepcut::Reader::open(tmp.file("missing.exr")), deepcut::Error);
+  std::size_t left = 0;
+  for (const auto& e : fs::directory_iterator(tmp.path)) left += e.path().filename().string()[0] == '.';
+  EXPECT_EQ(left, 0u) << "no temporary file is left behind";
+}
 
 // What deepcut writes reads back through OpenEXR and OpenImageIO as the image it wrote.
 TEST(ExrCrosscheck, DeepcutWrittenFilesReadBackIdenticallyInOpenExrAndOpenImageIo) {

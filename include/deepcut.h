@@ -311,14 +311,29 @@ typedef uint32_t DeepcutCompression;
 typedef struct DeepcutCompositor DeepcutCompositor;
 
 /**
+ * A deep scanline file being written by rows.
+ */
+typedef struct DeepcutDeepWriter DeepcutDeepWriter;
+
+/**
  * An immutable flat image.
  */
 typedef struct DeepcutFlat DeepcutFlat;
 
 /**
+ * A flat scanline file being written by rows.
+ */
+typedef struct DeepcutFlatWriter DeepcutFlatWriter;
+
+/**
  * An immutable deep image.
  */
 typedef struct DeepcutImage DeepcutImage;
+
+/**
+ * An open deep part of a file, read by rows.
+ */
+typedef struct DeepcutReader DeepcutReader;
 
 /**
  * A deep shadow map and the options (volume model) it is read with. Immutable: lookups may
@@ -1100,6 +1115,166 @@ const char *deepcut_last_error(void);
  * A static name for a status, such as "DEEPCUT_STATUS_OK"; "unknown status" for other values.
  */
 const char *deepcut_status_name(uint32_t status);
+
+/**
+ * Opens one deep part of an OpenEXR file for reading by rows: its header and offset table
+ * only. The part is chosen as `deepcut_read_exr` chooses it.
+ *
+ * # Safety
+ * `path` and `part_name` are NULL or NUL-terminated; `out` is writable.
+ */
+enum DeepcutStatus deepcut_reader_open(const char *path,
+                                       const char *part_name,
+                                       int64_t part_index,
+                                       struct DeepcutReader **out);
+
+/**
+ * The part's data window.
+ *
+ * # Safety
+ * `reader` is a live reader; `out` is writable.
+ */
+enum DeepcutStatus deepcut_reader_window(const struct DeepcutReader *reader,
+                                         struct DeepcutWindow *out);
+
+/**
+ * Unpacked sample bytes of rows `y_begin..y_end` (absolute, clipped to the window), from
+ * the chunks' own headers: what reading them holds in memory, for sizing blocks.
+ *
+ * # Safety
+ * `reader` is a live reader; `out` is writable.
+ */
+enum DeepcutStatus deepcut_reader_sample_bytes(const struct DeepcutReader *reader,
+                                               int32_t y_begin,
+                                               int32_t y_end,
+                                               uint64_t *out);
+
+/**
+ * Reads rows `y_begin..y_end` (absolute; at least one) into an image over the part's columns
+ * and exactly those rows: rows outside the data window have no samples, so the blocks of
+ * several inputs line up. Values follow `value_policy`; repairs go to `*report` (may be
+ * NULL). `threads` decode (0: every core).
+ *
+ * # Safety
+ * `reader` is a live reader; `report` is NULL or writable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_reader_read_rows(const struct DeepcutReader *reader,
+                                            int32_t y_begin,
+                                            int32_t y_end,
+                                            uint32_t value_policy,
+                                            uint32_t threads,
+                                            struct DeepcutReport *report,
+                                            struct DeepcutImage **out);
+
+/**
+ * Closes a reader; NULL is a no-op.
+ *
+ * # Safety
+ * `reader` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_reader_free(struct DeepcutReader *reader);
+
+/**
+ * Starts a single-part deep scanline file at `path` over `*window`, with the channels
+ * (names and types) of `like`, compressed by `compression` (`DeepcutCompression`), its
+ * display window `*display` (NULL: the data window). `deep_image_state` is -1 (none recorded)
+ * or the state recorded (0 messy, 1 sorted, 2 non-overlapping, 3 tidy), which
+ * `deepcut_deep_writer_set_state` may change until the end. The file is written under a
+ * temporary name beside `path` and takes its name at `deepcut_deep_writer_finish`.
+ *
+ * # Safety
+ * `path` is NUL-terminated; `window` and `like` are live; `display` is NULL or readable;
+ * `out` is writable.
+ */
+enum DeepcutStatus deepcut_deep_writer_create(const char *path,
+                                              const struct DeepcutWindow *window,
+                                              const struct DeepcutImage *like,
+                                              uint32_t compression,
+                                              const struct DeepcutWindow *display,
+                                              int32_t deep_image_state,
+                                              uint32_t threads,
+                                              struct DeepcutDeepWriter **out);
+
+/**
+ * Appends rows: `rows` covers the file's columns and the rows after those written so far,
+ * with the file's channels.
+ *
+ * # Safety
+ * `writer` and `rows` are live.
+ */
+enum DeepcutStatus deepcut_deep_writer_write(const struct DeepcutDeepWriter *writer,
+                                             const struct DeepcutImage *rows);
+
+/**
+ * Changes the recorded `deepImageState` (0 messy to 3 tidy) of a file started with one.
+ *
+ * # Safety
+ * `writer` is live.
+ */
+enum DeepcutStatus deepcut_deep_writer_set_state(const struct DeepcutDeepWriter *writer,
+                                                 uint32_t deep_image_state);
+
+/**
+ * Completes the file once every row is written: fills in the offset table, flushes it and
+ * gives it its name. On failure nothing is left under the name (an existing file stays).
+ * The writer is finished either way; free it with `deepcut_deep_writer_free`.
+ *
+ * # Safety
+ * `writer` is live.
+ */
+enum DeepcutStatus deepcut_deep_writer_finish(const struct DeepcutDeepWriter *writer);
+
+/**
+ * Frees a writer; an unfinished file is abandoned (its temporary file removed). NULL is a
+ * no-op.
+ *
+ * # Safety
+ * `writer` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_deep_writer_free(struct DeepcutDeepWriter *writer);
+
+/**
+ * Starts a flat scanline file at `path` over `*window` with the channels of `like` (float
+ * channels as HALF when `as_half` ≠ 0, else FLOAT; id channels UINT), its display window
+ * `*display` (NULL: the data window); written under a temporary name until finished.
+ *
+ * # Safety
+ * `path` is NUL-terminated; `window` and `like` are live; `display` is NULL or readable;
+ * `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_writer_create(const char *path,
+                                              const struct DeepcutWindow *window,
+                                              const struct DeepcutFlat *like,
+                                              uint32_t as_half,
+                                              const struct DeepcutWindow *display,
+                                              uint32_t threads,
+                                              struct DeepcutFlatWriter **out);
+
+/**
+ * Appends rows: `rows` covers the file's columns and the rows after those given so far,
+ * with the file's channels.
+ *
+ * # Safety
+ * `writer` and `rows` are live.
+ */
+enum DeepcutStatus deepcut_flat_writer_write(const struct DeepcutFlatWriter *writer,
+                                             const struct DeepcutFlat *rows);
+
+/**
+ * Completes the file once every row is given (see `deepcut_deep_writer_finish`).
+ *
+ * # Safety
+ * `writer` is live.
+ */
+enum DeepcutStatus deepcut_flat_writer_finish(const struct DeepcutFlatWriter *writer);
+
+/**
+ * Frees a flat writer; an unfinished file is abandoned. NULL is a no-op.
+ *
+ * # Safety
+ * `writer` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_flat_writer_free(struct DeepcutFlatWriter *writer);
 
 #ifdef __cplusplus
 }  // extern "C"

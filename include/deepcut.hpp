@@ -1,6 +1,7 @@
 /* deepcut: a thin header-only C++17 wrapper over deepcut.h.
  *
- * - deepcut::Image, deepcut::Flat and deepcut::ShadowMap own a handle (move-only, freed on destruction);
+ * - deepcut::Image, deepcut::Flat, deepcut::ShadowMap, deepcut::Reader, deepcut::DeepWriter and
+ *   deepcut::FlatWriter own a handle (move-only, freed on destruction);
  * - every failing call throws deepcut::Error, carrying the DeepcutStatus and the text of
  *   deepcut_last_error();
  * - the operations are free functions taking images by reference and DeepcutOptions by
@@ -475,6 +476,83 @@ class ShadowMap : public detail::Handle<DeepcutShadowMap, deepcut_shadow_free> {
     check(deepcut_shadow_window(get(), &w));
     return w;
   }
+};
+
+/// An open deep part of a file, read a block of rows at a time: for frames larger than memory.
+class Reader : public detail::Handle<DeepcutReader, deepcut_reader_free> {
+ public:
+  using Handle::Handle;
+
+  /// The part named `part_name`, else the one at `part_index` (>= 0), else the first deep part.
+  static Reader open(const std::string& path, int64_t part_index = -1,
+                     const char* part_name = nullptr) {
+    DeepcutReader* p = nullptr;
+    check(deepcut_reader_open(path.c_str(), part_name, part_index, &p));
+    return Reader(p);
+  }
+
+  DeepcutWindow window() const {
+    DeepcutWindow w{};
+    check(deepcut_reader_window(get(), &w));
+    return w;
+  }
+
+  /// Unpacked sample bytes of rows [y_begin, y_end): what reading them holds in memory.
+  uint64_t sample_bytes(int32_t y_begin, int32_t y_end) const {
+    uint64_t n = 0;
+    check(deepcut_reader_sample_bytes(get(), y_begin, y_end, &n));
+    return n;
+  }
+
+  /// Rows [y_begin, y_end) over the part's columns; rows outside its window are empty.
+  Image read_rows(int32_t y_begin, int32_t y_end, uint32_t value_policy = DEEPCUT_VALUES_REJECT,
+                  uint32_t threads = 0, DeepcutReport* report = nullptr) const {
+    DeepcutImage* p = nullptr;
+    check(deepcut_reader_read_rows(get(), y_begin, y_end, value_policy, threads, report, &p));
+    return Image(p);
+  }
+};
+
+/// A deep scanline file written top to bottom; it takes its name at finish().
+class DeepWriter : public detail::Handle<DeepcutDeepWriter, deepcut_deep_writer_free> {
+ public:
+  using Handle::Handle;
+
+  /// `like` gives the channels; `deep_image_state` -1 records none, 0..3 a state that
+  /// set_state() may change until finish().
+  static DeepWriter create(const std::string& path, const DeepcutWindow& window, const Image& like,
+                           uint32_t compression = DEEPCUT_COMPRESSION_ZIPS,
+                           const DeepcutWindow* display = nullptr, int32_t deep_image_state = -1,
+                           uint32_t threads = 0) {
+    DeepcutDeepWriter* p = nullptr;
+    check(deepcut_deep_writer_create(path.c_str(), &window, like.get(), compression, display,
+                                     deep_image_state, threads, &p));
+    return DeepWriter(p);
+  }
+
+  void write(const Image& rows) { check(deepcut_deep_writer_write(get(), rows.get())); }
+  void set_state(uint32_t deep_image_state) {
+    check(deepcut_deep_writer_set_state(get(), deep_image_state));
+  }
+  void finish() { check(deepcut_deep_writer_finish(get())); }
+};
+
+/// A flat scanline file written top to bottom; it takes its name at finish().
+class FlatWriter : public detail::Handle<DeepcutFlatWriter, deepcut_flat_writer_free> {
+ public:
+  using Handle::Handle;
+
+  static FlatWriter create(const std::string& path, const DeepcutWindow& window, const Flat& like,
+                           bool as_half = true, const DeepcutWindow* display = nullptr,
+                           uint32_t threads = 0) {
+    DeepcutFlatWriter* p = nullptr;
+    check(deepcut_flat_writer_create(path.c_str(), &window, like.get(), as_half ? 1 : 0, display,
+                                     threads, &p));
+    return FlatWriter(p);
+  }
+
+  void write(const Flat& rows) { check(deepcut_flat_writer_write(get(), rows.get())); }
+  void finish() { check(deepcut_flat_writer_finish(get())); }
 };
 
 }  // namespace deepcut

@@ -20,7 +20,7 @@ pub enum DeepcutCompression {
     DEEPCUT_COMPRESSION_ZIPS = 2,
 }
 
-fn compression(v: u32) -> CResult<Compression> {
+pub(crate) fn compression(v: u32) -> CResult<Compression> {
     match v {
         0 => Ok(Compression::None),
         1 => Ok(Compression::Rle),

@@ -18,6 +18,7 @@ mod reduce;
 mod render;
 mod shadow;
 mod status;
+mod stream;
 mod types;
 
 pub use compress::*;
@@ -29,6 +30,7 @@ pub use reduce::*;
 pub use render::*;
 pub use shadow::*;
 pub use status::*;
+pub use stream::*;
 pub use types::*;
 
 use std::ffi::{c_char, CStr};

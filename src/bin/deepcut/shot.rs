@@ -22,6 +22,11 @@ const MAX_FRAMES: usize = 1_000_000;
 /// memory: decoding, the result and the flattened image together.
 const BYTES_PER_INPUT_BYTE: u64 = 16;
 
+/// What one frame of a command that streams its files in default blocks holds at
+/// most, whatever its size: a block's inputs (the default block budget, HALF values widened
+/// to f32), its results and their encoded chunks.
+const STREAMED_FRAME_BYTES: u64 = 8 * deepcut::exr::DEFAULT_BLOCK_BYTES;
+
 /// The exit status of a shot whose frames did not all succeed is this plus the number that
 /// failed, at most [`MAX_STATUS`] (shells give 126 and above other meanings).
 pub const FAILED_BASE: u8 = 10;
@@ -353,9 +358,10 @@ fn memory_budget() -> u64 {
 }
 
 /// Frames at once by default: one per core, fewer when the largest frame's inputs (their
-/// bytes on disk times [`BYTES_PER_INPUT_BYTE`]) would not fit that many times in
-/// [`memory_budget`]; at least one.
-fn default_jobs(p: &Parsed, frames: &[i64]) -> usize {
+/// bytes on disk times [`BYTES_PER_INPUT_BYTE`], at most [`STREAMED_FRAME_BYTES`] for a
+/// command that streams its files) would not fit that many times in [`memory_budget`]; at
+/// least one.
+fn default_jobs(cmd: &str, p: &Parsed, frames: &[i64]) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let largest = frames
         .iter()
@@ -368,7 +374,11 @@ fn default_jobs(p: &Parsed, frames: &[i64]) -> usize {
         })
         .max()
         .unwrap_or(0);
-    let need = largest.saturating_mul(BYTES_PER_INPUT_BYTE).max(1);
+    let mut need = largest.saturating_mul(BYTES_PER_INPUT_BYTE).max(1);
+    let streamed = cmd != "shadow" && p.block_rows.is_none();
+    if streamed {
+        need = need.min(STREAMED_FRAME_BYTES);
+    }
     let fit = usize::try_from(memory_budget() / need).unwrap_or(usize::MAX);
     fit.clamp(1, cores.min(frames.len()).max(1))
 }
@@ -441,7 +451,9 @@ pub fn run_shot(
     p: &Parsed,
 ) -> Result<u8, Failure> {
     let frames = check(cmd, p)?;
-    let jobs = p.frame_jobs.unwrap_or_else(|| default_jobs(p, &frames));
+    let jobs = p
+        .frame_jobs
+        .unwrap_or_else(|| default_jobs(cmd, p, &frames));
     let jobs = jobs.min(frames.len()).max(1);
     let quiet = p.common.quiet;
     progress::switch_off();
