@@ -1,5 +1,5 @@
 //! Hostile files: every file of openexr-images/Damaged is refused with an error, quickly,
-//! under a low memory limit, and never panics.
+//! under a low memory limit, and never panics, whole or read by blocks of rows.
 
 mod common;
 
@@ -32,12 +32,14 @@ fn damaged_files_are_refused_quickly_without_panics() {
                 deepcut::exr::read_deep_bytes(&bytes, deepcut::exr::PartSelector::FirstDeep)
                     .map(|_| ()),
                 deepcut::exr::read_headers(&bytes).map(|_| ()),
+                by_rows(path),
             )
         });
         let elapsed = start.elapsed();
         match outcome {
             Err(_) => failures.push(format!("{name}: panicked")),
-            Ok((file, image, _headers)) => match (&file, &image) {
+            Ok((_, _, _, Ok(()))) => failures.push(format!("{name}: accepted by rows")),
+            Ok((file, image, _headers, _)) => match (&file, &image) {
                 (Err(a), Err(b)) => println!("{name}: {:?}: {a} / {b}", a.kind()),
                 // OpenEXR 3.1.5 reads this one whole (its uncompressed partial tiles store
                 // count tables at the full tile size); it is refused as an image (no Z).
@@ -53,4 +55,16 @@ fn damaged_files_are_refused_quickly_without_panics() {
     }
     deepcut::set_memory_limit(previous);
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Reads every row of the first deep part of `path` as images, 16 rows at a time.
+fn by_rows(path: &std::path::Path) -> deepcut::Result<()> {
+    use deepcut::exr::{read_block, DeepReader, PartSelector};
+    let mut reader = DeepReader::open(path, &PartSelector::FirstDeep)?;
+    let w = reader.window();
+    for y in (w.y_min..=w.y_max).step_by(16) {
+        let end = y.saturating_add(16).min(w.y_max.saturating_add(1));
+        read_block(&mut reader, y..end, deepcut::ValuePolicy::Reject, 0)?;
+    }
+    Ok(())
 }
