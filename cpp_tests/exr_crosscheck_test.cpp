@@ -802,9 +802,25 @@ TEST(ExrCrosscheck, DeepcutWrittenFilesReadBackIdenticallyInOpenExrAndOpenImageI
       ReadResult again = deepcut_read(path, 0);
       ASSERT_EQ(again.status, DEEPCUT_STATUS_OK) << label << ": " << again.error;
       EXPECT_EQ(compare(expected, from_deepcut(again.image), &m), "") << label << " through deepcut";
+      // Tiled: partial tiles in both directions, and tiles larger than the image.
+      for (const auto& [tw, th] : {std::pair<uint32_t, uint32_t>{16, 8}, {7, 5}, {4096, 4096}}) {
+        const std::string tiled = tmp.file(c.name + "." + cname + ".tiled.exr");
+        ASSERT_EQ(deepcut_write_exr_tiled(c.image.get(), tiled.c_str(), compression, tw, th, 0),
+                  DEEPCUT_STATUS_OK)
+            << deepcut_last_error();
+        const std::string tlabel = label + " tiles " + std::to_string(tw) + "x" + std::to_string(th);
+        {
+          Imf::MultiPartInputFile file(tiled.c_str());
+          EXPECT_EQ(file.header(0).type(), Imf::DEEPTILE) << tlabel;
+          EXPECT_EQ(file.header(0).tileDescription().xSize, tw) << tlabel;
+        }
+        EXPECT_EQ(compare(expected, read_openexr(tiled, 0), &m), "") << tlabel << " through OpenEXR";
+        EXPECT_EQ(compare(expected, read_oiio(tiled), &m), "") << tlabel << " through OpenImageIO";
+        ++files;
+      }
       ++files;
-      samples += 3 * expected.total();
-      vals += 3 * values(expected);
+      samples += 6 * expected.total();
+      vals += 6 * values(expected);
       mismatches += m;
     }
     std::cout << "  " << c.name << ": " << expected.total() << " samples x "
@@ -812,7 +828,8 @@ TEST(ExrCrosscheck, DeepcutWrittenFilesReadBackIdenticallyInOpenExrAndOpenImageI
   }
   EXPECT_EQ(mismatches, 0u);
   std::cout << "[figures] deepcut-written deep files: " << files
-            << " files (NONE/RLE/ZIPS) read back through OpenEXR, OpenImageIO and deepcut, "
+            << " files (NONE/RLE/ZIPS, scanlines and three tilings) read back through OpenEXR, "
+               "OpenImageIO and deepcut, "
             << samples << " samples (" << vals << " channel values) compared, " << mismatches
             << " mismatches" << std::endl;
 }

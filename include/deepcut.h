@@ -572,6 +572,20 @@ enum DeepcutStatus deepcut_write_exr(const struct DeepcutImage *image,
                                      uint32_t threads);
 
 /**
+ * Writes an image as a single-part deep tiled OpenEXR file: one level of `tile_width` ×
+ * `tile_height` tiles (the last column and row partial), row by row.
+ *
+ * # Safety
+ * `image` is a live image; `path` is NUL-terminated.
+ */
+enum DeepcutStatus deepcut_write_exr_tiled(const struct DeepcutImage *image,
+                                           const char *path,
+                                           uint32_t compression,
+                                           uint32_t tile_width,
+                                           uint32_t tile_height,
+                                           uint32_t threads);
+
+/**
  * Writes a flat result as a scanline OpenEXR file, as half floats (`as_half` ≠ 0) or floats.
  *
  * # Safety

@@ -9,7 +9,7 @@ mod common;
 use common::data::data_dir;
 use common::tmp::Tmp;
 use deepcut::exr::{
-    plan_blocks, read_block, read_deep_part, write_deep_to_vec, write_flat_to_vec_with,
+    plan_blocks, read_block, read_deep_part, write_deep_to_vec, write_flat_to_vec_with, Carried,
     ChannelInfo, DeepImageState, DeepReader, DeepWriter, FlatType, FlatWriteOptions, FlatWriter,
     PartSelector, WriteOptions,
 };
@@ -117,6 +117,11 @@ fn writing_by_rows_gives_the_whole_images_bytes() {
             .unwrap();
         let w = whole.window();
         let flat_whole = deepcut::flatten(&whole, &o).unwrap();
+        let carried = Carried::from_header(
+            read_deep_part(&path, PartSelector::FirstDeep)
+                .unwrap()
+                .header(),
+        );
         for (k, n) in BLOCK_ROWS.into_iter().enumerate() {
             let state = [
                 None,
@@ -124,9 +129,13 @@ fn writing_by_rows_gives_the_whole_images_bytes() {
                 Some(DeepImageState::Sorted),
                 Some(DeepImageState::Tidy),
             ][k];
+            // Scanlines, and tiles that blocks of rows cut in every way.
+            let tile_size = [None, Some((16, 8)), Some((7, 5)), Some((64, 64))][k];
             let options = WriteOptions {
                 deep_image_state: state,
                 display_window: Some(Window::new(-5, -6, 2000, 1000)),
+                tile_size,
+                carried: carried.clone(),
                 ..WriteOptions::default()
             };
             let flat_options = FlatWriteOptions {
@@ -138,6 +147,7 @@ fn writing_by_rows_gives_the_whole_images_bytes() {
                 channel_types: vec![("Z".into(), FlatType::Float)],
                 display_window: None,
                 threads: 0,
+                carried: carried.clone(),
             };
             let (deep_path, flat_path) = (tmp.file("d.exr"), tmp.file("f.exr"));
             let mut reader = DeepReader::open(&path, &PartSelector::FirstDeep).unwrap();
@@ -330,6 +340,9 @@ fn every_streamed_command_writes_the_same_bytes_for_any_block_size() {
     let (balls, leaves, trunks) = (low("Balls.exr"), low("Leaves.exr"), low("Trunks.exr"));
     let (multi, ids) = (test("multivariate.deep.exr"), test("objectid.deep.exr"));
     let (o1, o2) = (tmp.file("o1.exr"), tmp.file("o2.exr"));
+    // A tiled input (tiles 32 x 8), so that blocks cut rows of tiles too.
+    let tiled = tmp.file("tiled.exr");
+    deepcut(&["tidy", &balls, "-o", &tiled, "-q", "--tiles", "32x8"]);
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
             vec!["merge", &balls, &leaves, &trunks, "-o", &o1, "--flat", &o2],
@@ -371,6 +384,12 @@ fn every_streamed_command_writes_the_same_bytes_for_any_block_size() {
             ],
             vec![&o1, &o2],
         ),
+        (
+            vec!["merge", &tiled, &leaves, "-o", &o1, "--flat", &o2],
+            vec![&o1, &o2],
+        ),
+        (vec!["flatten", &tiled, "-o", &o1], vec![&o1]),
+        (vec!["tidy", &multi, "-o", &o1, "--tiles", "7x5"], vec![&o1]),
     ];
     for (args, outputs) in cases {
         let mut first: Option<Vec<Vec<u8>>> = None;
@@ -421,6 +440,11 @@ fn a_streamed_merge_is_the_in_memory_merge() {
         &WriteOptions {
             display_window: Some(display),
             deep_image_state: Some(DeepImageState::Tidy),
+            carried: Carried::from_header(
+                read_deep_part(&paths[0], PartSelector::FirstDeep)
+                    .unwrap()
+                    .header(),
+            ),
             ..WriteOptions::default()
         },
     )

@@ -91,6 +91,34 @@ pub unsafe extern "C" fn deepcut_write_exr(
     })
 }
 
+/// Writes an image as a single-part deep tiled OpenEXR file: one level of `tile_width` ×
+/// `tile_height` tiles (the last column and row partial), row by row.
+///
+/// # Safety
+/// `image` is a live image; `path` is NUL-terminated.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_write_exr_tiled(
+    image: *const DeepcutImage,
+    path: *const std::ffi::c_char,
+    compression: u32,
+    tile_width: u32,
+    tile_height: u32,
+    threads: u32,
+) -> DeepcutStatus {
+    guard(|| {
+        let img = unsafe { reference(image, "image") }?;
+        let path = unsafe { text(path, "path") }?;
+        let options = WriteOptions {
+            compression: self::compression(compression)?,
+            threads: threads as usize,
+            tile_size: Some((tile_width, tile_height)),
+            ..WriteOptions::default()
+        };
+        exr::write_deep(path, &img.image, &options)?;
+        Ok(())
+    })
+}
+
 /// Writes a flat result as a scanline OpenEXR file, as half floats (`as_half` ≠ 0) or floats.
 ///
 /// # Safety

@@ -216,6 +216,7 @@ pub unsafe extern "C" fn deepcut_deep_writer_create(
             deep_image_state: state,
             volume_model: None,
             threads: threads as usize,
+            ..WriteOptions::default()
         };
         let w = DeepWriter::create(path, window, &channels, &options)?;
         let handle = Box::new(DeepcutDeepWriter(Mutex::new(Some(w))));
@@ -323,6 +324,7 @@ pub unsafe extern "C" fn deepcut_flat_writer_create(
             channel_types: Vec::new(),
             display_window: unsafe { display.as_ref() }.map(|d| Window::from(*d)),
             threads: threads as usize,
+            ..FlatWriteOptions::default()
         };
         let f = &like.flat;
         let w = FlatWriter::create(path, window, f.channel_names(), f.id_names(), &options)?;

@@ -140,12 +140,10 @@ pub(crate) fn decode_counts(
     let needed = chunk.width * chunk.height * 4;
     s.raw.resize(needed, 0);
     let mut table = &part.bytes[chunk.table.clone()];
-    // OpenEXR stores an uncompressed partial tile's count table at the full tile's size, its
-    // own rows first: read those.
-    if part.compression == Compression::None
-        && table.len() > needed
-        && table.len() <= chunk.full_pixels * 4
-    {
+    // OpenEXR stores a partial tile's count table raw (uncompressed, or not shrunk by its
+    // compression) at the full tile's size, its own rows first: read those. A compressed
+    // table is always shorter than `needed`, so a longer one is raw.
+    if table.len() > needed && table.len() <= chunk.full_pixels * 4 {
         table = &table[..needed];
     }
     unpack(

@@ -7,6 +7,7 @@ use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
 use super::header::{write_flat_header, ChannelInfo, LineOrder, PartHeader, Storage};
 use super::values::{put_floats, put_uints};
+use super::write::Carried;
 use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
@@ -27,7 +28,7 @@ pub enum FlatType {
 const LINES_PER_BLOCK: usize = 16;
 
 /// How to write a flat file.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct FlatWriteOptions {
     /// The storage type of every float channel not named in `channel_types` (id channels
     /// are always UINT).
@@ -39,6 +40,8 @@ pub struct FlatWriteOptions {
     pub display_window: Option<Window>,
     /// Worker threads for encoding (0: every core); the bytes do not depend on it.
     pub threads: usize,
+    /// Attributes carried from an input's header (name, screen attributes, custom ones).
+    pub carried: Carried,
 }
 
 /// Writes `image` to `path` as a flat scanline EXR (ZIP compression), encoding on every core.
@@ -131,6 +134,7 @@ impl FlatLayout {
             ref channel_types,
             display_window,
             threads: _,
+            ref carried,
         } = *options;
         let w = window;
         // Float channels, then id channels: an index into `names` is one into the floats below
@@ -169,15 +173,16 @@ impl FlatLayout {
             })
             .collect();
         let header = PartHeader {
-            name: None,
+            name: carried.name.clone(),
             storage: Storage::Flat,
             compression: Compression::Zips,
             line_order: LineOrder::IncreasingY,
             data_window: w,
             display_window: display_window.unwrap_or(w),
-            pixel_aspect_ratio: 1.0,
-            screen_window_center: [0.0, 0.0],
-            screen_window_width: 1.0,
+            pixel_aspect_ratio: carried.pixel_aspect_ratio,
+            screen_window_center: carried.screen_window_center,
+            screen_window_width: carried.screen_window_width,
+            attributes: carried.attributes.clone(),
             deep_image_state: None,
             volume_model: None,
             channels: order
@@ -341,6 +346,7 @@ mod tests {
                 channel_types: vec![("Z".into(), FlatType::Float)],
                 display_window: None,
                 threads,
+                ..Default::default()
             };
             let one = write_flat_to_vec_with(&img, &on(1)).unwrap();
             for threads in [2, 3, 0] {

@@ -118,6 +118,43 @@ pub struct PartHeader {
     pub channels: Vec<ChannelInfo>,
     /// Entries of this part's offset table (all chunks, all levels).
     pub chunk_count: usize,
+    /// Every other attribute of the header (custom ones, `idManifest`, any type), as stored,
+    /// in file order: carried through to the files written from this part.
+    pub attributes: Vec<Attribute>,
+}
+
+/// A header attribute kept as stored: its name, its type's name and its value's bytes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Attribute {
+    pub name: String,
+    pub type_name: String,
+    pub value: Vec<u8>,
+}
+
+/// Attributes the writers compute themselves: never carried from an input.
+const RESERVED: &[&str] = &[
+    "channels",
+    "chunkCount",
+    "compression",
+    "dataWindow",
+    "deepImageState",
+    "deepcutVolumeModel",
+    "displayWindow",
+    "lineOrder",
+    "name",
+    "pixelAspectRatio",
+    "screenWindowCenter",
+    "screenWindowWidth",
+    "tiles",
+    "type",
+    "version",
+];
+
+impl Attribute {
+    /// True when a writer computes this attribute itself (it is never carried).
+    pub fn is_reserved(name: &str) -> bool {
+        RESERVED.contains(&name)
+    }
 }
 
 /// Bytes per sample of a channel type.
@@ -266,6 +303,7 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
     let mut volume_model = None;
     let mut channels = None;
     let mut chunk_count = None;
+    let mut attributes = Vec::new();
     loop {
         let attr = c.cstr(255, "attribute name")?;
         if attr.is_empty() {
@@ -336,7 +374,16 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
                 })
             }
             (VOLUME_MODEL, b"string") => volume_model = Some(read_volume_model(v)?),
-            _ => {}
+            _ => {
+                let name = String::from_utf8_lossy(attr).into_owned();
+                if !Attribute::is_reserved(&name) {
+                    attributes.push(Attribute {
+                        name,
+                        type_name: String::from_utf8_lossy(ty).into_owned(),
+                        value: v.to_vec(),
+                    });
+                }
+            }
         }
     }
     let missing = |what: &str| format_error(format!("the header has no {what} attribute"));
@@ -395,6 +442,7 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
         volume_model,
         channels,
         chunk_count,
+        attributes,
     })
 }
 
@@ -519,11 +567,15 @@ fn channel_list(channels: &[ChannelInfo]) -> Result<Vec<u8>> {
 }
 
 /// An attribute as it is written: name, type and value bytes.
-type Attribute = (&'static str, &'static str, Vec<u8>);
+type Written = (String, String, Vec<u8>);
+
+fn attr(name: &str, ty: &str, value: Vec<u8>) -> Written {
+    (name.to_string(), ty.to_string(), value)
+}
 
 /// The attributes every scanline part carries, deep or flat: channels, chunkCount,
 /// compression, both windows, lineOrder, the screen attributes and type.
-fn common_attributes(h: &PartHeader, compression_id: u8, kind: &str) -> Result<Vec<Attribute>> {
+fn common_attributes(h: &PartHeader, compression_id: u8, kind: &str) -> Result<Vec<Written>> {
     let chunk_count = i32::try_from(h.chunk_count)
         .map_err(|_| Error::invalid_argument("too many chunks for an OpenEXR file"))?;
     let mut center = Vec::new();
@@ -535,25 +587,49 @@ fn common_attributes(h: &PartHeader, compression_id: u8, kind: &str) -> Result<V
         LineOrder::RandomY => 2,
     };
     let float = |v: f32| v.to_le_bytes().to_vec();
-    Ok(vec![
-        ("channels", "chlist", channel_list(&h.channels)?),
-        ("chunkCount", "int", chunk_count.to_le_bytes().to_vec()),
-        ("compression", "compression", vec![compression_id]),
-        ("dataWindow", "box2i", window_bytes(&h.data_window)),
-        ("displayWindow", "box2i", window_bytes(&h.display_window)),
-        ("lineOrder", "lineOrder", vec![line_order]),
-        ("pixelAspectRatio", "float", float(h.pixel_aspect_ratio)),
-        ("screenWindowCenter", "v2f", center),
-        ("screenWindowWidth", "float", float(h.screen_window_width)),
-        ("type", "string", kind.as_bytes().to_vec()),
-    ])
+    let mut out = vec![
+        attr("channels", "chlist", channel_list(&h.channels)?),
+        attr("chunkCount", "int", chunk_count.to_le_bytes().to_vec()),
+        attr("compression", "compression", vec![compression_id]),
+        attr("dataWindow", "box2i", window_bytes(&h.data_window)),
+        attr("displayWindow", "box2i", window_bytes(&h.display_window)),
+        attr("lineOrder", "lineOrder", vec![line_order]),
+        attr("pixelAspectRatio", "float", float(h.pixel_aspect_ratio)),
+        attr("screenWindowCenter", "v2f", center),
+        attr("screenWindowWidth", "float", float(h.screen_window_width)),
+        attr("type", "string", kind.as_bytes().to_vec()),
+    ];
+    for a in &h.attributes {
+        if Attribute::is_reserved(&a.name) || out.iter().any(|w| w.0 == a.name) {
+            continue;
+        }
+        if a.name.is_empty()
+            || a.name.len() > 255
+            || a.type_name.is_empty()
+            || a.type_name.len() > 255
+        {
+            return Err(Error::invalid_argument(format!(
+                "attribute {:?} of type {:?} cannot be stored (names of 1 to 255 bytes)",
+                a.name, a.type_name
+            )));
+        }
+        if i32::try_from(a.value.len()).is_err() {
+            return Err(Error::invalid_argument(format!(
+                "attribute {} is too large",
+                a.name
+            )));
+        }
+        out.push((a.name.clone(), a.type_name.clone(), a.value.clone()));
+    }
+    Ok(out)
 }
 
 /// Magic, version word (2 with `flags`, plus 0x400 when a channel or part name is longer than
 /// 31 bytes), the attributes in name order and the terminating 0.
-fn single_part_bytes(h: &PartHeader, flags: u32, mut attrs: Vec<Attribute>) -> Vec<u8> {
+fn single_part_bytes(h: &PartHeader, flags: u32, mut attrs: Vec<Written>) -> Vec<u8> {
     let long = h.channels.iter().any(|c| c.name.len() > 31)
-        || h.name.as_ref().is_some_and(|n| n.len() > 31);
+        || h.name.as_ref().is_some_and(|n| n.len() > 31)
+        || attrs.iter().any(|a| a.0.len() > 31 || a.1.len() > 31);
     attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
     let mut out = MAGIC.to_vec();
     let flags = 2 | flags | if long { FLAG_LONG_NAMES } else { 0 };
@@ -568,16 +644,36 @@ fn single_part_bytes(h: &PartHeader, flags: u32, mut attrs: Vec<Attribute>) -> V
 /// The bytes of a single-part deep scanline file up to the offset table: magic, version
 /// word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
 pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
-    let mut attrs = common_attributes(h, h.compression.id(), "deepscanline")?;
-    attrs.push(("version", "int", 1i32.to_le_bytes().to_vec()));
+    let kind = match h.storage {
+        Storage::DeepTiled(_) => "deeptile",
+        _ => "deepscanline",
+    };
+    let mut attrs = common_attributes(h, h.compression.id(), kind)?;
+    attrs.push(attr("version", "int", 1i32.to_le_bytes().to_vec()));
+    if let Storage::DeepTiled(t) = h.storage {
+        let mut v = Vec::with_capacity(9);
+        v.extend_from_slice(&t.x_size.to_le_bytes());
+        v.extend_from_slice(&t.y_size.to_le_bytes());
+        let levels = match t.levels {
+            LevelMode::One => 0u8,
+            LevelMode::Mip => 1,
+            LevelMode::Rip => 2,
+        };
+        v.push(levels | (u8::from(t.round_up) << 4));
+        attrs.push(attr("tiles", "tiledesc", v));
+    }
     if let Some(s) = h.deep_image_state {
-        attrs.push((STATE, STATE, vec![s.id()]));
+        attrs.push(attr(STATE, STATE, vec![s.id()]));
     }
     if let Some(m) = h.volume_model {
-        attrs.push(("deepcutVolumeModel", "string", m.name().as_bytes().to_vec()));
+        attrs.push(attr(
+            "deepcutVolumeModel",
+            "string",
+            m.name().as_bytes().to_vec(),
+        ));
     }
     if let Some(n) = &h.name {
-        attrs.push(("name", "string", n.as_bytes().to_vec()));
+        attrs.push(attr("name", "string", n.as_bytes().to_vec()));
     }
     Ok(single_part_bytes(h, FLAG_DEEP, attrs))
 }
@@ -586,9 +682,12 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
 const ZIP_ID: u8 = 3;
 
 /// The bytes of a single-part flat scanline file up to the offset table, ZIP-compressed, with
-/// the attributes of `h` that flat files have (no deep state, volume model, name or version).
+/// the attributes of `h` that flat files have (no deep state, volume model or version).
 pub(crate) fn write_flat_header(h: &PartHeader) -> Result<Vec<u8>> {
-    let attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
+    let mut attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
+    if let Some(n) = &h.name {
+        attrs.push(attr("name", "string", n.as_bytes().to_vec()));
+    }
     Ok(single_part_bytes(h, 0, attrs))
 }
 
@@ -629,6 +728,11 @@ mod tests {
             screen_window_width: 1.0,
             deep_image_state: Some(DeepImageState::Tidy),
             volume_model: Some(Model::Linear),
+            attributes: vec![Attribute {
+                name: "comments".into(),
+                type_name: "string".into(),
+                value: b"kept".to_vec(),
+            }],
             channels: vec![
                 ChannelInfo {
                     name: "A".into(),

@@ -15,6 +15,7 @@ mod header;
 mod read;
 mod stream_read;
 mod stream_write;
+mod tiles;
 mod transform;
 mod values;
 mod write;
@@ -27,7 +28,8 @@ pub use flat::{
     FlatWriteOptions,
 };
 pub use header::{
-    ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage, TileDescription,
+    Attribute, ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage,
+    TileDescription,
 };
 pub use read::{
     read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
@@ -36,5 +38,5 @@ pub use read::{
 pub use stream_read::DeepReader;
 pub use stream_write::{DeepWriter, FlatWriter};
 pub use write::{
-    write_deep, write_deep_part, write_deep_part_to_vec, write_deep_to_vec, WriteOptions,
+    write_deep, write_deep_part, write_deep_part_to_vec, write_deep_to_vec, Carried, WriteOptions,
 };

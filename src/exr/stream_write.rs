@@ -1,4 +1,4 @@
-//! Writing deep and flat scanline files a block of rows at a time, top to bottom: the header
+//! Writing deep (scanline or tiled) and flat scanline files a block of rows at a time, top to bottom: the header
 //! and a placeholder offset table first, then each block's chunks as they come (encoded in
 //! parallel, as the whole-image writers encode them), the table filled in at the end. The
 //! bytes are those of [`super::write_deep_to_vec`] and [`super::write_flat_to_vec_with`] for
@@ -6,9 +6,11 @@
 
 use super::bytes::put_u64;
 use super::flat::{FlatLayout, FlatWriteOptions};
-use super::header::PartHeader;
-use super::header::{state_value_at, write_single_part_header, ChannelInfo, DeepImageState};
-use super::write::{base_header, encode_rows, sorted_channels, WriteOptions};
+use super::header::{
+    state_value_at, write_single_part_header, ChannelInfo, DeepImageState, PartHeader, Storage,
+};
+use super::write::{base_header, encode_chunks, sorted_channels, WriteOptions};
+use crate::channel::{Channel, ChannelData};
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
@@ -57,15 +59,62 @@ impl Progress {
     }
 }
 
-/// A single-part deep scanline file written by blocks of rows ([`DeepWriter::write_rows`]).
+/// A single-part deep file (scanlines, or tiles when the options say so) written by blocks of
+/// rows ([`DeepWriter::write_rows`]); rows that do not fill a row of tiles wait for the next
+/// call.
 #[derive(Debug)]
 pub struct DeepWriter {
     progress: Progress,
     header: PartHeader,
     /// Where the `deepImageState` value lies, when the header has one.
     state_at: Option<u64>,
+    /// Rows received so far.
     next_row: usize,
+    /// Rows received but not yet written (fewer than a row of tiles).
+    pending: Option<Rows>,
     threads: usize,
+}
+
+/// Rows held back: their offsets (from 0) and their channels, in the file's order.
+#[derive(Debug)]
+struct Rows {
+    offsets: Vec<usize>,
+    channels: Vec<Channel>,
+}
+
+impl Rows {
+    /// `image`'s rows after these (same channels, in file order).
+    fn append(&mut self, offsets: &[usize], channels: &[&Channel]) {
+        let base = *self.offsets.last().unwrap_or(&0);
+        self.offsets.extend(offsets[1..].iter().map(|o| o + base));
+        for (mine, theirs) in self.channels.iter_mut().zip(channels) {
+            match (&mut mine.data, &theirs.data) {
+                (ChannelData::Float(a), ChannelData::Float(b)) => a.extend_from_slice(b),
+                (ChannelData::Uint(a), ChannelData::Uint(b)) => a.extend_from_slice(b),
+                _ => unreachable!("channels checked against the file's"),
+            }
+        }
+    }
+
+    /// Pixels from `pixel` on, as rows of their own.
+    fn tail(&self, pixel: usize) -> Rows {
+        let s0 = self.offsets[pixel];
+        Rows {
+            offsets: self.offsets[pixel..].iter().map(|o| o - s0).collect(),
+            channels: self
+                .channels
+                .iter()
+                .map(|c| Channel {
+                    name: c.name.clone(),
+                    sample_type: c.sample_type,
+                    data: match &c.data {
+                        ChannelData::Float(v) => ChannelData::Float(v[s0..].to_vec()),
+                        ChannelData::Uint(v) => ChannelData::Uint(v[s0..].to_vec()),
+                    },
+                })
+                .collect(),
+        }
+    }
 }
 
 impl DeepWriter {
@@ -83,7 +132,7 @@ impl DeepWriter {
                 "OpenEXR cannot store an empty data window",
             ));
         }
-        let mut header = base_header(window, None, options);
+        let mut header = base_header(window, options)?;
         let mut sorted = channels.to_vec();
         sorted.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
         if let Some(p) = sorted.windows(2).find(|p| p[0].name == p[1].name) {
@@ -96,21 +145,22 @@ impl DeepWriter {
         let head = write_single_part_header(&header)?;
         let state_at = state_value_at(&head).map(|p| p as u64);
         Ok(DeepWriter {
-            progress: Progress::start(path.as_ref(), &head, window.height())?,
+            progress: Progress::start(path.as_ref(), &head, header.chunk_count)?,
             header,
             state_at,
             next_row: 0,
+            pending: None,
             threads: options.threads,
         })
     }
 
-    /// The rows still to be written.
+    /// The rows still to be given.
     pub fn rows_left(&self) -> usize {
         self.header.data_window.height() - self.next_row
     }
 
-    /// Writes the next rows: `image` covers the file's columns and the rows after those
-    /// written so far, with the file's channels.
+    /// Takes the next rows: `image` covers the file's columns and the rows after those given
+    /// so far, with the file's channels.
     pub fn write_rows(&mut self, image: &DeepImage) -> Result<()> {
         let w = self.header.data_window;
         let iw = image.window();
@@ -137,16 +187,59 @@ impl DeepWriter {
                 "the rows' channels are not the deep file's",
             ));
         }
-        let chunks = encode_rows(
-            &self.header,
-            self.next_row,
-            image.offsets(),
-            &sorted,
-            self.threads,
-        )?;
-        self.progress.append(&chunks)?;
+        let first = self.next_row
+            - self
+                .pending
+                .as_ref()
+                .map_or(0, |p| (p.offsets.len() - 1) / w.width());
         self.next_row += iw.height();
-        Ok(())
+        let band = match self.header.storage {
+            Storage::DeepTiled(t) => t.y_size as usize,
+            _ => 1,
+        };
+        let at_end = self.rows_left() == 0;
+        match self.pending.take() {
+            None if band == 1 || at_end || iw.height() % band == 0 => {
+                let chunks =
+                    encode_chunks(&self.header, first, image.offsets(), &sorted, self.threads)?;
+                self.progress.append(&chunks)
+            }
+            pending => {
+                let mut rows = pending.unwrap_or_else(|| Rows {
+                    offsets: vec![0],
+                    channels: sorted
+                        .iter()
+                        .map(|c| Channel {
+                            name: c.name.clone(),
+                            sample_type: c.sample_type,
+                            data: match c.data {
+                                ChannelData::Float(_) => ChannelData::Float(Vec::new()),
+                                ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
+                            },
+                        })
+                        .collect(),
+                });
+                rows.append(image.offsets(), &sorted);
+                let held = (rows.offsets.len() - 1) / w.width();
+                let whole = if at_end { held } else { held / band * band };
+                if whole > 0 {
+                    let cut = whole * w.width();
+                    let refs: Vec<&Channel> = rows.channels.iter().collect();
+                    let chunks = encode_chunks(
+                        &self.header,
+                        first,
+                        &rows.offsets[..=cut],
+                        &refs,
+                        self.threads,
+                    )?;
+                    self.progress.append(&chunks)?;
+                }
+                if whole < held {
+                    self.pending = Some(rows.tail(whole * w.width()));
+                }
+                Ok(())
+            }
+        }
     }
 
     /// Records `state` in the header's `deepImageState` (which `create` must have written).
@@ -160,7 +253,7 @@ impl DeepWriter {
 
     /// Fills in the offset table and flushes the file, once every row is written.
     pub fn finish(self) -> Result<PendingFile> {
-        if self.rows_left() > 0 {
+        if self.rows_left() > 0 || self.pending.is_some() {
             return Err(Error::invalid_argument(format!(
                 "{} of the deep file's {} rows were not written",
                 self.rows_left(),

@@ -1,13 +1,15 @@
-//! Writing single-part deep scanline files: header, offset table and one chunk per scanline,
-//! the chunks encoded in parallel; channels in name byte order, each in its own type.
+//! Writing single-part deep files: header, offset table and one chunk per scanline (or per
+//! tile, [`super::tiles`]), the chunks encoded in parallel; channels in name byte order, each
+//! in its own type; the attributes of an input header carried through when asked.
 
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
 use super::header::{
-    type_size, write_single_part_header, ChannelInfo, DeepImageState, LineOrder, PartHeader,
-    Storage,
+    tiles_in_level, type_size, write_single_part_header, Attribute, ChannelInfo, DeepImageState,
+    LevelMode, LineOrder, PartHeader, Storage, TileDescription,
 };
 use super::read::DeepPart;
+use super::tiles::encode_tile_rows;
 use super::values::{put_floats, put_uints};
 use crate::channel::{Channel, ChannelData, SampleType};
 use crate::error::{Error, ErrorKind, Result};
@@ -28,6 +30,10 @@ pub struct WriteOptions {
     pub volume_model: Option<Model>,
     /// Worker threads for encoding (0: all cores); the bytes do not depend on it.
     pub threads: usize,
+    /// Tiles of this width and height (one level) instead of scanlines.
+    pub tile_size: Option<(u32, u32)>,
+    /// Attributes carried from an input's header.
+    pub carried: Carried,
 }
 
 impl Default for WriteOptions {
@@ -38,6 +44,45 @@ impl Default for WriteOptions {
             deep_image_state: None,
             volume_model: None,
             threads: 0,
+            tile_size: None,
+            carried: Carried::default(),
+        }
+    }
+}
+
+/// What an output takes from an input's header besides the display window: the part name,
+/// the screen attributes and every attribute deepcut does not compute itself (custom ones,
+/// `idManifest`, any type), as stored.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Carried {
+    pub name: Option<String>,
+    pub pixel_aspect_ratio: f32,
+    pub screen_window_center: [f32; 2],
+    pub screen_window_width: f32,
+    pub attributes: Vec<Attribute>,
+}
+
+impl Default for Carried {
+    fn default() -> Self {
+        Carried {
+            name: None,
+            pixel_aspect_ratio: 1.0,
+            screen_window_center: [0.0, 0.0],
+            screen_window_width: 1.0,
+            attributes: Vec::new(),
+        }
+    }
+}
+
+impl Carried {
+    /// Everything `h` has to carry.
+    pub fn from_header(h: &PartHeader) -> Carried {
+        Carried {
+            name: h.name.clone(),
+            pixel_aspect_ratio: h.pixel_aspect_ratio,
+            screen_window_center: h.screen_window_center,
+            screen_window_width: h.screen_window_width,
+            attributes: h.attributes.clone(),
         }
     }
 }
@@ -50,7 +95,7 @@ pub fn write_deep(path: impl AsRef<Path>, image: &DeepImage, options: &WriteOpti
 /// The bytes of `image` as a single-part deep scanline file.
 pub fn write_deep_to_vec(image: &DeepImage, options: &WriteOptions) -> Result<Vec<u8>> {
     let w = image.window();
-    let header = base_header(w, None, options);
+    let header = base_header(w, options)?;
     encode(header, image.offsets(), image.channels(), options)
 }
 
@@ -59,13 +104,14 @@ pub fn write_deep_to_vec(image: &DeepImage, options: &WriteOptions) -> Result<Ve
 /// one); `options` choose compression and state.
 pub fn write_deep_part_to_vec(part: &DeepPart, options: &WriteOptions) -> Result<Vec<u8>> {
     let h = part.header();
-    let mut header = base_header(part.window(), h.name.clone(), options);
+    let options = WriteOptions {
+        carried: Carried::from_header(h),
+        ..options.clone()
+    };
+    let mut header = base_header(part.window(), &options)?;
     header.display_window = options.display_window.unwrap_or(h.display_window);
-    header.pixel_aspect_ratio = h.pixel_aspect_ratio;
-    header.screen_window_center = h.screen_window_center;
-    header.screen_window_width = h.screen_window_width;
     header.volume_model = options.volume_model.or(h.volume_model);
-    encode(header, part.offsets(), part.channels(), options)
+    encode(header, part.offsets(), part.channels(), &options)
 }
 
 /// Writes a decoded part to `path` (see [`write_deep_part_to_vec`]).
@@ -82,22 +128,46 @@ fn save(path: &Path, bytes: &[u8]) -> Result<()> {
     crate::output_file::write_atomically(path, bytes)
 }
 
-pub(crate) fn base_header(w: Window, name: Option<String>, o: &WriteOptions) -> PartHeader {
-    PartHeader {
-        name,
-        storage: Storage::DeepScanline,
+pub(crate) fn base_header(w: Window, o: &WriteOptions) -> Result<PartHeader> {
+    let (storage, chunk_count) = match o.tile_size {
+        None => (Storage::DeepScanline, w.height()),
+        Some((x_size, y_size)) => {
+            if x_size == 0 || y_size == 0 || x_size > i32::MAX as u32 || y_size > i32::MAX as u32 {
+                return Err(Error::invalid_argument(format!(
+                    "tiles of {x_size} x {y_size} pixels"
+                )));
+            }
+            let t = TileDescription {
+                x_size,
+                y_size,
+                levels: LevelMode::One,
+                round_up: false,
+            };
+            let (nx, ny) = tiles_in_level(&w, &t, 0, 0);
+            let n = usize::try_from(nx.saturating_mul(ny))
+                .ok()
+                .filter(|&n| n <= i32::MAX as usize)
+                .ok_or_else(|| Error::invalid_argument("too many tiles for an OpenEXR file"))?;
+            (Storage::DeepTiled(t), n)
+        }
+    };
+    let c = &o.carried;
+    Ok(PartHeader {
+        name: c.name.clone(),
+        storage,
         compression: o.compression,
         line_order: LineOrder::IncreasingY,
         data_window: w,
         display_window: o.display_window.unwrap_or(w),
-        pixel_aspect_ratio: 1.0,
-        screen_window_center: [0.0, 0.0],
-        screen_window_width: 1.0,
+        pixel_aspect_ratio: c.pixel_aspect_ratio,
+        screen_window_center: c.screen_window_center,
+        screen_window_width: c.screen_window_width,
         deep_image_state: o.deep_image_state,
         volume_model: o.volume_model,
         channels: Vec::new(),
-        chunk_count: w.height(),
-    }
+        chunk_count,
+        attributes: c.attributes.clone(),
+    })
 }
 
 /// Encodes header, offset table and chunks; `channels` in any order (sorted here).
@@ -110,14 +180,15 @@ fn encode(
     let (sorted, header) = prepare(header, offsets, channels)?;
     let head = write_single_part_header(&header)?;
     let w = header.data_window;
-    let chunks = encode_rows(&header, 0, offsets, &sorted, options.threads)?;
+    let chunks = encode_chunks(&header, 0, offsets, &sorted, options.threads)?;
     let table_len = chunks.len() * 8;
     let body: usize = chunks.iter().map(Vec::len).sum();
     let mut out = Vec::new();
     out.try_reserve_exact(head.len() + table_len + body)
         .map_err(|_| Error::new(ErrorKind::OutOfMemory, "cannot hold the encoded file"))?;
     out.extend_from_slice(&head);
-    debug_assert_eq!(chunks.len(), w.height());
+    debug_assert_eq!(chunks.len(), header.chunk_count);
+    let _ = w;
     let mut at = (head.len() + table_len) as u64;
     for c in &chunks {
         put_u64(&mut out, at);
@@ -180,6 +251,24 @@ pub(crate) fn sorted_channels<'a>(
         }
     }
     Ok(sorted)
+}
+
+/// The chunks of rows `first_row..` of `header`'s window (from its top): one per scanline, or
+/// the tiles of whole rows of tiles (`first_row` then starts one), in table order.
+pub(crate) fn encode_chunks(
+    header: &PartHeader,
+    first_row: usize,
+    offsets: &[usize],
+    channels: &[&Channel],
+    threads: usize,
+) -> Result<Vec<Vec<u8>>> {
+    match header.storage {
+        Storage::DeepTiled(t) => {
+            let band = first_row / t.y_size as usize;
+            encode_tile_rows(header, band, offsets, channels, threads)
+        }
+        _ => encode_rows(header, first_row, offsets, channels, threads),
+    }
 }
 
 /// The chunks of rows `first_row..` of `header`'s window (from its top), one per scanline,

@@ -55,6 +55,9 @@ pub struct Parsed {
     pub frame_jobs: Option<usize>,
     /// `--block-rows N`: rows per block of a streamed command (`Some(0)`: the whole image).
     pub block_rows: Option<usize>,
+    /// `--tiles WxH` (`Some(Some(..))`) or `--tiles none` (`Some(None)`: scanlines) for deep
+    /// outputs; `None` keeps the first input's layout.
+    pub tiles: Option<Option<(u32, u32)>>,
     pub skip_missing: bool,
     pub skip_existing: bool,
     pub help: bool,
@@ -91,6 +94,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--frames", "--frames"),
     ("--frame-jobs", "--frame-jobs"),
     ("--block-rows", "--block-rows"),
+    ("--tiles", "--tiles"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -239,6 +243,7 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         frames: None,
         frame_jobs: None,
         block_rows: None,
+        tiles: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -380,6 +385,20 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                         .parse()
                         .map_err(|_| bad("a number of rows (0: the whole image)"))?,
                 )
+            }
+            "--tiles" => {
+                p.tiles = Some(match value.as_str() {
+                    "none" | "scanline" | "scanlines" => None,
+                    v => {
+                        let (w, h) = v.split_once('x').unwrap_or((v, v));
+                        let size =
+                            |t: &str| t.parse::<u32>().ok().filter(|&n| (1..=65536).contains(&n));
+                        match (size(w), size(h)) {
+                            (Some(w), Some(h)) => Some((w, h)),
+                            _ => return Err(bad("WxH (1 to 65536 pixels each), N, or none")),
+                        }
+                    }
+                })
             }
             "--cull" => p.cull = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),
             "--drop" => p.drop = Some(fraction(&value).ok_or_else(|| bad(FRACTION))?),

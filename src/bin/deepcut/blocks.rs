@@ -8,8 +8,8 @@ use crate::commands::in_file;
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
-    plan_blocks, read_block, ChannelInfo, DeepImageState, DeepReader, DeepWriter, FlatType,
-    FlatWriteOptions, FlatWriter, PartHeader, WriteOptions, DEFAULT_BLOCK_BYTES,
+    plan_blocks, read_block, Carried, ChannelInfo, DeepImageState, DeepReader, DeepWriter,
+    FlatType, FlatWriteOptions, FlatWriter, PartHeader, Storage, WriteOptions, DEFAULT_BLOCK_BYTES,
 };
 use deepcut::output_file::PendingFile;
 use deepcut::{DeepImage, FlatImage, Model, SampleType, ValuePolicy, Window};
@@ -143,17 +143,27 @@ pub(crate) struct DeepOut {
 }
 
 impl DeepOut {
-    pub fn new(path: &str, window: Window, display: Window, model: Model, common: &Common) -> Self {
+    /// The deep output at `path` over `window`, with the display window, layout and carried
+    /// attributes of `first` (the first input) unless `--tiles` says otherwise.
+    pub fn new(path: &str, window: Window, first: &PartHeader, model: Model, p: &Parsed) -> Self {
+        let common = &p.common;
+        let tile_size = match (p.tiles, first.storage) {
+            (Some(t), _) => t,
+            (None, Storage::DeepTiled(t)) => Some((t.x_size, t.y_size)),
+            (None, _) => None,
+        };
         DeepOut {
             path: path.to_string(),
             window,
             options: WriteOptions {
                 compression: common.compression,
-                display_window: Some(display),
+                display_window: Some(first.display_window),
                 // Decided at the end; the slot is written now.
                 deep_image_state: Some(DeepImageState::Messy),
                 volume_model: (model == Model::Linear).then_some(model),
                 threads: common.options.threads,
+                tile_size,
+                carried: Carried::from_header(first),
             },
             writer: None,
             stats: Stats::default(),
@@ -207,15 +217,19 @@ pub(crate) struct FlatOut {
     path: String,
     window: Window,
     display: Window,
+    carried: Carried,
     writer: Option<FlatWriter>,
 }
 
 impl FlatOut {
-    pub fn new(path: &str, window: Window, display: Window) -> Self {
+    /// The flat output at `path` over `window`, with the display window and carried
+    /// attributes of `first` (the first input).
+    pub fn new(path: &str, window: Window, first: &PartHeader) -> Self {
         FlatOut {
             path: path.to_string(),
             window,
-            display,
+            display: first.display_window,
+            carried: Carried::from_header(first),
             writer: None,
         }
     }
@@ -237,6 +251,7 @@ impl FlatOut {
                 channel_types,
                 display_window: Some(self.display),
                 threads: p.common.options.threads,
+                carried: self.carried.clone(),
             };
             let w = FlatWriter::create(
                 &self.path,

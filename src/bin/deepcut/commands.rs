@@ -198,7 +198,7 @@ fn stage_deep(
     } else if st.sorted() {
         Some(DeepImageState::Sorted)
     } else {
-        None
+        Some(DeepImageState::Messy)
     };
     let options = WriteOptions {
         compression: common.compression,
@@ -206,6 +206,7 @@ fn stage_deep(
         deep_image_state: state,
         volume_model: (model == Model::Linear).then_some(model),
         threads: common.options.threads,
+        ..WriteOptions::default()
     };
     let bytes = write_deep_to_vec(image, &options).map_err(in_file(path))?;
     output_file::stage(path, &bytes).map_err(in_file(path))
@@ -268,7 +269,7 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     let mut sources = blocks::open(&p.inputs, &p.common)?;
     let o = options_of(&p.common, &sources)?;
     let window = blocks::union(&sources);
-    let mut flat = FlatOut::new(&out, window, sources[0].header().display_window);
+    let mut flat = FlatOut::new(&out, window, sources[0].header());
     blocks::each_block(&mut sources, window, p, &progress, "flattening", |images| {
         flat.write(deepcut::flatten(&images[0], &o)?, &[&images[0]], p)
     })?;
@@ -289,9 +290,9 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     let mut sources = blocks::open(&p.inputs, &p.common)?;
     let o = options_of(&p.common, &sources)?;
     let window = blocks::union(&sources);
-    let display = sources[0].header().display_window;
-    let mut deep = DeepOut::new(&out, window, display, o.model, &p.common);
-    let mut flat = p.flat.as_ref().map(|f| FlatOut::new(f, window, display));
+    let first = sources[0].header().clone();
+    let mut deep = DeepOut::new(&out, window, &first, o.model, p);
+    let mut flat = p.flat.as_ref().map(|f| FlatOut::new(f, window, &first));
     let what = format!("merging {} images", sources.len());
     blocks::each_block(&mut sources, window, p, &progress, &what, |images| {
         let images: Vec<&DeepImage> = images.iter().collect();
@@ -340,12 +341,12 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     let mut sources = blocks::open(&paths, &p.common)?;
     let o = options_of(&p.common, &sources)?;
     let window = blocks::union(&sources);
-    let display = sources[0].header().display_window;
-    let mut flat = FlatOut::new(&out, window, display);
+    let first = sources[0].header().clone();
+    let mut flat = FlatOut::new(&out, window, &first);
     let mut deep = p
         .deep
         .as_ref()
-        .map(|d| DeepOut::new(d, window, display, o.model, &p.common));
+        .map(|d| DeepOut::new(d, window, &first, o.model, p));
     blocks::each_block(
         &mut sources,
         window,
@@ -399,8 +400,8 @@ fn deep_to_deep(
     let mut sources = blocks::open(&p.inputs, &p.common)?;
     let o = options_of(&p.common, &sources)?;
     let window = blocks::union(&sources);
-    let display = sources[0].header().display_window;
-    let mut deep = DeepOut::new(out, window, display, model(&o), &p.common);
+    let first = sources[0].header().clone();
+    let mut deep = DeepOut::new(out, window, &first, model(&o), p);
     blocks::each_block(&mut sources, window, p, &progress, what, |images| {
         deep.write(&op(&images[0], &o)?)
     })?;

@@ -46,7 +46,9 @@ const SHOT: &str =
   --skip-existing                  skip a frame whose outputs all exist";
 
 const DEEP_OUT: &str =
-    "  --compression none|rle|zips      compression of deep outputs (default zips)";
+    "  --compression none|rle|zips      compression of deep outputs (default zips)
+  --tiles WxH|N|none               deep outputs in tiles of WxH (or NxN) pixels, or in
+                                   scanlines (none); default: as the first input is stored";
 
 const FLAT_OUT: &str =
     "  --half, --float                  write every flat channel as HALF / FLOAT (default: each
@@ -89,7 +91,7 @@ const COMMANDS: &[Command] = &[
         about: "Merges deep images into one tidy deep image over the union of their windows; \
                 --flat also writes the flattened merge.",
         allowed: &[
-            "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident", "--depth",
+            "-o", "--flat", "--float", "--half", "--empty-depth", "--compression", "--tiles", "--model", "--coincident", "--depth",
             "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::merge,
@@ -101,7 +103,7 @@ const COMMANDS: &[Command] = &[
                 --deep also writes the deep cutout (it flattens to the flat one, and the cutouts \
                 of a scene's images by each other add up to the merge).",
         allowed: &[
-            "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--model", "--coincident",
+            "-o", "--by", "--deep", "--float", "--half", "--empty-depth", "--compression", "--tiles", "--model", "--coincident",
             "--depth", "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::cutout,
@@ -112,7 +114,7 @@ const COMMANDS: &[Command] = &[
         about: "Sorts every pixel and combines coincident and overlapping samples into a tidy \
                 deep image.",
         allowed: &[
-            "-o", "--compression", "--model", "--coincident", "--part", "--sanitise",
+            "-o", "--compression", "--tiles", "--model", "--coincident", "--part", "--sanitise",
             "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::tidy,
@@ -147,7 +149,7 @@ const COMMANDS: &[Command] = &[
                 with a one-pass piecewise-linear fit. OUT is sorted and non-overlapping and is \
                 to be read with --model linear, which it records (deepcutVolumeModel).",
         allowed: &[
-            "-o", "--tolerance", "--compression", "--model", "--coincident", "--part",
+            "-o", "--tolerance", "--compression", "--tiles", "--model", "--coincident", "--part",
             "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: commands::compress,
@@ -165,7 +167,7 @@ const COMMANDS: &[Command] = &[
                 --coincident (read OUT with the same), on OUT alone: merged with other images, \
                 consolidated points are composited behind the others in their depth range.",
         allowed: &[
-            "-o", "--cull", "--drop", "--consolidate", "--compression", "--model", "--coincident",
+            "-o", "--cull", "--drop", "--consolidate", "--compression", "--tiles", "--model", "--coincident",
             "--part", "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
         ],
         run: reduce::reduce,

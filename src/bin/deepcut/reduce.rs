@@ -37,8 +37,8 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
         sources.iter().map(|s| (s.header(), s.path.as_str())),
     )?;
     let window = blocks::union(&sources);
-    let display = sources[0].header().display_window;
-    let mut out_file = DeepOut::new(&out, window, display, o.model, &p.common);
+    let first = sources[0].header().clone();
+    let mut out_file = DeepOut::new(&out, window, &first, o.model, p);
     // Per step (cull, drop, consolidate): its name and its reduction over every block.
     let mut steps: Vec<(String, Reduction)> = Vec::new();
     let mut blocks_done = 0usize;
