@@ -177,3 +177,204 @@ fn outputs_carry_the_first_inputs_attributes() {
         }
     }
 }
+
+/// A two-part deep file of `parts` (name, source file), written through the library's
+/// multipart writer from the sources' samples.
+fn stereo(path: &str, parts: &[(&str, &str)]) {
+    use deepcut::exr::{Carried, ChannelInfo, DeepPartSpec, DeepWriter, WriteOptions};
+    let images: Vec<deepcut::DeepImage> = parts
+        .iter()
+        .map(|(_, f)| {
+            read_deep_part(f, PartSelector::FirstDeep)
+                .unwrap()
+                .to_image()
+                .unwrap()
+        })
+        .collect();
+    let specs: Vec<DeepPartSpec> = parts
+        .iter()
+        .zip(&images)
+        .map(|((name, _), img)| DeepPartSpec {
+            window: img.window(),
+            channels: img
+                .channels()
+                .iter()
+                .map(|c| ChannelInfo {
+                    name: c.name.clone(),
+                    sample_type: c.sample_type,
+                })
+                .collect(),
+            options: WriteOptions {
+                // The parts of a multipart file share their display window.
+                display_window: Some(deepcut::Window::new(0, 0, 1023, 575)),
+                carried: Carried {
+                    name: Some(name.to_string()),
+                    ..Carried::default()
+                },
+                ..WriteOptions::default()
+            },
+        })
+        .collect();
+    let mut w = DeepWriter::create_multipart(path, &specs).unwrap();
+    // Rows of the parts interleaved, as a renderer might write them.
+    for (k, img) in images.iter().enumerate().rev() {
+        w.write_part_rows(k, img).unwrap();
+    }
+    w.finish().unwrap().commit().unwrap();
+}
+
+/// "Total deep samples in all pixels" per subimage, as OpenImageIO counts them.
+fn oiio_totals(path: &str) -> Option<Vec<u64>> {
+    let out = Command::new("oiiotool")
+        .args(["-a", "--stats", "--info", path])
+        .output()
+        .ok()?;
+    assert!(
+        out.status.success(),
+        "oiiotool reads {path}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    Some(
+        text.lines()
+            .filter_map(|l| l.trim().strip_prefix("Total deep samples in all pixels:"))
+            .map(|n| n.trim().parse().unwrap())
+            .collect(),
+    )
+}
+
+fn total(path: &str, part: &str) -> usize {
+    read_deep_part(path, PartSelector::Name(part.into()))
+        .unwrap()
+        .total_samples()
+}
+
+#[test]
+fn multipart_inputs_give_multipart_outputs_part_by_part() {
+    let Some(d) = data_dir() else { return };
+    let tmp = Tmp::new("layout-multipart");
+    let (balls, leaves, trunks) = (
+        lowres(&d, "Balls.exr"),
+        lowres(&d, "Leaves.exr"),
+        lowres(&d, "Trunks.exr"),
+    );
+    let (a, b) = (tmp.file("a.exr"), tmp.file("b.exr"));
+    stereo(&a, &[("left", &balls), ("right", &leaves)]);
+    stereo(&b, &[("left", &trunks), ("right", &balls)]);
+    let names = |p: &str| -> Vec<Option<String>> {
+        read_headers(&std::fs::read(p).unwrap())
+            .unwrap()
+            .into_iter()
+            .map(|h| h.name)
+            .collect()
+    };
+    let lr = vec![Some("left".to_string()), Some("right".to_string())];
+    assert_eq!(names(&a), lr);
+    same_samples_part(&a, "left", &balls);
+    same_samples_part(&a, "right", &leaves);
+
+    // Every part merged with the part of the same name; the outputs keep the parts.
+    let (m, f) = (tmp.file("m.exr"), tmp.file("f.exr"));
+    deepcut(&[
+        "merge",
+        &a,
+        &b,
+        "-o",
+        &m,
+        "--flat",
+        &f,
+        "-q",
+        "--block-rows",
+        "50",
+    ]);
+    assert_eq!(names(&m), lr);
+    for (part, x, y) in [("left", &balls, &trunks), ("right", &leaves, &balls)] {
+        let (one, one_flat) = (tmp.file("one.exr"), tmp.file("one-flat.exr"));
+        deepcut(&["merge", x, y, "-o", &one, "--flat", &one_flat, "-q"]);
+        same_samples_part(&m, part, &one);
+        // --part selects one part of each input: a single-part output.
+        let (sel, sel_flat) = (tmp.file("sel.exr"), tmp.file("sel-flat.exr"));
+        deepcut(&[
+            "merge", &a, &b, "-o", &sel, "--flat", &sel_flat, "-q", "--part", part,
+        ]);
+        assert_eq!(names(&sel).len(), 1);
+        same_samples(&sel, &one);
+        assert!(
+            flat_pixels(&sel_flat) == flat_pixels(&one_flat),
+            "{part} flat"
+        );
+    }
+    if let Some(totals) = oiio_totals(&m) {
+        assert_eq!(
+            totals,
+            vec![total(&m, "left") as u64, total(&m, "right") as u64]
+        );
+    }
+    if let Some(info) = oiio_info(&f) {
+        assert!(info.contains("subimages: 2"), "{info}");
+    }
+    // A single-part holdout cuts out every part; an input without the part is an error.
+    let c = tmp.file("c.exr");
+    deepcut(&["cutout", &a, "--by", &trunks, "-o", &c, "--deep", &m, "-q"]);
+    assert_eq!(names(&m), lr);
+    let other = tmp.file("other.exr");
+    stereo(&other, &[("top", &balls), ("bottom", &leaves)]);
+    let out = Command::new(BIN)
+        .args(["merge", &a, &other, "-o", &tmp.file("x.exr"), "-q"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("has no part named \"left\""));
+    // Parts that OpenEXR would refuse together (display windows differ) are refused.
+    use deepcut::exr::{Carried, DeepPartSpec, DeepWriter, WriteOptions};
+    let spec = |name: &str, w: deepcut::Window| DeepPartSpec {
+        window: w,
+        channels: Vec::new(),
+        options: WriteOptions {
+            carried: Carried {
+                name: Some(name.into()),
+                ..Carried::default()
+            },
+            ..WriteOptions::default()
+        },
+    };
+    let parts = [
+        spec("a", deepcut::Window::new(0, 0, 3, 3)),
+        spec("b", deepcut::Window::new(0, 0, 4, 4)),
+    ];
+    let err = DeepWriter::create_multipart(tmp.file("bad.exr"), &parts).unwrap_err();
+    assert!(err.message().contains("displayWindow"), "{err}");
+    let unnamed = [
+        spec("a", deepcut::Window::new(0, 0, 3, 3)),
+        spec("a", deepcut::Window::new(0, 0, 3, 3)),
+    ];
+    assert!(DeepWriter::create_multipart(tmp.file("bad.exr"), &unnamed).is_err());
+}
+
+/// The part `part` of `multi` holds the samples of `single`'s first deep part.
+fn same_samples_part(multi: &str, part: &str, single: &str) {
+    let (pa, pb) = (
+        read_deep_part(multi, PartSelector::Name(part.into())).unwrap(),
+        read_deep_part(single, PartSelector::FirstDeep).unwrap(),
+    );
+    assert_eq!(pa.window(), pb.window(), "{part}");
+    assert_eq!(pa.offsets(), pb.offsets(), "{part}");
+    assert!(pa.channels() == pb.channels(), "{part}");
+}
+
+/// A flat file's first part, read by the `exr` crate: its channels' names and value bits.
+fn flat_pixels(path: &str) -> Vec<(String, Vec<u32>)> {
+    let img = exr::prelude::read_first_flat_layer_from_file(path).expect("flat EXR reads");
+    img.layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let v = (0..c.sample_data.len())
+                .map(|i| c.sample_data.value_by_flat_index(i).to_f32().to_bits())
+                .collect();
+            (c.name.to_string(), v)
+        })
+        .collect()
+}

@@ -229,7 +229,7 @@ fn writers_refuse_rows_out_of_order_and_unfinished_files() {
     deep.write_rows(&first).unwrap();
     assert!(deep.write_rows(&first).is_err(), "rows again are refused");
     let err = deep.finish().unwrap_err();
-    assert!(err.message().contains("rows were not written"), "{err}");
+    assert!(err.message().contains("were not written"), "{err}");
     assert!(
         !Path::new(&out).exists(),
         "nothing is left under the final name"

@@ -119,6 +119,8 @@ pub(crate) struct FlatLayout {
     /// The file up to its offset table.
     pub head: Vec<u8>,
     pub chunk_count: usize,
+    /// The part's header (for a multipart file's list of headers).
+    pub header: PartHeader,
 }
 
 impl FlatLayout {
@@ -218,6 +220,7 @@ impl FlatLayout {
             block_bytes,
             head,
             chunk_count: header.chunk_count,
+            header,
         })
     }
 

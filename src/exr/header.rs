@@ -624,26 +624,35 @@ fn common_attributes(h: &PartHeader, compression_id: u8, kind: &str) -> Result<V
     Ok(out)
 }
 
+/// True when a name of `h` or of `attrs` is longer than 31 bytes (OpenEXR's long-name flag).
+fn long_names(h: &PartHeader, attrs: &[Written]) -> bool {
+    h.channels.iter().any(|c| c.name.len() > 31)
+        || h.name.as_ref().is_some_and(|n| n.len() > 31)
+        || attrs.iter().any(|a| a.0.len() > 31 || a.1.len() > 31)
+}
+
+/// Appends a header: the attributes in name order and the terminating 0.
+fn put_header(out: &mut Vec<u8>, mut attrs: Vec<Written>) {
+    attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+    for (name, ty, value) in &attrs {
+        put_attr(out, name, ty, value);
+    }
+    out.push(0);
+}
+
 /// Magic, version word (2 with `flags`, plus 0x400 when a channel or part name is longer than
 /// 31 bytes), the attributes in name order and the terminating 0.
-fn single_part_bytes(h: &PartHeader, flags: u32, mut attrs: Vec<Written>) -> Vec<u8> {
-    let long = h.channels.iter().any(|c| c.name.len() > 31)
-        || h.name.as_ref().is_some_and(|n| n.len() > 31)
-        || attrs.iter().any(|a| a.0.len() > 31 || a.1.len() > 31);
-    attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+fn single_part_bytes(h: &PartHeader, flags: u32, attrs: Vec<Written>) -> Vec<u8> {
+    let long = long_names(h, &attrs);
     let mut out = MAGIC.to_vec();
     let flags = 2 | flags | if long { FLAG_LONG_NAMES } else { 0 };
     out.extend_from_slice(&flags.to_le_bytes());
-    for (name, ty, value) in &attrs {
-        put_attr(&mut out, name, ty, value);
-    }
-    out.push(0);
+    put_header(&mut out, attrs);
     out
 }
 
-/// The bytes of a single-part deep scanline file up to the offset table: magic, version
-/// word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
-pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
+/// The attributes of a deep part, scanline or tiled.
+fn deep_attributes(h: &PartHeader) -> Result<Vec<Written>> {
     let kind = match h.storage {
         Storage::DeepTiled(_) => "deeptile",
         _ => "deepscanline",
@@ -675,7 +684,79 @@ pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
     if let Some(n) = &h.name {
         attrs.push(attr("name", "string", n.as_bytes().to_vec()));
     }
-    Ok(single_part_bytes(h, FLAG_DEEP, attrs))
+    Ok(attrs)
+}
+
+/// The attributes of a flat scanline part (ZIP).
+fn flat_attributes(h: &PartHeader) -> Result<Vec<Written>> {
+    let mut attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
+    if let Some(n) = &h.name {
+        attrs.push(attr("name", "string", n.as_bytes().to_vec()));
+    }
+    Ok(attrs)
+}
+
+/// The bytes of a single-part deep file (scanline or tiled) up to the offset table: magic,
+/// version word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
+pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
+    Ok(single_part_bytes(h, FLAG_DEEP, deep_attributes(h)?))
+}
+
+/// The bytes of a multipart file up to its offset tables: magic, version word (0x1000, plus
+/// 0x800 when a part is deep and 0x400 for long names), every part's header (deep or flat as
+/// its storage says; each named, names distinct), the empty header that ends the list; with
+/// where each part's `deepImageState` value lies, when it has one.
+pub(crate) fn write_multipart_header(
+    parts: &[PartHeader],
+) -> Result<(Vec<u8>, Vec<Option<usize>>)> {
+    let mut names: Vec<&str> = Vec::with_capacity(parts.len());
+    for h in parts {
+        let n = h.name.as_deref().ok_or_else(|| {
+            Error::invalid_argument("every part of a multipart file needs a name")
+        })?;
+        if names.contains(&n) {
+            return Err(Error::invalid_argument(format!(
+                "two parts are named {n:?}"
+            )));
+        }
+        names.push(n);
+    }
+    // OpenEXR refuses a multipart file whose parts differ in these.
+    if let Some(h) = parts.iter().find(|h| {
+        h.display_window != parts[0].display_window
+            || h.pixel_aspect_ratio != parts[0].pixel_aspect_ratio
+    }) {
+        return Err(Error::invalid_argument(format!(
+            "part {:?} differs from the first in displayWindow or pixelAspectRatio, which the \
+             parts of a multipart file share",
+            h.name.as_deref().unwrap_or_default()
+        )));
+    }
+    let mut bodies = Vec::with_capacity(parts.len());
+    let mut long = false;
+    for h in parts {
+        let attrs = match h.storage {
+            Storage::Flat => flat_attributes(h)?,
+            _ => deep_attributes(h)?,
+        };
+        long |= long_names(h, &attrs);
+        bodies.push(attrs);
+    }
+    let deep = parts.iter().any(|h| h.storage != Storage::Flat);
+    let flags = 2
+        | FLAG_MULTIPART
+        | if deep { FLAG_DEEP } else { 0 }
+        | if long { FLAG_LONG_NAMES } else { 0 };
+    let mut out = MAGIC.to_vec();
+    out.extend_from_slice(&flags.to_le_bytes());
+    let mut states = Vec::with_capacity(parts.len());
+    for attrs in bodies {
+        let start = out.len();
+        put_header(&mut out, attrs);
+        states.push(state_value_at(&out[start..]).map(|p| p + start));
+    }
+    out.push(0);
+    Ok((out, states))
 }
 
 /// OpenEXR's id of ZIP compression (zlib, 16 scanlines per block), which flat files use.
@@ -684,11 +765,7 @@ const ZIP_ID: u8 = 3;
 /// The bytes of a single-part flat scanline file up to the offset table, ZIP-compressed, with
 /// the attributes of `h` that flat files have (no deep state, volume model or version).
 pub(crate) fn write_flat_header(h: &PartHeader) -> Result<Vec<u8>> {
-    let mut attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
-    if let Some(n) = &h.name {
-        attrs.push(attr("name", "string", n.as_bytes().to_vec()));
-    }
-    Ok(single_part_bytes(h, 0, attrs))
+    Ok(single_part_bytes(h, 0, flat_attributes(h)?))
 }
 
 #[cfg(test)]

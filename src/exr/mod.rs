@@ -35,8 +35,8 @@ pub use read::{
     read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
     read_deep_part_bytes, read_headers, DeepFile, DeepPart, PartSelector,
 };
-pub use stream_read::DeepReader;
-pub use stream_write::{DeepWriter, FlatWriter};
+pub use stream_read::{read_part_headers, DeepReader};
+pub use stream_write::{DeepPartSpec, DeepWriter, FlatPartSpec, FlatWriter};
 pub use write::{
     write_deep, write_deep_part, write_deep_part_to_vec, write_deep_to_vec, Carried, WriteOptions,
 };

@@ -235,6 +235,17 @@ impl DeepReader {
     }
 }
 
+/// The headers of every part of the file at `path` (flat parts too), reading only the start of
+/// the file.
+pub fn read_part_headers(path: impl AsRef<Path>) -> Result<Vec<PartHeader>> {
+    let path = path.as_ref();
+    let io = |e: std::io::Error| Error::new(ErrorKind::Io, format!("{}: {e}", path.display()));
+    let mut file = File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    let (h, _) = read_header(&mut file, len).map_err(|e| named(path, e))?;
+    Ok(h.parts)
+}
+
 /// `e` with the file's path in front.
 fn named(path: &Path, e: Error) -> Error {
     Error::new(e.kind(), format!("{}: {}", path.display(), e.message()))

@@ -1,13 +1,15 @@
-//! Writing deep (scanline or tiled) and flat scanline files a block of rows at a time, top to bottom: the header
-//! and a placeholder offset table first, then each block's chunks as they come (encoded in
-//! parallel, as the whole-image writers encode them), the table filled in at the end. The
-//! bytes are those of [`super::write_deep_to_vec`] and [`super::write_flat_to_vec_with`] for
-//! the whole image. The file is a temporary one until [`PendingFile::commit`].
+//! Writing deep (scanline or tiled) and flat scanline files a block of rows at a time, top to
+//! bottom, one part or several: the headers and placeholder offset tables first, then each
+//! block's chunks as they come (encoded in parallel, as the whole-image writers encode them),
+//! the tables filled in at the end. A single part's bytes are those of
+//! [`super::write_deep_to_vec`] and [`super::write_flat_to_vec_with`] for the whole image. The
+//! file is a temporary one until [`PendingFile::commit`].
 
-use super::bytes::put_u64;
+use super::bytes::{put_i32, put_u64};
 use super::flat::{FlatLayout, FlatWriteOptions};
 use super::header::{
-    state_value_at, write_single_part_header, ChannelInfo, DeepImageState, PartHeader, Storage,
+    state_value_at, write_multipart_header, write_single_part_header, ChannelInfo, DeepImageState,
+    PartHeader, Storage,
 };
 use super::write::{base_header, encode_chunks, sorted_channels, WriteOptions};
 use crate::channel::{Channel, ChannelData};
@@ -18,53 +20,84 @@ use crate::output_file::{self, PendingFile, StagedFile};
 use crate::window::Window;
 use std::path::Path;
 
-/// Where the rows written so far end, and the chunks' offsets.
+/// The file being written: where its chunks end, and each part's table and chunk offsets.
 #[derive(Debug)]
 struct Progress {
     out: StagedFile,
-    table_at: u64,
     at: u64,
-    offsets: Vec<u64>,
+    /// Per part: where its offset table lies, and the offsets of its chunks so far.
+    tables: Vec<(u64, Vec<u64>)>,
+    /// Chunks carry their part's number (multipart files).
+    numbered: bool,
 }
 
 impl Progress {
-    fn start(path: &Path, head: &[u8], chunks: usize) -> Result<Progress> {
+    fn start(path: &Path, head: &[u8], chunks: &[usize], numbered: bool) -> Result<Progress> {
         let mut out = output_file::create(path)?;
         out.write_all(head)?;
-        out.write_all(&crate::alloc::filled(chunks * 8, 0u8)?)?;
+        let mut at = head.len() as u64;
+        let mut tables = Vec::with_capacity(chunks.len());
+        for &n in chunks {
+            out.write_all(&crate::alloc::filled(n * 8, 0u8)?)?;
+            tables.push((at, Vec::with_capacity(n)));
+            at += n as u64 * 8;
+        }
         Ok(Progress {
             out,
-            table_at: head.len() as u64,
-            at: (head.len() + chunks * 8) as u64,
-            offsets: Vec::with_capacity(chunks),
+            at,
+            tables,
+            numbered,
         })
     }
 
-    fn append(&mut self, chunks: &[Vec<u8>]) -> Result<()> {
+    fn append(&mut self, part: usize, chunks: &[Vec<u8>]) -> Result<()> {
+        let mut number = Vec::new();
+        if self.numbered {
+            put_i32(&mut number, part as i32);
+        }
         for c in chunks {
+            self.out.write_all(&number)?;
             self.out.write_all(c)?;
-            self.offsets.push(self.at);
-            self.at += c.len() as u64;
+            self.tables[part].1.push(self.at);
+            self.at += (number.len() + c.len()) as u64;
         }
         Ok(())
     }
 
     fn finish(mut self) -> Result<PendingFile> {
-        let mut table = Vec::with_capacity(self.offsets.len() * 8);
-        for &o in &self.offsets {
-            put_u64(&mut table, o);
+        for (at, offsets) in &self.tables {
+            let mut table = Vec::with_capacity(offsets.len() * 8);
+            for &o in offsets {
+                put_u64(&mut table, o);
+            }
+            self.out.write_at(*at, &table)?;
         }
-        self.out.write_at(self.table_at, &table)?;
         self.out.finish()
     }
 }
 
-/// A single-part deep file (scanlines, or tiles when the options say so) written by blocks of
-/// rows ([`DeepWriter::write_rows`]); rows that do not fill a row of tiles wait for the next
-/// call.
+/// One part of a deep file written by [`DeepWriter::create_multipart`]: its data window,
+/// channels (any order) and options (`options.carried.name` names it; it must be given).
+#[derive(Clone, Debug)]
+pub struct DeepPartSpec {
+    pub window: Window,
+    pub channels: Vec<ChannelInfo>,
+    pub options: WriteOptions,
+}
+
+/// A deep file (one part or several; scanlines, or tiles when the options say so) written by
+/// blocks of rows ([`DeepWriter::write_rows`], [`DeepWriter::write_part_rows`]); rows that do
+/// not fill a row of tiles wait for the next call.
 #[derive(Debug)]
 pub struct DeepWriter {
     progress: Progress,
+    parts: Vec<DeepRows>,
+    threads: usize,
+}
+
+/// One part's header and how far its rows have come.
+#[derive(Debug)]
+struct DeepRows {
     header: PartHeader,
     /// Where the `deepImageState` value lies, when the header has one.
     state_at: Option<u64>,
@@ -72,7 +105,6 @@ pub struct DeepWriter {
     next_row: usize,
     /// Rows received but not yet written (fewer than a row of tiles).
     pending: Option<Rows>,
-    threads: usize,
 }
 
 /// Rows held back: their offsets (from 0) and their channels, in the file's order.
@@ -83,7 +115,24 @@ struct Rows {
 }
 
 impl Rows {
-    /// `image`'s rows after these (same channels, in file order).
+    fn empty(like: &[&Channel]) -> Rows {
+        Rows {
+            offsets: vec![0],
+            channels: like
+                .iter()
+                .map(|c| Channel {
+                    name: c.name.clone(),
+                    sample_type: c.sample_type,
+                    data: match c.data {
+                        ChannelData::Float(_) => ChannelData::Float(Vec::new()),
+                        ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
+                    },
+                })
+                .collect(),
+        }
+    }
+
+    /// More rows after these (same channels, in file order).
     fn append(&mut self, offsets: &[usize], channels: &[&Channel]) {
         let base = *self.offsets.last().unwrap_or(&0);
         self.offsets.extend(offsets[1..].iter().map(|o| o + base));
@@ -117,8 +166,32 @@ impl Rows {
     }
 }
 
+/// The header of a deep part of `window` with `channels`, as `options` say.
+fn deep_header(
+    window: Window,
+    channels: &[ChannelInfo],
+    options: &WriteOptions,
+) -> Result<PartHeader> {
+    if window.is_empty() {
+        return Err(Error::invalid_argument(
+            "OpenEXR cannot store an empty data window",
+        ));
+    }
+    let mut header = base_header(window, options)?;
+    let mut sorted = channels.to_vec();
+    sorted.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
+    if let Some(p) = sorted.windows(2).find(|p| p[0].name == p[1].name) {
+        return Err(Error::invalid_argument(format!(
+            "channel {} appears twice",
+            p[0].name
+        )));
+    }
+    header.channels = sorted;
+    Ok(header)
+}
+
 impl DeepWriter {
-    /// Starts the file at `path` for `window` with `channels` (any order), as
+    /// Starts the single-part file at `path` for `window` with `channels` (any order), as
     /// [`super::write_deep`] would write an image of them with `options`. A state in
     /// `options.deep_image_state` may be changed until [`DeepWriter::finish`].
     pub fn create(
@@ -127,53 +200,119 @@ impl DeepWriter {
         channels: &[ChannelInfo],
         options: &WriteOptions,
     ) -> Result<DeepWriter> {
-        if window.is_empty() {
-            return Err(Error::invalid_argument(
-                "OpenEXR cannot store an empty data window",
-            ));
-        }
-        let mut header = base_header(window, options)?;
-        let mut sorted = channels.to_vec();
-        sorted.sort_by(|a, b| a.name.as_bytes().cmp(b.name.as_bytes()));
-        if let Some(p) = sorted.windows(2).find(|p| p[0].name == p[1].name) {
-            return Err(Error::invalid_argument(format!(
-                "channel {} appears twice",
-                p[0].name
-            )));
-        }
-        header.channels = sorted;
+        let header = deep_header(window, channels, options)?;
         let head = write_single_part_header(&header)?;
         let state_at = state_value_at(&head).map(|p| p as u64);
         Ok(DeepWriter {
-            progress: Progress::start(path.as_ref(), &head, header.chunk_count)?,
-            header,
-            state_at,
-            next_row: 0,
-            pending: None,
+            progress: Progress::start(path.as_ref(), &head, &[header.chunk_count], false)?,
+            parts: vec![DeepRows {
+                header,
+                state_at,
+                next_row: 0,
+                pending: None,
+            }],
             threads: options.threads,
         })
     }
 
-    /// The rows still to be given.
+    /// Starts a multipart file at `path` with `parts`, in that order (each named); their rows
+    /// may come in any order of parts, each part's top to bottom.
+    pub fn create_multipart(path: impl AsRef<Path>, parts: &[DeepPartSpec]) -> Result<DeepWriter> {
+        let headers = parts
+            .iter()
+            .map(|p| deep_header(p.window, &p.channels, &p.options))
+            .collect::<Result<Vec<_>>>()?;
+        let (head, states) = write_multipart_header(&headers)?;
+        let chunks: Vec<usize> = headers.iter().map(|h| h.chunk_count).collect();
+        Ok(DeepWriter {
+            progress: Progress::start(path.as_ref(), &head, &chunks, true)?,
+            parts: headers
+                .into_iter()
+                .zip(states)
+                .map(|(header, s)| DeepRows {
+                    header,
+                    state_at: s.map(|p| p as u64),
+                    next_row: 0,
+                    pending: None,
+                })
+                .collect(),
+            threads: parts.first().map_or(0, |p| p.options.threads),
+        })
+    }
+
+    /// The rows of the (first) part still to be given.
     pub fn rows_left(&self) -> usize {
+        self.parts[0].rows_left()
+    }
+
+    /// Takes the next rows of the (first) part: `image` covers the part's columns and the
+    /// rows after those given so far, with the part's channels.
+    pub fn write_rows(&mut self, image: &DeepImage) -> Result<()> {
+        self.write_part_rows(0, image)
+    }
+
+    /// Takes the next rows of part `part` (see [`DeepWriter::write_rows`]).
+    pub fn write_part_rows(&mut self, part: usize, image: &DeepImage) -> Result<()> {
+        let rows = self.parts.get_mut(part).ok_or_else(|| {
+            Error::invalid_argument(format!("part {part} of a file of fewer parts"))
+        })?;
+        let chunks = rows.take(image, self.threads)?;
+        self.progress.append(part, &chunks)
+    }
+
+    /// Records `state` in the (first) part's `deepImageState` (which it must have been
+    /// started with).
+    pub fn set_deep_image_state(&mut self, state: DeepImageState) -> Result<()> {
+        self.set_part_state(0, state)
+    }
+
+    /// Records `state` in part `part`'s `deepImageState`.
+    pub fn set_part_state(&mut self, part: usize, state: DeepImageState) -> Result<()> {
+        let rows = self.parts.get_mut(part).ok_or_else(|| {
+            Error::invalid_argument(format!("part {part} of a file of fewer parts"))
+        })?;
+        let at = rows.state_at.ok_or_else(|| {
+            Error::invalid_argument("the part was started without a deepImageState")
+        })?;
+        rows.header.deep_image_state = Some(state);
+        self.progress.out.write_at(at, &[state.id()])
+    }
+
+    /// Fills in the offset tables and flushes the file, once every row of every part is
+    /// written.
+    pub fn finish(self) -> Result<PendingFile> {
+        for (i, p) in self.parts.iter().enumerate() {
+            if p.rows_left() > 0 || p.pending.is_some() {
+                return Err(Error::invalid_argument(format!(
+                    "{} of the {} rows of the deep file's part {i} were not written",
+                    p.rows_left(),
+                    p.header.data_window.height()
+                )));
+            }
+        }
+        self.progress.finish()
+    }
+}
+
+impl DeepRows {
+    fn rows_left(&self) -> usize {
         self.header.data_window.height() - self.next_row
     }
 
-    /// Takes the next rows: `image` covers the file's columns and the rows after those given
-    /// so far, with the file's channels.
-    pub fn write_rows(&mut self, image: &DeepImage) -> Result<()> {
+    /// Takes `image`'s rows; returns the chunks now complete.
+    fn take(&mut self, image: &DeepImage, threads: usize) -> Result<Vec<Vec<u8>>> {
         let w = self.header.data_window;
         let iw = image.window();
         let top = w.y_min as i64 + self.next_row as i64;
         if iw.x_min != w.x_min || iw.x_max != w.x_max || iw.y_min as i64 != top {
             return Err(Error::invalid_argument(format!(
-                "rows of window {iw:?} do not continue a deep file of window {w:?} at row {}",
+                "rows of window {iw:?} do not continue a deep part of window {w:?} at row {}",
                 self.next_row
             )));
         }
         if iw.height() > self.rows_left() {
             return Err(Error::invalid_argument(
-                "more rows than the deep file has left",
+                "more rows than the deep part has left",
             ));
         }
         let sorted = sorted_channels(image.offsets(), image.channels())?;
@@ -184,14 +323,14 @@ impl DeepWriter {
                 .all(|(c, i)| c.name == i.name && c.sample_type == i.sample_type);
         if !same {
             return Err(Error::invalid_argument(
-                "the rows' channels are not the deep file's",
+                "the rows' channels are not the deep part's",
             ));
         }
-        let first = self.next_row
-            - self
-                .pending
-                .as_ref()
-                .map_or(0, |p| (p.offsets.len() - 1) / w.width());
+        let held_before = self
+            .pending
+            .as_ref()
+            .map_or(0, |p| (p.offsets.len() - 1) / w.width());
+        let first = self.next_row - held_before;
         self.next_row += iw.height();
         let band = match self.header.storage {
             Storage::DeepTiled(t) => t.y_size as usize,
@@ -200,87 +339,64 @@ impl DeepWriter {
         let at_end = self.rows_left() == 0;
         match self.pending.take() {
             None if band == 1 || at_end || iw.height() % band == 0 => {
-                let chunks =
-                    encode_chunks(&self.header, first, image.offsets(), &sorted, self.threads)?;
-                self.progress.append(&chunks)
+                encode_chunks(&self.header, first, image.offsets(), &sorted, threads)
             }
             pending => {
-                let mut rows = pending.unwrap_or_else(|| Rows {
-                    offsets: vec![0],
-                    channels: sorted
-                        .iter()
-                        .map(|c| Channel {
-                            name: c.name.clone(),
-                            sample_type: c.sample_type,
-                            data: match c.data {
-                                ChannelData::Float(_) => ChannelData::Float(Vec::new()),
-                                ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
-                            },
-                        })
-                        .collect(),
-                });
+                let mut rows = pending.unwrap_or_else(|| Rows::empty(&sorted));
                 rows.append(image.offsets(), &sorted);
                 let held = (rows.offsets.len() - 1) / w.width();
                 let whole = if at_end { held } else { held / band * band };
+                let mut chunks = Vec::new();
                 if whole > 0 {
                     let cut = whole * w.width();
                     let refs: Vec<&Channel> = rows.channels.iter().collect();
-                    let chunks = encode_chunks(
-                        &self.header,
-                        first,
-                        &rows.offsets[..=cut],
-                        &refs,
-                        self.threads,
-                    )?;
-                    self.progress.append(&chunks)?;
+                    chunks =
+                        encode_chunks(&self.header, first, &rows.offsets[..=cut], &refs, threads)?;
                 }
                 if whole < held {
                     self.pending = Some(rows.tail(whole * w.width()));
                 }
-                Ok(())
+                Ok(chunks)
             }
         }
     }
-
-    /// Records `state` in the header's `deepImageState` (which `create` must have written).
-    pub fn set_deep_image_state(&mut self, state: DeepImageState) -> Result<()> {
-        let at = self.state_at.ok_or_else(|| {
-            Error::invalid_argument("the file was started without a deepImageState")
-        })?;
-        self.header.deep_image_state = Some(state);
-        self.progress.out.write_at(at, &[state.id()])
-    }
-
-    /// Fills in the offset table and flushes the file, once every row is written.
-    pub fn finish(self) -> Result<PendingFile> {
-        if self.rows_left() > 0 || self.pending.is_some() {
-            return Err(Error::invalid_argument(format!(
-                "{} of the deep file's {} rows were not written",
-                self.rows_left(),
-                self.header.data_window.height()
-            )));
-        }
-        self.progress.finish()
-    }
 }
 
-/// A flat scanline file written by blocks of rows ([`FlatWriter::write_rows`]); rows that do
-/// not fill a block of 16 wait for the next call.
+/// One part of a flat file written by [`FlatWriter::create_multipart`]: its data window,
+/// float and id channel names, and options (`options.carried.name` names it).
+#[derive(Clone, Debug)]
+pub struct FlatPartSpec {
+    pub window: Window,
+    pub names: Vec<String>,
+    pub id_names: Vec<String>,
+    pub options: FlatWriteOptions,
+}
+
+/// A flat scanline file (one part or several) written by blocks of rows
+/// ([`FlatWriter::write_rows`], [`FlatWriter::write_part_rows`]); rows that do not fill a
+/// block of 16 wait for the next call.
 #[derive(Debug)]
 pub struct FlatWriter {
     progress: Progress,
+    parts: Vec<FlatRows>,
+    threads: usize,
+}
+
+/// One flat part's layout and how far its rows have come.
+#[derive(Debug)]
+struct FlatRows {
     layout: FlatLayout,
     names: Vec<String>,
     id_names: Vec<String>,
     /// Rows received but not yet written (fewer than a block).
     carry: Option<FlatImage>,
     next_row: usize,
-    threads: usize,
 }
 
 impl FlatWriter {
-    /// Starts the file at `path` for `window` with float channels `names` and UINT channels
-    /// `id_names`, as [`super::write_flat_with`] would write such an image with `options`.
+    /// Starts the single-part file at `path` for `window` with float channels `names` and
+    /// UINT channels `id_names`, as [`super::write_flat_with`] would write such an image with
+    /// `options`.
     pub fn create(
         path: impl AsRef<Path>,
         window: Window,
@@ -290,41 +406,99 @@ impl FlatWriter {
     ) -> Result<FlatWriter> {
         let layout = FlatLayout::new(window, names, id_names, options)?;
         Ok(FlatWriter {
-            progress: Progress::start(path.as_ref(), &layout.head, layout.chunk_count)?,
-            layout,
-            names: names.to_vec(),
-            id_names: id_names.to_vec(),
-            carry: None,
-            next_row: 0,
+            progress: Progress::start(path.as_ref(), &layout.head, &[layout.chunk_count], false)?,
+            parts: vec![FlatRows {
+                layout,
+                names: names.to_vec(),
+                id_names: id_names.to_vec(),
+                carry: None,
+                next_row: 0,
+            }],
             threads: options.threads,
         })
     }
 
-    /// The rows still to be given.
+    /// Starts a multipart flat file at `path` with `parts`, in that order (each named).
+    pub fn create_multipart(path: impl AsRef<Path>, parts: &[FlatPartSpec]) -> Result<FlatWriter> {
+        let mut rows = Vec::with_capacity(parts.len());
+        for p in parts {
+            rows.push(FlatRows {
+                layout: FlatLayout::new(p.window, &p.names, &p.id_names, &p.options)?,
+                names: p.names.clone(),
+                id_names: p.id_names.clone(),
+                carry: None,
+                next_row: 0,
+            });
+        }
+        let headers: Vec<PartHeader> = rows.iter().map(|r| r.layout.header.clone()).collect();
+        let (head, _) = write_multipart_header(&headers)?;
+        let chunks: Vec<usize> = rows.iter().map(|r| r.layout.chunk_count).collect();
+        Ok(FlatWriter {
+            progress: Progress::start(path.as_ref(), &head, &chunks, true)?,
+            parts: rows,
+            threads: parts.first().map_or(0, |p| p.options.threads),
+        })
+    }
+
+    /// The rows of the (first) part still to be given.
     pub fn rows_left(&self) -> usize {
+        self.parts[0].rows_left()
+    }
+
+    /// Takes the next rows of the (first) part: `image` covers the part's columns and the
+    /// rows after those given so far, with its channels in the same order.
+    pub fn write_rows(&mut self, image: &FlatImage) -> Result<()> {
+        self.write_part_rows(0, image)
+    }
+
+    /// Takes the next rows of part `part` (see [`FlatWriter::write_rows`]).
+    pub fn write_part_rows(&mut self, part: usize, image: &FlatImage) -> Result<()> {
+        let rows = self.parts.get_mut(part).ok_or_else(|| {
+            Error::invalid_argument(format!("part {part} of a file of fewer parts"))
+        })?;
+        let chunks = rows.take(image, self.threads)?;
+        self.progress.append(part, &chunks)
+    }
+
+    /// Fills in the offset tables and flushes the file, once every row is written.
+    pub fn finish(self) -> Result<PendingFile> {
+        for (i, p) in self.parts.iter().enumerate() {
+            if p.rows_left() > 0 || p.carry.is_some() {
+                return Err(Error::invalid_argument(format!(
+                    "{} of the {} rows of the flat file's part {i} were not written",
+                    p.rows_left(),
+                    p.layout.window.height()
+                )));
+            }
+        }
+        self.progress.finish()
+    }
+}
+
+impl FlatRows {
+    fn rows_left(&self) -> usize {
         self.layout.window.height() - self.next_row
     }
 
-    /// Takes the next rows: `image` covers the file's columns and the rows after those given
-    /// so far, with the file's channels in the same order.
-    pub fn write_rows(&mut self, image: &FlatImage) -> Result<()> {
+    /// Takes `image`'s rows; returns the blocks now complete.
+    fn take(&mut self, image: &FlatImage, threads: usize) -> Result<Vec<Vec<u8>>> {
         let w = self.layout.window;
         let iw = image.window();
         let top = w.y_min as i64 + self.next_row as i64;
         if iw.x_min != w.x_min || iw.x_max != w.x_max || iw.y_min as i64 != top {
             return Err(Error::invalid_argument(format!(
-                "rows of window {iw:?} do not continue a flat file of window {w:?} at row {}",
+                "rows of window {iw:?} do not continue a flat part of window {w:?} at row {}",
                 self.next_row
             )));
         }
         if iw.height() > self.rows_left() {
             return Err(Error::invalid_argument(
-                "more rows than the flat file has left",
+                "more rows than the flat part has left",
             ));
         }
         if image.channel_names() != self.names || image.id_names() != self.id_names {
             return Err(Error::invalid_argument(
-                "the rows' channels are not the flat file's",
+                "the rows' channels are not the flat part's",
             ));
         }
         self.next_row += iw.height();
@@ -339,24 +513,11 @@ impl FlatWriter {
             h / FlatLayout::LINES * FlatLayout::LINES
         };
         let (ready, rest) = split_rows(rows, whole);
-        if let Some(ready) = ready {
-            let chunks = self.layout.encode_blocks(&ready, self.threads)?;
-            self.progress.append(&chunks)?;
-        }
         self.carry = rest;
-        Ok(())
-    }
-
-    /// Fills in the offset table and flushes the file, once every row is written.
-    pub fn finish(self) -> Result<PendingFile> {
-        if self.rows_left() > 0 || self.carry.is_some() {
-            return Err(Error::invalid_argument(format!(
-                "{} of the flat file's {} rows were not written",
-                self.rows_left(),
-                self.layout.window.height()
-            )));
+        match ready {
+            Some(ready) => self.layout.encode_blocks(&ready, threads),
+            None => Ok(Vec::new()),
         }
-        self.progress.finish()
     }
 }
 

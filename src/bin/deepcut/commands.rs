@@ -2,7 +2,7 @@
 //! one library operation and writes deep or flat EXR files.
 
 use crate::args::{Common, Failure, Parsed};
-use crate::blocks::{self, DeepOut, FlatOut, Source};
+use crate::blocks::{self, Outputs};
 use crate::output::{self, out, outln};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
@@ -253,32 +253,42 @@ pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
     }
 }
 
-/// The options for `sources` (see [`options_for`]).
-fn options_of(common: &Common, sources: &[Source]) -> Result<Options, Failure> {
-    options_from(
-        common,
-        sources.iter().map(|s| (s.header(), s.path.as_str())),
-    )
+/// " and PATH" when `path` is given.
+fn and(path: &Option<String>) -> String {
+    path.as_ref()
+        .map(|f| format!(" and {f}"))
+        .unwrap_or_default()
+}
+
+/// " (N parts)" for a multipart run.
+fn parts_note(ran: &blocks::Done) -> String {
+    if ran.parts > 1 {
+        format!(" ({} parts)", ran.parts)
+    } else {
+        String::new()
+    }
 }
 
 pub fn flatten(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "flatten", 1, 1, "one input file")?;
     let out = need_output(p, "flatten")?;
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
-    let mut sources = blocks::open(&p.inputs, &p.common)?;
-    let o = options_of(&p.common, &sources)?;
-    let window = blocks::union(&sources);
-    let mut flat = FlatOut::new(&out, window, sources[0].header());
-    blocks::each_block(&mut sources, window, p, &progress, "flattening", |images| {
-        flat.write(deepcut::flatten(&images[0], &o)?, &[&images[0]], p)
+    let outputs = Outputs {
+        deep: None,
+        model: None,
+        flat: Some(&out),
+    };
+    let ran = blocks::run(p, &p.inputs, "flattening", outputs, |images, o| {
+        Ok((None, Some(deepcut::flatten(&images[0], o)?)))
     })?;
-    blocks::commit_all(vec![flat.finish()?])?;
-    drop(progress);
     done(
         &p.common,
         t,
-        format!("flattened {} samples into {out}", sources[0].samples),
+        format!(
+            "flattened {} samples into {out}{}",
+            ran.input_samples[0],
+            parts_note(&ran)
+        ),
     )
 }
 
@@ -286,43 +296,35 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "merge", 2, usize::MAX, "at least two input files")?;
     let out = need_output(p, "merge")?;
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
-    let mut sources = blocks::open(&p.inputs, &p.common)?;
-    let o = options_of(&p.common, &sources)?;
-    let window = blocks::union(&sources);
-    let first = sources[0].header().clone();
-    let mut deep = DeepOut::new(&out, window, &first, o.model, p);
-    let mut flat = p.flat.as_ref().map(|f| FlatOut::new(f, window, &first));
-    let what = format!("merging {} images", sources.len());
-    blocks::each_block(&mut sources, window, p, &progress, &what, |images| {
+    let outputs = Outputs {
+        deep: Some(&out),
+        model: None,
+        flat: p.flat.as_deref(),
+    };
+    let with_flat = p.flat.is_some();
+    let what = format!("merging {} images", p.inputs.len());
+    let ran = blocks::run(p, &p.inputs, &what, outputs, |images, o| {
         let images: Vec<&DeepImage> = images.iter().collect();
-        let (merged, flattened) = concurrently(
-            || -> Result<(), Failure> { deep.write(&deepcut::merge(&images, &o)?) },
-            || match &mut flat {
-                Some(f) => f.write(deepcut::merge_flat(&images, &o)?, &images, p),
-                None => Ok(()),
+        let (deep, flat) = concurrently(
+            || deepcut::merge(&images, o),
+            || {
+                with_flat
+                    .then(|| deepcut::merge_flat(&images, o))
+                    .transpose()
             },
         );
-        merged.and(flattened)
+        Ok((Some(deep?), flat?))
     })?;
-    let samples = deep.samples;
-    let mut staged = vec![deep.finish()?];
-    if let Some(f) = flat {
-        staged.push(f.finish()?);
-    }
-    blocks::commit_all(staged)?;
-    drop(progress);
-    let total: usize = sources.iter().map(|s| s.samples).sum();
+    let total: usize = ran.input_samples.iter().sum();
     done(
         &p.common,
         t,
         format!(
-            "merged {} images ({total} samples) into {out} ({samples} samples){}",
-            sources.len(),
-            p.flat
-                .as_ref()
-                .map(|f| format!(" and {f}"))
-                .unwrap_or_default()
+            "merged {} images ({total} samples) into {out} ({} samples){}{}",
+            p.inputs.len(),
+            ran.output_samples,
+            and(&p.flat),
+            parts_note(&ran)
         ),
     )
 }
@@ -336,97 +338,58 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
     }
     let out = need_output(p, "cutout")?;
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
     let paths: Vec<String> = p.inputs[..1].iter().chain(&p.by).cloned().collect();
-    let mut sources = blocks::open(&paths, &p.common)?;
-    let o = options_of(&p.common, &sources)?;
-    let window = blocks::union(&sources);
-    let first = sources[0].header().clone();
-    let mut flat = FlatOut::new(&out, window, &first);
-    let mut deep = p
-        .deep
-        .as_ref()
-        .map(|d| DeepOut::new(d, window, &first, o.model, p));
-    blocks::each_block(
-        &mut sources,
-        window,
-        p,
-        &progress,
-        "cutting out",
-        |images| {
-            let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
-            let (f, d) = concurrently(
-                || -> Result<(), Failure> {
-                    flat.write(deepcut::cutout(input, &by, &o)?, &[input], p)
-                },
-                || match &mut deep {
-                    Some(d) => d.write(&deepcut::cutout_deep(input, &by, &o)?),
-                    None => Ok(()),
-                },
-            );
-            f.and(d)
-        },
-    )?;
-    let mut staged = vec![flat.finish()?];
-    if let Some(d) = deep {
-        staged.push(d.finish()?);
-    }
-    blocks::commit_all(staged)?;
-    drop(progress);
+    let outputs = Outputs {
+        deep: p.deep.as_deref(),
+        model: None,
+        flat: Some(&out),
+    };
+    let with_deep = p.deep.is_some();
+    let ran = blocks::run(p, &paths, "cutting out", outputs, |images, o| {
+        let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
+        let (flat, deep) = concurrently(
+            || deepcut::cutout(input, &by, o),
+            || {
+                with_deep
+                    .then(|| deepcut::cutout_deep(input, &by, o))
+                    .transpose()
+            },
+        );
+        Ok((deep?, Some(flat?)))
+    })?;
     done(
         &p.common,
         t,
         format!(
-            "cut {} out by {} holdout(s) into {out}{}",
+            "cut {} out by {} holdout(s) into {out}{}{}",
             p.inputs[0],
             p.by.len(),
-            p.deep
-                .as_ref()
-                .map(|f| format!(" and {f}"))
-                .unwrap_or_default()
+            and(&p.deep),
+            parts_note(&ran)
         ),
     )
-}
-
-/// Runs a deep-to-deep operation of one input block by block into `out`, recording `model`.
-fn deep_to_deep(
-    p: &Parsed,
-    out: &str,
-    what: &str,
-    model: impl Fn(&Options) -> Model,
-    mut op: impl FnMut(&DeepImage, &Options) -> Result<DeepImage, Failure>,
-) -> Result<(Vec<Source>, usize), Failure> {
-    let progress = Progress::new(p.common.quiet);
-    let mut sources = blocks::open(&p.inputs, &p.common)?;
-    let o = options_of(&p.common, &sources)?;
-    let window = blocks::union(&sources);
-    let first = sources[0].header().clone();
-    let mut deep = DeepOut::new(out, window, &first, model(&o), p);
-    blocks::each_block(&mut sources, window, p, &progress, what, |images| {
-        deep.write(&op(&images[0], &o)?)
-    })?;
-    let samples = deep.samples;
-    blocks::commit_all(vec![deep.finish()?])?;
-    Ok((sources, samples))
 }
 
 pub fn tidy(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "tidy", 1, 1, "one input file")?;
     let out = need_output(p, "tidy")?;
     let t = Instant::now();
-    let (sources, samples) = deep_to_deep(
-        p,
-        &out,
-        "tidying",
-        |o| o.model,
-        |image, o| Ok(deepcut::tidy(image, o)?),
-    )?;
+    let outputs = Outputs {
+        deep: Some(&out),
+        model: None,
+        flat: None,
+    };
+    let ran = blocks::run(p, &p.inputs, "tidying", outputs, |images, o| {
+        Ok((Some(deepcut::tidy(&images[0], o)?), None))
+    })?;
     done(
         &p.common,
         t,
         format!(
-            "tidied {} samples into {out} ({samples} samples)",
-            sources[0].samples
+            "tidied {} samples into {out} ({} samples){}",
+            ran.input_samples[0],
+            ran.output_samples,
+            parts_note(&ran)
         ),
     )
 }
@@ -438,22 +401,17 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
         Failure::Usage("compress: --tolerance T is required (see deepcut compress --help)".into())
     })?;
     let t = Instant::now();
-    let mut r = deepcut::Reduction {
-        samples_in: 0,
-        samples_out: 0,
-        max_error: 0.0,
+    let mut r = deepcut::Reduction::default();
+    let outputs = Outputs {
+        deep: Some(&out),
+        model: Some(Model::Linear),
+        flat: None,
     };
-    deep_to_deep(
-        p,
-        &out,
-        "compressing",
-        |_| Model::Linear,
-        |image, o| {
-            let (small, block) = deepcut::compress(image, tolerance, o)?;
-            add_reduction(&mut r, &block);
-            Ok(small)
-        },
-    )?;
+    blocks::run(p, &p.inputs, "compressing", outputs, |images, o| {
+        let (small, block) = deepcut::compress(&images[0], tolerance, o)?;
+        add_reduction(&mut r, &block);
+        Ok((Some(small), None))
+    })?;
     let kept = kept_percent(&r);
     done(
         &p.common,

@@ -2,10 +2,9 @@
 //! step the samples kept and the largest change of the flattened image.
 
 use crate::args::{Failure, Parsed};
-use crate::blocks::{self, DeepOut};
-use crate::commands::{add_reduction, done, kept_percent, need_inputs, need_output, options_from};
+use crate::blocks;
+use crate::commands::{add_reduction, done, kept_percent, need_inputs, need_output};
 use crate::output::outln;
-use crate::progress::Progress;
 use deepcut::{DeepImage, Reduction};
 use std::time::Instant;
 
@@ -30,23 +29,19 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
         ));
     }
     let t = Instant::now();
-    let progress = Progress::new(p.common.quiet);
-    let mut sources = blocks::open(&p.inputs, &p.common)?;
-    let o = &options_from(
-        &p.common,
-        sources.iter().map(|s| (s.header(), s.path.as_str())),
-    )?;
-    let window = blocks::union(&sources);
-    let first = sources[0].header().clone();
-    let mut out_file = DeepOut::new(&out, window, &first, o.model, p);
     // Per step (cull, drop, consolidate): its name and its reduction over every block.
     let mut steps: Vec<(String, Reduction)> = Vec::new();
-    let mut blocks_done = 0usize;
-    blocks::each_block(&mut sources, window, p, &progress, "reducing", |images| {
+    let mut calls = 0usize;
+    let outputs = blocks::Outputs {
+        deep: Some(&out),
+        model: None,
+        flat: None,
+    };
+    let ran = blocks::run(p, &p.inputs, "reducing", outputs, |images, o| {
         let mut image = images[0].clone();
         let mut step = 0;
         let mut record = |what: String, (next, r): (DeepImage, Reduction)| {
-            if blocks_done == 0 {
+            if calls == 0 {
                 steps.push((what, Reduction::default()));
             }
             add_reduction(&mut steps[step].1, &r);
@@ -66,16 +61,14 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
             let r = deepcut::consolidate(&image, c.depth, c.alpha, o)?;
             image = record(format!("consolidate {}:{}", c.depth, c.alpha), r);
         }
-        blocks_done += 1;
-        out_file.write(&image)
+        calls += 1;
+        Ok((Some(image), None))
     })?;
-    blocks::commit_all(vec![out_file.finish()?])?;
-    drop(progress);
     // The steps change the image one after the other, so the change of its flattened pixels
     // is at most the sum of the steps' largest changes.
     let mut total = Reduction {
-        samples_in: sources[0].samples as u64,
-        samples_out: sources[0].samples as u64,
+        samples_in: ran.input_samples[0] as u64,
+        samples_out: ran.input_samples[0] as u64,
         max_error: 0.0,
     };
     let mut lines = Vec::new();
