@@ -1,5 +1,7 @@
 //! Deep OpenEXR files: reading deep scanline and deep tiled parts (single or multipart; NONE,
-//! RLE, ZIPS; HALF, FLOAT, UINT), writing deep scanline files and flat (ZIP) scanline files.
+//! RLE, ZIPS; HALF, FLOAT, UINT), whole or a block of rows at a time; writing deep scanline
+//! and deep tiled files and flat (ZIP) scanline files, one part or several, whole or a block
+//! of rows at a time, with the attributes of an input header carried through.
 //!
 //! Hostile files give errors, never panics: every size is checked against the file length,
 //! what the compression can unpack, and [`crate::memory_limit`]. Deep tiled parts are read at
