@@ -32,6 +32,7 @@ add_executable(deepcut_cpp_tests
   procedural_scene.cpp
   procedural_render_test.cpp
   shadow_oracle_test.cpp
+  select_test.cpp
   threads_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)

@@ -993,6 +993,50 @@ enum DeepcutStatus deepcut_compositor_finish_deep(const struct DeepcutCompositor
 void deepcut_compositor_free(struct DeepcutCompositor *compositor);
 
 /**
+ * The flat matte of the objects whose id (UINT channel `channel`) lies in one of the
+ * `range_count` inclusive ranges `ranges[2k]..=ranges[2k+1]`: their samples cut out by every
+ * other sample of `image` and by the `holdout_count` holdouts. The mattes of a partition of
+ * the ids add up to the flatten.
+ *
+ * # Safety
+ * `image` is live; `channel` is NUL-terminated; `ranges` holds `2 * range_count` values;
+ * `holdouts` holds `holdout_count` live images; `opts` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_select(const struct DeepcutImage *image,
+                                  const char *channel,
+                                  const uint32_t *ranges,
+                                  size_t range_count,
+                                  const struct DeepcutImage *const *holdouts,
+                                  size_t holdout_count,
+                                  const struct DeepcutOptions *opts,
+                                  struct DeepcutFlat **out);
+
+/**
+ * [`deepcut_select`] as a deep image, which flattens to the flat matte.
+ *
+ * # Safety
+ * As `deepcut_select`.
+ */
+enum DeepcutStatus deepcut_select_deep(const struct DeepcutImage *image,
+                                       const char *channel,
+                                       const uint32_t *ranges,
+                                       size_t range_count,
+                                       const struct DeepcutImage *const *holdouts,
+                                       size_t holdout_count,
+                                       const struct DeepcutOptions *opts,
+                                       struct DeepcutImage **out);
+
+/**
+ * A flat image of samples and volume samples per pixel (UINT channels `samples`,
+ * `volumes`), read with `deepcut_flat_read_ids`.
+ *
+ * # Safety
+ * `image` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_sample_counts(const struct DeepcutImage *image,
+                                         struct DeepcutFlat **out);
+
+/**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is
  * dropped. `options` (NULL: defaults) holds the volume model lookups use.
  *

@@ -320,6 +320,52 @@ inline Image tidy(const Image& image, const DeepcutOptions& opts = default_optio
   return Image(out);
 }
 
+/// Inclusive id ranges for select(): {first, last} pairs.
+using IdRanges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+namespace detail {
+inline std::vector<std::uint32_t> flat_ranges(const IdRanges& ids) {
+  std::vector<std::uint32_t> v;
+  v.reserve(ids.size() * 2);
+  for (const auto& r : ids) {
+    v.push_back(r.first);
+    v.push_back(r.second);
+  }
+  return v;
+}
+}  // namespace detail
+
+/// The flat matte of the objects whose `channel` id is in `ids`: their samples cut out by
+/// every other sample and by `holdouts` (deepcut_select).
+inline Flat select(const Image& image, const std::string& channel, const IdRanges& ids,
+                   const Images& holdouts = {}, const DeepcutOptions& opts = default_options()) {
+  const std::vector<std::uint32_t> r = detail::flat_ranges(ids);
+  const std::vector<const DeepcutImage*> h = handles(holdouts);
+  DeepcutFlat* out = nullptr;
+  check(deepcut_select(image.get(), channel.c_str(), r.data(), ids.size(), h.data(), h.size(),
+                       &opts, &out));
+  return Flat(out);
+}
+
+/// select() as a deep image (deepcut_select_deep).
+inline Image select_deep(const Image& image, const std::string& channel, const IdRanges& ids,
+                         const Images& holdouts = {},
+                         const DeepcutOptions& opts = default_options()) {
+  const std::vector<std::uint32_t> r = detail::flat_ranges(ids);
+  const std::vector<const DeepcutImage*> h = handles(holdouts);
+  DeepcutImage* out = nullptr;
+  check(deepcut_select_deep(image.get(), channel.c_str(), r.data(), ids.size(), h.data(),
+                            h.size(), &opts, &out));
+  return Image(out);
+}
+
+/// Samples and volume samples per pixel: UINT channels "samples" and "volumes".
+inline Flat sample_counts(const Image& image) {
+  DeepcutFlat* out = nullptr;
+  check(deepcut_sample_counts(image.get(), &out));
+  return Flat(out);
+}
+
 /// Error-bounded compression (deepcut_compress): the result is to be read with the LINEAR
 /// model; `report`, when given, receives the samples in and out and the verified error.
 inline Image compress(const Image& image, double tolerance,

@@ -10,7 +10,7 @@ use crate::ops;
 use crate::plan::Part;
 
 /// The images behind an array of handles; every handle must be non-NULL.
-unsafe fn images<'a>(
+pub(crate) unsafe fn images<'a>(
     p: *const *const DeepcutImage,
     n: usize,
     what: &'static str,
@@ -35,12 +35,18 @@ unsafe fn parts<'a>(
         .collect()
 }
 
-unsafe fn put_flat(out: *mut *mut DeepcutFlat, f: crate::Result<crate::FlatImage>) -> CResult<()> {
+pub(crate) unsafe fn put_flat(
+    out: *mut *mut DeepcutFlat,
+    f: crate::Result<crate::FlatImage>,
+) -> CResult<()> {
     let f = f.map_err(CError::from)?;
     unsafe { write(out, DeepcutFlat::boxed(f), "out") }
 }
 
-unsafe fn put_deep(out: *mut *mut DeepcutImage, d: crate::Result<DeepImage>) -> CResult<()> {
+pub(crate) unsafe fn put_deep(
+    out: *mut *mut DeepcutImage,
+    d: crate::Result<DeepImage>,
+) -> CResult<()> {
     let d = d.map_err(CError::from)?;
     unsafe { write(out, DeepcutImage::boxed(d), "out") }
 }

@@ -5,6 +5,7 @@
 
 mod consolidate;
 mod consolidate_fast;
+mod counts;
 mod cull;
 mod cull_fast;
 mod deep_fast;
@@ -15,6 +16,7 @@ mod flat_fast;
 mod flat_out;
 mod rebuild;
 mod samples;
+mod select;
 
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
@@ -23,10 +25,12 @@ use crate::options::Options;
 use crate::plan::Part;
 
 pub use consolidate::consolidate;
+pub use counts::sample_counts;
 pub use cull::cull;
 pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
+pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 
 fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {
     if !inputs.iter().any(|(_, p)| *p == Part::Element) {

@@ -58,6 +58,13 @@ pub struct Parsed {
     /// `--tiles WxH` (`Some(Some(..))`) or `--tiles none` (`Some(None)`: scanlines) for deep
     /// outputs; `None` keeps the first input's layout.
     pub tiles: Option<Option<(u32, u32)>>,
+    /// `select`: the ids (`--id 7`, `--id 3-9,12`), the manifest names (`--name 'blob/*'`)
+    /// and the id channel.
+    pub ids: Vec<std::ops::RangeInclusive<u32>>,
+    pub names: Vec<String>,
+    pub id_channel: Option<String>,
+    /// `info --counts OUT.exr`: the sample-count map to write.
+    pub counts: Option<String>,
     pub skip_missing: bool,
     pub skip_existing: bool,
     pub help: bool,
@@ -95,6 +102,10 @@ const VALUED: &[(&str, &str)] = &[
     ("--frame-jobs", "--frame-jobs"),
     ("--block-rows", "--block-rows"),
     ("--tiles", "--tiles"),
+    ("--id", "--id"),
+    ("--name", "--name"),
+    ("--id-channel", "--id-channel"),
+    ("--counts", "--counts"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -244,6 +255,10 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         frame_jobs: None,
         block_rows: None,
         tiles: None,
+        ids: Vec::new(),
+        names: Vec::new(),
+        id_channel: None,
+        counts: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -386,6 +401,20 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                         .map_err(|_| bad("a number of rows (0: the whole image)"))?,
                 )
             }
+            "--id" => {
+                for piece in value.split(',') {
+                    let id = |t: &str| t.trim().parse::<u32>().ok();
+                    let range = match piece.split_once('-') {
+                        Some((a, b)) => id(a).zip(id(b)).filter(|(a, b)| a <= b),
+                        None => id(piece).map(|a| (a, a)),
+                    };
+                    let (a, b) = range.ok_or_else(|| bad("ids (7, 3-9, 1,4,10-12)"))?;
+                    p.ids.push(a..=b);
+                }
+            }
+            "--name" => p.names.push(value),
+            "--id-channel" => p.id_channel = Some(value),
+            "--counts" => p.counts = Some(value),
             "--tiles" => {
                 p.tiles = Some(match value.as_str() {
                     "none" | "scanline" | "scanlines" => None,

@@ -624,6 +624,7 @@ fn info_one(path: &str, common: &Common) -> Result<String, Failure> {
             matches!(common.part, deepcut::exr::PartSelector::FirstDeep) || part.is_some();
         if selected {
             s += &describe(i, h, part);
+            s += &crate::select::manifest_text(h);
         }
     }
     Ok(s)
@@ -631,6 +632,27 @@ fn info_one(path: &str, common: &Common) -> Result<String, Failure> {
 
 pub fn info(p: &Parsed) -> Result<(), Failure> {
     need_inputs(p, "info", 1, usize::MAX, "at least one file")?;
+    if let Some(counts) = &p.counts {
+        if p.inputs.len() != 1 {
+            return Err(Failure::Usage(
+                "info: --counts maps one file (see deepcut info --help)".into(),
+            ));
+        }
+        let t = Instant::now();
+        let outputs = Outputs {
+            deep: None,
+            model: None,
+            flat: Some(counts),
+        };
+        blocks::run(p, &p.inputs, "counting samples", outputs, |images, _| {
+            Ok((None, Some(deepcut::ops::sample_counts(&images[0]))))
+        })?;
+        return done(
+            &p.common,
+            t,
+            format!("wrote the sample counts of {} to {counts}", p.inputs[0]),
+        );
+    }
     let progress = Progress::new(p.common.quiet);
     let mut failed = None;
     for path in &p.inputs {

@@ -12,6 +12,7 @@ mod preview;
 mod progress;
 mod reduce;
 mod scene;
+mod select;
 mod shadow;
 mod shot;
 mod stats;
@@ -67,12 +68,14 @@ struct Command {
 const COMMANDS: &[Command] = &[
     Command {
         name: "info",
-        synopsis: "deepcut info FILE... [--part INDEX|NAME] [--threads N]",
+        synopsis: "deepcut info FILE... [--part INDEX|NAME] [--threads N] [--counts COUNTS.exr]",
         about: "Per file and part: type, compression, channels, data window, sample statistics \
                 (total, max and mean per pixel, volume share) and whether the samples are tidy \
                 (sorted, non-overlapping), computed from the data, beside the file's \
-                deepImageState.",
-        allowed: &["--part", "--threads", "--quiet"],
+                deepImageState; the objects its objectID manifest names, with their ids. \
+                --counts writes a flat map of samples and volume samples per pixel (UINT \
+                channels samples, volumes) of one file.",
+        allowed: &["--part", "--threads", "--quiet", "--counts"],
         run: commands::info,
     },
     Command {
@@ -173,6 +176,22 @@ const COMMANDS: &[Command] = &[
         run: reduce::reduce,
     },
     Command {
+        name: "select",
+        synopsis: "deepcut select IN.exr (--id IDS | --name PATTERN)... -o OUT.exr [--deep DEEP.exr] [--by HOLDOUT.exr] [options]",
+        about: "The matte of objects by id: the samples whose id (--id-channel, default id, \
+                else the input's first UINT channel) is one of --id (7, 3-9, 1,4,10-12) or \
+                names an object of the input's objectID manifest matching --name (* matches \
+                any run of characters), cut out by every other sample and by the holdouts, \
+                as a flat EXR; --deep also writes it deep. The mattes of a partition of the \
+                ids add up to the flattened input.",
+        allowed: &[
+            "-o", "--id", "--name", "--id-channel", "--by", "--deep", "--float", "--half", "--empty-depth",
+            "--compression", "--tiles", "--model", "--coincident", "--depth", "--part", "--sanitise",
+            "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+        ],
+        run: select::select,
+    },
+    Command {
         name: "demo",
         synopsis: "deepcut demo [--out DIR] [--size N] [--threads N]",
         about: "Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep \
@@ -196,6 +215,7 @@ fn help(cmd: &Command) -> String {
     if cmd.name == "info" {
         s += "\n  --part INDEX|NAME                describe only this part\n";
         s += "  --threads N                      decoding threads, 0 = every core\n";
+        s += "  --counts COUNTS.exr              write the sample-count map of the one input\n";
         s += "  --quiet, -q                      no progress\n";
         return s;
     }
@@ -210,6 +230,13 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--id") {
+        s += "  --id IDS                         ids to select: 7, 3-9 or 1,4,10-12 (repeatable)\n";
+        s += "  --name PATTERN                   objects of the objectID manifest (* wildcards)\n";
+        s += "  --id-channel NAME                the UINT channel holding ids (default id)\n";
+        s += "  --by HOLDOUT.exr                 a further holdout (repeatable)\n";
+        s += "  --deep DEEP.exr                  also write the deep matte\n";
     }
     if has("--cull") {
         s += "  --cull T                         drop what lies behind alpha T (0 to 1)\n";

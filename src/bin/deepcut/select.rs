@@ -1,0 +1,137 @@
+//! The select command: the matte of objects by id (library `ops::select`), flat and deep,
+//! streamed block by block as the other file commands are; and the objectID manifest a
+//! header carries, for `select --name` and `info`.
+
+use crate::args::{Failure, Parsed};
+use crate::blocks::{self, Outputs};
+use crate::commands::{done, in_file, need_output};
+use deepcut::exr::{read_part_headers, Attribute, PartHeader, PartSelector, Storage};
+use deepcut::ops::{manifest_ids, IdSet};
+use deepcut::SampleType;
+use std::time::Instant;
+
+/// The entries of a string-vector attribute (each an int length, then that many bytes).
+fn string_vector(a: &Attribute) -> Option<Vec<String>> {
+    let mut v = &a.value[..];
+    let mut out = Vec::new();
+    while !v.is_empty() {
+        let n = usize::try_from(i32::from_le_bytes(v.get(..4)?.try_into().ok()?)).ok()?;
+        out.push(String::from_utf8_lossy(v.get(4..4 + n)?).into_owned());
+        v = &v[4 + n..];
+    }
+    Some(out)
+}
+
+/// The `objectID` manifest of `h` (OpenEXR's string-vector convention, `NAME,ID`), if any.
+pub(crate) fn manifest(h: &PartHeader) -> Option<Vec<String>> {
+    h.attributes
+        .iter()
+        .find(|a| a.name == "objectID" && a.type_name == "stringvector")
+        .and_then(string_vector)
+}
+
+/// The lines `info` prints for a header's manifest: one per object, id then name.
+pub(crate) fn manifest_text(h: &PartHeader) -> String {
+    let Some(entries) = manifest(h) else {
+        return String::new();
+    };
+    let objects = manifest_ids(&entries, "*");
+    let mut s = format!("    objects (objectID manifest): {}\n", objects.len());
+    for (name, id) in objects {
+        s += &format!("      {id:>10}  {name}\n");
+    }
+    s
+}
+
+/// The header of the part of `path` that `selector` names (the first deep one by default).
+fn part_header(path: &str, selector: &PartSelector) -> Result<PartHeader, Failure> {
+    let headers = read_part_headers(path).map_err(in_file(path))?;
+    let found = match selector {
+        PartSelector::FirstDeep => headers.iter().find(|h| h.storage != Storage::Flat),
+        PartSelector::Index(i) => headers.get(*i),
+        PartSelector::Name(n) => headers.iter().find(|h| h.name.as_deref() == Some(n)),
+    };
+    found
+        .cloned()
+        .ok_or_else(|| Failure::Run(format!("{path}: no such deep part")))
+}
+
+pub fn select(p: &Parsed) -> Result<(), Failure> {
+    let usage = |m: &str| Failure::Usage(format!("select: {m} (see deepcut select --help)"));
+    if p.inputs.len() != 1 {
+        return Err(usage("expected one input file"));
+    }
+    if p.ids.is_empty() && p.names.is_empty() {
+        return Err(usage("give the objects with --id or --name"));
+    }
+    let out = need_output(p, "select")?;
+    let t = Instant::now();
+    let input = &p.inputs[0];
+    let header = part_header(input, &p.common.part)?;
+    let channel = match &p.id_channel {
+        Some(c) => c.clone(),
+        None if header.channels.iter().any(|c| c.name == "id") => "id".into(),
+        None => header
+            .channels
+            .iter()
+            .find(|c| c.sample_type == SampleType::Uint)
+            .map(|c| c.name.clone())
+            .ok_or_else(|| Failure::Run(format!("{input}: no UINT (id) channel")))?,
+    };
+    let mut ids = IdSet::new();
+    for r in &p.ids {
+        ids.add(r.clone());
+    }
+    let mut named = 0;
+    if !p.names.is_empty() {
+        let entries = manifest(&header).ok_or_else(|| {
+            Failure::Run(format!(
+                "{input}: no objectID manifest to look --name up in"
+            ))
+        })?;
+        for pattern in &p.names {
+            let found = manifest_ids(&entries, pattern);
+            if found.is_empty() {
+                return Err(Failure::Run(format!(
+                    "{input}: no object of the manifest matches {pattern:?}"
+                )));
+            }
+            for (_, id) in found {
+                ids.add(id..=id);
+                named += 1;
+            }
+        }
+    }
+    let paths: Vec<String> = std::iter::once(input.clone())
+        .chain(p.by.iter().cloned())
+        .collect();
+    let outputs = Outputs {
+        deep: p.deep.as_deref(),
+        model: None,
+        flat: Some(&out),
+    };
+    let with_deep = p.deep.is_some();
+    blocks::run(p, &paths, "selecting", outputs, |images, o| {
+        let by: Vec<_> = images[1..].iter().collect();
+        // The deep matte flattens to the flat one; both from one split.
+        let (chosen, rest) = deepcut::ops::split_by_id(&images[0], &channel, &ids)?;
+        let all: Vec<_> = std::iter::once(&rest).chain(by.iter().copied()).collect();
+        let flat = deepcut::cutout(&chosen, &all, o)?;
+        let deep = if with_deep {
+            Some(deepcut::cutout_deep(&chosen, &all, o)?)
+        } else {
+            None
+        };
+        Ok((deep, Some(flat)))
+    })?;
+    let what = if named > 0 {
+        format!(" ({named} named in the manifest)")
+    } else {
+        String::new()
+    };
+    done(
+        &p.common,
+        t,
+        format!("selected by {channel}{what} from {input} into {out}"),
+    )
+}
