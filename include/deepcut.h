@@ -1037,6 +1037,20 @@ enum DeepcutStatus deepcut_sample_counts(const struct DeepcutImage *image,
                                          struct DeepcutFlat **out);
 
 /**
+ * What of `image` lies in `[near, far)`: points with `near <= Z < far`, volumes cut at `near`
+ * and `far` under the options' model (the piece inside keeps its share of alpha and
+ * colour). Slices of a partition of depth merge back to the image.
+ *
+ * # Safety
+ * `image` is live; `opts` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_slice(const struct DeepcutImage *image,
+                                 float near,
+                                 float far,
+                                 const struct DeepcutOptions *opts,
+                                 struct DeepcutImage **out);
+
+/**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is
  * dropped. `options` (NULL: defaults) holds the volume model lookups use.
  *

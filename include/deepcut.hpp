@@ -359,6 +359,14 @@ inline Image select_deep(const Image& image, const std::string& channel, const I
   return Image(out);
 }
 
+/// What lies in [near, far) (deepcut_slice).
+inline Image slice(const Image& image, float near, float far,
+                   const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_slice(image.get(), near, far, &opts, &out));
+  return Image(out);
+}
+
 /// Samples and volume samples per pixel: UINT channels "samples" and "volumes".
 inline Flat sample_counts(const Image& image) {
   DeepcutFlat* out = nullptr;

@@ -1,4 +1,4 @@
-//! Objects by id and sample-count maps, from C.
+//! Objects by id, depth slices and sample-count maps, from C.
 
 use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
@@ -93,5 +93,27 @@ pub unsafe extern "C" fn deepcut_sample_counts(
         need(out, "out")?;
         let img = unsafe { reference(image, "image") }?;
         unsafe { put_flat(out, Ok(ops::sample_counts(&img.image))) }
+    })
+}
+
+/// What of `image` lies in `[near, far)`: points with `near <= Z < far`, volumes cut at `near`
+/// and `far` under the options' model (the piece inside keeps its share of alpha and
+/// colour). Slices of a partition of depth merge back to the image.
+///
+/// # Safety
+/// `image` is live; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_slice(
+    image: *const DeepcutImage,
+    near: f32,
+    far: f32,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        unsafe { put_deep(out, ops::slice(&img.image, near, far, &o)) }
     })
 }

@@ -17,6 +17,7 @@ mod flat_out;
 mod rebuild;
 mod samples;
 mod select;
+mod slice;
 
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
@@ -31,6 +32,7 @@ pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
+pub use slice::slice;
 
 fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {
     if !inputs.iter().any(|(_, p)| *p == Part::Element) {

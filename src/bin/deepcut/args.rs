@@ -65,6 +65,9 @@ pub struct Parsed {
     pub id_channel: Option<String>,
     /// `info --counts OUT.exr`: the sample-count map to write.
     pub counts: Option<String>,
+    /// `slice --near Z --far Z`: the depth range kept, `[near, far)`.
+    pub near: Option<f32>,
+    pub far: Option<f32>,
     pub skip_missing: bool,
     pub skip_existing: bool,
     pub help: bool,
@@ -106,6 +109,8 @@ const VALUED: &[(&str, &str)] = &[
     ("--name", "--name"),
     ("--id-channel", "--id-channel"),
     ("--counts", "--counts"),
+    ("--near", "--near"),
+    ("--far", "--far"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -259,6 +264,8 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         names: Vec::new(),
         id_channel: None,
         counts: None,
+        near: None,
+        far: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -415,6 +422,22 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
             "--name" => p.names.push(value),
             "--id-channel" => p.id_channel = Some(value),
             "--counts" => p.counts = Some(value),
+            "--near" | "--far" => {
+                let z = match value.as_str() {
+                    "inf" | "+inf" => f32::INFINITY,
+                    "-inf" => f32::NEG_INFINITY,
+                    v => v
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|z| !z.is_nan())
+                        .ok_or_else(|| bad("a depth (a number, inf or -inf)"))?,
+                };
+                if canon == "--near" {
+                    p.near = Some(z);
+                } else {
+                    p.far = Some(z);
+                }
+            }
             "--tiles" => {
                 p.tiles = Some(match value.as_str() {
                     "none" | "scanline" | "scanlines" => None,

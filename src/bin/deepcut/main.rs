@@ -176,6 +176,21 @@ const COMMANDS: &[Command] = &[
         run: reduce::reduce,
     },
     Command {
+        name: "slice",
+        synopsis: "deepcut slice IN.exr --near Z --far Z -o OUT.exr [--flat FLAT.exr] [options]",
+        about: "What lies in [near, far): point samples with near <= Z < far, volumes cut at \
+                near and far under the volume model (the piece inside keeps its share of \
+                alpha and colour); a deep EXR, and with --flat its flatten. Slices of a \
+                partition of depth merge back to the input. --near defaults to -inf, --far \
+                to inf.",
+        allowed: &[
+            "-o", "--near", "--far", "--flat", "--float", "--half", "--empty-depth", "--compression", "--tiles",
+            "--model", "--coincident", "--depth", "--part", "--sanitise", "--threads", "--block-rows", "--quiet",
+            "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+        ],
+        run: select::slice,
+    },
+    Command {
         name: "select",
         synopsis: "deepcut select IN.exr (--id IDS | --name PATTERN)... -o OUT.exr [--deep DEEP.exr] [--by HOLDOUT.exr] [options]",
         about: "The matte of objects by id: the samples whose id (--id-channel, default id, \
@@ -230,6 +245,10 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--near") {
+        s += "  --near Z, --far Z                the depth range kept, [near, far) (default all)\n";
+        s += "  --flat FLAT.exr                  also write the slice flattened\n";
     }
     if has("--id") {
         s += "  --id IDS                         ids to select: 7, 3-9 or 1,4,10-12 (repeatable)\n";

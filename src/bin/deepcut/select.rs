@@ -1,6 +1,7 @@
-//! The select command: the matte of objects by id (library `ops::select`), flat and deep,
-//! streamed block by block as the other file commands are; and the objectID manifest a
-//! header carries, for `select --name` and `info`.
+//! The select and slice commands: the matte of objects by id (library `ops::select`) and the
+//! samples of a depth range (`ops::slice`), flat and deep, streamed block by block as the
+//! other file commands are; and the objectID manifest a header carries, for `select --name`
+//! and `info`.
 
 use crate::args::{Failure, Parsed};
 use crate::blocks::{self, Outputs};
@@ -133,5 +134,47 @@ pub fn select(p: &Parsed) -> Result<(), Failure> {
         &p.common,
         t,
         format!("selected by {channel}{what} from {input} into {out}"),
+    )
+}
+
+pub fn slice(p: &Parsed) -> Result<(), Failure> {
+    if p.inputs.len() != 1 {
+        return Err(Failure::Usage(
+            "slice: expected one input file (see deepcut slice --help)".into(),
+        ));
+    }
+    let out = need_output(p, "slice")?;
+    let (near, far) = (
+        p.near.unwrap_or(f32::NEG_INFINITY),
+        p.far.unwrap_or(f32::INFINITY),
+    );
+    if near >= far {
+        return Err(Failure::Usage(format!(
+            "slice: --near {near} must be below --far {far} (see deepcut slice --help)"
+        )));
+    }
+    let t = Instant::now();
+    let outputs = Outputs {
+        deep: Some(&out),
+        model: None,
+        flat: p.flat.as_deref(),
+    };
+    let with_flat = p.flat.is_some();
+    let ran = blocks::run(p, &p.inputs, "slicing", outputs, |images, o| {
+        let kept = deepcut::ops::slice(&images[0], near, far, o)?;
+        let flat = if with_flat {
+            Some(deepcut::flatten(&kept, o)?)
+        } else {
+            None
+        };
+        Ok((Some(kept), flat))
+    })?;
+    done(
+        &p.common,
+        t,
+        format!(
+            "kept {} of {} samples in [{near}, {far}) into {out}",
+            ran.output_samples, ran.input_samples[0]
+        ),
     )
 }
