@@ -78,3 +78,45 @@ TEST(Select, SampleCountsAreOpenImageIosCounts) {
     ASSERT_EQ(volumes[std::size_t(p)], 0u);
   }
 }
+
+// Recolouring through the C ABI: Balls (read by OpenImageIO) given the colours of the Leaves'
+// flatten, rebuilt with deepcut_flat_new from plain arrays, flattens to them where Balls has
+// alpha; bound as in tests/recolour_ops.rs: 3.01 x 2^-24 x |C|.
+TEST(Select, RecolouredImagesFlattenToTheFlatColours) {
+  const std::string balls_path = test_data::lowres("Balls.exr");
+  const std::string leaves_path = test_data::lowres("Leaves.exr");
+  REQUIRE_DATA(balls_path, leaves_path);
+  const deepcut::Image balls = loaders::load_oiio(balls_path);
+  const deepcut::Flat leaves = deepcut::flatten(loaders::load_oiio(leaves_path));
+  const std::vector<std::string> names = leaves.channel_names();
+  const std::size_t n = names.size(), pixels = deepcut::pixel_count(leaves.window());
+  std::vector<float> data(pixels * n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::vector<float> v = leaves.read(names[c]);
+    for (std::size_t p = 0; p < pixels; ++p) data[p * n + c] = v[p];
+  }
+  const deepcut::Flat target = deepcut::flat_image(leaves.window(), names, data);
+  uint64_t unmatched = 0;
+  const deepcut::Image r = deepcut::recolour(balls, target, false, deepcut::default_options(), &unmatched);
+  const deepcut::Flat got = deepcut::flatten(r);
+  const deepcut::Flat before = deepcut::flatten(balls);
+  const DeepcutWindow bw = got.window(), lw = target.window();
+  const std::vector<float> alpha = before.read("A");
+  std::size_t checked = 0;
+  double worst = -1.0;
+  for (const char* c : {"R", "G", "B"}) {
+    const std::vector<float> g = got.read(c), t = target.read(c);
+    for (int32_t y = bw.y_min; y <= bw.y_max; ++y) {
+      for (int32_t x = bw.x_min; x <= bw.x_max; ++x) {
+        const std::size_t pb = std::size_t(y - bw.y_min) * deepcut::width(bw) + std::size_t(x - bw.x_min);
+        const std::size_t pl = std::size_t(y - lw.y_min) * deepcut::width(lw) + std::size_t(x - lw.x_min);
+        if (alpha[pb] <= 0.0f) continue;
+        const double bound = 3.01 * std::ldexp(1.0, -24) * std::fabs(double(t[pl])) + 1e-30;
+        worst = std::max(worst, std::fabs(double(g[pb]) - double(t[pl])) - bound);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000u);
+  EXPECT_LE(worst, 0.0);
+}

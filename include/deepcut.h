@@ -1051,6 +1051,39 @@ enum DeepcutStatus deepcut_slice(const struct DeepcutImage *image,
                                  struct DeepcutImage **out);
 
 /**
+ * Makes a flat image over `*window` from `channel_count` channels named `names` and their
+ * values interleaved per pixel, row-major (`channel_count` floats per pixel), copied: a
+ * target for `deepcut_recolour`, say.
+ *
+ * # Safety
+ * `window` is readable; `names` holds `channel_count` NUL-terminated strings; `data` holds
+ * `channel_count` floats per pixel of the window; `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_new(const struct DeepcutWindow *window,
+                                    const char *const *names,
+                                    size_t channel_count,
+                                    const float *data,
+                                    struct DeepcutFlat **out);
+
+/**
+ * `deep` with the colour of `flat`: each sample's colour is its alpha times the flat
+ * pixel's colour over the deep pixel's flattened alpha, so the result flattens to `flat`'s
+ * colour to float rounding; `match_alpha` ≠ 0 first raises each pixel's alphas to one power
+ * so that its flattened alpha is `flat`'s. Pixels that could not be matched are counted in
+ * `*unmatched` (may be NULL).
+ *
+ * # Safety
+ * `deep` and `flat` are live; `opts` is NULL or valid; `out` is writable; `unmatched` is NULL
+ * or writable.
+ */
+enum DeepcutStatus deepcut_recolour(const struct DeepcutImage *deep,
+                                    const struct DeepcutFlat *flat,
+                                    uint32_t match_alpha,
+                                    const struct DeepcutOptions *opts,
+                                    struct DeepcutImage **out,
+                                    uint64_t *unmatched);
+
+/**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is
  * dropped. `options` (NULL: defaults) holds the volume model lookups use.
  *

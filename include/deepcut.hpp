@@ -367,6 +367,27 @@ inline Image slice(const Image& image, float near, float far,
   return Image(out);
 }
 
+/// A flat image from interleaved values, `names.size()` floats per pixel (deepcut_flat_new).
+inline Flat flat_image(const DeepcutWindow& window, const std::vector<std::string>& names,
+                       const std::vector<float>& data) {
+  std::vector<const char*> n;
+  for (const std::string& s : names) n.push_back(s.c_str());
+  if (data.size() != pixel_count(window) * names.size())
+    throw Error(DEEPCUT_STATUS_INVALID_ARGUMENT, "data do not fit the window and channels");
+  DeepcutFlat* out = nullptr;
+  check(deepcut_flat_new(&window, n.data(), n.size(), data.data(), &out));
+  return Flat(out);
+}
+
+/// `deep` given the colour of `flat`, so that it flattens to it (deepcut_recolour).
+inline Image recolour(const Image& deep, const Flat& flat, bool match_alpha = false,
+                      const DeepcutOptions& opts = default_options(),
+                      uint64_t* unmatched = nullptr) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_recolour(deep.get(), flat.get(), match_alpha ? 1 : 0, &opts, &out, unmatched));
+  return Image(out);
+}
+
 /// Samples and volume samples per pixel: UINT channels "samples" and "volumes".
 inline Flat sample_counts(const Image& image) {
   DeepcutFlat* out = nullptr;

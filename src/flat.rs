@@ -27,6 +27,34 @@ pub struct FlatImage {
 pub const NO_ID: u32 = 0;
 
 impl FlatImage {
+    /// A flat image of `channels` interleaved values per pixel over `window` (a target for
+    /// [`crate::ops::recolour`], say); refuses data of the wrong length and repeated names.
+    pub fn new(window: Window, channels: Vec<String>, data: Vec<f32>) -> crate::Result<Self> {
+        let want = window
+            .pixel_count()?
+            .checked_mul(channels.len())
+            .ok_or_else(|| crate::Error::overflow("flat image size"))?;
+        if data.len() != want {
+            return Err(crate::Error::invalid_argument(format!(
+                "{} values for {} channels over {} pixels",
+                data.len(),
+                channels.len(),
+                window.pixel_count()?
+            )));
+        }
+        if let Some(n) = channels
+            .iter()
+            .enumerate()
+            .find(|(i, n)| channels[..*i].contains(n))
+        {
+            return Err(crate::Error::invalid_argument(format!(
+                "channel {} appears twice",
+                n.1
+            )));
+        }
+        Ok(Self::from_parts(window, channels, data))
+    }
+
     pub(crate) fn from_parts(window: Window, channels: Vec<String>, data: Vec<f32>) -> Self {
         debug_assert_eq!(
             data.len(),

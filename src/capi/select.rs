@@ -1,10 +1,10 @@
-//! Objects by id, depth slices and sample-count maps, from C.
+//! Objects by id, depth slices, recolouring and sample-count maps, from C.
 
 use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
 use super::ops::{images, put_deep, put_flat};
 use super::status::{guard, CResult, DeepcutStatus};
-use super::types::DeepcutOptions;
+use super::types::{DeepcutOptions, DeepcutWindow};
 use super::{need, options, reference, slice, text};
 use crate::ops::{self, IdSet};
 
@@ -115,5 +115,70 @@ pub unsafe extern "C" fn deepcut_slice(
         let img = unsafe { reference(image, "image") }?;
         let o = unsafe { options(opts) }?;
         unsafe { put_deep(out, ops::slice(&img.image, near, far, &o)) }
+    })
+}
+
+/// Makes a flat image over `*window` from `channel_count` channels named `names` and their
+/// values interleaved per pixel, row-major (`channel_count` floats per pixel), copied: a
+/// target for `deepcut_recolour`, say.
+///
+/// # Safety
+/// `window` is readable; `names` holds `channel_count` NUL-terminated strings; `data` holds
+/// `channel_count` floats per pixel of the window; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_flat_new(
+    window: *const DeepcutWindow,
+    names: *const *const std::ffi::c_char,
+    channel_count: usize,
+    data: *const f32,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let w: crate::Window = (*unsafe { reference(window, "window") }?).into();
+        let names = unsafe { slice(names, channel_count, "names") }?
+            .iter()
+            .map(|&n| unsafe { text(n, "names") }.map(str::to_string))
+            .collect::<CResult<Vec<_>>>()?;
+        let n = w
+            .pixel_count()?
+            .checked_mul(channel_count)
+            .ok_or_else(|| crate::Error::overflow("flat image size"))?;
+        let values = unsafe { slice(data, n, "data") }?;
+        let mut copy = crate::alloc::with_capacity(values.len())?;
+        copy.extend_from_slice(values);
+        let flat = crate::FlatImage::new(w, names, copy)?;
+        unsafe { put_flat(out, Ok(flat)) }
+    })
+}
+
+/// `deep` with the colour of `flat`: each sample's colour is its alpha times the flat
+/// pixel's colour over the deep pixel's flattened alpha, so the result flattens to `flat`'s
+/// colour to float rounding; `match_alpha` ≠ 0 first raises each pixel's alphas to one power
+/// so that its flattened alpha is `flat`'s. Pixels that could not be matched are counted in
+/// `*unmatched` (may be NULL).
+///
+/// # Safety
+/// `deep` and `flat` are live; `opts` is NULL or valid; `out` is writable; `unmatched` is NULL
+/// or writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_recolour(
+    deep: *const DeepcutImage,
+    flat: *const DeepcutFlat,
+    match_alpha: u32,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+    unmatched: *mut u64,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let d = unsafe { reference(deep, "deep") }?;
+        let f = unsafe { reference(flat, "flat") }?;
+        let o = unsafe { options(opts) }?;
+        let r = ops::recolour(&d.image, &f.flat, match_alpha != 0, &o)?;
+        if !unmatched.is_null() {
+            unsafe { super::write(unmatched, r.unmatched as u64, "unmatched") }?;
+        }
+        unsafe { put_deep(out, Ok(r.image)) }
     })
 }

@@ -15,6 +15,7 @@ mod drop_fast;
 mod flat_fast;
 mod flat_out;
 mod rebuild;
+mod recolour;
 mod samples;
 mod select;
 mod slice;
@@ -31,6 +32,7 @@ pub use cull::cull;
 pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
+pub use recolour::{recolour, Recoloured};
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 

@@ -68,6 +68,9 @@ pub struct Parsed {
     /// `slice --near Z --far Z`: the depth range kept, `[near, far)`.
     pub near: Option<f32>,
     pub far: Option<f32>,
+    /// `recolour --from FLAT.exr [--match-alpha]`.
+    pub from: Option<String>,
+    pub match_alpha: bool,
     pub skip_missing: bool,
     pub skip_existing: bool,
     pub help: bool,
@@ -111,6 +114,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--counts", "--counts"),
     ("--near", "--near"),
     ("--far", "--far"),
+    ("--from", "--from"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -123,6 +127,7 @@ const SWITCHES: &[(&str, &str)] = &[
     ("--sanitize", "--sanitise"),
     ("--skip-missing", "--skip-missing"),
     ("--skip-existing", "--skip-existing"),
+    ("--match-alpha", "--match-alpha"),
     ("--help", "--help"),
     ("-h", "--help"),
 ];
@@ -266,6 +271,8 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         counts: None,
         near: None,
         far: None,
+        from: None,
+        match_alpha: false,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -302,6 +309,7 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
             "--sanitise" => p.common.sanitise = true,
             "--skip-missing" => p.skip_missing = true,
             "--skip-existing" => p.skip_existing = true,
+            "--match-alpha" => p.match_alpha = true,
             _ => p.help = true,
         }
     }
@@ -422,6 +430,7 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
             "--name" => p.names.push(value),
             "--id-channel" => p.id_channel = Some(value),
             "--counts" => p.counts = Some(value),
+            "--from" => p.from = Some(value),
             "--near" | "--far" => {
                 let z = match value.as_str() {
                     "inf" | "+inf" => f32::INFINITY,

@@ -133,13 +133,14 @@ fn policy(common: &Common) -> ValuePolicy {
 
 /// Runs `op` over every block of every part of `paths` (the first the element, the others as
 /// the command takes them), writing what it returns to `outputs`. `op` gets the options the
-/// inputs call for.
+/// inputs call for, and `true` for the empty block that finds each part's output channels
+/// (nothing it counts there is real).
 pub(crate) fn run(
     p: &Parsed,
     paths: &[String],
     what: &str,
     outputs: Outputs,
-    mut op: impl FnMut(&[DeepImage], &Options) -> Result<Results, Failure>,
+    mut op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results, Failure>,
 ) -> Result<Done, Failure> {
     let common = &p.common;
     let progress = Progress::new(common.quiet);
@@ -169,7 +170,7 @@ pub(crate) fn run(
                 r.map(|(img, _)| img).map_err(in_file(&s.path))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let (deep, flat) = op(&probe, &o)?;
+        let (deep, flat) = op(&probe, &o, true)?;
         if let (Some(_), Some(d)) = (outputs.deep, &deep) {
             deep_specs.push(deep_spec(
                 window,
@@ -220,7 +221,7 @@ pub(crate) fn run(
         };
         let mut st = Stats::default();
         each_block(sources, window, p, &progress, &label, |images| {
-            let (d, f) = op(images, &o)?;
+            let (d, f) = op(images, &o, false)?;
             if let (Some(w), Some(d)) = (deep.as_mut(), d) {
                 st.add(&stats::compute(d.offsets(), d.float("Z"), d.float("ZBack")));
                 output_samples += d.total_samples();

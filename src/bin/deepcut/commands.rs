@@ -278,7 +278,7 @@ pub fn flatten(p: &Parsed) -> Result<(), Failure> {
         model: None,
         flat: Some(&out),
     };
-    let ran = blocks::run(p, &p.inputs, "flattening", outputs, |images, o| {
+    let ran = blocks::run(p, &p.inputs, "flattening", outputs, |images, o, _probe| {
         Ok((None, Some(deepcut::flatten(&images[0], o)?)))
     })?;
     done(
@@ -303,7 +303,7 @@ pub fn merge(p: &Parsed) -> Result<(), Failure> {
     };
     let with_flat = p.flat.is_some();
     let what = format!("merging {} images", p.inputs.len());
-    let ran = blocks::run(p, &p.inputs, &what, outputs, |images, o| {
+    let ran = blocks::run(p, &p.inputs, &what, outputs, |images, o, _probe| {
         let images: Vec<&DeepImage> = images.iter().collect();
         let (deep, flat) = concurrently(
             || deepcut::merge(&images, o),
@@ -345,7 +345,7 @@ pub fn cutout(p: &Parsed) -> Result<(), Failure> {
         flat: Some(&out),
     };
     let with_deep = p.deep.is_some();
-    let ran = blocks::run(p, &paths, "cutting out", outputs, |images, o| {
+    let ran = blocks::run(p, &paths, "cutting out", outputs, |images, o, _probe| {
         let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
         let (flat, deep) = concurrently(
             || deepcut::cutout(input, &by, o),
@@ -379,7 +379,7 @@ pub fn tidy(p: &Parsed) -> Result<(), Failure> {
         model: None,
         flat: None,
     };
-    let ran = blocks::run(p, &p.inputs, "tidying", outputs, |images, o| {
+    let ran = blocks::run(p, &p.inputs, "tidying", outputs, |images, o, _probe| {
         Ok((Some(deepcut::tidy(&images[0], o)?), None))
     })?;
     done(
@@ -407,7 +407,7 @@ pub fn compress(p: &Parsed) -> Result<(), Failure> {
         model: Some(Model::Linear),
         flat: None,
     };
-    blocks::run(p, &p.inputs, "compressing", outputs, |images, o| {
+    blocks::run(p, &p.inputs, "compressing", outputs, |images, o, _probe| {
         let (small, block) = deepcut::compress(&images[0], tolerance, o)?;
         add_reduction(&mut r, &block);
         Ok((Some(small), None))
@@ -644,9 +644,13 @@ pub fn info(p: &Parsed) -> Result<(), Failure> {
             model: None,
             flat: Some(counts),
         };
-        blocks::run(p, &p.inputs, "counting samples", outputs, |images, _| {
-            Ok((None, Some(deepcut::ops::sample_counts(&images[0]))))
-        })?;
+        blocks::run(
+            p,
+            &p.inputs,
+            "counting samples",
+            outputs,
+            |images, _, _probe| Ok((None, Some(deepcut::ops::sample_counts(&images[0])))),
+        )?;
         return done(
             &p.common,
             t,

@@ -191,6 +191,23 @@ const COMMANDS: &[Command] = &[
         run: select::slice,
     },
     Command {
+        name: "recolour",
+        synopsis: "deepcut recolour DEEP.exr --from FLAT.exr -o OUT.exr [--match-alpha] [options]",
+        about: "Gives the deep samples the colour of a flat image, so that the result flattens \
+                to it (to float rounding): each sample's colour is its alpha times the flat \
+                pixel's colour over the deep pixel's flattened alpha. --match-alpha first \
+                raises every alpha of a pixel to one power so that its flattened alpha is the \
+                flat image's (each sample keeps its share of the optical depth); pixels that \
+                cannot be matched are counted. Colour channels of the flat image the deep one \
+                lacks are added.",
+        allowed: &[
+            "-o", "--from", "--match-alpha", "--compression", "--tiles", "--model", "--coincident", "--part",
+            "--sanitise", "--threads", "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing",
+            "--skip-existing",
+        ],
+        run: select::recolour,
+    },
+    Command {
         name: "select",
         synopsis: "deepcut select IN.exr (--id IDS | --name PATTERN)... -o OUT.exr [--deep DEEP.exr] [--by HOLDOUT.exr] [options]",
         about: "The matte of objects by id: the samples whose id (--id-channel, default id, \
@@ -245,6 +262,10 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--from") {
+        s += "  --from FLAT.exr                  the flat image whose colour to take (required)\n";
+        s += "  --match-alpha                    match its alpha too\n";
     }
     if has("--near") {
         s += "  --near Z, --far Z                the depth range kept, [near, far) (default all)\n";

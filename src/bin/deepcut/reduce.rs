@@ -37,7 +37,7 @@ pub fn reduce(p: &Parsed) -> Result<(), Failure> {
         model: None,
         flat: None,
     };
-    let ran = blocks::run(p, &p.inputs, "reducing", outputs, |images, o| {
+    let ran = blocks::run(p, &p.inputs, "reducing", outputs, |images, o, _probe| {
         let mut image = images[0].clone();
         let mut step = 0;
         let mut record = |what: String, (next, r): (DeepImage, Reduction)| {

@@ -1,4 +1,4 @@
-//! The select and slice commands: the matte of objects by id (library `ops::select`) and the
+//! The select, slice and recolour commands: the matte of objects by id (library `ops::select`) and the
 //! samples of a depth range (`ops::slice`), flat and deep, streamed block by block as the
 //! other file commands are; and the objectID manifest a header carries, for `select --name`
 //! and `info`.
@@ -112,7 +112,7 @@ pub fn select(p: &Parsed) -> Result<(), Failure> {
         flat: Some(&out),
     };
     let with_deep = p.deep.is_some();
-    blocks::run(p, &paths, "selecting", outputs, |images, o| {
+    blocks::run(p, &paths, "selecting", outputs, |images, o, _probe| {
         let by: Vec<_> = images[1..].iter().collect();
         // The deep matte flattens to the flat one; both from one split.
         let (chosen, rest) = deepcut::ops::split_by_id(&images[0], &channel, &ids)?;
@@ -160,7 +160,7 @@ pub fn slice(p: &Parsed) -> Result<(), Failure> {
         flat: p.flat.as_deref(),
     };
     let with_flat = p.flat.is_some();
-    let ran = blocks::run(p, &p.inputs, "slicing", outputs, |images, o| {
+    let ran = blocks::run(p, &p.inputs, "slicing", outputs, |images, o, _probe| {
         let kept = deepcut::ops::slice(&images[0], near, far, o)?;
         let flat = if with_flat {
             Some(deepcut::flatten(&kept, o)?)
@@ -175,6 +175,69 @@ pub fn slice(p: &Parsed) -> Result<(), Failure> {
         format!(
             "kept {} of {} samples in [{near}, {far}) into {out}",
             ran.output_samples, ran.input_samples[0]
+        ),
+    )
+}
+
+/// The first flat part of the file at `path`, every channel as f32, over its data window.
+fn read_flat(path: &str) -> Result<deepcut::FlatImage, Failure> {
+    let img = ::exr::prelude::read_first_flat_layer_from_file(path)
+        .map_err(|e| Failure::Run(format!("{path}: {e}")))?;
+    let layer = img.layer_data;
+    let (x, y) = (
+        layer.attributes.layer_position.x(),
+        layer.attributes.layer_position.y(),
+    );
+    let (w, h) = (layer.size.width(), layer.size.height());
+    let window = deepcut::Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
+    let list = &layer.channel_data.list;
+    let names: Vec<String> = list.iter().map(|c| c.name.to_string()).collect();
+    let n = names.len();
+    let mut data = vec![0f32; w * h * n];
+    for (k, c) in list.iter().enumerate() {
+        for p in 0..w * h {
+            data[p * n + k] = c.sample_data.value_by_flat_index(p).to_f32();
+        }
+    }
+    deepcut::FlatImage::new(window, names, data).map_err(in_file(path))
+}
+
+pub fn recolour(p: &Parsed) -> Result<(), Failure> {
+    if p.inputs.len() != 1 {
+        return Err(Failure::Usage(
+            "recolour: expected one deep input file (see deepcut recolour --help)".into(),
+        ));
+    }
+    let from = p.from.as_ref().ok_or_else(|| {
+        Failure::Usage("recolour: --from FLAT.exr is required (see deepcut recolour --help)".into())
+    })?;
+    let out = need_output(p, "recolour")?;
+    let t = Instant::now();
+    let flat = read_flat(from)?;
+    let outputs = Outputs {
+        deep: Some(&out),
+        model: None,
+        flat: None,
+    };
+    let mut unmatched = 0;
+    blocks::run(p, &p.inputs, "recolouring", outputs, |images, o, probe| {
+        let r = deepcut::ops::recolour(&images[0], &flat, p.match_alpha, o)?;
+        if !probe {
+            unmatched += r.unmatched;
+        }
+        Ok((Some(r.image), None))
+    })?;
+    done(
+        &p.common,
+        t,
+        format!(
+            "recoloured {} from {from} into {out}{}",
+            p.inputs[0],
+            if unmatched > 0 {
+                format!(" ({unmatched} pixels could not be matched)")
+            } else {
+                String::new()
+            }
         ),
     )
 }
