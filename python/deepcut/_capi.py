@@ -158,6 +158,18 @@ _SIGNATURES = {
     "deepcut_shadow_image": (Status, [Handle, PHandle]),
     "deepcut_shadow_window": (Status, [Handle, P(DeepcutWindow)]),
     "deepcut_shadow_free": (None, [Handle]),
+    "deepcut_select": (
+        Status,
+        [Handle, c_char_p, P(c_uint32), c_size_t, PHandle, c_size_t, P(DeepcutOptions), PHandle],
+    ),
+    "deepcut_select_deep": (
+        Status,
+        [Handle, c_char_p, P(c_uint32), c_size_t, PHandle, c_size_t, P(DeepcutOptions), PHandle],
+    ),
+    "deepcut_slice": (Status, [Handle, c_float, c_float, P(DeepcutOptions), PHandle]),
+    "deepcut_sample_counts": (Status, [Handle, PHandle]),
+    "deepcut_flat_new": (Status, [P(DeepcutWindow), P(c_char_p), c_size_t, c_void_p, PHandle]),
+    "deepcut_recolour": (Status, [Handle, Handle, c_uint32, P(DeepcutOptions), PHandle, P(c_uint64)]),
     "deepcut_last_error": (c_char_p, []),
     "deepcut_status_name": (c_char_p, [c_uint32]),
 }

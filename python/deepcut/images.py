@@ -603,6 +603,93 @@ def tidy(image: Image, options: Optional[Options] = None, **opts: Any) -> Image:
     return Image._wrap(out.value)
 
 
+def _id_ranges(ids: Iterable[Union[int, Tuple[int, int]]]) -> Tuple["ctypes.Array[ctypes.c_uint32]", int]:
+    flat: List[int] = []
+    for i in ids:
+        first, last = (i, i) if isinstance(i, (int, np.integer)) else i
+        if not (0 <= int(first) <= int(last) < 2**32):
+            raise ValueError(f"id range {first}..{last} is not within 0..2**32-1, first <= last")
+        flat += [int(first), int(last)]
+    return (ctypes.c_uint32 * max(len(flat), 1))(*flat), len(flat) // 2
+
+
+def select(
+    image: Image,
+    ids: Iterable[Union[int, Tuple[int, int]]],
+    channel: str = "id",
+    holdouts: Sequence[Image] = (),
+    deep: bool = False,
+    options: Optional[Options] = None,
+    **opts: Any,
+) -> Union[Flat, Image]:
+    """The matte of the objects whose ``channel`` id is in ``ids`` (ids, or inclusive
+    ``(first, last)`` ranges): their samples cut out by every other sample and by
+    ``holdouts``; flat, or deep with ``deep=True``. The mattes of a partition of the ids add
+    up to the flatten."""
+    c = _options(options, opts)
+    ranges, n = _id_ranges(ids)
+    hs = _handles(holdouts, Image, "holdouts")
+    out = _out()
+    fn = lib.deepcut_select_deep if deep else lib.deepcut_select
+    check(fn(_handle(image, Image, "image"), channel.encode("utf-8"), ranges, n, hs, len(hs), ctypes.byref(c), ctypes.byref(out)))
+    return Image._wrap(out.value) if deep else Flat._wrap(out.value)
+
+
+def slice(image: Image, near: float = float("-inf"), far: float = float("inf"), options: Optional[Options] = None, **opts: Any) -> Image:
+    """What of ``image`` lies in ``[near, far)``: points with ``near <= Z < far``, volumes cut
+    under the model. Slices of a partition of depth merge back to the image."""
+    c = _options(options, opts)
+    out = _out()
+    check(lib.deepcut_slice(_handle(image, Image, "image"), near, far, ctypes.byref(c), ctypes.byref(out)))
+    return Image._wrap(out.value)
+
+
+def sample_counts(image: Image) -> Flat:
+    """Samples and volume samples per pixel, as the UINT channels ``samples`` and ``volumes``
+    (read them with :meth:`Flat.ids`)."""
+    out = _out()
+    check(lib.deepcut_sample_counts(_handle(image, Image, "image"), ctypes.byref(out)))
+    return Flat._wrap(out.value)
+
+
+def flat_image(channels: Mapping[str, np.ndarray], origin: Tuple[int, int] = (0, 0)) -> Flat:
+    """A flat image from 2-D float32-convertible arrays of one shape (height, width), its
+    data window starting at ``origin`` (x, y): a target for :func:`recolour`."""
+    if not channels:
+        raise ValueError("a flat image needs at least one channel")
+    arrays = [np.asarray(a, dtype=np.float32) for a in channels.values()]
+    shape = arrays[0].shape
+    if len(shape) != 2 or any(a.shape != shape for a in arrays):
+        raise ValueError("every channel must be a 2-D array of the same shape")
+    h, w = shape
+    data = np.ascontiguousarray(np.stack(arrays, axis=-1))
+    names = [n.encode("utf-8") for n in channels]
+    c_names = (ctypes.c_char_p * len(names))(*names)
+    window = _capi.DeepcutWindow(origin[0], origin[1], origin[0] + w - 1, origin[1] + h - 1)
+    out = _out()
+    check(lib.deepcut_flat_new(ctypes.byref(window), c_names, len(names), data.ctypes.data, ctypes.byref(out)))
+    return Flat._wrap(out.value)
+
+
+def recolour(deep: Image, flat: Flat, match_alpha: bool = False, options: Optional[Options] = None, **opts: Any) -> Tuple[Image, int]:
+    """``deep`` given the colour of ``flat``, so that it flattens to it (and to its alpha with
+    ``match_alpha``); with the number of pixels that could not be matched."""
+    c = _options(options, opts)
+    out = _out()
+    unmatched = ctypes.c_uint64()
+    check(
+        lib.deepcut_recolour(
+            _handle(deep, Image, "deep"),
+            _handle(flat, Flat, "flat"),
+            int(bool(match_alpha)),
+            ctypes.byref(c),
+            ctypes.byref(out),
+            ctypes.byref(unmatched),
+        )
+    )
+    return Image._wrap(out.value), unmatched.value
+
+
 def _parts(count: int, parts: Optional[Sequence[Union[str, int]]]) -> "ctypes.Array[ctypes.c_uint32]":
     if parts is None:
         values = [0] * count

@@ -1,0 +1,83 @@
+"""The deep toolkit from Python: objects by id, depth slices, recolouring, sample counts,
+against results derived by hand and against the library's own identities (the mattes of a
+partition add up to the flatten, slices merge back, a recoloured image flattens to its
+target). Bounds as in the Rust tests: each stored value carries one f32 rounding."""
+
+import numpy as np
+import pytest
+
+import deepcut
+
+EPS = 2.0 ** -24
+
+
+def image(samples_per_pixel, channels):
+    counts = np.array([samples_per_pixel], dtype=np.uint32)
+    return deepcut.Image(counts, channels)
+
+
+def three_objects():
+    # One pixel: ids 1, 2, 3 front to back, alphas 0.5, 0.5, 1.
+    return image(
+        [3],
+        {
+            "Z": np.float32([1, 2, 3]),
+            "A": np.float32([0.5, 0.5, 1.0]),
+            "R": np.float32([0.5, 0.25, 1.0]),
+            "id": np.uint32([1, 2, 3]),
+        },
+    )
+
+
+def test_mattes_are_the_objects_seen_and_add_up():
+    img = three_objects()
+    a = [float(deepcut.select(img, [i]).channel("A")[0, 0]) for i in (1, 2, 3)]
+    # Seen alphas by hand: 0.5, then 0.5 of the 0.5 left, then the last quarter.
+    assert a == [0.5, 0.25, 0.25]
+    whole = deepcut.flatten(img)
+    r = sum(float(deepcut.select(img, [i]).channel("R")[0, 0]) for i in (1, 2, 3))
+    assert abs(r - float(whole.channel("R")[0, 0])) <= 4 * EPS * 2
+    both = deepcut.select(img, [(1, 2)])
+    assert float(both.channel("A")[0, 0]) == 0.75
+    deep = deepcut.select(img, [2], deep=True)
+    assert deep.total_samples == 1
+    with pytest.raises(deepcut.Error):
+        deepcut.select(img, [1], channel="nope")
+    with pytest.raises(ValueError):
+        deepcut.select(img, [(3, 1)])
+
+
+def test_slices_of_a_partition_merge_back():
+    vol = image(
+        [2],
+        {
+            "Z": np.float32([1, 2]),
+            "ZBack": np.float32([3, 2]),
+            "A": np.float32([0.6, 0.5]),
+            "R": np.float32([0.3, 0.2]),
+        },
+    )
+    cuts = [-np.inf, 1.5, 2.0, 2.5, np.inf]
+    parts = [deepcut.slice(vol, lo, hi) for lo, hi in zip(cuts, cuts[1:])]
+    back = deepcut.merge_flat(parts)
+    whole = deepcut.flatten(vol)
+    for c in ("A", "R"):
+        assert abs(float(back.channel(c)[0, 0]) - float(whole.channel(c)[0, 0])) <= 8 * EPS
+    # The point at 2 lies in [2, 2.5) only.
+    assert [p.total_samples for p in parts] == [1, 1, 2, 1]
+
+
+def test_recolour_flattens_to_the_target_and_counts_are_counts():
+    img = three_objects()
+    target = deepcut.flat_image({"R": np.float32([[0.2]]), "A": np.float32([[0.9]])})
+    same_alpha, missed = deepcut.recolour(img, deepcut.flat_image({"R": np.float32([[0.2]])}))
+    assert missed == 0
+    assert abs(float(deepcut.flatten(same_alpha).channel("R")[0, 0]) - 0.2) <= 3.01 * EPS * 0.2
+    # An opaque pixel cannot take a lower alpha: counted, alphas kept.
+    _, missed = deepcut.recolour(img, target, match_alpha=True)
+    assert missed == 1
+    counts = deepcut.sample_counts(img)
+    assert counts.ids("samples").tolist() == [[3]]
+    assert counts.ids("volumes").tolist() == [[0]]
+    with pytest.raises(ValueError):
+        deepcut.flat_image({"R": np.zeros((2, 2)), "A": np.zeros((3, 3))})
