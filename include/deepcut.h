@@ -305,6 +305,35 @@ typedef uint32_t DeepcutCompression;
 #endif // __cplusplus
 
 /**
+ * A resize filter (`deepcut_resize`).
+ */
+enum DeepcutFilter
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The input pixels whose centres fall in the output pixel.
+   */
+  DEEPCUT_FILTER_BOX = 0,
+  /**
+   * Tent of radius 1 (widened when shrinking).
+   */
+  DEEPCUT_FILTER_TRIANGLE = 1,
+  /**
+   * Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
+   */
+  DEEPCUT_FILTER_GAUSSIAN = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutFilter DeepcutFilter;
+#else
+typedef uint32_t DeepcutFilter;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A streaming compositor. Unlike images it is mutable; it may still be shared between
  * threads: every call on it takes its lock, so calls on one compositor run one at a time.
  */
@@ -1082,6 +1111,22 @@ enum DeepcutStatus deepcut_recolour(const struct DeepcutImage *deep,
                                     const struct DeepcutOptions *opts,
                                     struct DeepcutImage **out,
                                     uint64_t *unmatched);
+
+/**
+ * `image` (point samples) resized to `width` × `height` pixels with `filter`
+ * (`DeepcutFilter`): each output pixel's accumulated functions are the weighted sum of its
+ * footprint's, so its flatten is the resized flatten; the data window keeps its origin.
+ * Volume samples are refused (`DEEPCUT_STATUS_UNSUPPORTED`).
+ *
+ * # Safety
+ * `image` is live; `opts` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_resize(const struct DeepcutImage *image,
+                                  uint32_t width,
+                                  uint32_t height,
+                                  uint32_t filter,
+                                  const struct DeepcutOptions *opts,
+                                  struct DeepcutImage **out);
 
 /**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is

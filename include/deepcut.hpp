@@ -388,6 +388,15 @@ inline Image recolour(const Image& deep, const Flat& flat, bool match_alpha = fa
   return Image(out);
 }
 
+/// `image` resized to width x height with a DeepcutFilter (deepcut_resize).
+inline Image resize(const Image& image, uint32_t width, uint32_t height,
+                    uint32_t filter = DEEPCUT_FILTER_TRIANGLE,
+                    const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_resize(image.get(), width, height, filter, &opts, &out));
+  return Image(out);
+}
+
 /// Samples and volume samples per pixel: UINT channels "samples" and "volumes".
 inline Flat sample_counts(const Image& image) {
   DeepcutFlat* out = nullptr;

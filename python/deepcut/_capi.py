@@ -170,6 +170,7 @@ _SIGNATURES = {
     "deepcut_sample_counts": (Status, [Handle, PHandle]),
     "deepcut_flat_new": (Status, [P(DeepcutWindow), P(c_char_p), c_size_t, c_void_p, PHandle]),
     "deepcut_recolour": (Status, [Handle, Handle, c_uint32, P(DeepcutOptions), PHandle, P(c_uint64)]),
+    "deepcut_resize": (Status, [Handle, c_uint32, c_uint32, c_uint32, P(DeepcutOptions), PHandle]),
     "deepcut_last_error": (c_char_p, []),
     "deepcut_status_name": (c_char_p, [c_uint32]),
 }

@@ -644,6 +644,18 @@ def slice(image: Image, near: float = float("-inf"), far: float = float("inf"), 
     return Image._wrap(out.value)
 
 
+FILTERS = {"box": 0, "triangle": 1, "gaussian": 2}
+
+
+def resize(image: Image, width: int, height: int, filter: str = "triangle", options: Optional[Options] = None, **opts: Any) -> Image:
+    """``image`` (point samples) resized to ``width`` x ``height`` with ``filter`` (box,
+    triangle, gaussian): its flatten is the resized flatten, to float rounding."""
+    c = _options(options, opts)
+    out = _out()
+    check(lib.deepcut_resize(_handle(image, Image, "image"), int(width), int(height), _enum(filter, FILTERS, "filter"), ctypes.byref(c), ctypes.byref(out)))
+    return Image._wrap(out.value)
+
+
 def sample_counts(image: Image) -> Flat:
     """Samples and volume samples per pixel, as the UINT channels ``samples`` and ``volumes``
     (read them with :meth:`Flat.ids`)."""

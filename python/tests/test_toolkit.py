@@ -81,3 +81,13 @@ def test_recolour_flattens_to_the_target_and_counts_are_counts():
     assert counts.ids("volumes").tolist() == [[0]]
     with pytest.raises(ValueError):
         deepcut.flat_image({"R": np.zeros((2, 2)), "A": np.zeros((3, 3))})
+
+
+def test_resize_is_the_weighted_sum_of_pixels():
+    # Two opaque points side by side, boxed into one pixel: their mean, by hand.
+    counts = np.array([[1, 1]], dtype=np.uint32)
+    img = deepcut.Image(counts, {"Z": np.float32([1, 2]), "A": np.float32([1, 1]), "R": np.float32([1, 0.5])})
+    one = deepcut.resize(img, 1, 1, "box")
+    assert float(deepcut.flatten(one).channel("R")[0, 0]) == 0.75
+    with pytest.raises(ValueError):
+        deepcut.resize(img, 1, 1, "lanczos")

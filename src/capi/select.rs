@@ -1,4 +1,4 @@
-//! Objects by id, depth slices, recolouring and sample-count maps, from C.
+//! The toolkit from C: objects by id, depth slices, recolouring, resizing, sample-count maps.
 
 use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
@@ -180,5 +180,53 @@ pub unsafe extern "C" fn deepcut_recolour(
             unsafe { super::write(unmatched, r.unmatched as u64, "unmatched") }?;
         }
         unsafe { put_deep(out, Ok(r.image)) }
+    })
+}
+
+/// A resize filter (`deepcut_resize`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug)]
+pub enum DeepcutFilter {
+    /// The input pixels whose centres fall in the output pixel.
+    DEEPCUT_FILTER_BOX = 0,
+    /// Tent of radius 1 (widened when shrinking).
+    DEEPCUT_FILTER_TRIANGLE = 1,
+    /// Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
+    DEEPCUT_FILTER_GAUSSIAN = 2,
+}
+
+/// `image` (point samples) resized to `width` × `height` pixels with `filter`
+/// (`DeepcutFilter`): each output pixel's accumulated functions are the weighted sum of its
+/// footprint's, so its flatten is the resized flatten; the data window keeps its origin.
+/// Volume samples are refused (`DEEPCUT_STATUS_UNSUPPORTED`).
+///
+/// # Safety
+/// `image` is live; `opts` is NULL or valid; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_resize(
+    image: *const DeepcutImage,
+    width: u32,
+    height: u32,
+    filter: u32,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        let f = match filter {
+            0 => ops::Filter::Box,
+            1 => ops::Filter::Triangle,
+            2 => ops::Filter::Gaussian,
+            v => {
+                return Err(crate::Error::invalid_argument(format!(
+                    "filter = {v} is not a known value"
+                ))
+                .into())
+            }
+        };
+        let r = ops::resize(&img.image, width as usize, height as usize, f, &o);
+        unsafe { put_deep(out, r) }
     })
 }

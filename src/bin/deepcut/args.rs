@@ -68,6 +68,11 @@ pub struct Parsed {
     /// `slice --near Z --far Z`: the depth range kept, `[near, far)`.
     pub near: Option<f32>,
     pub far: Option<f32>,
+    /// `resize --width W --height H | --scale S [--filter NAME]`.
+    pub width: Option<usize>,
+    pub height: Option<usize>,
+    pub scale: Option<f64>,
+    pub filter: Option<deepcut::ops::Filter>,
     /// `recolour --from FLAT.exr [--match-alpha]`.
     pub from: Option<String>,
     pub match_alpha: bool,
@@ -115,6 +120,10 @@ const VALUED: &[(&str, &str)] = &[
     ("--near", "--near"),
     ("--far", "--far"),
     ("--from", "--from"),
+    ("--width", "--width"),
+    ("--height", "--height"),
+    ("--scale", "--scale"),
+    ("--filter", "--filter"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -273,6 +282,10 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         far: None,
         from: None,
         match_alpha: false,
+        width: None,
+        height: None,
+        scale: None,
+        filter: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -431,6 +444,33 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
             "--id-channel" => p.id_channel = Some(value),
             "--counts" => p.counts = Some(value),
             "--from" => p.from = Some(value),
+            "--width" | "--height" => {
+                let n: usize = value
+                    .parse()
+                    .ok()
+                    .filter(|&n| (1..=1 << 20).contains(&n))
+                    .ok_or_else(|| bad("a size in pixels (1 to 1048576)"))?;
+                if canon == "--width" {
+                    p.width = Some(n);
+                } else {
+                    p.height = Some(n);
+                }
+            }
+            "--scale" => {
+                p.scale = Some(
+                    value
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|s| s.is_finite() && *s > 0.0)
+                        .ok_or_else(|| bad("a factor above 0"))?,
+                )
+            }
+            "--filter" => {
+                p.filter = Some(
+                    deepcut::ops::Filter::from_name(&value)
+                        .ok_or_else(|| bad("box, triangle or gaussian"))?,
+                )
+            }
             "--near" | "--far" => {
                 let z = match value.as_str() {
                     "inf" | "+inf" => f32::INFINITY,

@@ -191,6 +191,22 @@ const COMMANDS: &[Command] = &[
         run: select::slice,
     },
     Command {
+        name: "resize",
+        synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter box|triangle|gaussian] [options]",
+        about: "Resamples a deep image of point samples with a filter of non-negative weights \
+                (default triangle): each output pixel's accumulated functions are the weighted \
+                sum of its footprint's, so its flatten is the resized flatten (to float \
+                rounding). Samples at equal depths combine, so counts stay bounded. The data \
+                window keeps its origin; the display window becomes the data window. Volume \
+                samples are refused. The whole image is held in memory.",
+        allowed: &[
+            "-o", "--width", "--height", "--scale", "--filter", "--compression", "--tiles", "--model",
+            "--coincident", "--part", "--sanitise", "--threads", "--quiet", "--frames", "--frame-jobs",
+            "--skip-missing", "--skip-existing",
+        ],
+        run: select::resize,
+    },
+    Command {
         name: "recolour",
         synopsis: "deepcut recolour DEEP.exr --from FLAT.exr -o OUT.exr [--match-alpha] [options]",
         about: "Gives the deep samples the colour of a flat image, so that the result flattens \
@@ -262,6 +278,11 @@ fn help(cmd: &Command) -> String {
     }
     if has("--tolerance") {
         s += "  --tolerance T                    the error allowed (required)\n";
+    }
+    if has("--scale") {
+        s += "  --width W, --height H            the output size in pixels\n";
+        s += "  --scale S                        or a factor on both (0.5: half size)\n";
+        s += "  --filter box|triangle|gaussian   the filter (default triangle)\n";
     }
     if has("--from") {
         s += "  --from FLAT.exr                  the flat image whose colour to take (required)\n";

@@ -1,4 +1,4 @@
-//! The select, slice and recolour commands: the matte of objects by id (library `ops::select`) and the
+//! The select, slice, recolour and resize commands: the matte of objects by id (library `ops::select`) and the
 //! samples of a depth range (`ops::slice`), flat and deep, streamed block by block as the
 //! other file commands are; and the objectID manifest a header carries, for `select --name`
 //! and `info`.
@@ -238,6 +238,69 @@ pub fn recolour(p: &Parsed) -> Result<(), Failure> {
             } else {
                 String::new()
             }
+        ),
+    )
+}
+
+pub fn resize(p: &Parsed) -> Result<(), Failure> {
+    use deepcut::exr::{read_deep_part, write_deep, Carried, DeepImageState, WriteOptions};
+    if p.inputs.len() != 1 {
+        return Err(Failure::Usage(
+            "resize: expected one input file (see deepcut resize --help)".into(),
+        ));
+    }
+    let out = need_output(p, "resize")?;
+    let t = Instant::now();
+    let input = &p.inputs[0];
+    let part = read_deep_part(input, p.common.part.clone()).map_err(in_file(input))?;
+    let header = part.header().clone();
+    let policy = if p.common.sanitise {
+        deepcut::ValuePolicy::Sanitise
+    } else {
+        deepcut::ValuePolicy::Reject
+    };
+    let (image, _) = part.to_image_with(policy).map_err(in_file(input))?;
+    let w = image.window();
+    let (width, height) = match (p.width, p.height, p.scale) {
+        (Some(a), Some(b), None) => (a, b),
+        (None, None, Some(s)) => (
+            ((w.width() as f64 * s).round() as usize).max(1),
+            ((w.height() as f64 * s).round() as usize).max(1),
+        ),
+        _ => {
+            return Err(Failure::Usage(
+                "resize: give --width and --height, or --scale (see deepcut resize --help)".into(),
+            ))
+        }
+    };
+    let o = crate::commands::options_from(&p.common, [(&header, input.as_str())])?;
+    let filter = p.filter.unwrap_or(deepcut::ops::Filter::Triangle);
+    let resized =
+        deepcut::ops::resize(&image, width, height, filter, &o).map_err(in_file(input))?;
+    let tile_size = match (p.tiles, header.storage) {
+        (Some(t), _) => t,
+        (None, Storage::DeepTiled(t)) => Some((t.x_size, t.y_size)),
+        (None, _) => None,
+    };
+    let options = WriteOptions {
+        compression: p.common.compression,
+        display_window: None,
+        deep_image_state: Some(DeepImageState::Tidy),
+        volume_model: (o.model == deepcut::Model::Linear).then_some(o.model),
+        threads: o.threads,
+        tile_size,
+        carried: Carried::from_header(&header),
+    };
+    write_deep(&out, &resized, &options).map_err(in_file(&out))?;
+    done(
+        &p.common,
+        t,
+        format!(
+            "resized {input} ({} x {}, {} samples) to {width} x {height} ({} samples) into {out}",
+            w.width(),
+            w.height(),
+            image.total_samples(),
+            resized.total_samples()
         ),
     )
 }

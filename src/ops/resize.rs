@@ -1,0 +1,309 @@
+//! Filtered resize of deep images of point samples. With non-negative weights, the weighted
+//! sum of accumulated functions is again an accumulated function: an output pixel's
+//! visibility `v(z) = Σ w_k v_k(z)` and colour `c(z) = Σ w_k c_k(z)` over the input pixels of
+//! its filter's footprint. Each input pixel (tidied: sorted, coincident samples combined) is
+//! read as the steps its functions take at its samples' depths, `Δv = T·α` and `Δc = T·c` with
+//! `T` the transmittance in front; an output pixel sums the weighted steps depth by depth and
+//! turns them back into samples, `α = Δv / (1 - v)` and `c = Δc / (1 - v)` with `v` what has
+//! accumulated in front. So `flatten(resize(D)) = resize(flatten(D))` in exact arithmetic, for
+//! any filter of non-negative weights. Volume samples would need the sum of their curves,
+//! which no one volume of the model holds: they are refused.
+
+use super::tidy;
+use crate::channel::{colour_lane, Channel, ChannelData};
+use crate::error::{Error, Result};
+use crate::flat::FlatImage;
+use crate::image::DeepImage;
+use crate::options::Options;
+use crate::validate::ValuePolicy;
+use crate::window::Window;
+
+/// A resampling filter, its radius in input pixels when not shrinking (widened by the ratio
+/// when shrinking).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    /// The input pixels whose centres fall in the output pixel (radius 1/2).
+    Box,
+    /// Tent, radius 1.
+    Triangle,
+    /// Gaussian of standard deviation 1/2, cut at radius 3/2.
+    Gaussian,
+}
+
+impl Filter {
+    /// The filter a name gives: `box`, `triangle` (or `tent`), `gaussian`.
+    pub fn from_name(name: &str) -> Option<Filter> {
+        match name {
+            "box" => Some(Filter::Box),
+            "triangle" | "tent" => Some(Filter::Triangle),
+            "gaussian" => Some(Filter::Gaussian),
+            _ => None,
+        }
+    }
+
+    fn weight(self, t: f64) -> f64 {
+        match self {
+            Filter::Box => f64::from(u8::from((-0.5..0.5).contains(&t))),
+            Filter::Triangle => (1.0 - t.abs()).max(0.0),
+            Filter::Gaussian if t.abs() <= 1.5 => (-2.0 * t * t).exp(),
+            Filter::Gaussian => 0.0,
+        }
+    }
+
+    fn radius(self) -> f64 {
+        match self {
+            Filter::Box => 0.5,
+            Filter::Triangle => 1.0,
+            Filter::Gaussian => 1.5,
+        }
+    }
+}
+
+/// For each of `out` output pixels along an axis of `len` input pixels: the input pixels it
+/// takes and their weights, summing to 1.
+fn axis_weights(len: usize, out: usize, filter: Filter) -> Vec<Vec<(usize, f64)>> {
+    let ratio = len as f64 / out as f64;
+    let scale = ratio.max(1.0);
+    let reach = filter.radius() * scale;
+    (0..out)
+        .map(|o| {
+            let u = (o as f64 + 0.5) * ratio;
+            let lo = (u - reach - 0.5).floor().max(0.0) as usize;
+            let hi = ((u + reach - 0.5).ceil().max(0.0) as usize).min(len - 1);
+            let mut taps: Vec<(usize, f64)> = (lo..=hi)
+                .map(|i| (i, filter.weight((i as f64 + 0.5 - u) / scale)))
+                .filter(|&(_, w)| w > 0.0)
+                .collect();
+            if taps.is_empty() {
+                // Nearest, when a narrow filter falls between centres.
+                taps.push((((u - 0.5).round().max(0.0) as usize).min(len - 1), 1.0));
+            }
+            let sum: f64 = taps.iter().map(|t| t.1).sum();
+            taps.iter_mut().for_each(|t| t.1 /= sum);
+            taps
+        })
+        .collect()
+}
+
+fn check_size(image_window: Window, width: usize, height: usize) -> Result<Window> {
+    if width == 0 || height == 0 || width > i32::MAX as usize || height > i32::MAX as usize {
+        return Err(Error::invalid_argument(format!(
+            "a resize to {width} x {height} pixels"
+        )));
+    }
+    if image_window.is_empty() {
+        return Err(Error::invalid_argument("an empty image cannot be resized"));
+    }
+    let w = image_window;
+    Ok(Window::new(
+        w.x_min,
+        w.y_min,
+        (w.x_min as i64 + width as i64 - 1).min(i32::MAX as i64) as i32,
+        (w.y_min as i64 + height as i64 - 1).min(i32::MAX as i64) as i32,
+    ))
+}
+
+/// `flat` resized to `width` × `height` pixels with `filter` (the data window keeps its
+/// origin): the reference the deep resize commutes with.
+pub fn resize_flat(
+    flat: &FlatImage,
+    width: usize,
+    height: usize,
+    filter: Filter,
+) -> Result<FlatImage> {
+    let w = flat.window();
+    let out = check_size(w, width, height)?;
+    let (wx, wy) = (
+        axis_weights(w.width(), width, filter),
+        axis_weights(w.height(), height, filter),
+    );
+    let n = flat.channel_names().len();
+    let mut data = crate::alloc::filled(width * height * n, 0f32)?;
+    let mut acc = vec![0f64; n];
+    for (oy, ty) in wy.iter().enumerate() {
+        for (ox, tx) in wx.iter().enumerate() {
+            acc.iter_mut().for_each(|a| *a = 0.0);
+            for &(iy, a) in ty {
+                for &(ix, b) in tx {
+                    let px = &flat.data()[(iy * w.width() + ix) * n..][..n];
+                    for (s, v) in acc.iter_mut().zip(px) {
+                        *s += a * b * f64::from(*v);
+                    }
+                }
+            }
+            let o = (oy * width + ox) * n;
+            for (d, s) in data[o..o + n].iter_mut().zip(&acc) {
+                *d = *s as f32;
+            }
+        }
+    }
+    Ok(FlatImage::from_parts(
+        out,
+        flat.channel_names().to_vec(),
+        data,
+    ))
+}
+
+/// `image` resized to `width` × `height` pixels with `filter` (see the module docs); the data
+/// window keeps its origin. Depth channels other than `Z` are not resampled: point samples
+/// only.
+pub fn resize(
+    image: &DeepImage,
+    width: usize,
+    height: usize,
+    filter: Filter,
+    options: &Options,
+) -> Result<DeepImage> {
+    let out_window = check_size(image.window(), width, height)?;
+    let t = tidy(image, options)?;
+    if t.has_volumes() {
+        return Err(Error::unsupported(
+            "resizing volume samples (ZBack > Z): their weighted sum is no volume of the model",
+        ));
+    }
+    let l = t.layout().clone();
+    // Alpha channels (each its own lane) and, per float channel, the alpha it follows.
+    let mut alphas: Vec<usize> = l.alpha.into_iter().collect();
+    alphas.extend(l.coloured_alpha.into_iter().flatten());
+    if alphas.is_empty() {
+        return Err(Error::invalid_argument("resizing needs an alpha channel"));
+    }
+    let follows = |name: &str| -> usize {
+        let lane = colour_lane(name);
+        match (lane, l.coloured_alpha, l.alpha) {
+            (k, Some(c), _) if k > 0 => alphas.iter().position(|&a| a == c[k - 1]).unwrap_or(0),
+            (_, _, Some(a)) => alphas.iter().position(|&x| x == a).unwrap_or(0),
+            _ => 0,
+        }
+    };
+    let colours: Vec<(usize, usize)> = l
+        .colours
+        .iter()
+        .map(|&i| (i, follows(&t.channels()[i].name)))
+        .collect();
+    let floats = |i: usize| match &t.channels()[i].data {
+        ChannelData::Float(v) => v.as_slice(),
+        ChannelData::Uint(_) => &[],
+    };
+    let z = floats(l.z);
+    let (na, nc) = (alphas.len(), colours.len());
+    // Every input sample's steps: Δv per alpha lane, Δc per colour.
+    let total = t.total_samples();
+    let mut dv = crate::alloc::filled(total * na, 0f64)?;
+    let mut dc = crate::alloc::filled(total * nc, 0f64)?;
+    let mut trans = vec![1f64; na];
+    for w in t.offsets().windows(2) {
+        trans.iter_mut().for_each(|x| *x = 1.0);
+        for s in w[0]..w[1] {
+            for (k, &a) in alphas.iter().enumerate() {
+                dv[s * na + k] = trans[k] * f64::from(floats(a)[s]);
+            }
+            for (k, &(c, lane)) in colours.iter().enumerate() {
+                dc[s * nc + k] = trans[lane] * f64::from(floats(c)[s]);
+            }
+            for (k, &a) in alphas.iter().enumerate() {
+                trans[k] *= 1.0 - f64::from(floats(a)[s]);
+            }
+        }
+    }
+    let iw = t.window();
+    let (wx, wy) = (
+        axis_weights(iw.width(), width, filter),
+        axis_weights(iw.height(), height, filter),
+    );
+    // Output pixels one after the other: gather, sort by depth, sum equal depths, rebuild.
+    let mut offsets = crate::alloc::with_capacity(width * height + 1)?;
+    offsets.push(0usize);
+    let mut out_z: Vec<f32> = Vec::new();
+    let mut out_a: Vec<Vec<f32>> = vec![Vec::new(); na];
+    let mut out_c: Vec<Vec<f32>> = vec![Vec::new(); nc];
+    let id_channels: Vec<usize> = l.ids.clone();
+    let mut out_ids: Vec<Vec<u32>> = vec![Vec::new(); id_channels.len()];
+    let mut taps: Vec<(f32, usize, f64)> = Vec::new();
+    let (mut v, mut sv, mut sc) = (vec![0f64; na], vec![0f64; na], vec![0f64; nc]);
+    for ty in &wy {
+        for tx in &wx {
+            taps.clear();
+            for &(iy, a) in ty {
+                for &(ix, b) in tx {
+                    let p = iy * iw.width() + ix;
+                    let first = t.offsets()[p];
+                    let depths = &z[first..t.offsets()[p + 1]];
+                    taps.extend(
+                        depths
+                            .iter()
+                            .enumerate()
+                            .map(|(k, &d)| (d, first + k, a * b)),
+                    );
+                }
+            }
+            taps.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            v.iter_mut().for_each(|x| *x = 0.0);
+            let mut i = 0;
+            while i < taps.len() {
+                let depth = taps[i].0;
+                sv.iter_mut().for_each(|x| *x = 0.0);
+                sc.iter_mut().for_each(|x| *x = 0.0);
+                // The id of the sample adding most to lane 0 at this depth.
+                let (mut best, mut best_w) = (taps[i].1, f64::NEG_INFINITY);
+                while i < taps.len() && taps[i].0 == depth {
+                    let (_, s, w) = taps[i];
+                    for k in 0..na {
+                        sv[k] += w * dv[s * na + k];
+                    }
+                    for k in 0..nc {
+                        sc[k] += w * dc[s * nc + k];
+                    }
+                    if w * dv[s * na] > best_w {
+                        (best, best_w) = (s, w * dv[s * na]);
+                    }
+                    i += 1;
+                }
+                out_z.push(depth);
+                for k in 0..na {
+                    let left = 1.0 - v[k];
+                    let a = if left > 0.0 {
+                        (sv[k] / left).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    out_a[k].push(a as f32);
+                    v[k] += sv[k];
+                }
+                for (k, &(_, lane)) in colours.iter().enumerate() {
+                    let left = 1.0 - (v[lane] - sv[lane]);
+                    let c = if left > 0.0 { sc[k] / left } else { 0.0 };
+                    out_c[k].push(c as f32);
+                }
+                for (k, &ch) in id_channels.iter().enumerate() {
+                    if let ChannelData::Uint(ids) = &t.channels()[ch].data {
+                        out_ids[k].push(ids[best]);
+                    }
+                }
+            }
+            offsets.push(out_z.len());
+        }
+    }
+    let mut channels = Vec::with_capacity(t.channels().len());
+    for (i, c) in t.channels().iter().enumerate() {
+        let data = if i == l.z {
+            ChannelData::Float(std::mem::take(&mut out_z))
+        } else if let Some(k) = alphas.iter().position(|&a| a == i) {
+            ChannelData::Float(std::mem::take(&mut out_a[k]))
+        } else if let Some(k) = colours.iter().position(|&(ch, _)| ch == i) {
+            ChannelData::Float(std::mem::take(&mut out_c[k]))
+        } else if let Some(k) = id_channels.iter().position(|&ch| ch == i) {
+            ChannelData::Uint(std::mem::take(&mut out_ids[k]))
+        } else {
+            // ZBack of point samples: their Z.
+            continue;
+        };
+        channels.push(Channel {
+            name: c.name.clone(),
+            sample_type: c.sample_type,
+            data,
+        });
+    }
+    let (img, _) = DeepImage::from_offsets(out_window, offsets, channels, ValuePolicy::Reject)?;
+    Ok(img)
+}
