@@ -60,6 +60,18 @@ pub struct Channel {
 }
 
 impl Channel {
+    /// A channel of the same name and type as this one, with no samples.
+    pub fn empty_like(&self) -> Self {
+        Channel {
+            name: self.name.clone(),
+            sample_type: self.sample_type,
+            data: match self.data {
+                ChannelData::Float(_) => ChannelData::Float(Vec::new()),
+                ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
+            },
+        }
+    }
+
     /// A float channel stored as FLOAT.
     pub fn float(name: impl Into<String>, data: Vec<f32>) -> Self {
         Channel {

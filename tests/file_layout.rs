@@ -301,7 +301,7 @@ fn multipart_inputs_give_multipart_outputs_part_by_part() {
         assert_eq!(names(&sel).len(), 1);
         same_samples(&sel, &one);
         assert!(
-            flat_pixels(&sel_flat) == flat_pixels(&one_flat),
+            common::flat::bits(&sel_flat) == common::flat::bits(&one_flat),
             "{part} flat"
         );
     }
@@ -361,20 +361,4 @@ fn same_samples_part(multi: &str, part: &str, single: &str) {
     assert_eq!(pa.window(), pb.window(), "{part}");
     assert_eq!(pa.offsets(), pb.offsets(), "{part}");
     assert!(pa.channels() == pb.channels(), "{part}");
-}
-
-/// A flat file's first part, read by the `exr` crate: its channels' names and value bits.
-fn flat_pixels(path: &str) -> Vec<(String, Vec<u32>)> {
-    let img = exr::prelude::read_first_flat_layer_from_file(path).expect("flat EXR reads");
-    img.layer_data
-        .channel_data
-        .list
-        .iter()
-        .map(|c| {
-            let v = (0..c.sample_data.len())
-                .map(|i| c.sample_data.value_by_flat_index(i).to_f32().to_bits())
-                .collect();
-            (c.name.to_string(), v)
-        })
-        .collect()
 }

@@ -175,18 +175,5 @@ fn the_command_recolours_as_the_library_does() {
     let bytes = deepcut::exr::write_deep_to_vec(&r.image, &Default::default()).unwrap();
     let stored = deepcut::exr::read_deep_bytes(&bytes, PartSelector::FirstDeep).unwrap();
     let want = deepcut::flatten(&stored, &o).unwrap();
-    let got = exr::prelude::read_first_flat_layer_from_file(&back).unwrap();
-    for c in &got.layer_data.channel_data.list {
-        let name = c.name.to_string();
-        let k = want.channel_index(&name).unwrap();
-        let n = want.channel_names().len();
-        for p in 0..c.sample_data.len() {
-            let v = c.sample_data.value_by_flat_index(p).to_f32();
-            assert_eq!(
-                v.to_bits(),
-                want.data()[p * n + k].to_bits(),
-                "{name} pixel {p}"
-            );
-        }
-    }
+    common::flat::assert_holds(&back, &want);
 }

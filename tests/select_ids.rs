@@ -169,22 +169,7 @@ fn the_command_writes_the_librarys_mattes_and_the_counts() {
     );
     let blobs = set(manifest_ids(&manifest, "blob/*").into_iter().map(|e| e.1));
     let want = select(&img, "id", &blobs, &[], &Options::default()).unwrap();
-    let got = exr::prelude::read_first_flat_layer_from_file(&flat).unwrap();
-    for c in &got.layer_data.channel_data.list {
-        let name = c.name.to_string();
-        let Some(k) = want.channel_index(&name) else {
-            continue;
-        };
-        let n = want.channel_names().len();
-        for p in 0..c.sample_data.len() {
-            let v = c.sample_data.value_by_flat_index(p).to_f32();
-            assert_eq!(
-                v.to_bits(),
-                want.data()[p * n + k].to_bits(),
-                "{name} pixel {p}"
-            );
-        }
-    }
+    common::flat::assert_holds(&flat, &want);
     let kept = ids_of(
         &read_deep_part(&deep, PartSelector::FirstDeep)
             .unwrap()

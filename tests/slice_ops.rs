@@ -246,21 +246,8 @@ fn the_command_writes_slices_that_merge_back() {
         "-q",
     ]);
     run(&["flatten", balls, "-o", &flat, "-q"]);
-    let pixels = |p: &str| {
-        let img = exr::prelude::read_first_flat_layer_from_file(p).unwrap();
-        img.layer_data
-            .channel_data
-            .list
-            .iter()
-            .map(|c| {
-                (0..c.sample_data.len())
-                    .map(|i| c.sample_data.value_by_flat_index(i).to_f32().to_bits())
-                    .collect::<Vec<_>>()
-            })
-            .collect::<Vec<_>>()
-    };
     assert!(
-        pixels(&tmp.file("mf.exr")) == pixels(&flat),
+        common::flat::bits(&tmp.file("mf.exr")) == common::flat::bits(&flat),
         "the slices merge back to the flatten"
     );
     let bad = std::process::Command::new(bin)

@@ -21,6 +21,20 @@ unsafe fn id_set(ranges: *const u32, count: usize) -> CResult<IdSet> {
     Ok(set)
 }
 
+/// The chosen samples of `image` and everything that cuts them out: the other samples, then
+/// the holdouts.
+unsafe fn chosen_and_rest(
+    image: *const DeepcutImage,
+    channel: *const std::ffi::c_char,
+    ranges: *const u32,
+    range_count: usize,
+) -> CResult<(crate::DeepImage, crate::DeepImage)> {
+    let img = unsafe { reference(image, "image") }?;
+    let channel = unsafe { text(channel, "channel") }?;
+    let ids = unsafe { id_set(ranges, range_count) }?;
+    Ok(ops::split_by_id(&img.image, channel, &ids)?)
+}
+
 /// The flat matte of the objects whose id (UINT channel `channel`) lies in one of the
 /// `range_count` inclusive ranges `ranges[2k]..=ranges[2k+1]`: their samples cut out by every
 /// other sample of `image` and by the `holdout_count` holdouts. The mattes of a partition of
@@ -43,12 +57,11 @@ pub unsafe extern "C" fn deepcut_select(
 ) -> DeepcutStatus {
     guard(|| {
         need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let channel = unsafe { text(channel, "channel") }?;
-        let ids = unsafe { id_set(ranges, range_count) }?;
-        let by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        let (chosen, rest) = unsafe { chosen_and_rest(image, channel, ranges, range_count) }?;
+        let mut by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        by.insert(0, &rest);
         let o = unsafe { options(opts) }?;
-        unsafe { put_flat(out, ops::select(&img.image, channel, &ids, &by, &o)) }
+        unsafe { put_flat(out, ops::cutout(&chosen, &by, &o)) }
     })
 }
 
@@ -70,12 +83,11 @@ pub unsafe extern "C" fn deepcut_select_deep(
 ) -> DeepcutStatus {
     guard(|| {
         need(out, "out")?;
-        let img = unsafe { reference(image, "image") }?;
-        let channel = unsafe { text(channel, "channel") }?;
-        let ids = unsafe { id_set(ranges, range_count) }?;
-        let by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        let (chosen, rest) = unsafe { chosen_and_rest(image, channel, ranges, range_count) }?;
+        let mut by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
+        by.insert(0, &rest);
         let o = unsafe { options(opts) }?;
-        unsafe { put_deep(out, ops::select_deep(&img.image, channel, &ids, &by, &o)) }
+        unsafe { put_deep(out, ops::cutout_deep(&chosen, &by, &o)) }
     })
 }
 

@@ -118,17 +118,7 @@ impl Rows {
     fn empty(like: &[&Channel]) -> Rows {
         Rows {
             offsets: vec![0],
-            channels: like
-                .iter()
-                .map(|c| Channel {
-                    name: c.name.clone(),
-                    sample_type: c.sample_type,
-                    data: match c.data {
-                        ChannelData::Float(_) => ChannelData::Float(Vec::new()),
-                        ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
-                    },
-                })
-                .collect(),
+            channels: like.iter().map(|c| c.empty_like()).collect(),
         }
     }
 

@@ -8,8 +8,8 @@
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
 use super::header::{type_size, PartHeader, Storage};
-use super::values::{put_floats, put_uints};
-use crate::channel::{Channel, ChannelData, SampleType};
+use super::write::put_samples;
+use crate::channel::Channel;
 use crate::error::{Error, Result};
 
 /// The chunks of the tile rows that `offsets` and `channels` hold (whole rows of tiles, the
@@ -119,18 +119,7 @@ impl Tile {
         raw.clear();
         raw.reserve(data_len);
         for r in 0..self.height {
-            let span = row(r);
-            for c in channels {
-                match &c.data {
-                    ChannelData::Float(v) => put_floats(
-                        raw,
-                        &v[span.clone()],
-                        c.sample_type == SampleType::Half,
-                        bits,
-                    ),
-                    ChannelData::Uint(v) => put_uints(raw, &v[span.clone()]),
-                }
-            }
+            put_samples(raw, channels, row(r), bits);
         }
         pack(compression, raw, packed, scratch);
         chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());

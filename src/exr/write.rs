@@ -338,19 +338,30 @@ fn encode_row(
     chunk.extend_from_slice(packed);
     raw.clear();
     raw.reserve(data_len);
-    for c in channels {
-        match &c.data {
-            ChannelData::Float(v) => put_floats(
-                raw,
-                &v[first..last],
-                c.sample_type == SampleType::Half,
-                bits,
-            ),
-            ChannelData::Uint(v) => put_uints(raw, &v[first..last]),
-        }
-    }
+    put_samples(raw, channels, first..last, bits);
     pack(compression, raw, packed, scratch);
     chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());
     chunk.extend_from_slice(packed);
     Ok(chunk)
+}
+
+/// Appends samples `range` of every channel, one channel after the other, each in its file
+/// type (little-endian HALF, FLOAT or UINT).
+pub(crate) fn put_samples(
+    raw: &mut Vec<u8>,
+    channels: &[&Channel],
+    range: std::ops::Range<usize>,
+    bits: &mut Vec<u16>,
+) {
+    for c in channels {
+        match &c.data {
+            ChannelData::Float(v) => put_floats(
+                raw,
+                &v[range.clone()],
+                c.sample_type == SampleType::Half,
+                bits,
+            ),
+            ChannelData::Uint(v) => put_uints(raw, &v[range.clone()]),
+        }
+    }
 }

@@ -58,18 +58,7 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
     let (near64, far64) = (f64::from(near), f64::from(far));
     let mut offsets = crate::alloc::with_capacity(image.offsets().len())?;
     offsets.push(0usize);
-    let mut out: Vec<Channel> = image
-        .channels()
-        .iter()
-        .map(|c| Channel {
-            name: c.name.clone(),
-            sample_type: c.sample_type,
-            data: match c.data {
-                ChannelData::Float(_) => ChannelData::Float(Vec::new()),
-                ChannelData::Uint(_) => ChannelData::Uint(Vec::new()),
-            },
-        })
-        .collect();
+    let mut out: Vec<Channel> = image.channels().iter().map(Channel::empty_like).collect();
     let mut kept = 0usize;
     for w in image.offsets().windows(2) {
         for s in w[0]..w[1] {

@@ -3,6 +3,7 @@
 
 pub mod accumulate;
 pub mod data;
+pub mod flat;
 pub mod oracle;
 pub mod tmp;
 pub mod volumes;
