@@ -685,6 +685,13 @@ fn compositor(u: &mut Unstructured) -> DeepcutStatus {
     if !check(s, "compositor_new") {
         return s;
     }
+    // A large compositor that was made is freed at once: compositing a million subpixels
+    // under ASan takes seconds, real work the fuzzer cannot afford (the large sizes' refusals
+    // above are what it is here for).
+    if u64::from(w) * u64::from(h) * u64::from(sub) * u64::from(sub) > 1 << 16 {
+        unsafe { deepcut_compositor_free(c) };
+        return s;
+    }
     for _ in 0..u.int_in_range(0..=16u8).unwrap_or(0) {
         let colour: Vec<f32> = (0..u.int_in_range(0..=4usize).unwrap_or(0))
             .map(|_| float(u) as f32)
