@@ -51,6 +51,7 @@ from .images import (
     write,
 )
 from .render import Compositor, ShadowMap, merge_shadow_maps, shadow_map
+from .stream import DeepWriter, FlatWriter, Reader
 
 __version__ = version()
 
@@ -62,10 +63,13 @@ __all__ = [
     "PARTS",
     "VALUE_POLICIES",
     "Compositor",
+    "DeepWriter",
     "Error",
     "Flat",
+    "FlatWriter",
     "Image",
     "Options",
+    "Reader",
     "Reduction",
     "Report",
     "ShadowMap",

@@ -91,3 +91,30 @@ def test_resize_is_the_weighted_sum_of_pixels():
     assert float(deepcut.flatten(one).channel("R")[0, 0]) == 0.75
     with pytest.raises(ValueError):
         deepcut.resize(img, 1, 1, "lanczos")
+
+
+def test_files_by_blocks_of_rows_are_the_whole_files(low_res_left_view, tmp_path):
+    balls = low_res_left_view[0]
+    whole = deepcut.read(balls)
+    deepcut.write(whole, tmp_path / "whole.exr")
+    deepcut.write(deepcut.flatten(whole), tmp_path / "whole-flat.exr")
+    reader = deepcut.Reader(balls)
+    x0, y0, x1, y1 = reader.window
+    deep = flat = None
+    for y in range(y0, y1 + 1, 37):
+        rows = reader.read_rows(y, min(y + 37, y1 + 1))
+        f = deepcut.flatten(rows)
+        if deep is None:
+            deep = deepcut.DeepWriter(tmp_path / "rows.exr", reader.window, rows)
+            flat = deepcut.FlatWriter(tmp_path / "rows-flat.exr", reader.window, f)
+        deep.write(rows)
+        flat.write(f)
+    deep.finish()
+    flat.finish()
+    assert (tmp_path / "rows.exr").read_bytes() == (tmp_path / "whole.exr").read_bytes()
+    assert (tmp_path / "rows-flat.exr").read_bytes() == (tmp_path / "whole-flat.exr").read_bytes()
+    assert reader.sample_bytes(y0, y1 + 1) > 0
+    with pytest.raises(deepcut.Error):
+        reader.read_rows(5, 5)
+    with pytest.raises(deepcut.Error):
+        deepcut.Reader(tmp_path / "missing.exr")
