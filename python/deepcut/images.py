@@ -508,18 +508,22 @@ class Flat(_Windowed):
 # -- files
 
 
+def _part_selector(part: Union[None, int, str]) -> Tuple[Optional[bytes], int]:
+    """The C ABI's part arguments: a name, else an index (-1: the first deep part)."""
+    if isinstance(part, str):
+        return part.encode("utf-8"), -1
+    if part is None:
+        return None, -1
+    if isinstance(part, bool) or not isinstance(part, (int, np.integer)) or part < 0:
+        raise ValueError(f"part must be a name or an index >= 0, not {part!r}")
+    return None, int(part)
+
+
 def read(path: PathLike, part: Union[None, int, str] = None, value_policy: Union[str, int] = "reject") -> Image:
     """Reads one deep part (scanline or tiled, level 0) of an OpenEXR file: ``part`` is the
     part's name, its index, or ``None`` for the first deep part. Repairs made under
     ``value_policy="sanitise"`` are in the image's ``report``."""
-    name: Optional[bytes] = None
-    index = -1
-    if isinstance(part, str):
-        name = part.encode("utf-8")
-    elif part is not None:
-        if isinstance(part, bool) or not isinstance(part, (int, np.integer)) or part < 0:
-            raise ValueError(f"part must be a name or an index >= 0, not {part!r}")
-        index = int(part)
+    name, index = _part_selector(part)
     report = DeepcutReport()
     out = _out()
     policy = _enum(value_policy, VALUE_POLICIES, "value policy")

@@ -9,11 +9,9 @@ import ctypes
 import os
 from typing import Optional, Union
 
-import numpy as np
-
 from . import _capi
 from ._capi import DeepcutReport, check, lib
-from .images import COMPRESSIONS, VALUE_POLICIES, Flat, Image, Report, Window, _enum, _handle, _Handle, _out, _Windowed
+from .images import COMPRESSIONS, VALUE_POLICIES, Flat, Image, Report, Window, _enum, _handle, _Handle, _out, _part_selector, _Windowed
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -26,14 +24,7 @@ class Reader(_Windowed):
     _kind = "reader"
 
     def __init__(self, path: PathLike, part: Union[None, int, str] = None) -> None:
-        name: Optional[bytes] = None
-        index = -1
-        if isinstance(part, str):
-            name = part.encode("utf-8")
-        elif part is not None:
-            if isinstance(part, bool) or not isinstance(part, (int, np.integer)) or part < 0:
-                raise ValueError(f"part must be a name or an index >= 0, not {part!r}")
-            index = int(part)
+        name, index = _part_selector(part)
         out = _out()
         check(lib.deepcut_reader_open(os.fsencode(path), name, index, ctypes.byref(out)))
         super().__init__(out.value or 0)
