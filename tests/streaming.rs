@@ -200,8 +200,22 @@ fn a_state_set_at_the_end_is_the_one_recorded() {
         .unwrap()
         .to_image()
         .unwrap();
+    // A carried attribute, before deepImageState in name order, whose value holds the bytes
+    // of that attribute's own start: the state written is the attribute's, not these.
+    let mut lookalike = b"deepImageState\0deepImageState\0".to_vec();
+    lookalike.extend_from_slice(&1i32.to_le_bytes());
+    lookalike.push(0);
+    let carried = Carried {
+        attributes: vec![deepcut::exr::Attribute {
+            name: "comments".into(),
+            type_name: "string".into(),
+            value: lookalike.clone(),
+        }],
+        ..Carried::default()
+    };
     let mut options = WriteOptions {
         deep_image_state: Some(DeepImageState::Messy),
+        carried,
         ..WriteOptions::default()
     };
     let out = tmp.file("s.exr");
@@ -211,6 +225,13 @@ fn a_state_set_at_the_end_is_the_one_recorded() {
     w.finish().unwrap().commit().unwrap();
     options.deep_image_state = Some(DeepImageState::Sorted);
     assert!(std::fs::read(&out).unwrap() == write_deep_to_vec(&whole, &options).unwrap());
+    let back = read_deep_part(&out, PartSelector::FirstDeep).unwrap();
+    assert_eq!(back.header().deep_image_state, Some(DeepImageState::Sorted));
+    assert_eq!(
+        back.header().attributes[0].value,
+        lookalike,
+        "the lookalike is untouched"
+    );
 }
 
 #[test]

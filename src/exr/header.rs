@@ -76,19 +76,6 @@ impl DeepImageState {
 /// The name and the type name of the `deepImageState` attribute.
 const STATE: &str = "deepImageState";
 
-/// Where the value of the `deepImageState` attribute lies in header bytes written here.
-pub(crate) fn state_value_at(head: &[u8]) -> Option<usize> {
-    let mut key = Vec::new();
-    for _ in 0..2 {
-        key.extend_from_slice(STATE.as_bytes());
-        key.push(0);
-    }
-    key.extend_from_slice(&1i32.to_le_bytes());
-    head.windows(key.len())
-        .position(|w| w == key.as_slice())
-        .map(|p| p + key.len())
-}
-
 /// One channel as the header lists it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ChannelInfo {
@@ -631,24 +618,30 @@ fn long_names(h: &PartHeader, attrs: &[Written]) -> bool {
         || attrs.iter().any(|a| a.0.len() > 31 || a.1.len() > 31)
 }
 
-/// Appends a header: the attributes in name order and the terminating 0.
-fn put_header(out: &mut Vec<u8>, mut attrs: Vec<Written>) {
+/// Appends a header: the attributes in name order and the terminating 0; returns where the
+/// value of its `deepImageState`, if it has one, lies in `out`.
+fn put_header(out: &mut Vec<u8>, mut attrs: Vec<Written>) -> Option<usize> {
     attrs.sort_by(|a, b| a.0.as_bytes().cmp(b.0.as_bytes()));
+    let mut state = None;
     for (name, ty, value) in &attrs {
         put_attr(out, name, ty, value);
+        if name == STATE {
+            state = Some(out.len() - value.len());
+        }
     }
     out.push(0);
+    state
 }
 
 /// Magic, version word (2 with `flags`, plus 0x400 when a channel or part name is longer than
 /// 31 bytes), the attributes in name order and the terminating 0.
-fn single_part_bytes(h: &PartHeader, flags: u32, attrs: Vec<Written>) -> Vec<u8> {
+fn single_part_bytes(h: &PartHeader, flags: u32, attrs: Vec<Written>) -> (Vec<u8>, Option<usize>) {
     let long = long_names(h, &attrs);
     let mut out = MAGIC.to_vec();
     let flags = 2 | flags | if long { FLAG_LONG_NAMES } else { 0 };
     out.extend_from_slice(&flags.to_le_bytes());
-    put_header(&mut out, attrs);
-    out
+    let state = put_header(&mut out, attrs);
+    (out, state)
 }
 
 /// The attributes of a deep part, scanline or tiled.
@@ -699,6 +692,11 @@ fn flat_attributes(h: &PartHeader) -> Result<Vec<Written>> {
 /// The bytes of a single-part deep file (scanline or tiled) up to the offset table: magic,
 /// version word (0x800, plus 0x400 for long names), attributes in name order, terminating 0.
 pub(crate) fn write_single_part_header(h: &PartHeader) -> Result<Vec<u8>> {
+    Ok(single_part_bytes(h, FLAG_DEEP, deep_attributes(h)?).0)
+}
+
+/// [`write_single_part_header`], with where its `deepImageState` value lies, if it has one.
+pub(crate) fn write_single_part_header_at(h: &PartHeader) -> Result<(Vec<u8>, Option<usize>)> {
     Ok(single_part_bytes(h, FLAG_DEEP, deep_attributes(h)?))
 }
 
@@ -751,9 +749,7 @@ pub(crate) fn write_multipart_header(
     out.extend_from_slice(&flags.to_le_bytes());
     let mut states = Vec::with_capacity(parts.len());
     for attrs in bodies {
-        let start = out.len();
-        put_header(&mut out, attrs);
-        states.push(state_value_at(&out[start..]).map(|p| p + start));
+        states.push(put_header(&mut out, attrs));
     }
     out.push(0);
     Ok((out, states))
@@ -765,7 +761,7 @@ const ZIP_ID: u8 = 3;
 /// The bytes of a single-part flat scanline file up to the offset table, ZIP-compressed, with
 /// the attributes of `h` that flat files have (no deep state, volume model or version).
 pub(crate) fn write_flat_header(h: &PartHeader) -> Result<Vec<u8>> {
-    Ok(single_part_bytes(h, 0, flat_attributes(h)?))
+    Ok(single_part_bytes(h, 0, flat_attributes(h)?).0)
 }
 
 #[cfg(test)]

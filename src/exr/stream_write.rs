@@ -8,8 +8,8 @@
 use super::bytes::{put_i32, put_u64};
 use super::flat::{FlatLayout, FlatWriteOptions};
 use super::header::{
-    state_value_at, write_multipart_header, write_single_part_header, ChannelInfo, DeepImageState,
-    PartHeader, Storage,
+    write_multipart_header, write_single_part_header_at, ChannelInfo, DeepImageState, PartHeader,
+    Storage,
 };
 use super::write::{base_header, encode_chunks, sorted_channels, WriteOptions};
 use crate::channel::{Channel, ChannelData};
@@ -191,8 +191,8 @@ impl DeepWriter {
         options: &WriteOptions,
     ) -> Result<DeepWriter> {
         let header = deep_header(window, channels, options)?;
-        let head = write_single_part_header(&header)?;
-        let state_at = state_value_at(&head).map(|p| p as u64);
+        let (head, state_at) = write_single_part_header_at(&header)?;
+        let state_at = state_at.map(|p| p as u64);
         Ok(DeepWriter {
             progress: Progress::start(path.as_ref(), &head, &[header.chunk_count], false)?,
             parts: vec![DeepRows {
@@ -492,12 +492,17 @@ impl FlatRows {
             ));
         }
         self.next_row += iw.height();
+        let at_end = self.rows_left() == 0;
+        // Whole blocks and no rows waiting: encoded as they are, not copied.
+        if self.carry.is_none() && (at_end || iw.height() % FlatLayout::LINES == 0) {
+            return self.layout.encode_blocks(image, threads);
+        }
         let rows = match self.carry.take() {
             Some(c) => stack(&c, image),
             None => image.clone(),
         };
         let h = rows.window().height();
-        let whole = if self.rows_left() == 0 {
+        let whole = if at_end {
             h
         } else {
             h / FlatLayout::LINES * FlatLayout::LINES
