@@ -5,10 +5,10 @@
 //! whole tile's size, as OpenEXR writes it: its reader takes a table of any other size for a
 //! compressed one.
 
-use super::bytes::{put_i32, put_u64};
-use super::compression::{pack, Compression};
+use super::bytes::put_i32;
+use super::compression::Compression;
 use super::header::{type_size, PartHeader, Storage};
-use super::write::put_samples;
+use super::write::{assemble_chunk, put_samples, ChunkBuffers};
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 
@@ -32,7 +32,7 @@ pub(crate) fn encode_tile_rows(
         .flat_map(|ty| (0..width.div_ceil(tw)).map(move |tx| (tx, ty)))
         .collect();
     let compression = header.compression;
-    crate::parallel::try_map(threads, tiles, Buffers::default, |b, (tx, ty)| {
+    crate::parallel::try_map(threads, tiles, ChunkBuffers::default, |b, (tx, ty)| {
         let tile = Tile {
             tx,
             ty: first_band + ty,
@@ -44,14 +44,6 @@ pub(crate) fn encode_tile_rows(
         };
         tile.encode(offsets, width, channels, compression, b)
     })
-}
-
-#[derive(Default)]
-struct Buffers {
-    raw: Vec<u8>,
-    packed: Vec<u8>,
-    scratch: Vec<u8>,
-    bits: Vec<u16>,
 }
 
 /// One tile: its coordinates, its pixels (from the rows' top-left) and the full tile's size.
@@ -72,59 +64,41 @@ impl Tile {
         width: usize,
         channels: &[&Channel],
         compression: Compression,
-        b: &mut Buffers,
+        b: &mut ChunkBuffers,
     ) -> Result<Vec<u8>> {
-        let Buffers {
-            raw,
-            packed,
-            scratch,
-            bits,
-        } = b;
         let row = |r: usize| {
             let p = (self.y0 + r) * width + self.x0;
             offsets[p]..offsets[p + self.width]
         };
-        raw.clear();
+        b.raw.clear();
         let mut samples = 0usize;
         for r in 0..self.height {
             let p = (self.y0 + r) * width + self.x0;
             let start = offsets[p];
             for x in 1..=self.width {
-                put_i32(
-                    raw,
-                    i32::try_from(offsets[p + x] - start).map_err(|_| self.too_big())?,
-                );
+                let n = i32::try_from(offsets[p + x] - start).map_err(|_| self.too_big())?;
+                put_i32(&mut b.raw, n);
             }
             samples += row(r).len();
-        }
-        pack(compression, raw, packed, scratch);
-        if packed.len() == raw.len() {
-            // Stored raw: at the whole tile's size, as OpenEXR stores it and reads it back.
-            packed.resize(self.full * 4, 0);
         }
         let bps: usize = channels.iter().map(|c| type_size(c.sample_type)).sum();
         let data_len = samples
             .checked_mul(bps)
             .filter(|&n| n <= i32::MAX as usize)
             .ok_or_else(|| self.too_big())?;
-        let mut chunk = Vec::with_capacity(40 + packed.len() + data_len / 2);
-        for v in [self.tx, self.ty, 0, 0] {
-            put_i32(&mut chunk, v as i32);
-        }
-        put_u64(&mut chunk, packed.len() as u64);
-        let sizes_at = chunk.len();
-        put_u64(&mut chunk, 0);
-        put_u64(&mut chunk, data_len as u64);
-        chunk.extend_from_slice(packed);
-        raw.clear();
-        raw.reserve(data_len);
-        for r in 0..self.height {
-            put_samples(raw, channels, row(r), bits);
-        }
-        pack(compression, raw, packed, scratch);
-        chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());
-        chunk.extend_from_slice(packed);
-        Ok(chunk)
+        let coords = [self.tx as i32, self.ty as i32, 0, 0];
+        Ok(assemble_chunk(
+            &coords,
+            self.full * 4,
+            data_len,
+            compression,
+            b,
+            |raw, bits| {
+                for r in 0..self.height {
+                    put_samples(raw, channels, row(r), bits);
+                }
+            },
+        ))
     }
 
     fn too_big(&self) -> Error {

@@ -284,20 +284,62 @@ pub(crate) fn encode_rows(
     let width = w.width();
     let compression = header.compression;
     let rows: Vec<usize> = (0..(offsets.len() - 1) / width).collect();
-    crate::parallel::try_map(threads, rows, RowBuffers::default, |b, row| {
+    crate::parallel::try_map(threads, rows, ChunkBuffers::default, |b, row| {
         let px = &offsets[row * width..=(row + 1) * width];
         let y = w.y_min + (first_row + row) as i32;
         encode_row(y, px, channels, compression, b)
     })
 }
 
-/// One worker's buffers, reused from row to row.
+/// One worker's buffers, reused from chunk to chunk.
 #[derive(Default)]
-struct RowBuffers {
-    raw: Vec<u8>,
+pub(crate) struct ChunkBuffers {
+    /// The raw count table, then the raw samples.
+    pub raw: Vec<u8>,
     packed: Vec<u8>,
     scratch: Vec<u8>,
-    bits: Vec<u16>,
+    pub bits: Vec<u16>,
+}
+
+/// A deep chunk from the raw count table in `b.raw`: its `coords` (y, or tile x, y and
+/// levels), the three sizes, the packed table (stored raw at `raw_table_len` bytes when
+/// compression does not shrink it and it is shorter, as OpenEXR stores a partial tile's),
+/// then the samples `put` appends to the raw buffer (`data_len` bytes), packed.
+pub(crate) fn assemble_chunk(
+    coords: &[i32],
+    raw_table_len: usize,
+    data_len: usize,
+    compression: Compression,
+    b: &mut ChunkBuffers,
+    put: impl FnOnce(&mut Vec<u8>, &mut Vec<u16>),
+) -> Vec<u8> {
+    let ChunkBuffers {
+        raw,
+        packed,
+        scratch,
+        bits,
+    } = b;
+    pack(compression, raw, packed, scratch);
+    if packed.len() == raw.len() && raw.len() < raw_table_len {
+        packed.resize(raw_table_len, 0);
+    }
+    let mut chunk = Vec::with_capacity(4 * coords.len() + 24 + packed.len() + data_len / 2);
+    for &c in coords {
+        put_i32(&mut chunk, c);
+    }
+    put_u64(&mut chunk, packed.len() as u64);
+    let sizes_at = chunk.len();
+    put_u64(&mut chunk, 0);
+    put_u64(&mut chunk, data_len as u64);
+    chunk.extend_from_slice(packed);
+    raw.clear();
+    raw.reserve(data_len);
+    put(raw, bits);
+    debug_assert_eq!(raw.len(), data_len);
+    pack(compression, raw, packed, scratch);
+    chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());
+    chunk.extend_from_slice(packed);
+    chunk
 }
 
 /// One scanline chunk: y, the three sizes, the packed count table and packed sample data.
@@ -306,14 +348,8 @@ fn encode_row(
     px: &[usize],
     channels: &[&Channel],
     compression: Compression,
-    b: &mut RowBuffers,
+    b: &mut ChunkBuffers,
 ) -> Result<Vec<u8>> {
-    let RowBuffers {
-        raw,
-        packed,
-        scratch,
-        bits,
-    } = b;
     let (first, last) = (px[0], px[px.len() - 1]);
     let n = last - first;
     let bps: usize = channels.iter().map(|c| type_size(c.sample_type)).sum();
@@ -324,25 +360,18 @@ fn encode_row(
     };
     let data_len = n.checked_mul(bps).filter(|&b| b <= i32::MAX as usize);
     let data_len = data_len.ok_or_else(too_big)?;
-    raw.clear();
+    b.raw.clear();
     for &o in &px[1..] {
-        put_i32(raw, (o - first) as i32);
+        put_i32(&mut b.raw, (o - first) as i32);
     }
-    pack(compression, raw, packed, scratch);
-    let mut chunk = Vec::with_capacity(28 + packed.len() + data_len / 2);
-    put_i32(&mut chunk, y);
-    put_u64(&mut chunk, packed.len() as u64);
-    let sizes_at = chunk.len();
-    put_u64(&mut chunk, 0);
-    put_u64(&mut chunk, data_len as u64);
-    chunk.extend_from_slice(packed);
-    raw.clear();
-    raw.reserve(data_len);
-    put_samples(raw, channels, first..last, bits);
-    pack(compression, raw, packed, scratch);
-    chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());
-    chunk.extend_from_slice(packed);
-    Ok(chunk)
+    Ok(assemble_chunk(
+        &[y],
+        0,
+        data_len,
+        compression,
+        b,
+        |raw, bits| put_samples(raw, channels, first..last, bits),
+    ))
 }
 
 /// Appends samples `range` of every channel, one channel after the other, each in its file
