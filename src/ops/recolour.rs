@@ -99,13 +99,22 @@ pub fn recolour(
             Some(ChannelData::Float(v)) => v.clone(),
             _ => vec![0.0; image.total_samples()],
         };
-        let has_target = flat.channel_index(name).is_some();
+        let Some(target_c) = flat.channel_index(name) else {
+            // No such colour in the flat image: the deep one's as it is.
+            channels.push(Channel {
+                name: name.clone(),
+                sample_type: crate::channel::SampleType::Float,
+                data: ChannelData::Float(data),
+            });
+            continue;
+        };
+        let total_c = current.channel_index(lane_names[lane]);
         for (p, range) in image.offsets().windows(2).enumerate() {
             let (x, y) = (
                 w.x_min + (p % w.width()) as i32,
                 w.y_min + (p / w.width()) as i32,
             );
-            let Some(target) = has_target.then(|| flat.value(x, y, name)).flatten() else {
+            let Some(target) = flat.get(x, y, target_c) else {
                 continue;
             };
             let target = f64::from(target);
@@ -114,7 +123,7 @@ pub fn recolour(
                 no_sample[p] |= target != 0.0;
                 continue;
             }
-            let total = f64::from(current.value(x, y, lane_names[lane]).unwrap_or(0.0));
+            let total = f64::from(total_c.and_then(|c| current.get(x, y, c)).unwrap_or(0.0));
             if total > 0.0 {
                 let s = target / total;
                 for (i, v) in data[a0..a1].iter_mut().enumerate() {
@@ -165,19 +174,20 @@ fn scale_alphas(
         let ChannelData::Float(v) = &mut channels[index].data else {
             continue;
         };
-        let target_name = if flat.channel_index(lane).is_some() {
-            lane
-        } else {
-            "A"
+        // The flat image's lane, else its A (which `recolour` checked is there).
+        let Some(target_c) = flat.channel_index(lane).or_else(|| flat.channel_index("A")) else {
+            continue;
         };
+        let total_c = now.channel_index(lane);
         for (p, range) in deep.offsets().windows(2).enumerate() {
             let (x, y) = (
                 w.x_min + (p % w.width()) as i32,
                 w.y_min + (p / w.width()) as i32,
             );
-            let (Some(target), Some(total)) =
-                (flat.value(x, y, target_name), now.value(x, y, lane))
-            else {
+            let (Some(target), Some(total)) = (
+                flat.get(x, y, target_c),
+                total_c.and_then(|c| now.get(x, y, c)),
+            ) else {
                 continue;
             };
             let (target, total) = (f64::from(target).clamp(0.0, 1.0), f64::from(total));
