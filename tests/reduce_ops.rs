@@ -194,7 +194,11 @@ proptest! {
         let img = volume_image(window(), &p);
         let (all, r) = cull(&img, 1.0, &o).unwrap();
         prop_assert_eq!(r.max_error, 0.0);
-        prop_assert_eq!(flatten(&img, &o).unwrap(), flatten(&all, &o).unwrap());
+        // Culling at 1 removes only samples behind opaque ones, which add exactly 0, but
+        // their depths split spans, so the f64 sums may round apart (by far less than F64)
+        // and an f32 result may land one ulp away: compare the f64 composites.
+        let change = flat_change(&img, &all, &o);
+        prop_assert!(change <= F64, "{change}");
         let (lo, hi) = (t1.min(t2), t1.max(t2));
         let (a, _) = cull(&img, lo, &o).unwrap();
         let (b, _) = cull(&img, hi, &o).unwrap();
