@@ -3,6 +3,7 @@
 
 use crate::channel::{role_of, Channel, ChannelData, Role, SampleType};
 use crate::error::{Error, Result};
+use crate::options::Model;
 use crate::sweep::Layered;
 use crate::validate::{check_values, Report, ValuePolicy};
 use crate::window::Window;
@@ -105,6 +106,9 @@ pub struct DeepImage {
     has_volumes: bool,
     /// Which pixels are separate layers in order (see [`Layered`]), found once here.
     layered: Layered,
+    /// The volume model the samples are meant to be read with, when known (a file's
+    /// `deepcutVolumeModel`); operations read the image under it, else under their options'.
+    volume_model: Option<Model>,
 }
 
 impl DeepImage {
@@ -183,6 +187,7 @@ impl DeepImage {
                 layout,
                 has_volumes,
                 layered,
+                volume_model: None,
             },
             report,
         ))
@@ -204,6 +209,7 @@ impl DeepImage {
             layout,
             has_volumes,
             layered,
+            volume_model: None,
         })
     }
 
@@ -236,6 +242,7 @@ impl DeepImage {
             layout: self.layout.clone(),
             has_volumes: self.has_volumes,
             layered: self.layered.clone(),
+            volume_model: self.volume_model,
         })
     }
 
@@ -295,6 +302,29 @@ impl DeepImage {
     /// True when some sample is a volume (`ZBack > Z`).
     pub fn has_volumes(&self) -> bool {
         self.has_volumes
+    }
+
+    /// The volume model the image records (see [`DeepImage::set_volume_model`]), if any.
+    pub fn volume_model(&self) -> Option<Model> {
+        self.volume_model
+    }
+
+    /// Records the model the samples are meant to be read with: every operation then reads
+    /// this image's volumes under it, whatever its options say (`None`: under the options').
+    /// Readers set it from a file's `deepcutVolumeModel`.
+    pub fn set_volume_model(&mut self, model: Option<Model>) {
+        self.volume_model = model;
+    }
+
+    /// The image recording `model` (see [`DeepImage::set_volume_model`]).
+    pub fn with_volume_model(mut self, model: Option<Model>) -> Self {
+        self.volume_model = model;
+        self
+    }
+
+    /// The model this image is read with under `options`: its own, else the options'.
+    pub fn model_under(&self, options: &crate::options::Options) -> Model {
+        self.volume_model.unwrap_or(options.model)
     }
 
     /// Which pixels are separate layers already in front-to-back order.

@@ -113,7 +113,7 @@ pub fn compress(
         lanes,
         lane_of,
         ids,
-        linear: options.model == Model::Linear,
+        linear: image.model_under(options) == Model::Linear,
     };
     let rows: Vec<usize> = (0..window.height()).collect();
     let mut rows = parallel::try_map(options.threads, rows, Work::default, |w, row| {
@@ -161,7 +161,8 @@ pub fn compress(
             .zip(uints)
             .map(|(n, d)| Channel::uint(n, d)),
     );
-    let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?;
+    let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?
+        .with_volume_model(image.volume_model());
     Ok((out, report))
 }
 

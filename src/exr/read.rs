@@ -89,7 +89,9 @@ impl DeepPart {
         let names: Vec<&str> = self.channels.iter().map(|c| c.name.as_str()).collect();
         let label = self.label();
         let names = names.join(", ");
+        let model = self.header.volume_model;
         DeepImage::from_offsets(self.header.data_window, self.offsets, self.channels, policy)
+            .map(|(img, report)| (img.with_volume_model(model), report))
             .map_err(|e| {
                 Error::new(
                     e.kind(),

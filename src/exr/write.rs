@@ -92,10 +92,14 @@ pub fn write_deep(path: impl AsRef<Path>, image: &DeepImage, options: &WriteOpti
     save(path.as_ref(), &write_deep_to_vec(image, options)?)
 }
 
-/// The bytes of `image` as a single-part deep scanline file.
+/// The bytes of `image` as a single-part deep scanline file; `deepcutVolumeModel` records
+/// the options' model, else the image's when it is linear (files without one read exponential).
 pub fn write_deep_to_vec(image: &DeepImage, options: &WriteOptions) -> Result<Vec<u8>> {
     let w = image.window();
-    let header = base_header(w, options)?;
+    let mut header = base_header(w, options)?;
+    header.volume_model = options
+        .volume_model
+        .or(image.volume_model().filter(|m| *m == Model::Linear));
     encode(header, image.offsets(), image.channels(), options)
 }
 

@@ -2,5 +2,6 @@
 
 pub mod coincident;
 pub(crate) mod gauss;
+pub mod mixed;
 pub mod split;
 pub mod sum;

@@ -363,7 +363,7 @@ pub(super) fn consolidate_with(
             .map(|&c| image.channels()[c].data.as_uint().unwrap_or(&[]))
             .collect(),
         channels: image.channels().len(),
-        policy: options.coincidence.resolve(options.model),
+        policy: options.coincidence.resolve(image.model_under(options)),
         depth_tolerance,
         alpha_tolerance,
         fast,

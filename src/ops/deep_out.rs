@@ -214,6 +214,9 @@ pub(super) fn composite(
             .zip(uints)
             .map(|(n, d)| Channel::uint(n.clone(), d)),
     );
-    let image = DeepImage::from_parts(window, offsets, channels, plan.has_volumes)?;
+    // Inputs that record their models make a result that records the one it is stored in.
+    let recorded = inputs.iter().any(|(i, _)| i.volume_model().is_some());
+    let image = DeepImage::from_parts(window, offsets, channels, plan.has_volumes)?
+        .with_volume_model(recorded.then_some(sweep.model()));
     Ok((image, f64::from_bits(bound.into_inner())))
 }

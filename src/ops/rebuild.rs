@@ -280,7 +280,8 @@ pub(crate) fn rebuild<R: Rule>(
         }
         None => false,
     };
-    let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?;
+    let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?
+        .with_volume_model(image.volume_model());
     let reduction = Reduction {
         samples_in,
         samples_out: total as u64,

@@ -145,6 +145,7 @@ pub fn recolour(
     unmatched += no_sample.iter().filter(|&&b| b).count();
     let (image, _) =
         DeepImage::from_offsets(w, image.offsets().to_vec(), channels, ValuePolicy::Reject)?;
+    let image = image.with_volume_model(deep.volume_model());
     Ok(Recoloured { image, unmatched })
 }
 

@@ -305,5 +305,5 @@ pub fn resize(
         });
     }
     let (img, _) = DeepImage::from_offsets(out_window, offsets, channels, ValuePolicy::Reject)?;
-    Ok(img)
+    Ok(img.with_volume_model(image.volume_model()))
 }

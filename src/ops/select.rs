@@ -80,7 +80,7 @@ pub fn split_by_id(
             .collect();
         let (img, _) =
             DeepImage::from_offsets(image.window(), offsets, channels, ValuePolicy::Reject)?;
-        Ok(img)
+        Ok(img.with_volume_model(image.volume_model()))
     };
     Ok((part(true)?, part(false)?))
 }

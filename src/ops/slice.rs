@@ -12,7 +12,7 @@ use crate::math::split::{colour_scale, piece_alpha};
 use crate::options::{Model, Options};
 use crate::validate::ValuePolicy;
 
-/// The samples of `image` in `[near, far)` (see the module docs), under `options.model`.
+/// The samples of `image` in `[near, far)` (see the module docs), under its volume model.
 pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Result<DeepImage> {
     if near.is_nan() || far.is_nan() || near >= far {
         return Err(Error::invalid_argument(format!(
@@ -54,7 +54,7 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
             _ => 0.0,
         }
     };
-    let model: Model = options.model;
+    let model: Model = image.model_under(options);
     let (near64, far64) = (f64::from(near), f64::from(far));
     let mut offsets = crate::alloc::with_capacity(image.offsets().len())?;
     offsets.push(0usize);
@@ -110,7 +110,7 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
         offsets.push(kept);
     }
     let (img, _) = DeepImage::from_offsets(image.window(), offsets, out, ValuePolicy::Reject)?;
-    Ok(img)
+    Ok(img.with_volume_model(image.volume_model()))
 }
 
 /// Appends sample `s` of `image` to `out`, every channel.

@@ -51,7 +51,7 @@ fn visibility_only(image: &DeepImage) -> Result<DeepImage> {
 impl ShadowMap {
     /// The shadow map of a deep image (what a light sees): its visibility, tidied.
     pub fn from_image(image: &DeepImage, options: &Options) -> Result<ShadowMap> {
-        let vis = visibility_only(image)?;
+        let vis = visibility_only(image)?.with_volume_model(image.volume_model());
         ShadowMap::indexed(ops::tidy(&vis, options)?, options)
     }
 
@@ -82,7 +82,7 @@ impl ShadowMap {
 
     fn indexed(image: DeepImage, options: &Options) -> Result<ShadowMap> {
         Ok(ShadowMap {
-            lookup: Lookup::new(&image, options.model)?,
+            lookup: Lookup::new(&image, image.model_under(options))?,
             image,
             options: *options,
         })

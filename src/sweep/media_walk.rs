@@ -135,8 +135,7 @@ impl Sweep<'_> {
     /// sums in batches, no id channels, spans never cut, and volumes in some input.
     pub(super) fn media_walks(&self) -> bool {
         self.media_walk
-            && self.model == crate::options::Model::Exponential
-            && self.media_spans
+            && self.media()
             && self.batched
             && self.plan.has_volumes
             && self.plan.id_names.is_empty()

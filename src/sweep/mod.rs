@@ -11,6 +11,7 @@ mod batch;
 mod flags;
 mod media_walk;
 mod merge;
+mod mixed_bound;
 mod rows;
 
 pub(crate) use flags::Layered;
@@ -20,7 +21,7 @@ pub(crate) use rows::RowScan;
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::DeepImage;
-use crate::math::{coincident, split};
+use crate::math::{coincident, mixed, split};
 use crate::media::{layer_terms, Media};
 use crate::options::{Coincidence, Model, Options};
 use crate::plan::{LaneSource, Part, Plan};
@@ -40,6 +41,8 @@ pub(crate) struct Source<'a> {
     pub colours: Vec<Option<&'a [f32]>>,
     pub ids: Vec<Option<&'a [u32]>>,
     pub holdout: bool,
+    /// The model this input's volumes are read with (its own, else the options').
+    pub model: Model,
 }
 
 impl Source<'_> {
@@ -175,6 +178,17 @@ pub(crate) struct Scratch {
     scales: Vec<f64>,
     weights: Vec<f64>,
     coincident: coincident::Scratch,
+    mixed: mixed::Scratch,
+    /// Per member of the current event: true when its input is read linear.
+    linear: Vec<bool>,
+    /// Room for the mixed spans' bound: stored colours, per-channel gaps, prefix products.
+    bound_colour: Vec<f64>,
+    bound_gap: Vec<f64>,
+    bound_prefix: Vec<f64>,
+    /// Mixed deep outputs: the transmittance in front of the walk's position per lane, and
+    /// through the span last bounded (mixed bounds are absolute, see `mixed_bound`).
+    front: [f64; LANES],
+    span_trans: [f64; LANES],
     colour: Vec<f64>,
     ids: Vec<u32>,
 }
@@ -206,7 +220,14 @@ pub(crate) struct Sweep<'a> {
     sources: Vec<Source<'a>>,
     pub plan: Plan,
     policy: Coincidence,
+    /// The inputs' model when they share one; else (`mixed`) the exponential model deep
+    /// outputs store their spans in, bounded and subdivided like any re-expressed span.
     model: Model,
+    /// Inputs read under different models: spans and groups that mix them take the
+    /// mixed weights, and the running sums of the exponential walks are off.
+    mixed: bool,
+    /// The options' policy is the symmetric one: resolved per group by its members' models.
+    symmetric: bool,
     /// Exponential spans from running sums (true) or from their pieces (a cross-check).
     media_spans: bool,
     /// Exponential walks in batches (true) or in one pass (a cross-check).
@@ -231,6 +252,11 @@ impl<'a> Sweep<'a> {
             .sum()
     }
 
+    /// The model deep results are stored in: the inputs' shared one, else exponential.
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
     /// The inputs, resolved; the fast paths read them directly.
     pub fn sources(&self) -> &[Source<'a>] {
         &self.sources
@@ -239,7 +265,14 @@ impl<'a> Sweep<'a> {
     /// True when deep outputs cut lone volumes into pieces (the linear model, or holdouts
     /// under the exponential one), so a layered pixel with volumes is not taken whole.
     pub fn subdivides(&self) -> bool {
-        self.subdivide.is_some() && (self.model != Model::Exponential || self.plan.holdouts)
+        self.subdivide.is_some()
+            && (self.mixed || self.model != Model::Exponential || self.plan.holdouts)
+    }
+
+    /// True when exponential spans come from the running sums: every input read exponential.
+    #[inline]
+    fn media(&self) -> bool {
+        !self.mixed && self.model == Model::Exponential && self.media_spans
     }
 
     /// Makes the walk bound (and to `tolerance`, when positive, subdivide) the spans of a
@@ -251,6 +284,12 @@ impl<'a> Sweep<'a> {
     /// Resolves `inputs` against their plan.
     pub fn new(inputs: &[(&'a DeepImage, Part)], options: &Options) -> Result<Self> {
         let plan = Plan::new(inputs)?;
+        let models: Vec<Model> = inputs.iter().map(|(i, _)| i.model_under(options)).collect();
+        let mixed = models.windows(2).any(|w| w[0] != w[1]);
+        let model = match models.first() {
+            Some(&m) if !mixed => m,
+            _ => Model::Exponential,
+        };
         let sources = inputs
             .iter()
             .zip(&plan.inputs)
@@ -279,14 +318,17 @@ impl<'a> Sweep<'a> {
                         .map(|c| c.and_then(|c| img.channels()[c].data.as_uint()))
                         .collect(),
                     holdout: *part == Part::Holdout,
+                    model: img.model_under(options),
                 }
             })
             .collect();
         Ok(Sweep {
             sources,
             plan,
-            policy: options.coincidence.resolve(options.model),
-            model: options.model,
+            policy: options.coincidence.resolve(model),
+            model,
+            mixed,
+            symmetric: options.coincidence == Coincidence::Symmetric,
             media_spans: true,
             batched: true,
             media_walk: true,
@@ -362,7 +404,7 @@ impl<'a> Sweep<'a> {
             scratch.slot.clear();
             scratch.slot.resize(n, usize::MAX);
         }
-        let exponential = self.model == Model::Exponential && self.media_spans;
+        let exponential = self.media();
         if exponential {
             scratch
                 .media
@@ -372,6 +414,8 @@ impl<'a> Sweep<'a> {
                 scratch.layer_terms.resize(n * stride, 0.0);
             }
         }
+        let tracks_front = self.mixed && self.subdivide.is_some();
+        scratch.front = [1.0; LANES];
         let (mut i, mut e) = (0, 0);
         let mut at = f32::NEG_INFINITY;
         while i < n || e < scratch.ends.len() {
@@ -411,6 +455,15 @@ impl<'a> Sweep<'a> {
             i = j;
             if !scratch.members.is_empty() {
                 event(scratch, Event::Points(at));
+                if tracks_front {
+                    for &m in &scratch.members {
+                        let k = scratch.keys[m];
+                        let src = &self.sources[k.input as usize];
+                        for l in 0..self.plan.lanes {
+                            scratch.front[l] *= 1.0 - src.lanes[l].at(k.sample);
+                        }
+                    }
+                }
             }
         }
     }
@@ -452,6 +505,11 @@ impl<'a> Sweep<'a> {
         {
             s.bound = s.bound.max(bound);
             event(s, Event::Span(from, to));
+            if self.mixed {
+                for l in 0..self.plan.lanes {
+                    s.front[l] *= s.span_trans[l];
+                }
+            }
             return;
         }
         self.bounded_span(s, from, mid, tolerance, depth + 1, event);
@@ -462,6 +520,9 @@ impl<'a> Sweep<'a> {
     fn span_bound(&self, s: &mut Scratch, from: f32, to: f32) -> f64 {
         let width = f64::from(to) - f64::from(from);
         let lanes = self.plan.lanes;
+        if self.mixed {
+            return self.mixed_span_bound(s, from, to);
+        }
         match self.model {
             Model::Exponential if !self.plan.holdouts => 0.0,
             Model::Exponential => s.media.cut_bound(lanes, width, &self.plan.colour_lanes),
@@ -501,16 +562,11 @@ impl<'a> Sweep<'a> {
 
     /// Alpha and colour scale of the piece [`from`, `to`] of volume `key` in lane `l`.
     fn piece(&self, key: &Key, l: usize, from: f32, to: f32) -> (f64, f64) {
-        let a = self.sources[key.input as usize].lanes[l].at(key.sample);
+        let src = &self.sources[key.input as usize];
+        let a = src.lanes[l].at(key.sample);
         let len = f64::from(key.zb) - f64::from(key.z);
         let width = f64::from(to) - f64::from(from);
-        let p = split::piece_alpha(
-            self.model,
-            a,
-            len,
-            f64::from(from) - f64::from(key.z),
-            width,
-        );
+        let p = split::piece_alpha(src.model, a, len, f64::from(from) - f64::from(key.z), width);
         (p, split::colour_scale(a, p, len, width))
     }
 
@@ -550,7 +606,7 @@ impl<'a> Sweep<'a> {
     /// exponential spans their ids; otherwise the running sums and counts are all it needs.
     #[inline]
     fn open_lists(&self) -> bool {
-        self.model != Model::Exponential || !self.media_spans || !self.plan.id_names.is_empty()
+        !self.media() || !self.plan.id_names.is_empty()
     }
 
     /// Adds or removes volume `k` in the running sums. Its terms (a logarithm per lane and
@@ -632,7 +688,7 @@ impl<'a> Sweep<'a> {
             }
             return;
         }
-        if self.model == Model::Exponential && self.media_spans && self.batched {
+        if self.media() && self.batched {
             self.walk_batched(scratch, &mut visit);
             return;
         }
@@ -702,9 +758,7 @@ impl<'a> Sweep<'a> {
 
     /// Alphas, colour scales and weights of the current event's members, and what they add.
     fn evaluate<'s>(&self, s: &'s mut Scratch, ev: Event) -> Group<'s> {
-        if let (Event::Span(from, to), Model::Exponential, true) =
-            (ev, self.model, self.media_spans)
-        {
+        if let (Event::Span(from, to), true) = (ev, self.media()) {
             return self.evaluate_media(s, from, to);
         }
         if let (Event::Points(z), 1) = (ev, s.members.len()) {
@@ -719,6 +773,8 @@ impl<'a> Sweep<'a> {
             scales,
             weights,
             coincident: cscratch,
+            mixed: mscratch,
+            linear,
             colour,
             ids,
             ..
@@ -727,16 +783,35 @@ impl<'a> Sweep<'a> {
         colour.resize(ncol, 0.0);
         ids.resize(self.plan.id_names.len(), 0);
         let n = members.len();
-        let (z, zback, policy) = match ev {
-            Event::Points(z) => (z, z, self.policy),
-            Event::Span(a, b) => (
-                a,
-                b,
-                match self.model {
-                    Model::Exponential => Coincidence::Log,
-                    Model::Linear => Coincidence::Midpoint,
-                },
-            ),
+        let (z, zback) = match ev {
+            Event::Points(z) => (z, z),
+            Event::Span(a, b) => (a, b),
+        };
+        // A span's pieces are thin volumes of their inputs' models, and so are coincident
+        // points under the symmetric policy: one model's policy, or the mixed weights when
+        // the members' models differ.
+        let (mix, policy) = if self.mixed {
+            linear.clear();
+            linear.extend(
+                members
+                    .iter()
+                    .map(|&m| self.sources[keys[m].input as usize].model == Model::Linear),
+            );
+            let by_model = matches!(ev, Event::Span(..)) || self.symmetric;
+            let mix = by_model && linear.windows(2).any(|w| w[0] != w[1]);
+            let policy = match (by_model, linear.first()) {
+                (false, _) => self.policy,
+                (true, Some(true)) => Coincidence::Midpoint,
+                (true, _) => Coincidence::Log,
+            };
+            (mix, policy)
+        } else {
+            let policy = match (ev, self.model) {
+                (Event::Points(_), _) => self.policy,
+                (Event::Span(..), Model::Exponential) => Coincidence::Log,
+                (Event::Span(..), Model::Linear) => Coincidence::Midpoint,
+            };
+            (false, policy)
         };
         alphas.clear();
         scales.clear();
@@ -765,7 +840,11 @@ impl<'a> Sweep<'a> {
         };
         for l in 0..lanes {
             let r = l * n..(l + 1) * n;
-            let (a, t) = coincident::weights(policy, &alphas[r.clone()], &mut weights[r], cscratch);
+            let (a, t) = if mix {
+                mixed::weights(&alphas[r.clone()], linear, &mut weights[r], mscratch)
+            } else {
+                coincident::weights(policy, &alphas[r.clone()], &mut weights[r], cscratch)
+            };
             g.alpha[l] = a;
             g.trans[l] = t;
         }
