@@ -310,6 +310,8 @@ TEST(OpenExrCompositing, GivesTheOraclesAnswersOnTheConformanceVectors) {
   std::size_t run = 0, openexr_wrong = 0;
   for (const vectors::Case& c : cases) {
     if (c.has_holdout() || !c.known_failure.empty()) continue;  // no holdouts in OpenEXR
+    // OpenEXR hands a compositor samples, not the files they came from: one model per call.
+    if (c.mixes_models()) continue;
     bool writable = true;
     std::set<std::string> present;
     for (const vectors::Input& in : c.inputs) {

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -61,6 +62,7 @@ Input read_input(const Json& j, const std::string& case_name) {
     }
   }
   in.count = static_cast<uint32_t>(rows.size());
+  if (j.contains("model")) in.model = model_of(j.at("model").get<std::string>());
   return in;
 }
 
@@ -78,6 +80,12 @@ bool Case::has_holdout() const {
     if (in.part == DEEPCUT_PART_HOLDOUT) return true;
   }
   return false;
+}
+
+bool Case::mixes_models() const {
+  return std::any_of(inputs.begin(), inputs.end(), [&](const Input& in) {
+    return in.model != DEEPCUT_MODEL_NONE && in.model != options.model;
+  });
 }
 
 double Case::allowed(double want) const { return std::fmax(relative * std::fabs(want), absolute); }
@@ -138,7 +146,9 @@ deepcut::Image image(const Input& input) {
   d.channels = channels.data();
   d.channel_count = channels.size();
   d.value_policy = DEEPCUT_VALUES_REJECT;
-  return deepcut::Image::create(d);
+  deepcut::Image img = deepcut::Image::create(d);
+  img.set_volume_model(input.model);
+  return img;
 }
 
 Answers run_deepcut(const Case& c) {

@@ -18,6 +18,8 @@ struct Input {
   /// columns[c][s]: channel c of sample s, as the f32 the oracle computed with.
   std::vector<std::vector<float>> columns;
   uint32_t count = 0;
+  /// The model the input records (its "model"), or DEEPCUT_MODEL_NONE: the case's applies.
+  uint32_t model = DEEPCUT_MODEL_NONE;
 
   /// The column of `name`, or nullptr.
   const std::vector<float>* column(const std::string& name) const;
@@ -41,6 +43,8 @@ struct Case {
   std::string known_failure;
 
   bool has_holdout() const;
+  /// True when some input records a model other than the case's (inputs of mixed models).
+  bool mixes_models() const;
   /// |got - want| allowed for `want`: max(relative·|want|, absolute).
   double allowed(double want) const;
 };

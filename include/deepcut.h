@@ -97,6 +97,10 @@ enum DeepcutModel
    * Piecewise-linear volumes, as the seed paper.
    */
   DEEPCUT_MODEL_LINEAR = 1,
+  /**
+   * No recorded model (`deepcut_image_volume_model`): the options' model applies.
+   */
+  DEEPCUT_MODEL_NONE = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -733,6 +737,25 @@ void deepcut_image_free(struct DeepcutImage *image);
  */
 enum DeepcutStatus deepcut_image_window(const struct DeepcutImage *image,
                                         struct DeepcutWindow *out);
+
+/**
+ * The volume model the image records (a file's `deepcutVolumeModel`), or
+ * `DEEPCUT_MODEL_NONE`: operations read its volumes under it, else under their options'.
+ *
+ * # Safety
+ * `image` is a live image; `out` is writable.
+ */
+enum DeepcutStatus deepcut_image_volume_model(const struct DeepcutImage *image, uint32_t *out);
+
+/**
+ * Records the model the image's samples are meant to be read with (a `DeepcutModel`;
+ * `DEEPCUT_MODEL_NONE` clears it). Inputs recording different models combine in one call,
+ * each sample under its own input's model.
+ *
+ * # Safety
+ * `image` is a live image not used by another thread meanwhile.
+ */
+enum DeepcutStatus deepcut_image_set_volume_model(struct DeepcutImage *image, uint32_t model);
 
 /**
  * The total number of samples.

@@ -209,6 +209,16 @@ class Image : public detail::Handle<DeepcutImage, deepcut_image_free> {
     return w;
   }
 
+  /// The model the image records (a DeepcutModel; DEEPCUT_MODEL_NONE when none).
+  uint32_t volume_model() const {
+    uint32_t m = DEEPCUT_MODEL_NONE;
+    check(deepcut_image_volume_model(get(), &m));
+    return m;
+  }
+
+  /// Records the model its volumes are read with, whatever an operation's options say.
+  void set_volume_model(uint32_t model) { check(deepcut_image_set_volume_model(get(), model)); }
+
   uint64_t total_samples() const {
     uint64_t n = 0;
     check(deepcut_image_total_samples(get(), &n));

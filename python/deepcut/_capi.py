@@ -110,6 +110,8 @@ _SIGNATURES = {
     "deepcut_image_free": (None, [Handle]),
     "deepcut_image_window": (Status, [Handle, P(DeepcutWindow)]),
     "deepcut_image_total_samples": (Status, [Handle, P(c_uint64)]),
+    "deepcut_image_volume_model": (Status, [Handle, P(c_uint32)]),
+    "deepcut_image_set_volume_model": (Status, [Handle, c_uint32]),
     "deepcut_image_sample_counts": (Status, [Handle, c_void_p, c_size_t]),
     "deepcut_image_channel_count": (Status, [Handle, P(c_size_t)]),
     "deepcut_image_channel_info": (Status, [Handle, c_size_t, P(c_char_p), P(c_uint32)]),

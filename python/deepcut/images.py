@@ -18,6 +18,8 @@ Window = Tuple[int, int, int, int]
 PathLike = Union[str, "os.PathLike[str]"]
 
 MODELS = {"exponential": 0, "linear": 1}
+# DEEPCUT_MODEL_NONE: an image that records no model.
+_NO_MODEL = 2
 COINCIDENCES = {"symmetric": 0, "midpoint": 1, "log": 2, "ordered": 3}
 DEPTHS = {"front": 0, "opaque": 1, "weighted": 2}
 VALUE_POLICIES = {"reject": 0, "sanitise": 1}
@@ -345,6 +347,20 @@ class Image(_Windowed):
         n = ctypes.c_uint64()
         check(lib.deepcut_image_total_samples(self._live, ctypes.byref(n)))
         return n.value
+
+    @property
+    def volume_model(self) -> Optional[str]:
+        """The volume model the image records (``"linear"``, ``"exponential"``; a file's
+        ``deepcutVolumeModel``), or ``None``. Operations read its volumes under it, else under
+        their options' model, so inputs recording different models combine in one call, each
+        sample under its own input's model. Setting it (``None`` clears) changes only that."""
+        m = ctypes.c_uint32()
+        check(lib.deepcut_image_volume_model(self._live, ctypes.byref(m)))
+        return {v: k for k, v in MODELS.items()}.get(m.value)
+
+    @volume_model.setter
+    def volume_model(self, model: Optional[str]) -> None:
+        check(lib.deepcut_image_set_volume_model(self._live, _NO_MODEL if model is None else _enum(model, MODELS, "model")))
 
     def sample_counts(self) -> np.ndarray:
         """The per-pixel sample counts as a (height, width) uint32 array."""

@@ -91,3 +91,32 @@ def test_openimageio_deepdata_gives_the_same_image(low_res_left_view):
     assert set(via_oiio.channel_names) == set(ours.channel_names)
     for name in ours.channel_names:
         np.testing.assert_array_equal(via_oiio.channel(name), ours.channel(name))
+
+
+def fog(z0, z1, alpha, red):
+    one = np.array([[1]], dtype=np.uint32)
+    cols = {"Z": [z0], "ZBack": [z1], "A": [alpha], "R": [red], "G": [0.0], "B": [0.0]}
+    return deepcut.Image(one, {k: np.array(v, dtype=np.float32) for k, v in cols.items()})
+
+
+def test_images_keep_the_model_their_file_records_and_mix_in_one_call(tmp_path):
+    lin, exp = fog(1.0, 3.0, 0.6, 0.3), fog(2.0, 4.0, 0.6, 0.05)
+    assert lin.volume_model is None
+    lin.volume_model = "linear"
+    assert lin.volume_model == "linear"
+    with pytest.raises(ValueError):
+        lin.volume_model = "cubic"
+    path = tmp_path / "lin.exr"
+    deepcut.write(lin, path)
+    back = deepcut.read(path)
+    assert back.volume_model == "linear"
+    # Each input under its own model: the same as naming the models on copies, and not the
+    # answer of either model for both (the fogs overlap; their colours differ in proportion).
+    mixed = deepcut.merge_flat([back, exp]).channel("R")[0, 0]
+    both_lin = deepcut.merge_flat([back, exp], model="linear").channel("R")[0, 0]
+    exp.volume_model = "linear"
+    assert deepcut.merge_flat([back, exp]).channel("R")[0, 0] == both_lin
+    assert mixed != both_lin
+    back.volume_model = None
+    exp.volume_model = None
+    assert deepcut.merge_flat([back, exp]).channel("R")[0, 0] != mixed

@@ -2,10 +2,11 @@
 
 use super::status::{guard, CError, CResult, DeepcutStatus};
 use super::types::*;
-use super::{need, reference, slice, text, write};
+use super::{need, reference, reference_mut, slice, text, write};
 use crate::channel::{Channel, ChannelData, SampleType};
 use crate::error::Error;
 use crate::image::DeepImage;
+use crate::options::Model;
 use crate::window::Window;
 use std::ffi::{c_char, c_void, CString};
 
@@ -275,6 +276,55 @@ pub unsafe extern "C" fn deepcut_image_window(
     guard(|| {
         let img = unsafe { reference(image, "image") }?;
         unsafe { write(out, img.image.window().into(), "out") }
+    })
+}
+
+/// The volume model the image records (a file's `deepcutVolumeModel`), or
+/// `DEEPCUT_MODEL_NONE`: operations read its volumes under it, else under their options'.
+///
+/// # Safety
+/// `image` is a live image; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_image_volume_model(
+    image: *const DeepcutImage,
+    out: *mut u32,
+) -> DeepcutStatus {
+    guard(|| {
+        let img = unsafe { reference(image, "image") }?;
+        let m = match img.image.volume_model() {
+            Some(Model::Exponential) => DeepcutModel::DEEPCUT_MODEL_EXPONENTIAL,
+            Some(Model::Linear) => DeepcutModel::DEEPCUT_MODEL_LINEAR,
+            None => DeepcutModel::DEEPCUT_MODEL_NONE,
+        };
+        unsafe { write(out, m as u32, "out") }
+    })
+}
+
+/// Records the model the image's samples are meant to be read with (a `DeepcutModel`;
+/// `DEEPCUT_MODEL_NONE` clears it). Inputs recording different models combine in one call,
+/// each sample under its own input's model.
+///
+/// # Safety
+/// `image` is a live image not used by another thread meanwhile.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_image_set_volume_model(
+    image: *mut DeepcutImage,
+    model: u32,
+) -> DeepcutStatus {
+    guard(|| {
+        let img = unsafe { reference_mut(image, "image") }?;
+        let m = match model {
+            0 => Some(Model::Exponential),
+            1 => Some(Model::Linear),
+            2 => None,
+            v => {
+                return Err(
+                    Error::invalid_argument(format!("model = {v} is not a known value")).into(),
+                )
+            }
+        };
+        img.image.set_volume_model(m);
+        Ok(())
     })
 }
 

@@ -84,6 +84,11 @@ unsafe fn reference<'a, T>(p: *const T, what: &'static str) -> CResult<&'a T> {
     unsafe { p.as_ref() }.ok_or(CError::Null(what))
 }
 
+/// `*p` for writing, or an error naming `what` when `p` is NULL.
+unsafe fn reference_mut<'a, T>(p: *mut T, what: &'static str) -> CResult<&'a mut T> {
+    unsafe { p.as_mut() }.ok_or(CError::Null(what))
+}
+
 /// `p[0..n]`; `(NULL, 0)` is the empty slice.
 unsafe fn slice<'a, T>(p: *const T, n: usize, what: &'static str) -> CResult<&'a [T]> {
     if n == 0 {

@@ -18,6 +18,8 @@ pub enum DeepcutModel {
     DEEPCUT_MODEL_EXPONENTIAL = 0,
     /// Piecewise-linear volumes, as the seed paper.
     DEEPCUT_MODEL_LINEAR = 1,
+    /// No recorded model (`deepcut_image_volume_model`): the options' model applies.
+    DEEPCUT_MODEL_NONE = 2,
 }
 
 /// Coincident-sample policy (`DeepcutOptions::coincidence`).

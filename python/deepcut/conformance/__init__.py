@@ -36,6 +36,8 @@ class Input:
     channels: List[str]
     columns: Dict[str, np.ndarray]
     count: int
+    # The model the input records ("linear", "exponential"), or None: the case's applies.
+    model: Optional[str] = None
 
 
 @dataclass
@@ -113,7 +115,7 @@ def parse_case(j: dict) -> Case:
         columns = {
             c: np.array([input_value(row[k]) for row in rows], dtype=np.float32) for k, c in enumerate(channels)
         }
-        inputs.append(Input(i["part"], channels, columns, len(rows)))
+        inputs.append(Input(i["part"], channels, columns, len(rows), i.get("model")))
     bound = j["bound"]
     return Case(
         name=name,

@@ -21,7 +21,9 @@ COLOURED = ("AR", "AG", "AB")
 
 def deepcut_image(inp: Input) -> dc.Image:
     """A case input as a deepcut image (FLOAT channels, values refused if bad)."""
-    return dc.Image(np.array([[inp.count]], dtype=np.uint32), inp.columns, value_policy="reject")
+    img = dc.Image(np.array([[inp.count]], dtype=np.uint32), inp.columns, value_policy="reject")
+    img.volume_model = inp.model
+    return img
 
 
 def run_deepcut(case: Case) -> Tuple[Dict[str, float], Dict[str, float], str]:

@@ -9,7 +9,7 @@
 //! same parts, under the same names.
 
 use crate::args::{Common, Failure, Parsed};
-use crate::commands::{in_file, options_from};
+use crate::commands::{in_file, options_from, under_model};
 use crate::progress::Progress;
 use crate::stats::{self, Stats};
 use deepcut::exr::{
@@ -376,6 +376,7 @@ fn each_block(
                     scope.spawn(move || -> Result<DeepImage, Failure> {
                         let (image, report) = read_block(&mut s.reader, ys, policy, threads)
                             .map_err(in_file(&s.path))?;
+                        let image = under_model(common, image);
                         add_report(&mut s.report, &report);
                         s.samples += image.total_samples();
                         Ok(image)

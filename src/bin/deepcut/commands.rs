@@ -42,9 +42,11 @@ pub(crate) struct Input {
     pub path: String,
 }
 
-/// The options to run with: `--model` when given (with a warning for every input recording
-/// another model), else the model the inputs record (an error when they disagree), else the
-/// default.
+/// The options to run with. `--model` reads every input under the model it names (with a
+/// warning for every input recording another). Without it each input is read under the model
+/// it records (exponential when it records none), and `options.model` is the model results
+/// are stored in: the inputs' shared one, else exponential (mixed spans are then bounded and
+/// subdivided to `--tolerance` like any re-expressed span).
 pub(crate) fn options_for<'a>(
     common: &Common,
     inputs: impl IntoIterator<Item = &'a Input>,
@@ -60,39 +62,50 @@ pub(crate) fn options_from<'a>(
     common: &Common,
     inputs: impl IntoIterator<Item = (&'a PartHeader, &'a str)>,
 ) -> Result<Options, Failure> {
-    struct Named<'a> {
-        path: &'a str,
-    }
     let mut options = common.options;
-    let mut recorded: Option<(Model, &str)> = None;
+    let mut models: Vec<(Model, &str)> = Vec::new();
     for (header, path) in inputs {
-        let input = Named { path };
-        let Some(m) = header.volume_model else {
-            continue;
-        };
-        match (common.model, recorded) {
-            (Some(given), _) if given != m => eprintln!(
-                "deepcut: warning: {} records the {} volume model; using --model {}",
-                input.path,
-                m.name(),
-                given.name()
-            ),
-            (None, Some((first, path))) if first != m => {
-                return Err(Failure::Run(format!(
-                    "{path} records the {} volume model but {} the {}; choose one with --model",
-                    first.name(),
-                    input.path,
-                    m.name()
-                )))
+        let m = header.volume_model;
+        if let (Some(given), Some(m)) = (common.model, m) {
+            if given != m {
+                eprintln!(
+                    "deepcut: warning: {path} records the {} volume model; using --model {}",
+                    m.name(),
+                    given.name()
+                );
             }
-            _ => {}
         }
-        recorded = recorded.or(Some((m, input.path)));
+        models.push((m.unwrap_or_default(), path));
     }
-    if let (None, Some((m, _))) = (common.model, recorded) {
-        options.model = m;
+    if let Some(given) = common.model {
+        options.model = given;
+        return Ok(options);
+    }
+    let shared = models.windows(2).all(|w| w[0].0 == w[1].0);
+    options.model = match models.first() {
+        Some(&(m, _)) if shared => m,
+        _ => Model::Exponential,
+    };
+    if !shared && !common.quiet {
+        let list: Vec<String> = models
+            .iter()
+            .map(|(m, path)| format!("{path} {}", m.name()))
+            .collect();
+        eprintln!(
+            "deepcut: inputs record different volume models ({}): each is read under its own; \
+             deep results are stored exponential within --tolerance",
+            list.join(", ")
+        );
     }
     Ok(options)
+}
+
+/// `image` as the command reads it: under `--model` when given, else under its own model.
+pub(crate) fn under_model(common: &Common, mut image: DeepImage) -> DeepImage {
+    if let Some(m) = common.model {
+        image.set_volume_model(Some(m));
+    }
+    image
 }
 
 pub(crate) fn read_input(
@@ -111,6 +124,7 @@ pub(crate) fn read_input(
         ValuePolicy::Reject
     };
     let (image, report) = part.to_image_with(policy).map_err(in_file(path))?;
+    let image = under_model(common, image);
     if !report.is_clean() && !common.quiet {
         eprintln!(
             "deepcut: {path}: repaired {} alpha, {} NaN colour, {} infinite colour, {} ZBack < Z",
