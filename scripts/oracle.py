@@ -82,9 +82,10 @@ def dec(v):
 
 
 class Layer:
-    __slots__ = ("z", "zb", "mz", "mzb", "ralphas", "alphas", "colours", "element", "volume")
+    __slots__ = ("z", "zb", "mz", "mzb", "ralphas", "alphas", "colours", "element", "volume",
+                 "model")
 
-    def __init__(self, z, zb, alphas, colours, element):
+    def __init__(self, z, zb, alphas, colours, element, model):
         self.z, self.zb = z, zb
         self.volume = zb > z
         self.mz, self.mzb = (mpf(z), mpf(zb)) if self.volume else (None, None)
@@ -92,6 +93,7 @@ class Layer:
         self.alphas = [_mp_of(a) for a in alphas]
         self.colours = colours
         self.element = element
+        self.model = model
 
 
 _MP = {}
@@ -116,10 +118,12 @@ def _frac(x):
     return v
 
 
-def layers_of(inputs, lanes):
-    """Layers in (input index, stored sample index) order, with their lane alphas as mpf."""
+def layers_of(inputs, lanes, model):
+    """Layers in (input index, stored sample index) order, with their lane alphas as mpf; each
+    under its input's model, else `model`."""
     out = []
     for inp in inputs:
+        inp_model = inp.get("model", model)
         ch = inp["channels"]
         for row in inp["samples"]:
             assert len(row) == len(ch), ("row width", ch, row)
@@ -135,7 +139,7 @@ def layers_of(inputs, lanes):
             else:
                 alphas = [mono] + (coloured if coloured else [mono] * 3)
             colours = {c: _mp_of(d.get(c, 0.0)) for c in ("R", "G", "B")}
-            out.append(Layer(z, zb, alphas, colours, inp["part"] == "element"))
+            out.append(Layer(z, zb, alphas, colours, inp["part"] == "element", inp_model))
     return out
 
 
@@ -223,6 +227,39 @@ def log_weights(alphas):
     return [(u / a if a != 0 else mpf(1)) * combined / su for u, a in zip(us, alphas)]
 
 
+def mixed_weights(alphas, models):
+    """Coincident thin layers of different models (symmetric policy): the weight of member i
+    is ∫₀¹ ρ_i(t) Π_{j≠i} T_j(t) dt, with T = 1 - α t and ρ = 1 for a linear member,
+    T = (1 - α)^t and ρ = (u/α)(1 - α)^t (u = -ln(1 - α); ρ = 1 at α = 0) for an exponential
+    one; opaque exponential members hold everything at the front and share it."""
+    opaque = [m == "exponential" and a == 1 for a, m in zip(alphas, models)]
+    if any(opaque):
+        n1 = sum(opaque)
+        return [mpf(1) / n1 if o else mpf(0) for o in opaque]
+
+    def trans(a, m, t):
+        return 1 - a * t if m == "linear" else mpmath.exp(t * mpmath.log1p(-a))
+
+    def density(a, m, t):
+        if m == "linear" or a == 0:
+            return mpf(1)
+        return -mpmath.log1p(-a) / a * mpmath.exp(t * mpmath.log1p(-a))
+
+    out = []
+    for i, (ai, mi) in enumerate(zip(alphas, models)):
+        def f(t, i=i, ai=ai, mi=mi):
+            v = density(ai, mi, t)
+            for j, (aj, mj) in enumerate(zip(alphas, models)):
+                if j != i:
+                    v *= trans(aj, mj, t)
+            return v
+
+        val, err = mpmath.quad(f, [0, 1], method="gauss-legendre", error=True)
+        assert err <= abs(val) * mpf(10) ** -40 + mpf(10) ** -70, (err, val)
+        out.append(val)
+    return out
+
+
 def ordered_weights(alphas):
     """Plain over in member order."""
     out, t = [], mpf(1)
@@ -261,7 +298,7 @@ class Lane:
                     assert layers[i].z != layers[k].z, "two opaque fogs share a front"
 
     def opaque_exp(self, k):
-        return self.model == "exponential" and self.a[k] == 1
+        return self.layers[k].model == "exponential" and self.a[k] == 1
 
     def points_before(self, z):
         """Π (1 - α) over points strictly in front of z."""
@@ -283,7 +320,7 @@ class Lane:
 
     def vol_t_local(self, k, x):
         a = self.a[k]
-        if self.model == "linear":
+        if self.layers[k].model == "linear":
             return 1 - a * x
         if a == 1:
             return mpf(0)
@@ -308,7 +345,7 @@ class Lane:
                     cuts.add(b)
         edges = [L.z] + sorted(cuts) + [L.zb]
         span = L.mzb - L.mz
-        if self.model == "linear" or a == 0:
+        if L.model == "linear" or a == 0:
             dens0, rate = 1 / span, None
         else:
             # v_j' / α_j = -ln(1-α)/(α·span) · (1-α)^x
@@ -330,24 +367,24 @@ class Lane:
             mlo, h = mpf(lo), mpf(hi) - mpf(lo)
             xj0 = (mlo - L.mz) / span
 
-            if self.model == "linear":
+            # Linear factors multiply; exponential ones are one exp of their summed exponents.
+            linear = [(k, x0, kspan) for k, x0, kspan in active
+                      if self.layers[k].model == "linear"]
+            expo = [(k, x0, kspan) for k, x0, kspan in active
+                    if self.layers[k].model == "exponential"]
+            if any(self.a[k] == 1 for k, _, _ in expo):
+                continue
+            terms = [(x0, h / kspan, self.la[k]) for k, x0, kspan in expo]
+            if rate is not None:
+                terms.append((xj0, h / span, rate))
 
-                def f(t, active=active, h=h):
-                    v = dens0
-                    for k, x0, kspan in active:
-                        v *= 1 - self.a[k] * (x0 + t * h / kspan)
-                    return v
-
-            else:
-                # Every factor is an exponential in t: one exp of the summed exponents.
-                if any(self.a[k] == 1 for k, _, _ in active):
-                    continue
-                terms = [(x0, h / kspan, self.la[k]) for k, x0, kspan in active]
-                if rate is not None:
-                    terms.append((xj0, h / span, rate))
-
-                def f(t, terms=terms):
-                    return dens0 * mpmath.exp(mpmath.fsum((x0 + t * dx) * r for x0, dx, r in terms))
+            def f(t, linear=linear, terms=terms, h=h):
+                v = dens0
+                for k, x0, kspan in linear:
+                    v *= 1 - self.a[k] * (x0 + t * h / kspan)
+                if terms:
+                    v *= mpmath.exp(mpmath.fsum((x0 + t * dx) * r for x0, dx, r in terms))
+                return v
 
             # Gauss-Legendre converges fast on these analytic integrands (and agrees with
             # tanh-sinh to every written digit on this corpus).
@@ -370,11 +407,18 @@ class Lane:
             for k in self.vols:
                 front *= self.vol_t(k, z)
             alphas = [self.a[i] for i in members]
+            models = [self.layers[i].model for i in members]
+            group_policy = policy
+            if policy == "symmetric":
+                group_policy = ("mixed" if len(set(models)) > 1
+                                else resolve("symmetric", models[0]))
             if len(members) == 1:
                 share = [mpf(1)]
-            elif policy == "midpoint":
+            elif group_policy == "mixed":
+                share = mixed_weights(alphas, models)
+            elif group_policy == "midpoint":
                 share = midpoint_weights([self.layers[i].ralphas[self.lane] for i in members])
-            elif policy == "log":
+            elif group_policy == "log":
                 share = log_weights(alphas)
             else:
                 share = ordered_weights(alphas)
@@ -393,8 +437,9 @@ def composite(model, coincidence, inputs):
     """The flat pixel: R, G, B, A (and AR, AG, AB with coloured alpha) as mpf."""
     coloured = any("AR" in i["channels"] for i in inputs)
     lanes = 4 if coloured else 1
-    layers = layers_of(inputs, lanes)
-    policy = resolve(coincidence, model)
+    layers = layers_of(inputs, lanes, model)
+    # The symmetric policy resolves per group, by its members' models.
+    policy = coincidence
     present = {c for i in inputs if i["part"] == "element" for c in i["channels"]}
     out = {}
     for lane in range(lanes):
@@ -719,13 +764,74 @@ def build():
         both("mixed_four_inputs_" + pol,
              "three elements and a holdout: points, fogs, coincidences (%s)" % pol, pol, mixed)
 
+    # Inputs recording different volume models: each sample under its own input's model.
+    def lin(inp):
+        return dict(inp, model=L)
+
+    def exp(inp):
+        return dict(inp, model=E)
+
+    case("models_overlap_linear_exponential", "a linear fog overlapping an exponential one",
+         E, "symmetric",
+         [lin(el([[1.0, 3.0, 0.6, 0.3, 0.1, 0.0]], VOL)), el([[2.0, 4.0, 0.7, 0.0, 0.35, 0.2]], VOL)])
+    case("models_overlap_exponential_linear", "the same scene with the models swapped",
+         L, "symmetric",
+         [el([[1.0, 3.0, 0.6, 0.3, 0.1, 0.0]], VOL), exp(el([[2.0, 4.0, 0.7, 0.0, 0.35, 0.2]], VOL))])
+    for cut, parts in (("cut_1_by_2", ("element", "holdout")), ("cut_2_by_1", ("holdout", "element")),
+                       ("merge", ("element", "element"))):
+        case("models_add_identity_" + cut,
+             "linear and exponential inputs: cut(1 by 2) + cut(2 by 1) = merge(1, 2)", E,
+             "symmetric",
+             [{"part": parts[0], "channels": VOL, "model": L,
+               "samples": [[1.0, 3.0, 0.5, 0.5, 0.0, 0.0], [3.5, 3.5, 0.5, 0.2, 0.2, 0.0]]},
+              {"part": parts[1], "channels": VOL,
+               "samples": [[2.0, 4.0, 0.5, 0.0, 0.5, 0.0], [3.5, 3.5, 0.5, 0.0, 0.2, 0.2]]}])
+    for pol in ("symmetric", "ordered"):
+        case("models_coincident_points_" + pol,
+             "coincident points of a linear and an exponential input, policy " + pol, E, pol,
+             [lin(el([[1.0, 0.5, 0.5, 0.0, 0.0], [2.0, 0.9, 0.0, 0.9, 0.0]])),
+              el([[1.0, 0.8, 0.0, 0.4, 0.0], [2.0, 0.3, 0.1, 0.1, 0.1]]),
+              lin(el([[2.0, 0.6, 0.0, 0.0, 0.6]]))])
+    case("models_opaque_fog_over_linear", "an opaque exponential fog starting inside a linear one",
+         L, "symmetric",
+         [el([[1.0, 3.0, 0.5, 0.2, 0.4, 0.6]], VOL), exp(el([[2.0, 4.0, 1.0, 0.9, 0.1, 0.0]], VOL)),
+          el([[1.5, 0.25, 0.1, 0.1, 0.1]])])
+    case("models_opaque_linear_in_fog", "an opaque linear volume inside an exponential fog",
+         E, "symmetric",
+         [el([[1.0, 5.0, 0.8, 0.4, 0.3, 0.2]], VOL), lin(el([[2.0, 3.0, 1.0, 0.0, 0.5, 0.5]], VOL))])
+    case("models_holdout_linear_fog", "an exponential fog cut out by a linear holdout fog",
+         E, "symmetric",
+         [el([[1.0, 3.0, 0.8, 0.4, 0.3, 0.2]], VOL),
+          lin(ho([[2.0, 5.0, 0.6], [2.5, 2.5, 0.5]], ["Z", "ZBack", "A"]))])
+    case("models_coloured_alpha", "coloured linear fog over a coloured exponential one",
+         E, "symmetric",
+         [lin(el([[1.0, 3.0, 0.5, 0.9, 0.1, 0.0, 0.6, 0.05, 0.1]], CVOL)),
+          el([[2.0, 4.0, 0.5, 0.2, 0.6, 0.7, 0.1, 0.3, 0.5]], CVOL)])
+    case("models_tiny_and_thick", "α = 1e-30 linear fog through an α = 1 - 2^-24 exponential one",
+         E, "symmetric",
+         [lin(el([[1.0, 3.0, 1e-30, 1e-30, 0.0, 0.0]], VOL)),
+          el([[2.0, 4.0, 1 - 2.0**-24, 0.0, 0.5, 0.0]], VOL), el([[5.0, 1.0, 1.0, 1.0, 1.0]])],
+         bound=TINY)
+    case("models_depth_1e6_ulp_spans", "mixed one-ulp spans at Z = 1e6 (f32 spacing .0625)",
+         E, "symmetric",
+         [lin(el([[z6, z6 + 2 * q6, 0.5, 0.5, 0.0, 0.0]], VOL)),
+          el([[z6 + q6, z6 + 3 * q6, 0.5, 0.0, 0.5, 0.0]], VOL), el([[z6 + 2 * q6, 0.5, 0.0, 0.0, 0.5]])])
+    case("models_many_staggered", "12 staggered fogs, linear and exponential inputs alternating",
+         E, "symmetric",
+         [(lin if i % 2 else exp)(el([[1.0 + 0.25 * i, 3.0 + 0.5 * i, f32(0.05 + 0.07 * i),
+                                       0.03 * i, 0.02, 0.01 * (i % 3)]], VOL)) for i in range(12)],
+         bound=growth(12, "12 overlapping layers: products of 12 transmittances"))
+
 
 def round_inputs(inputs):
     """Inputs with every number rounded to f32 (a Python float holding the f32 value)."""
     out = []
     for inp in inputs:
         rows = [[f32(INF if v == "inf" else v) for v in row] for row in inp["samples"]]
-        out.append({"part": inp["part"], "channels": inp["channels"], "samples": rows})
+        r = {"part": inp["part"], "channels": inp["channels"], "samples": rows}
+        if "model" in inp:
+            r["model"] = inp["model"]
+        out.append(r)
     return out
 
 
@@ -757,8 +863,9 @@ def generate():
             "why": c["why"],
             "model": c["model"],
             "coincidence": c["coincidence"],
-            "inputs": [{"part": i["part"], "channels": i["channels"],
-                        "samples": [[f32_text(v) for v in row] for row in i["samples"]]}
+            "inputs": [dict({"part": i["part"], "channels": i["channels"],
+                             "samples": [[f32_text(v) for v in row] for row in i["samples"]]},
+                            **({"model": i["model"]} if "model" in i else {}))
                        for i in inputs],
             "expected": {k: dec(v) for k, v in got.items()},
             "bound": c["bound"],
@@ -795,8 +902,10 @@ def render(cases):
             lines.append("   %s: %s," % (json.dumps(key), json.dumps(c[key], ensure_ascii=False)))
         lines.append('   "inputs": [')
         for ii, inp in enumerate(c["inputs"]):
-            head = '    {"part": %s, "channels": %s, "samples": [' % (
-                json.dumps(inp["part"]), json.dumps(inp["channels"], separators=(", ", ": ")))
+            model = ', "model": %s' % json.dumps(inp["model"]) if "model" in inp else ""
+            head = '    {"part": %s%s, "channels": %s, "samples": [' % (
+                json.dumps(inp["part"]), model,
+                json.dumps(inp["channels"], separators=(", ", ": ")))
             tail = "]}" + ("," if ii + 1 < len(c["inputs"]) else "")
             rows = inp["samples"]
             if not rows:

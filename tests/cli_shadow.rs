@@ -262,9 +262,18 @@ fn a_compressed_map_is_looked_up_with_the_model_it_records() {
         ..WriteOptions::default()
     };
     write_deep(&expo, &img, &options).unwrap();
+    // Inputs recording different models merge, each read under its own model; the result is
+    // stored exponential (no recorded model). --model reads every input under one and the
+    // result records it.
     let merged = tmp.file("merged.exr");
-    refused(&["merge", &out, &expo, "-o", &merged], 1);
+    let mixed = run(&["merge", &out, &expo, "-o", &merged]);
+    assert_eq!(mixed.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&mixed.stderr).contains("different volume models"));
+    let read = |p: &str| read_deep(p, PartSelector::FirstDeep).unwrap();
+    assert_eq!(read(&merged).volume_model(), None);
+    assert_eq!(read(&out).volume_model(), Some(Model::Linear));
     ok(&[
         "merge", &out, &expo, "-o", &merged, "--model", "linear", "-q",
     ]);
+    assert_eq!(read(&merged).volume_model(), Some(Model::Linear));
 }

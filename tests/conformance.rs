@@ -226,12 +226,12 @@ fn input_value(s: &str) -> f32 {
     direct
 }
 
+fn model(name: &str) -> Model {
+    Model::from_name(name).unwrap_or_else(|| panic!("vectors: unknown model {name}"))
+}
+
 fn options(case: &Json) -> Options {
-    let model = match case.field("model").str() {
-        "exponential" => Model::Exponential,
-        "linear" => Model::Linear,
-        m => panic!("vectors: unknown model {m}"),
-    };
+    let model = model(case.field("model").str());
     let coincidence = match case.field("coincidence").str() {
         "symmetric" => Coincidence::Symmetric,
         "midpoint" => Coincidence::Midpoint,
@@ -274,6 +274,8 @@ fn inputs(case: &Json) -> Vec<(DeepImage, Part)> {
                 .collect();
             let img = DeepImage::new(Window::new(0, 0, 0, 0), &[rows.len() as u32], channels)
                 .unwrap_or_else(|e| panic!("{}: image refused: {e}", case.field("name").str()));
+            // An input naming its model records it; the others are read under the case's.
+            let img = img.with_volume_model(inp.get("model").map(|m| model(m.str())));
             (img, part)
         })
         .collect()
