@@ -72,6 +72,7 @@ std::vector<std::string> file_channels(const vectors::Case& c) {
 
 /// Why the inputs cannot be written with one channel set, or "".
 std::string unwritable(const vectors::Case& c) {
+  if (c.sliced) return "a depth slice: the peers are handed whole inputs";
   for (const vectors::Input& in : c.inputs) {
     if (!in.column("A") && in.count > 0) return "an input has coloured alpha but no A";
     if (!in.column("Z") && in.count > 0) return "an input has no Z";

@@ -311,7 +311,7 @@ TEST(OpenExrCompositing, GivesTheOraclesAnswersOnTheConformanceVectors) {
   for (const vectors::Case& c : cases) {
     if (c.has_holdout() || !c.known_failure.empty()) continue;  // no holdouts in OpenEXR
     // OpenEXR hands a compositor samples, not the files they came from: one model per call.
-    if (c.mixes_models()) continue;
+    if (c.mixes_models() || c.sliced) continue;  // and no depth slices
     bool writable = true;
     std::set<std::string> present;
     for (const vectors::Input& in : c.inputs) {

@@ -117,6 +117,11 @@ std::vector<Case> load(const std::string& path) {
     c.options = deepcut::default_options();
     c.options.model = model_of(c.model);
     c.options.coincidence = coincidence_of(c.coincidence);
+    if (j.contains("slice")) {
+      c.sliced = true;
+      c.near = input_value(j.at("slice").at(0).get<std::string>());
+      c.far = input_value(j.at("slice").at(1).get<std::string>());
+    }
     for (const Json& in : j.at("inputs")) c.inputs.push_back(read_input(in, c.name));
     for (const auto& [channel, value] : j.at("expected").items()) {
       const std::string text = value.get<std::string>();
@@ -160,7 +165,9 @@ Answers run_deepcut(const Case& c) {
   a.has_f32.assign(n, false);
   std::vector<deepcut::Image> images;
   try {
-    for (const Input& in : c.inputs) images.push_back(image(in));
+    for (const Input& in : c.inputs) {
+      images.push_back(c.sliced ? deepcut::slice(image(in), c.near, c.far, c.options) : image(in));
+    }
   } catch (const deepcut::Error& e) {
     a.refused = std::string("image refused: ") + e.what();
     return a;

@@ -35,6 +35,9 @@ struct Expected {
 struct Case {
   std::string name, why, model, coincidence;
   DeepcutOptions options{};
+  /// The case composites what of its inputs lies in [near, far) ("slice").
+  bool sliced = false;
+  float near = 0, far = 0;
   std::vector<Input> inputs;
   std::vector<Expected> expected;
   double relative = 0, absolute = 0;

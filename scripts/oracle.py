@@ -433,11 +433,51 @@ def resolve(coincidence, model):
     return coincidence
 
 
-def composite(model, coincidence, inputs):
+def slice_layers(layers, near, far):
+    """The layers of what lies in [near, far): points with near <= Z < far; of a volume, the
+    piece [lo, hi) inside, by its own accumulated functions: relative to what of the sample
+    lies in front, exponential α_p = 1 - (1 - α)^(w/len), linear α_p = α·w/(len - α·off);
+    colours follow their lane's alpha (c·α_p/α; c·w/len where α = 0)."""
+    out = []
+    for L in layers:
+        if not L.volume:
+            if near <= L.z < far:
+                out.append(L)
+            continue
+        lo, hi = max(L.z, near), min(L.zb, far)
+        if lo >= hi:
+            continue
+        if lo == L.z and hi == L.zb:
+            out.append(L)
+            continue
+        span, off, w = L.mzb - L.mz, mpf(lo) - L.mz, mpf(hi) - mpf(lo)
+
+        def piece(a):
+            if L.model == "linear":
+                rest = span - a * off
+                return mpf(1) if rest <= 0 else min(mpf(1), a * w / rest)
+            if a == 1:
+                return mpf(1)
+            return -mpmath.expm1(w / span * mpmath.log1p(-a))
+
+        alphas = [piece(a) for a in L.alphas]
+        lane = {"R": 1, "G": 2, "B": 3} if len(L.alphas) == 4 else {"R": 0, "G": 0, "B": 0}
+        colours = {}
+        for c, v in L.colours.items():
+            a, p = L.alphas[lane[c]], alphas[lane[c]]
+            colours[c] = v * (p / a if a > 0 else w / span)
+        P = Layer(lo, hi, alphas, colours, L.element, L.model)
+        out.append(P)
+    return out
+
+
+def composite(model, coincidence, inputs, depth_slice=None):
     """The flat pixel: R, G, B, A (and AR, AG, AB with coloured alpha) as mpf."""
     coloured = any("AR" in i["channels"] for i in inputs)
     lanes = 4 if coloured else 1
     layers = layers_of(inputs, lanes, model)
+    if depth_slice is not None:
+        layers = slice_layers(layers, *depth_slice)
     # The symmetric policy resolves per group, by its members' models.
     policy = coincidence
     present = {c for i in inputs if i["part"] == "element" for c in i["channels"]}
@@ -468,6 +508,14 @@ TINY = {"relative": 1e-12, "absolute": 1e-300,
         "reason": "well-conditioned in f64 at any scale: tiny values must keep relative accuracy"}
 
 
+def sliced(n):
+    b = 4.0 * (n + 1) * 2.0**-24
+    return {"relative": float("%.3g" % b), "absolute": 1e-30,
+            "reason": "a slice stores each of its %d pieces' alpha and colours in f32 (2^-24 "
+            "relative each) and the composite moves by at most (n+1)·2^-24 relative; bound "
+            "4·(n+1)·2^-24 (the cases keep α ≤ 0.9 or exactly 1, where that holds)" % n}
+
+
 def growth(n, what):
     b = 4.0 * n * EPS
     return {"relative": float("%.3g" % b), "absolute": 1e-16,
@@ -490,14 +538,17 @@ CASES = []
 KNOWN_FAILURES = {}
 
 
-def case(name, why, model, coincidence, inputs, bound=WELL, expect=None):
+def case(name, why, model, coincidence, inputs, bound=WELL, expect=None, depth_slice=None):
     CASES.append(dict(name=name, why=why, model=model, coincidence=coincidence, inputs=inputs,
+                      depth_slice=depth_slice,
                       bound=bound, expect=expect))
 
 
-def both(name, why, coincidence, inputs, bound=WELL):
-    case(name + "_exp", why + " (exponential)", "exponential", coincidence, inputs, bound)
-    case(name + "_lin", why + " (linear)", "linear", coincidence, inputs, bound)
+def both(name, why, coincidence, inputs, bound=WELL, depth_slice=None):
+    case(name + "_exp", why + " (exponential)", "exponential", coincidence, inputs, bound,
+         depth_slice=depth_slice)
+    case(name + "_lin", why + " (linear)", "linear", coincidence, inputs, bound,
+         depth_slice=depth_slice)
 
 
 def build():
@@ -764,6 +815,33 @@ def build():
         both("mixed_four_inputs_" + pol,
              "three elements and a holdout: points, fogs, coincidences (%s)" % pol, pol, mixed)
 
+    # Depth slices: what lies in [near, far), then flattened (the slice's pieces are stored in
+    # f32, so these bounds are f32's).
+    case("slice_points_half_open", "points at near, inside and at far: [near, far) keeps two",
+         E, "symmetric",
+         [el([[1.0, 0.5, 0.5, 0.0, 0.0], [1.5, 0.25, 0.0, 0.25, 0.0], [2.0, 0.5, 0.0, 0.0, 0.5],
+              [0.5, 0.9, 0.9, 0.9, 0.9]])], bound=sliced(2), depth_slice=(1.0, 2.0))
+    both("slice_volume_middle", "a fog cut at both ends", "symmetric",
+         [el([[1.0, 5.0, 0.8, 0.4, 0.3, 0.2]], VOL)], bound=sliced(1), depth_slice=(2.0, 3.5))
+    both("slice_overlap_holdout", "overlapping fogs, a point and a holdout fog, sliced",
+         "symmetric",
+         [el([[1.0, 3.0, 0.6, 0.3, 0.1, 0.0]], VOL), el([[2.0, 4.0, 0.7, 0.0, 0.35, 0.2]], VOL),
+          el([[2.5, 0.5, 0.2, 0.2, 0.2]]), ho([[0.5, 6.0, 0.5]], ["Z", "ZBack", "A"])],
+         bound=sliced(4), depth_slice=(1.5, 3.25))
+    case("slice_coloured_alpha", "a coloured fog sliced: each colour follows its own lane", E,
+         "symmetric",
+         [el([[1.0, 3.0, 0.5, 0.9, 0.1, 0.0, 0.6, 0.05, 0.1]], CVOL),
+          el([[2.0, 4.0, 0.5, 0.3, 0.3, 0.3]], VOL)], bound=sliced(2), depth_slice=(1.5, 2.5))
+    case("slice_alpha_zero_colour", "an α = 0 linear fog sliced: colour by width", L,
+         "symmetric", [el([[1.0, 3.0, 0.0, 0.4, 0.2, 0.0]], VOL), el([[2.0, 0.5, 0.0, 0.5, 0.0]])],
+         bound=sliced(2), depth_slice=(1.5, 2.75))
+    case("slice_opaque_linear_back", "the back of an opaque linear volume: the rest is opaque",
+         L, "symmetric", [el([[1.0, 3.0, 1.0, 0.6, 0.3, 0.0]], VOL), el([[2.0, 4.0, 0.5, 0.0, 0.3, 0.6]], VOL)],
+         bound=sliced(2), depth_slice=(2.5, 5.0))
+    case("slice_models", "a linear and an exponential fog, overlapping, sliced", E, "symmetric",
+         [dict(el([[1.0, 3.0, 0.6, 0.3, 0.1, 0.0]], VOL), model=L),
+          el([[2.0, 4.0, 0.7, 0.0, 0.35, 0.2]], VOL)], bound=sliced(2), depth_slice=(1.5, 3.5))
+
     # Inputs recording different volume models: each sample under its own input's model.
     def lin(inp):
         return dict(inp, model=L)
@@ -851,7 +929,7 @@ def generate():
     result = []
     for c in CASES:
         inputs = round_inputs(c["inputs"])
-        got = composite(c["model"], c["coincidence"], inputs)
+        got = composite(c["model"], c["coincidence"], inputs, c["depth_slice"])
         for k, v in (c["expect"] or {}).items():
             # Hand values use unrounded inputs: a sanity check of the formulas, to f32 accuracy.
             assert abs(got[k] - mpf(v)) <= 1e-6 * max(1, abs(v)), (c["name"], k, got[k], v)
@@ -863,6 +941,7 @@ def generate():
             "why": c["why"],
             "model": c["model"],
             "coincidence": c["coincidence"],
+            **({"slice": [f32_text(v) for v in c["depth_slice"]]} if c["depth_slice"] else {}),
             "inputs": [dict({"part": i["part"], "channels": i["channels"],
                              "samples": [[f32_text(v) for v in row] for row in i["samples"]]},
                             **({"model": i["model"]} if "model" in i else {}))
@@ -898,8 +977,9 @@ def render(cases):
              ' "cases": [']
     for ci, c in enumerate(cases):
         lines.append("  {")
-        for key in ("name", "why", "model", "coincidence"):
-            lines.append("   %s: %s," % (json.dumps(key), json.dumps(c[key], ensure_ascii=False)))
+        for key in ("name", "why", "model", "coincidence", "slice"):
+            if key in c:
+                lines.append("   %s: %s," % (json.dumps(key), json.dumps(c[key], ensure_ascii=False)))
         lines.append('   "inputs": [')
         for ii, inp in enumerate(c["inputs"]):
             model = ', "model": %s' % json.dumps(inp["model"]) if "model" in inp else ""

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use deepcut::ops::{composite_flat, composite_pixel_f64};
+use deepcut::ops::{self, composite_flat, composite_pixel_f64};
 use deepcut::{Channel, Coincidence, DeepImage, Model, Options, Part, Window};
 
 /// A JSON value: just enough of JSON for the vectors file.
@@ -276,6 +276,17 @@ fn inputs(case: &Json) -> Vec<(DeepImage, Part)> {
                 .unwrap_or_else(|e| panic!("{}: image refused: {e}", case.field("name").str()));
             // An input naming its model records it; the others are read under the case's.
             let img = img.with_volume_model(inp.get("model").map(|m| model(m.str())));
+            // A case with a slice composites what of its inputs lies in [near, far).
+            let img = match case.get("slice") {
+                Some(s) => {
+                    let s = s.arr();
+                    let (near, far) = (input_value(s[0].str()), input_value(s[1].str()));
+                    ops::slice(&img, near, far, &options(case)).unwrap_or_else(|e| {
+                        panic!("{}: slice refused: {e}", case.field("name").str())
+                    })
+                }
+                None => img,
+            };
             (img, part)
         })
         .collect()

@@ -93,10 +93,10 @@ def test_runner_passes_for_deepcut(tmp_path, capsys):
     status, rows = run(tmp_path)
     printed = capsys.readouterr().out
     assert status == 0
-    assert len(rows) == len(conformance.load()) == 127
+    assert len(rows) == len(conformance.load()) == 136
     assert all(r["deepcut_within"] for r in rows.values())
     assert "| case | model/coincidence | inputs | deepcut rel (f64) | deepcut abs (f32) | deepcut verdict | notes |" in printed
-    assert "deepcut: 127/127 within their bound" in printed
+    assert "deepcut: 136/136 within their bound" in printed
 
 
 def test_runner_selects_cases(tmp_path):

@@ -15,7 +15,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -54,6 +54,8 @@ class Case:
     bound_reason: str
     known_failure: str = ""
     raw: dict = field(default_factory=dict, repr=False)
+    # [near, far): the inputs are cut to this depth slice before compositing (deepcut only).
+    depth_slice: Optional[Tuple[float, float]] = None
 
     @property
     def elements(self) -> List[Input]:
@@ -129,6 +131,7 @@ def parse_case(j: dict) -> Case:
         absolute=float(bound["absolute"]),
         bound_reason=bound.get("reason", ""),
         known_failure=j.get("known_failure", ""),
+        depth_slice=(tuple(float(input_value(v)) for v in j["slice"]) if "slice" in j else None),
         raw=j,
     )
 

@@ -26,12 +26,17 @@ def deepcut_image(inp: Input) -> dc.Image:
     return img
 
 
+SLICE_NA = "a depth slice: peers and adaptors are handed whole inputs"
+
+
 def run_deepcut(case: Case) -> Tuple[Dict[str, float], Dict[str, float], str]:
     """deepcut on a case: (f32 values through ``composite``, f64 values through
     ``composite_pixel``, why a path was refused or "")."""
     opts = dict(model=case.model, coincidence=case.coincidence)
     try:
         imgs = [deepcut_image(i) for i in case.inputs]
+        if case.depth_slice:
+            imgs = [dc.slice(i, *case.depth_slice, **opts) for i in imgs]
     except dc._capi.Error as e:
         return {}, {}, f"image refused: {e}"
     parts = [i.part for i in case.inputs]
@@ -137,6 +142,8 @@ def run_openimageio(case: Case) -> Dict[str, float]:
     oiio = _oiio()
     if oiio is None:
         raise NotApplicable(openimageio_available())
+    if case.depth_slice:
+        raise NotApplicable(SLICE_NA)
     why = unwritable(case)
     if why:
         raise NotApplicable(why)
@@ -198,6 +205,8 @@ class Command:
         self.timeout = timeout
 
     def __call__(self, case: Case) -> Dict[str, float]:
+        if case.depth_slice:
+            raise NotApplicable(SLICE_NA)
         try:
             done = subprocess.run(
                 self.argv, input=case_message(case), capture_output=True, text=True, timeout=self.timeout
