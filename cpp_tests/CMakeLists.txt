@@ -107,6 +107,7 @@ add_executable(bench_composite
   bench/report.cpp
   bench/image_set.cpp
   bench/lowres_cases.cpp
+  bench/toolkit_cases.cpp
   bench/sparse_cases.cpp
   bench/synthetic_cases.cpp
   bench/sweeps.cpp

@@ -23,6 +23,10 @@ void synthetic_cases(Results& results, const Config& config);
 /// time and error, on a dense synthetic crop and the LowRes set.
 void sweep_cases(Results& results, const Config& config);
 
+/// The toolkit on the real files: slice, recolour, resize (beside OpenImageIO's deep
+/// resample), sample counts, select; each with the error of its defining identity.
+void toolkit_cases(Results& results, const Config& config);
+
 /// Rows of the "whole process" group from scripts/whole_process.py's JSON at `path`.
 void whole_process_rows(Results& results, const std::string& path);
 

@@ -3,7 +3,7 @@
 // against the long-double oracle (reference.cpp) on a fixed random subset of pixels.
 //
 //   bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR]
-//                   [--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps]
+//                   [--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps|toolkit]
 //                   [--no-peers] [--whole-process FILE]
 //
 // --whole-process FILE: scripts/whole_process.py's timings of the deepcut command and
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
       whole_process = value();
     } else {
       std::cerr << "usage: bench_composite [--threads N] [--reps N] [--quick] [--data DIR] [--out DIR] "
-                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps] [--no-peers] "
+                   "[--max-samples N] [--budget SECONDS] [--only lowres|sparse|synthetic|sweeps|toolkit] [--no-peers] "
                    "[--whole-process FILE]\n";
       return 2;
     }
@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
     if (only.empty() || only == "sparse") bench::sparse_cases(res, config);
     if (only.empty() || only == "synthetic") bench::synthetic_cases(res, config);
     if (only.empty() || only == "sweeps") bench::sweep_cases(res, config);
+    if (only.empty() || only == "toolkit") bench::toolkit_cases(res, config);
   } catch (const std::exception& e) {
     std::cerr << "bench_composite: " << e.what() << "\n";
     res.notes.push_back(std::string("stopped early: ") + e.what());

@@ -129,6 +129,11 @@ std::string write_results(const Results& res, const std::string& dir) {
   table(md, res.rows, "sparse");
   md << "\n## Synthetic scenes (two inputs of n samples per pixel each)\n\n";
   table(md, res.rows, "synthetic");
+  md << "\n## Toolkit: slice, recolour, resize, sample counts, select (speed against the identity's error)\n\n"
+        "Each error is that of the identity defining the operation (see the note of each row), over R, G, B, "
+        "A of every pixel. OpenImageIO's deep resample (nearest only) would stand beside resize; its row says why it "
+        "does not.\n\n";
+  table(md, res.rows, "toolkit");
   md << "\n## Sweeps: reduction, then flatten (speed against error)\n\n"
         "Every row is scored against the oracle of the unreduced input. Reductions: reduce ms is the "
         "reduction's own time, flatten ms deepcut's flatten of its result, exact flatten ms deepcut's flatten of "

@@ -132,7 +132,9 @@ void check_targets(Results& res) {
     std::string where;
     int cases = 0;
     for (const Row& r : res.rows) {
-      if (r.group == "whole process" || !std::isnan(r.reduce_s) || !r.run || r.tool.rfind("deepcut", 0) != 0 ||
+      // The toolkit's errors are of identities between deepcut's own results, not the oracle's.
+      if (r.group == "whole process" || r.group == "toolkit" || !std::isnan(r.reduce_s) || !r.run ||
+          r.tool.rfind("deepcut", 0) != 0 ||
           std::isnan(r.max_error) || (r.op == "merge (deep)") != deep) {
         continue;
       }
