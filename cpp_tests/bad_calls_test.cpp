@@ -102,6 +102,11 @@ TEST(BadCalls, NullArguments) {
   EXPECT_FAILS(deepcut_tidy(img.get(), nullptr, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_composite(with_null, nullptr, 1, nullptr, &flat), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_composite_deep(with_null, nullptr, 1, nullptr, &out), DEEPCUT_STATUS_NULL_ARGUMENT);
+  const DeepcutWindow cw{0, 0, 1, 1};
+  EXPECT_FAILS(deepcut_crop(nullptr, &cw, &out), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_crop(img.get(), nullptr, &out), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_crop(img.get(), &cw, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_flat_crop(nullptr, &cw, &flat), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_EQ(out, kSentinel);
   EXPECT_EQ(flat, kFlatSentinel);
 
@@ -167,6 +172,9 @@ TEST(BadCalls, ArgumentsThatDoNotFit) {
   d.channels = twice.data();
   d.channel_count = twice.size();
   EXPECT_FAILS(deepcut_image_new(&d, nullptr, &out), DEEPCUT_STATUS_INVALID_ARGUMENT);
+  // A crop to more pixels than memory allows.
+  const DeepcutWindow huge{-2000000000, -2000000000, 2000000000, 2000000000};
+  EXPECT_FAILS(deepcut_crop(img.get(), &huge, &out), DEEPCUT_STATUS_OUT_OF_MEMORY);
   // Channel index out of range.
   const char* name = nullptr;
   EXPECT_FAILS(deepcut_image_channel_info(img.get(), 99, &name, nullptr), DEEPCUT_STATUS_INVALID_ARGUMENT);

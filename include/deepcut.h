@@ -1080,6 +1080,29 @@ enum DeepcutStatus deepcut_slice(const struct DeepcutImage *image,
                                  struct DeepcutImage **out);
 
 /**
+ * `image` over the data window `*window` (inclusive bounds; smaller, larger or elsewhere):
+ * pixels outside `image` are empty, samples of pixels outside `*window` are dropped, the
+ * others are copied bit for bit, every channel.
+ *
+ * # Safety
+ * `image` is live; `window` is readable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_crop(const struct DeepcutImage *image,
+                                const struct DeepcutWindow *window,
+                                struct DeepcutImage **out);
+
+/**
+ * `flat` over the data window `*window`: pixels outside `flat` are those of a flatten where
+ * nothing is seen (0, `Z` and `ZBack` +inf, ids 0), the others keep their values.
+ *
+ * # Safety
+ * `flat` is live; `window` is readable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_crop(const struct DeepcutFlat *flat,
+                                     const struct DeepcutWindow *window,
+                                     struct DeepcutFlat **out);
+
+/**
  * Makes a flat image over `*window` from `channel_count` channels named `names` and their
  * values interleaved per pixel, row-major (`channel_count` floats per pixel), copied: a
  * target for `deepcut_recolour`, say.

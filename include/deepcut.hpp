@@ -367,6 +367,20 @@ inline Image slice(const Image& image, float near, float far,
   return Image(out);
 }
 
+/// `image` over the data window `window`, smaller, larger or elsewhere (deepcut_crop).
+inline Image crop(const Image& image, const DeepcutWindow& window) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_crop(image.get(), &window, &out));
+  return Image(out);
+}
+
+/// `flat` over the data window `window`; new pixels are empty (deepcut_flat_crop).
+inline Flat crop(const Flat& flat, const DeepcutWindow& window) {
+  DeepcutFlat* out = nullptr;
+  check(deepcut_flat_crop(flat.get(), &window, &out));
+  return Flat(out);
+}
+
 /// A flat image from interleaved values, `names.size()` floats per pixel (deepcut_flat_new).
 inline Flat flat_image(const DeepcutWindow& window, const std::vector<std::string>& names,
                        const std::vector<float>& data) {

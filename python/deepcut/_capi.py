@@ -167,6 +167,8 @@ _SIGNATURES = {
         [Handle, c_char_p, P(c_uint32), c_size_t, PHandle, c_size_t, P(DeepcutOptions), PHandle],
     ),
     "deepcut_slice": (Status, [Handle, c_float, c_float, P(DeepcutOptions), PHandle]),
+    "deepcut_crop": (Status, [Handle, P(DeepcutWindow), PHandle]),
+    "deepcut_flat_crop": (Status, [Handle, P(DeepcutWindow), PHandle]),
     "deepcut_sample_counts": (Status, [Handle, PHandle]),
     "deepcut_flat_new": (Status, [P(DeepcutWindow), P(c_char_p), c_size_t, c_void_p, PHandle]),
     "deepcut_recolour": (Status, [Handle, Handle, c_uint32, P(DeepcutOptions), PHandle, P(c_uint64)]),

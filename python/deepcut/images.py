@@ -649,6 +649,21 @@ def slice(image: Image, near: float = float("-inf"), far: float = float("inf"), 
 
 
 FILTERS = {"box": 0, "triangle": 1, "gaussian": 2}
+def crop(image: Union[Image, Flat], window: Window) -> Union[Image, Flat]:
+    """``image`` (deep or flat) over the data window ``window`` (x_min, y_min, x_max, y_max),
+    inclusive: pixels outside ``image`` are empty (flat: 0, Z +inf), samples of pixels outside
+    ``window`` are dropped, the others are copied bit for bit."""
+    if len(window) != 4:
+        raise ValueError("window must be (x_min, y_min, x_max, y_max)")
+    w = _capi.DeepcutWindow(*(int(v) for v in window))
+    out = _out()
+    if isinstance(image, Flat):
+        check(lib.deepcut_flat_crop(image._live, ctypes.byref(w), ctypes.byref(out)))
+        return Flat._wrap(out.value)
+    check(lib.deepcut_crop(_handle(image, Image, "image"), ctypes.byref(w), ctypes.byref(out)))
+    return Image._wrap(out.value)
+
+
 
 
 def resize(image: Image, width: int, height: int, filter: str = "triangle", options: Optional[Options] = None, **opts: Any) -> Image:

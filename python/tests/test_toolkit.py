@@ -93,6 +93,26 @@ def test_resize_is_the_weighted_sum_of_pixels():
         deepcut.resize(img, 1, 1, "lanczos")
 
 
+def test_crops_copy_samples_and_leave_new_pixels_empty():
+    # 2 x 1 pixels at x = 0, 1: two samples, then one; ids kept bit for bit.
+    counts = np.array([[2, 1]], dtype=np.uint32)
+    img = deepcut.Image(counts, {"Z": np.float32([1, 2, 3]), "A": np.float32([0.5, 1, 0.25]), "id": np.uint32([7, 8, 2**32 - 1])})
+    wide = deepcut.crop(img, (-1, 0, 2, 1))
+    assert wide.window == (-1, 0, 2, 1)
+    assert wide.sample_counts().tolist() == [[0, 2, 1, 0], [0, 0, 0, 0]]
+    assert wide.channel("id").tolist() == [7, 8, 2**32 - 1]
+    right = deepcut.crop(img, (1, 0, 1, 0))
+    assert right.channel("Z").tolist() == [3.0] and right.channel("id").tolist() == [2**32 - 1]
+    assert deepcut.crop(img, (5, 5, 6, 6)).total_samples == 0
+    flat = deepcut.crop(deepcut.flatten(img), (0, 0, 2, 0))
+    assert flat.window == (0, 0, 2, 0)
+    # Pixel 0: alphas 0.5 then 1, flattened 1 - 0.5 * 0 = 1; pixel 1: 0.25; pixel 2 is new.
+    assert flat.channel("A")[0].tolist() == [1.0, 0.25, 0.0]
+    assert flat.channel("Z")[0, 2] == np.inf
+    with pytest.raises(ValueError):
+        deepcut.crop(img, (0, 0, 1))
+
+
 def test_files_by_blocks_of_rows_are_the_whole_files(low_res_left_view, tmp_path):
     balls = low_res_left_view[0]
     whole = deepcut.read(balls)

@@ -1,4 +1,5 @@
-//! The toolkit from C: objects by id, depth slices, recolouring, resizing, sample-count maps.
+//! The toolkit from C: objects by id, depth slices, crops, recolouring, resizing, sample-count
+//! maps.
 
 use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
@@ -127,6 +128,45 @@ pub unsafe extern "C" fn deepcut_slice(
         let img = unsafe { reference(image, "image") }?;
         let o = unsafe { options(opts) }?;
         unsafe { put_deep(out, ops::slice(&img.image, near, far, &o)) }
+    })
+}
+
+/// `image` over the data window `*window` (inclusive bounds; smaller, larger or elsewhere):
+/// pixels outside `image` are empty, samples of pixels outside `*window` are dropped, the
+/// others are copied bit for bit, every channel.
+///
+/// # Safety
+/// `image` is live; `window` is readable; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_crop(
+    image: *const DeepcutImage,
+    window: *const DeepcutWindow,
+    out: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let w: crate::Window = (*unsafe { reference(window, "window") }?).into();
+        unsafe { put_deep(out, ops::crop(&img.image, w)) }
+    })
+}
+
+/// `flat` over the data window `*window`: pixels outside `flat` are those of a flatten where
+/// nothing is seen (0, `Z` and `ZBack` +inf, ids 0), the others keep their values.
+///
+/// # Safety
+/// `flat` is live; `window` is readable; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_flat_crop(
+    flat: *const DeepcutFlat,
+    window: *const DeepcutWindow,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let f = unsafe { reference(flat, "flat") }?;
+        let w: crate::Window = (*unsafe { reference(window, "window") }?).into();
+        unsafe { put_flat(out, ops::crop_flat(&f.flat, w)) }
     })
 }
 

@@ -6,6 +6,7 @@
 mod consolidate;
 mod consolidate_fast;
 mod counts;
+mod crop;
 mod cull;
 mod cull_fast;
 mod deep_fast;
@@ -29,6 +30,7 @@ use crate::plan::Part;
 
 pub use consolidate::consolidate;
 pub use counts::sample_counts;
+pub use crop::{crop, crop_flat};
 pub use cull::cull;
 pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;

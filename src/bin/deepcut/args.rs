@@ -73,6 +73,8 @@ pub struct Parsed {
     pub height: Option<usize>,
     pub scale: Option<f64>,
     pub filter: Option<deepcut::ops::Filter>,
+    /// `crop --window XMIN,YMIN,XMAX,YMAX | WxH+X+Y`: the new data window.
+    pub window: Option<deepcut::Window>,
     /// `recolour --from FLAT.exr [--match-alpha]`.
     pub from: Option<String>,
     pub match_alpha: bool,
@@ -124,6 +126,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--height", "--height"),
     ("--scale", "--scale"),
     ("--filter", "--filter"),
+    ("--window", "--window"),
 ];
 
 /// Switches, with their canonical spelling.
@@ -286,6 +289,7 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         height: None,
         scale: None,
         filter: None,
+        window: None,
         skip_missing: false,
         skip_existing: false,
         help: false,
@@ -471,6 +475,11 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                         .ok_or_else(|| bad("box, triangle or gaussian"))?,
                 )
             }
+            "--window" => {
+                p.window = Some(window(&value).ok_or_else(|| {
+                    bad("XMIN,YMIN,XMAX,YMAX (inclusive) or WxH+X+Y, within 32-bit pixels")
+                })?)
+            }
             "--near" | "--far" => {
                 let z = match value.as_str() {
                     "inf" | "+inf" => f32::INFINITY,
@@ -513,6 +522,30 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
         }
     }
     Ok(p)
+}
+
+/// A data window: inclusive bounds `XMIN,YMIN,XMAX,YMAX` (as EXR's dataWindow), or
+/// oiiotool's geometry `WxH+X+Y` (offsets signed: `WxH-X-Y` too; `WxH` at the origin).
+fn window(value: &str) -> Option<deepcut::Window> {
+    let bounds: Vec<&str> = value.split(',').collect();
+    if let [x0, y0, x1, y1] = bounds[..] {
+        let n = |t: &str| t.trim().parse::<i32>().ok();
+        let w = deepcut::Window::new(n(x0)?, n(y0)?, n(x1)?, n(y1)?);
+        return (!w.is_empty()).then_some(w);
+    }
+    let (w, rest) = value.split_once('x')?;
+    let cut = rest.find(['+', '-']).unwrap_or(rest.len());
+    let (h, offsets) = rest.split_at(cut);
+    let (x, y) = if offsets.is_empty() {
+        (0, 0)
+    } else {
+        let second = offsets[1..].find(['+', '-'])? + 1;
+        let (x, y) = offsets.split_at(second);
+        let signed = |t: &str| t.strip_prefix('+').unwrap_or(t).parse::<i32>().ok();
+        (signed(x)?, signed(y)?)
+    };
+    let size = |t: &str| t.parse::<u32>().ok().filter(|&n| n > 0);
+    deepcut::Window::from_origin(x, y, size(w)?, size(h)?).ok()
 }
 
 const FRACTION: &str = "an alpha between 0 and 1";
@@ -663,5 +696,32 @@ mod tests {
         ] {
             assert_eq!(consolidation(bad), None, "{bad:?}");
         }
+    }
+
+    #[test]
+    fn windows_as_bounds_or_geometry() {
+        use deepcut::Window;
+        assert_eq!(window("-3,2,10,4"), Some(Window::new(-3, 2, 10, 4)));
+        assert_eq!(window("4x3+10+20"), Some(Window::new(10, 20, 13, 22)));
+        assert_eq!(window("4x3-10+20"), Some(Window::new(-10, 20, -7, 22)));
+        assert_eq!(window("4x3"), Some(Window::new(0, 0, 3, 2)));
+        for bad in [
+            "",
+            "1,2,3",
+            "5,0,4,0",
+            "0x3+1+1",
+            "4x3+1",
+            "axb",
+            "4x3+1+2+3",
+        ] {
+            assert_eq!(window(bad), None, "{bad:?}");
+        }
+        let p = parse(
+            "crop",
+            &["-o", "--window"],
+            &strings(&["--window=-1,-1,2,2"]),
+        )
+        .unwrap();
+        assert_eq!(p.window, Some(Window::new(-1, -1, 2, 2)));
     }
 }

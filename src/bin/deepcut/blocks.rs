@@ -140,8 +140,22 @@ pub(crate) fn run(
     paths: &[String],
     what: &str,
     outputs: Outputs,
+    op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results, Failure>,
+) -> Result<Done, Failure> {
+    run_over(p, paths, what, outputs, None, op)
+}
+
+/// [`run`] with the results over `window` when given (each block's inputs then span its rows
+/// of `window`, over their own columns), else over the union of the inputs' windows.
+pub(crate) fn run_over(
+    p: &Parsed,
+    paths: &[String],
+    what: &str,
+    outputs: Outputs,
+    window: Option<Window>,
     mut op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results, Failure>,
 ) -> Result<Done, Failure> {
+    let result_window = |sources: &[Source]| window.unwrap_or_else(|| union(sources));
     let common = &p.common;
     let progress = Progress::new(common.quiet);
     let plan = part_plan(paths, common)?;
@@ -159,7 +173,7 @@ pub(crate) fn run(
     let mut deep_specs = Vec::new();
     let mut flat_specs = Vec::new();
     for sources in parts.iter_mut() {
-        let window = union(sources);
+        let window = result_window(sources);
         let first = sources[0].header().clone();
         // An empty block (below the window) gives the results' channels and nothing else.
         let below = window.y_max.saturating_add(1)..window.y_max.saturating_add(2);
@@ -214,7 +228,7 @@ pub(crate) fn run(
     let mut output_samples = 0;
     let n_parts = parts.len();
     for (k, sources) in parts.iter_mut().enumerate() {
-        let window = union(sources);
+        let window = result_window(sources);
         let label = match (multipart, sources[0].header().name.as_deref()) {
             (true, Some(name)) => format!("{what} ({name})"),
             _ => what.to_string(),

@@ -5,6 +5,7 @@
 mod args;
 mod blocks;
 mod commands;
+mod crop;
 mod demo;
 mod output;
 mod paths;
@@ -207,6 +208,20 @@ const COMMANDS: &[Command] = &[
         run: select::resize,
     },
     Command {
+        name: "crop",
+        synopsis: "deepcut crop IN.exr --window XMIN,YMIN,XMAX,YMAX -o OUT.exr [options]",
+        about: "The image over another data window (inclusive bounds, as EXR's dataWindow, or \
+                oiiotool's geometry WxH+X+Y), smaller, larger or elsewhere: pixels outside \
+                the input are empty, samples of pixels outside the window are dropped, the \
+                others are copied bit for bit (ids too). The display window and the header's \
+                other attributes are kept.",
+        allowed: &[
+            "-o", "--window", "--compression", "--tiles", "--part", "--sanitise", "--threads",
+            "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+        ],
+        run: crop::crop,
+    },
+    Command {
         name: "recolour",
         synopsis: "deepcut recolour DEEP.exr --from FLAT.exr -o OUT.exr [--match-alpha] [options]",
         about: "Gives the deep samples the colour of a flat image, so that the result flattens \
@@ -283,6 +298,9 @@ fn help(cmd: &Command) -> String {
         s += "  --width W, --height H            the output size in pixels\n";
         s += "  --scale S                        or a factor on both (0.5: half size)\n";
         s += "  --filter box|triangle|gaussian   the filter (default triangle)\n";
+    }
+    if has("--window") {
+        s += "  --window X0,Y0,X1,Y1 | WxH+X+Y   the new data window (required)\n";
     }
     if has("--from") {
         s += "  --from FLAT.exr                  the flat image whose colour to take (required)\n";
