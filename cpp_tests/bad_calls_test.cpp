@@ -107,6 +107,10 @@ TEST(BadCalls, NullArguments) {
   EXPECT_FAILS(deepcut_crop(img.get(), nullptr, &out), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_crop(img.get(), &cw, nullptr), DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_FAILS(deepcut_flat_crop(nullptr, &cw, &flat), DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_resize_with_error(nullptr, 1, 1, DEEPCUT_FILTER_LANCZOS3, nullptr, &out, nullptr),
+               DEEPCUT_STATUS_NULL_ARGUMENT);
+  EXPECT_FAILS(deepcut_resize_with_error(img.get(), 1, 1, DEEPCUT_FILTER_LANCZOS3, nullptr, nullptr, nullptr),
+               DEEPCUT_STATUS_NULL_ARGUMENT);
   EXPECT_EQ(out, kSentinel);
   EXPECT_EQ(flat, kFlatSentinel);
 
@@ -172,9 +176,13 @@ TEST(BadCalls, ArgumentsThatDoNotFit) {
   d.channels = twice.data();
   d.channel_count = twice.size();
   EXPECT_FAILS(deepcut_image_new(&d, nullptr, &out), DEEPCUT_STATUS_INVALID_ARGUMENT);
-  // A crop to more pixels than memory allows.
+  // A crop to more pixels than memory allows, an unknown filter.
   const DeepcutWindow huge{-2000000000, -2000000000, 2000000000, 2000000000};
   EXPECT_FAILS(deepcut_crop(img.get(), &huge, &out), DEEPCUT_STATUS_OUT_OF_MEMORY);
+  double err = -1.0;
+  EXPECT_FAILS(deepcut_resize_with_error(img.get(), 1, 1, 99, nullptr, &out, &err),
+               DEEPCUT_STATUS_INVALID_ARGUMENT);
+  EXPECT_EQ(err, -1.0);
   // Channel index out of range.
   const char* name = nullptr;
   EXPECT_FAILS(deepcut_image_channel_info(img.get(), 99, &name, nullptr), DEEPCUT_STATUS_INVALID_ARGUMENT);

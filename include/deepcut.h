@@ -324,6 +324,18 @@ enum DeepcutFilter
    * Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
    */
   DEEPCUT_FILTER_GAUSSIAN = 2,
+  /**
+   * Catmull-Rom cubic, radius 2: negative lobes, clamped (`deepcut_resize_with_error`).
+   */
+  DEEPCUT_FILTER_CATMULL_ROM = 3,
+  /**
+   * Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes, clamped.
+   */
+  DEEPCUT_FILTER_MITCHELL = 4,
+  /**
+   * Lanczos, radius 3: negative lobes, clamped.
+   */
+  DEEPCUT_FILTER_LANCZOS3 = 5,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1150,6 +1162,24 @@ enum DeepcutStatus deepcut_resize(const struct DeepcutImage *image,
                                   uint32_t filter,
                                   const struct DeepcutOptions *opts,
                                   struct DeepcutImage **out);
+
+/**
+ * [`deepcut_resize`], and in `*max_error` (may be NULL) the error of clamping a filter's
+ * negative lobes at 0: the largest |difference|, over every output pixel and flattened
+ * channel but depths, between the flattened result and the true filter applied to the
+ * flattened input (0 for box, triangle and gaussian, whose deep resize is exact).
+ *
+ * # Safety
+ * `image` is live; `opts` is NULL or valid; `out` is writable; `max_error` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_resize_with_error(const struct DeepcutImage *image,
+                                             uint32_t width,
+                                             uint32_t height,
+                                             uint32_t filter,
+                                             const struct DeepcutOptions *opts,
+                                             struct DeepcutImage **out,
+                                             double *max_error);
 
 /**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is

@@ -411,6 +411,16 @@ inline Image resize(const Image& image, uint32_t width, uint32_t height,
   return Image(out);
 }
 
+/// resize() with a filter of negative lobes clamped at 0; `max_error`, when given, receives
+/// the largest flattened difference from the true filter (deepcut_resize_with_error).
+inline Image resize_with_error(const Image& image, uint32_t width, uint32_t height,
+                               uint32_t filter, double* max_error,
+                               const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_resize_with_error(image.get(), width, height, filter, &opts, &out, max_error));
+  return Image(out);
+}
+
 /// Samples and volume samples per pixel: UINT channels "samples" and "volumes".
 inline Flat sample_counts(const Image& image) {
   DeepcutFlat* out = nullptr;

@@ -173,6 +173,7 @@ _SIGNATURES = {
     "deepcut_flat_new": (Status, [P(DeepcutWindow), P(c_char_p), c_size_t, c_void_p, PHandle]),
     "deepcut_recolour": (Status, [Handle, Handle, c_uint32, P(DeepcutOptions), PHandle, P(c_uint64)]),
     "deepcut_resize": (Status, [Handle, c_uint32, c_uint32, c_uint32, P(DeepcutOptions), PHandle]),
+    "deepcut_resize_with_error": (Status, [Handle, c_uint32, c_uint32, c_uint32, P(DeepcutOptions), PHandle, P(c_double)]),
     "deepcut_reader_open": (Status, [c_char_p, c_char_p, c_int64, PHandle]),
     "deepcut_reader_window": (Status, [Handle, P(DeepcutWindow)]),
     "deepcut_reader_sample_bytes": (Status, [Handle, c_int32, c_int32, P(c_uint64)]),

@@ -648,7 +648,6 @@ def slice(image: Image, near: float = float("-inf"), far: float = float("inf"), 
     return Image._wrap(out.value)
 
 
-FILTERS = {"box": 0, "triangle": 1, "gaussian": 2}
 def crop(image: Union[Image, Flat], window: Window) -> Union[Image, Flat]:
     """``image`` (deep or flat) over the data window ``window`` (x_min, y_min, x_max, y_max),
     inclusive: pixels outside ``image`` are empty (flat: 0, Z +inf), samples of pixels outside
@@ -664,15 +663,25 @@ def crop(image: Union[Image, Flat], window: Window) -> Union[Image, Flat]:
     return Image._wrap(out.value)
 
 
+FILTERS = {"box": 0, "triangle": 1, "gaussian": 2, "catmull-rom": 3, "mitchell": 4, "lanczos3": 5}
 
 
 def resize(image: Image, width: int, height: int, filter: str = "triangle", options: Optional[Options] = None, **opts: Any) -> Image:
     """``image`` (point samples) resized to ``width`` x ``height`` with ``filter`` (box,
-    triangle, gaussian): its flatten is the resized flatten, to float rounding."""
+    triangle, gaussian: its flatten is the resized flatten, to float rounding; catmull-rom,
+    mitchell, lanczos3: negative weights clamped at 0, see :func:`resize_with_error`)."""
+    return resize_with_error(image, width, height, filter, options, **opts)[0]
+
+
+def resize_with_error(image: Image, width: int, height: int, filter: str = "triangle", options: Optional[Options] = None, **opts: Any) -> Tuple[Image, float]:
+    """:func:`resize`, with the error of clamping the filter's negative lobes: the largest
+    difference of the flattened result from the true filter on the flattened input (0 for
+    box, triangle, gaussian)."""
     c = _options(options, opts)
     out = _out()
-    check(lib.deepcut_resize(_handle(image, Image, "image"), int(width), int(height), _enum(filter, FILTERS, "filter"), ctypes.byref(c), ctypes.byref(out)))
-    return Image._wrap(out.value)
+    err = ctypes.c_double()
+    check(lib.deepcut_resize_with_error(_handle(image, Image, "image"), int(width), int(height), _enum(filter, FILTERS, "filter"), ctypes.byref(c), ctypes.byref(out), ctypes.byref(err)))
+    return Image._wrap(out.value), err.value
 
 
 def sample_counts(image: Image) -> Flat:

@@ -1,4 +1,5 @@
-"""The deep toolkit from Python: objects by id, depth slices, recolouring, sample counts,
+"""The deep toolkit from Python: objects by id, depth slices, crops, recolouring, resizing
+(with the error of clamped negative lobes), sample counts,
 against results derived by hand and against the library's own identities (the mattes of a
 partition add up to the flatten, slices merge back, a recoloured image flattens to its
 target). Bounds as in the Rust tests: each stored value carries one f32 rounding."""
@@ -111,6 +112,44 @@ def test_crops_copy_samples_and_leave_new_pixels_empty():
     assert flat.channel("Z")[0, 2] == np.inf
     with pytest.raises(ValueError):
         deepcut.crop(img, (0, 0, 1))
+
+
+def _lanczos3(t):
+    t = np.asarray(t, dtype=np.float64)
+    return np.where(np.abs(t) < 3, np.sinc(t) * np.sinc(t / 3), 0.0)
+
+
+def _resize_1d(values, out, clamp):
+    # Output centres at (o + 1/2) * ratio, the filter widened by the ratio when shrinking.
+    n = len(values)
+    ratio = n / out
+    scale = max(ratio, 1.0)
+    rows = []
+    for o in range(out):
+        w = _lanczos3((np.arange(n) + 0.5 - (o + 0.5) * ratio) / scale)
+        if clamp:
+            w = np.maximum(w, 0.0)
+        rows.append(w / w.sum())
+    return np.array(rows) @ values
+
+
+def test_resize_with_negative_lobes_reports_the_clamping_error():
+    # A row of opaque and faint pixels, one point sample each: the flatten is the samples.
+    a = np.float32([1, 1, 0.05, 0.05, 1, 0.05, 0.05, 0.05, 1, 1, 0.05, 0.05])
+    r = a * np.float32(0.5)
+    img = deepcut.Image(np.ones((1, len(a)), dtype=np.uint32), {"Z": np.float32(np.arange(len(a)) + 1), "A": a, "R": r})
+    out, err = deepcut.resize_with_error(img, 5, 1, "lanczos3")
+    flat = deepcut.flatten(out)
+    want_a = _resize_1d(a.astype(np.float64), 5, clamp=False)
+    got = np.concatenate([flat.channel("A")[0], flat.channel("R")[0]]).astype(np.float64)
+    want = np.concatenate([want_a, _resize_1d(r.astype(np.float64), 5, clamp=False)])
+    # Each flattened value carries a few f32 roundings of values below 1.3 (the weights' L1).
+    assert abs(err - np.abs(got - want).max()) <= 8 * EPS
+    clamped = _resize_1d(a.astype(np.float64), 5, clamp=True)
+    assert np.abs(flat.channel("A")[0] - clamped).max() <= 8 * EPS
+    assert err > 1e-3
+    _, exact = deepcut.resize_with_error(img, 5, 1, "triangle")
+    assert exact == 0.0
 
 
 def test_files_by_blocks_of_rows_are_the_whole_files(low_res_left_view, tmp_path):

@@ -245,6 +245,30 @@ pub enum DeepcutFilter {
     DEEPCUT_FILTER_TRIANGLE = 1,
     /// Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
     DEEPCUT_FILTER_GAUSSIAN = 2,
+    /// Catmull-Rom cubic, radius 2: negative lobes, clamped (`deepcut_resize_with_error`).
+    DEEPCUT_FILTER_CATMULL_ROM = 3,
+    /// Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes, clamped.
+    DEEPCUT_FILTER_MITCHELL = 4,
+    /// Lanczos, radius 3: negative lobes, clamped.
+    DEEPCUT_FILTER_LANCZOS3 = 5,
+}
+
+/// The filter a `DeepcutFilter` value names.
+fn filter_of(value: u32) -> CResult<ops::Filter> {
+    Ok(match value {
+        0 => ops::Filter::Box,
+        1 => ops::Filter::Triangle,
+        2 => ops::Filter::Gaussian,
+        3 => ops::Filter::CatmullRom,
+        4 => ops::Filter::Mitchell,
+        5 => ops::Filter::Lanczos3,
+        v => {
+            return Err(crate::Error::invalid_argument(format!(
+                "filter = {v} is not a known value"
+            ))
+            .into())
+        }
+    })
 }
 
 /// `image` (point samples) resized to `width` × `height` pixels with `filter`
@@ -267,18 +291,39 @@ pub unsafe extern "C" fn deepcut_resize(
         need(out, "out")?;
         let img = unsafe { reference(image, "image") }?;
         let o = unsafe { options(opts) }?;
-        let f = match filter {
-            0 => ops::Filter::Box,
-            1 => ops::Filter::Triangle,
-            2 => ops::Filter::Gaussian,
-            v => {
-                return Err(crate::Error::invalid_argument(format!(
-                    "filter = {v} is not a known value"
-                ))
-                .into())
-            }
-        };
+        let f = filter_of(filter)?;
         let r = ops::resize(&img.image, width as usize, height as usize, f, &o);
         unsafe { put_deep(out, r) }
+    })
+}
+
+/// [`deepcut_resize`], and in `*max_error` (may be NULL) the error of clamping a filter's
+/// negative lobes at 0: the largest |difference|, over every output pixel and flattened
+/// channel but depths, between the flattened result and the true filter applied to the
+/// flattened input (0 for box, triangle and gaussian, whose deep resize is exact).
+///
+/// # Safety
+/// `image` is live; `opts` is NULL or valid; `out` is writable; `max_error` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_resize_with_error(
+    image: *const DeepcutImage,
+    width: u32,
+    height: u32,
+    filter: u32,
+    opts: *const DeepcutOptions,
+    out: *mut *mut DeepcutImage,
+    max_error: *mut f64,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let img = unsafe { reference(image, "image") }?;
+        let o = unsafe { options(opts) }?;
+        let f = filter_of(filter)?;
+        let r = ops::resize_with_report(&img.image, width as usize, height as usize, f, &o)?;
+        if !max_error.is_null() {
+            unsafe { super::write(max_error, r.clamp_error, "max_error") }?;
+        }
+        unsafe { put_deep(out, Ok(r.image)) }
     })
 }

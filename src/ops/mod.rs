@@ -36,7 +36,7 @@ pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 pub use recolour::{recolour, Recoloured};
-pub use resize::{resize, resize_flat, Filter};
+pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 

@@ -8,6 +8,11 @@
 //! accumulated in front. So `flatten(resize(D)) = resize(flatten(D))` in exact arithmetic, for
 //! any filter of non-negative weights. Volume samples would need the sum of their curves,
 //! which no one volume of the model holds: they are refused.
+//!
+//! Filters with negative lobes (Catmull-Rom, Mitchell-Netravali, Lanczos) have no such deep
+//! resize: a negative weight would make visibility fall with depth. Their weights are clamped
+//! at 0 (and renormalised) for the deep image, and [`resize_with_report`] measures what that
+//! costs against the true filter on the flattened image.
 
 use super::tidy;
 use crate::channel::{colour_lane, Channel, ChannelData};
@@ -28,17 +33,35 @@ pub enum Filter {
     Triangle,
     /// Gaussian of standard deviation 1/2, cut at radius 3/2.
     Gaussian,
+    /// Catmull-Rom cubic (Mitchell-Netravali B = 0, C = 1/2), radius 2: negative lobes.
+    CatmullRom,
+    /// Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes.
+    Mitchell,
+    /// Lanczos, `sinc(t) sinc(t/3)`, radius 3: negative lobes.
+    Lanczos3,
 }
 
 impl Filter {
-    /// The filter a name gives: `box`, `triangle` (or `tent`), `gaussian`.
+    /// The filter a name gives: `box`, `triangle` (or `tent`), `gaussian`, `catmull-rom`,
+    /// `mitchell`, `lanczos3` (oiiotool's names).
     pub fn from_name(name: &str) -> Option<Filter> {
         match name {
             "box" => Some(Filter::Box),
             "triangle" | "tent" => Some(Filter::Triangle),
             "gaussian" => Some(Filter::Gaussian),
+            "catmull-rom" | "catrom" => Some(Filter::CatmullRom),
+            "mitchell" => Some(Filter::Mitchell),
+            "lanczos3" => Some(Filter::Lanczos3),
             _ => None,
         }
+    }
+
+    /// True when some weights are negative: the deep resize clamps them (module docs).
+    pub fn has_negative_lobes(self) -> bool {
+        matches!(
+            self,
+            Filter::CatmullRom | Filter::Mitchell | Filter::Lanczos3
+        )
     }
 
     fn weight(self, t: f64) -> f64 {
@@ -47,6 +70,10 @@ impl Filter {
             Filter::Triangle => (1.0 - t.abs()).max(0.0),
             Filter::Gaussian if t.abs() <= 1.5 => (-2.0 * t * t).exp(),
             Filter::Gaussian => 0.0,
+            Filter::CatmullRom => cubic(0.0, 0.5, t),
+            Filter::Mitchell => cubic(1.0 / 3.0, 1.0 / 3.0, t),
+            Filter::Lanczos3 if t.abs() < 3.0 => sinc(t) * sinc(t / 3.0),
+            Filter::Lanczos3 => 0.0,
         }
     }
 
@@ -55,13 +82,45 @@ impl Filter {
             Filter::Box => 0.5,
             Filter::Triangle => 1.0,
             Filter::Gaussian => 1.5,
+            Filter::CatmullRom | Filter::Mitchell => 2.0,
+            Filter::Lanczos3 => 3.0,
         }
     }
 }
 
+/// Mitchell and Netravali's cubic of parameters `b`, `c` at `t` ("Reconstruction Filters in
+/// Computer Graphics", 1988, eq. 8), 0 from |t| = 2.
+fn cubic(b: f64, c: f64, t: f64) -> f64 {
+    let x = t.abs();
+    let v = if x < 1.0 {
+        (12.0 - 9.0 * b - 6.0 * c) * x * x * x + (-18.0 + 12.0 * b + 6.0 * c) * x * x + 6.0
+            - 2.0 * b
+    } else if x < 2.0 {
+        (-b - 6.0 * c) * x * x * x
+            + (6.0 * b + 30.0 * c) * x * x
+            + (-12.0 * b - 48.0 * c) * x
+            + 8.0 * b
+            + 24.0 * c
+    } else {
+        0.0
+    };
+    v / 6.0
+}
+
+/// `sin(πt) / (πt)`, 1 at 0.
+fn sinc(t: f64) -> f64 {
+    if t == 0.0 {
+        1.0
+    } else {
+        let x = std::f64::consts::PI * t;
+        x.sin() / x
+    }
+}
+
 /// For each of `out` output pixels along an axis of `len` input pixels: the input pixels it
-/// takes and their weights, summing to 1.
-fn axis_weights(len: usize, out: usize, filter: Filter) -> Vec<Vec<(usize, f64)>> {
+/// takes and their weights, summing to 1: the filter's own weights when `signed`, else with
+/// negative weights clamped at 0 (the same for a filter without negative lobes).
+fn axis_weights(len: usize, out: usize, filter: Filter, signed: bool) -> Vec<Vec<(usize, f64)>> {
     let ratio = len as f64 / out as f64;
     let scale = ratio.max(1.0);
     let reach = filter.radius() * scale;
@@ -72,13 +131,16 @@ fn axis_weights(len: usize, out: usize, filter: Filter) -> Vec<Vec<(usize, f64)>
             let hi = ((u + reach - 0.5).ceil().max(0.0) as usize).min(len - 1);
             let mut taps: Vec<(usize, f64)> = (lo..=hi)
                 .map(|i| (i, filter.weight((i as f64 + 0.5 - u) / scale)))
-                .filter(|&(_, w)| w > 0.0)
+                .map(|(i, w)| (i, if signed { w } else { w.max(0.0) }))
+                .filter(|&(_, w)| w != 0.0)
                 .collect();
-            if taps.is_empty() {
-                // Nearest, when a narrow filter falls between centres.
-                taps.push((((u - 0.5).round().max(0.0) as usize).min(len - 1), 1.0));
-            }
             let sum: f64 = taps.iter().map(|t| t.1).sum();
+            if taps.is_empty() || sum <= 0.0 {
+                // Nearest, when a narrow filter falls between centres.
+                taps.clear();
+                taps.push((((u - 0.5).round().max(0.0) as usize).min(len - 1), 1.0));
+                return taps;
+            }
             taps.iter_mut().for_each(|t| t.1 /= sum);
             taps
         })
@@ -103,8 +165,8 @@ fn check_size(image_window: Window, width: usize, height: usize) -> Result<Windo
     ))
 }
 
-/// `flat` resized to `width` × `height` pixels with `filter` (the data window keeps its
-/// origin): the reference the deep resize commutes with.
+/// `flat` resized to `width` × `height` pixels with `filter`, negative lobes and all (the
+/// data window keeps its origin): the reference the deep resize commutes with.
 pub fn resize_flat(
     flat: &FlatImage,
     width: usize,
@@ -114,8 +176,8 @@ pub fn resize_flat(
     let w = flat.window();
     let out = check_size(w, width, height)?;
     let (wx, wy) = (
-        axis_weights(w.width(), width, filter),
-        axis_weights(w.height(), height, filter),
+        axis_weights(w.width(), width, filter, true),
+        axis_weights(w.height(), height, filter, true),
     );
     let n = flat.channel_names().len();
     let mut data = crate::alloc::filled(width * height * n, 0f32)?;
@@ -144,9 +206,63 @@ pub fn resize_flat(
     ))
 }
 
-/// `image` resized to `width` × `height` pixels with `filter` (see the module docs); the data
-/// window keeps its origin. Depth channels other than `Z` are not resampled: point samples
-/// only.
+/// A deep resize and the error its clamped weights introduce.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resized {
+    pub image: DeepImage,
+    /// The largest |difference|, over every output pixel and flattened channel but depths,
+    /// between the flattened result and [`resize_flat`] (the true filter) of the flattened
+    /// input; 0 when no weight was negative (a filter without negative lobes, or one that
+    /// samples none of them, such as Catmull-Rom at the same size), the deep resize being exact.
+    pub clamp_error: f64,
+}
+
+/// [`resize`] with the error of clamping negative weights measured (see [`Resized`]).
+pub fn resize_with_report(
+    image: &DeepImage,
+    width: usize,
+    height: usize,
+    filter: Filter,
+    options: &Options,
+) -> Result<Resized> {
+    let resized = resize(image, width, height, filter, options)?;
+    let w = image.window();
+    let negative = |len: usize, out: usize| {
+        axis_weights(len, out, filter, true)
+            .iter()
+            .flatten()
+            .any(|t| t.1 < 0.0)
+    };
+    if !filter.has_negative_lobes() || !(negative(w.width(), width) || negative(w.height(), height))
+    {
+        // No weight was clamped: the deep resize is exact.
+        return Ok(Resized {
+            image: resized,
+            clamp_error: 0.0,
+        });
+    }
+    let got = super::flatten(&resized, options)?;
+    let want = resize_flat(&super::flatten(image, options)?, width, height, filter)?;
+    let n = got.channel_names().len();
+    let mut clamp_error = 0f64;
+    for (c, name) in got.channel_names().iter().enumerate() {
+        if matches!(name.as_str(), "Z" | "ZBack") {
+            continue;
+        }
+        let k = want.channel_index(name).expect("the same channels");
+        for (a, b) in got.data().chunks_exact(n).zip(want.data().chunks_exact(n)) {
+            clamp_error = clamp_error.max((f64::from(a[c]) - f64::from(b[k])).abs());
+        }
+    }
+    Ok(Resized {
+        image: resized,
+        clamp_error,
+    })
+}
+
+/// `image` resized to `width` × `height` pixels with `filter` (see the module docs; negative
+/// weights clamped at 0); the data window keeps its origin. Depth channels other than `Z` are
+/// not resampled: point samples only.
 pub fn resize(
     image: &DeepImage,
     width: usize,
@@ -208,8 +324,8 @@ pub fn resize(
     }
     let iw = t.window();
     let (wx, wy) = (
-        axis_weights(iw.width(), width, filter),
-        axis_weights(iw.height(), height, filter),
+        axis_weights(iw.width(), width, filter, false),
+        axis_weights(iw.height(), height, filter, false),
     );
     // Output pixels one after the other: gather, sort by depth, sum equal depths, rebuild.
     let mut offsets = crate::alloc::with_capacity(width * height + 1)?;

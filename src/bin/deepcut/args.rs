@@ -470,10 +470,9 @@ pub fn parse(cmd: &'static str, allowed: &[&str], args: &[String]) -> Result<Par
                 )
             }
             "--filter" => {
-                p.filter = Some(
-                    deepcut::ops::Filter::from_name(&value)
-                        .ok_or_else(|| bad("box, triangle or gaussian"))?,
-                )
+                p.filter = Some(deepcut::ops::Filter::from_name(&value).ok_or_else(|| {
+                    bad("box, triangle, gaussian, catmull-rom, mitchell or lanczos3")
+                })?)
             }
             "--window" => {
                 p.window = Some(window(&value).ok_or_else(|| {

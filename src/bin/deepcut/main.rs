@@ -193,11 +193,14 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "resize",
-        synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter box|triangle|gaussian] [options]",
+        synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter NAME] [options]",
         about: "Resamples a deep image of point samples with a filter of non-negative weights \
                 (default triangle): each output pixel's accumulated functions are the weighted \
                 sum of its footprint's, so its flatten is the resized flatten (to float \
-                rounding). Samples at equal depths combine, so counts stay bounded. The data \
+                rounding). Filters with negative lobes (catmull-rom, mitchell, lanczos3) have \
+                their weights clamped at 0; the command prints the error that introduces, the \
+                largest difference of the flattened result from the true filter on the \
+                flattened input. Samples at equal depths combine, so counts stay bounded. The data \
                 window keeps its origin; the display window becomes the data window. Volume \
                 samples are refused. The whole image is held in memory.",
         allowed: &[
@@ -297,7 +300,8 @@ fn help(cmd: &Command) -> String {
     if has("--scale") {
         s += "  --width W, --height H            the output size in pixels\n";
         s += "  --scale S                        or a factor on both (0.5: half size)\n";
-        s += "  --filter box|triangle|gaussian   the filter (default triangle)\n";
+        s += "  --filter NAME                    box, triangle, gaussian (exact), catmull-rom,\n";
+        s += "                                   mitchell, lanczos3 (clamped; default triangle)\n";
     }
     if has("--window") {
         s += "  --window X0,Y0,X1,Y1 | WxH+X+Y   the new data window (required)\n";

@@ -275,8 +275,9 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
     };
     let o = crate::commands::options_from(&p.common, [(&header, input.as_str())])?;
     let filter = p.filter.unwrap_or(deepcut::ops::Filter::Triangle);
-    let resized =
-        deepcut::ops::resize(&image, width, height, filter, &o).map_err(in_file(input))?;
+    let report = deepcut::ops::resize_with_report(&image, width, height, filter, &o)
+        .map_err(in_file(input))?;
+    let resized = report.image;
     let tile_size = match (p.tiles, header.storage) {
         (Some(t), _) => t,
         (None, Storage::DeepTiled(t)) => Some((t.x_size, t.y_size)),
@@ -292,6 +293,12 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
         carried: Carried::from_header(&header),
     };
     write_deep(&out, &resized, &options).map_err(in_file(&out))?;
+    if filter.has_negative_lobes() && !p.common.quiet {
+        crate::output::outln!(
+            "negative lobes clamped: max error {:.3e} (flattened, against the true filter)",
+            report.clamp_error
+        )?;
+    }
     done(
         &p.common,
         t,
