@@ -90,6 +90,13 @@ target_compile_features(bench_io PRIVATE cxx_std_17)
 target_compile_options(bench_io PRIVATE -Wall -Wextra)
 target_link_libraries(bench_io PRIVATE deepcut::deepcut OpenEXR::OpenEXR)
 
+# A deep file with an idManifest written by OpenEXR itself, for tests/id_manifest.rs (which
+# builds its own copy); built here so that it keeps compiling, not run by ctest.
+add_executable(id_manifest_writer id_manifest_writer.cpp)
+target_compile_features(id_manifest_writer PRIVATE cxx_std_17)
+target_compile_options(id_manifest_writer PRIVATE -Wall -Wextra)
+target_link_libraries(id_manifest_writer PRIVATE OpenEXR::OpenEXR)
+
 # deepcut against OpenImageIO and OpenEXR, speed against error (scripts/bench.sh); built, not
 # run by ctest.
 add_executable(bench_composite

@@ -14,6 +14,7 @@ mod chunk;
 mod compression;
 mod flat;
 mod header;
+mod id_manifest;
 mod read;
 mod stream_read;
 mod stream_write;
@@ -33,6 +34,7 @@ pub use header::{
     Attribute, ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage,
     TileDescription,
 };
+pub use id_manifest::{IdEntry, IdGroup, IdManifest, ID_MANIFEST_ATTRIBUTE, ID_MANIFEST_TYPE};
 pub use read::{
     read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
     read_deep_part_bytes, read_headers, DeepFile, DeepPart, PartSelector,

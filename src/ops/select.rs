@@ -139,7 +139,7 @@ pub fn manifest_ids(entries: &[String], pattern: &str) -> Vec<(String, u32)> {
 }
 
 /// True when `text` matches `pattern`, whose `*` matches any run of characters.
-fn glob(pattern: &str, text: &str) -> bool {
+pub(crate) fn glob(pattern: &str, text: &str) -> bool {
     let parts: Vec<&str> = pattern.split('*').collect();
     if parts.len() == 1 {
         return pattern == text;

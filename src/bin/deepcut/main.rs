@@ -73,7 +73,8 @@ const COMMANDS: &[Command] = &[
         about: "Per file and part: type, compression, channels, data window, sample statistics \
                 (total, max and mean per pixel, volume share) and whether the samples are tidy \
                 (sorted, non-overlapping), computed from the data, beside the file's \
-                deepImageState; the objects its objectID manifest names, with their ids. \
+                deepImageState; the objects its manifests (objectID, OpenEXR's idManifest) name, \
+                with their ids. \
                 --counts writes a flat map of samples and volume samples per pixel (UINT \
                 channels samples, volumes) of one file.",
         allowed: &["--part", "--threads", "--quiet", "--counts"],
@@ -246,7 +247,9 @@ const COMMANDS: &[Command] = &[
         synopsis: "deepcut select IN.exr (--id IDS | --name PATTERN)... -o OUT.exr [--deep DEEP.exr] [--by HOLDOUT.exr] [options]",
         about: "The matte of objects by id: the samples whose id (--id-channel, default id, \
                 else the input's first UINT channel) is one of --id (7, 3-9, 1,4,10-12) or \
-                names an object of the input's objectID manifest matching --name (* matches \
+                names an object of the input's idManifest (of that channel; without \
+                --id-channel, the first UINT channel it names) or objectID manifest matching \
+                --name (* matches \
                 any run of characters), cut out by every other sample and by the holdouts, \
                 as a flat EXR; --deep also writes it deep. The mattes of a partition of the \
                 ids add up to the flattened input.",
@@ -316,7 +319,7 @@ fn help(cmd: &Command) -> String {
     }
     if has("--id") {
         s += "  --id IDS                         ids to select: 7, 3-9 or 1,4,10-12 (repeatable)\n";
-        s += "  --name PATTERN                   objects of the objectID manifest (* wildcards)\n";
+        s += "  --name PATTERN                   objects of the idManifest or objectID manifest\n";
         s += "  --id-channel NAME                the UINT channel holding ids (default id)\n";
         s += "  --by HOLDOUT.exr                 a further holdout (repeatable)\n";
         s += "  --deep DEEP.exr                  also write the deep matte\n";

@@ -1,12 +1,15 @@
 //! The select, slice, recolour and resize commands: the matte of objects by id (library `ops::select`) and the
 //! samples of a depth range (`ops::slice`), flat and deep, streamed block by block as the
-//! other file commands are; and the objectID manifest a header carries, for `select --name`
-//! and `info`.
+//! other file commands are; and the manifests a header carries (the `objectID` string
+//! vector, OpenEXR's `idManifest`), for `select --name` and `info`.
 
 use crate::args::{Failure, Parsed};
 use crate::blocks::{self, Outputs};
 use crate::commands::{done, in_file, need_output};
-use deepcut::exr::{read_part_headers, Attribute, PartHeader, PartSelector, Storage};
+use deepcut::exr::{
+    read_part_headers, Attribute, IdManifest, PartHeader, PartSelector, Storage,
+    ID_MANIFEST_ATTRIBUTE, ID_MANIFEST_TYPE,
+};
 use deepcut::ops::{manifest_ids, IdSet};
 use deepcut::SampleType;
 use std::time::Instant;
@@ -31,17 +34,98 @@ pub(crate) fn manifest(h: &PartHeader) -> Option<Vec<String>> {
         .and_then(string_vector)
 }
 
-/// The lines `info` prints for a header's manifest: one per object, id then name.
+/// The `idManifest` of `h` (OpenEXR 3's ID manifest), decoded, if it has one.
+pub(crate) fn id_manifest(h: &PartHeader) -> Option<deepcut::Result<IdManifest>> {
+    h.attributes
+        .iter()
+        .find(|a| a.name == ID_MANIFEST_ATTRIBUTE && a.type_name == ID_MANIFEST_TYPE)
+        .map(|a| IdManifest::from_attribute(&a.value))
+}
+
+/// The lines `info` prints for a header's manifests: one per object, id then name.
 pub(crate) fn manifest_text(h: &PartHeader) -> String {
-    let Some(entries) = manifest(h) else {
-        return String::new();
-    };
-    let objects = manifest_ids(&entries, "*");
-    let mut s = format!("    objects (objectID manifest): {}\n", objects.len());
-    for (name, id) in objects {
-        s += &format!("      {id:>10}  {name}\n");
+    let mut s = String::new();
+    if let Some(entries) = manifest(h) {
+        let objects = manifest_ids(&entries, "*");
+        s += &format!("    objects (objectID manifest): {}\n", objects.len());
+        for (name, id) in objects {
+            s += &format!("      {id:>10}  {name}\n");
+        }
+    }
+    match id_manifest(h) {
+        None => {}
+        Some(Err(e)) => s += &format!("    idManifest: unreadable ({e})\n"),
+        Some(Ok(m)) => {
+            for g in &m.groups {
+                s += &format!(
+                    "    objects (idManifest, channels {}; {}; hash {}, encoding {}, lifetime {}): {}\n",
+                    g.channels.join(","),
+                    g.components.join(","),
+                    g.hash_scheme,
+                    g.encoding_scheme,
+                    match g.lifetime {
+                        0 => "frame",
+                        1 => "shot",
+                        2 => "stable",
+                        _ => "unknown",
+                    },
+                    g.entries.len()
+                );
+                for e in &g.entries {
+                    s += &format!("      {:>10}  {}\n", e.id, e.text());
+                }
+            }
+        }
     }
     s
+}
+
+/// The ids of channel `channel` the header's manifests give objects matching `pattern`:
+/// from the `idManifest` when it has a group of that channel, else from `objectID`.
+fn named_ids(
+    h: &PartHeader,
+    input: &str,
+    channel: &str,
+    pattern: &str,
+) -> Result<Vec<u32>, Failure> {
+    if let Some(m) = id_manifest(h) {
+        let m = m.map_err(in_file(input))?;
+        if let Some(g) = m
+            .groups
+            .iter()
+            .find(|g| g.channels.iter().any(|c| c == channel))
+        {
+            if g.channels.len() != 1 {
+                return Err(Failure::Run(format!(
+                    "{input}: the idManifest's ids of {channel} span channels {} \
+                     (encoding {}); select takes ids of one channel",
+                    g.channels.join(","),
+                    g.encoding_scheme
+                )));
+            }
+            return m
+                .ids(channel, pattern)
+                .into_iter()
+                .map(|(name, id)| {
+                    u32::try_from(id).map_err(|_| {
+                        Failure::Run(format!(
+                            "{input}: the idManifest's id {id} of {name:?} does not fit the \
+                             32-bit channel {channel}"
+                        ))
+                    })
+                })
+                .collect();
+        }
+    }
+    let entries = manifest(h).ok_or_else(|| {
+        Failure::Run(format!(
+            "{input}: no objectID manifest or idManifest of channel {channel} to look --name up in"
+        ))
+    })?;
+    Ok(manifest_ids(&entries, pattern)
+        .into_iter()
+        .map(|e| e.1)
+        .collect())
 }
 
 /// The header of the part of `path` that `selector` names (the first deep one by default).
@@ -69,10 +153,27 @@ pub fn select(p: &Parsed) -> Result<(), Failure> {
     let t = Instant::now();
     let input = &p.inputs[0];
     let header = part_header(input, &p.common.part)?;
-    let channel = match &p.id_channel {
-        Some(c) => c.clone(),
-        None if header.channels.iter().any(|c| c.name == "id") => "id".into(),
-        None => header
+    let is_uint = |name: &str| {
+        header
+            .channels
+            .iter()
+            .any(|c| c.name == name && c.sample_type == SampleType::Uint)
+    };
+    // With --name and no --id-channel, the first channel the idManifest names ids of.
+    let manifest_channel = match (p.names.is_empty(), id_manifest(&header)) {
+        (false, Some(Ok(m))) => m
+            .groups
+            .iter()
+            .flat_map(|g| &g.channels)
+            .find(|c| is_uint(c))
+            .cloned(),
+        _ => None,
+    };
+    let channel = match (&p.id_channel, manifest_channel) {
+        (Some(c), _) => c.clone(),
+        (None, Some(c)) => c,
+        (None, None) if header.channels.iter().any(|c| c.name == "id") => "id".into(),
+        (None, None) => header
             .channels
             .iter()
             .find(|c| c.sample_type == SampleType::Uint)
@@ -84,23 +185,16 @@ pub fn select(p: &Parsed) -> Result<(), Failure> {
         ids.add(r.clone());
     }
     let mut named = 0;
-    if !p.names.is_empty() {
-        let entries = manifest(&header).ok_or_else(|| {
-            Failure::Run(format!(
-                "{input}: no objectID manifest to look --name up in"
-            ))
-        })?;
-        for pattern in &p.names {
-            let found = manifest_ids(&entries, pattern);
-            if found.is_empty() {
-                return Err(Failure::Run(format!(
-                    "{input}: no object of the manifest matches {pattern:?}"
-                )));
-            }
-            for (_, id) in found {
-                ids.add(id..=id);
-                named += 1;
-            }
+    for pattern in &p.names {
+        let found = named_ids(&header, input, &channel, pattern)?;
+        if found.is_empty() {
+            return Err(Failure::Run(format!(
+                "{input}: no object of the manifest matches {pattern:?}"
+            )));
+        }
+        for id in found {
+            ids.add(id..=id);
+            named += 1;
         }
     }
     let paths: Vec<String> = std::iter::once(input.clone())
