@@ -657,7 +657,7 @@ def crop(image: Union[Image, Flat], window: Window) -> Union[Image, Flat]:
     w = _capi.DeepcutWindow(*(int(v) for v in window))
     out = _out()
     if isinstance(image, Flat):
-        check(lib.deepcut_flat_crop(image._live, ctypes.byref(w), ctypes.byref(out)))
+        check(lib.deepcut_flat_crop(_handle(image, Flat, "image"), ctypes.byref(w), ctypes.byref(out)))
         return Flat._wrap(out.value)
     check(lib.deepcut_crop(_handle(image, Image, "image"), ctypes.byref(w), ctypes.byref(out)))
     return Image._wrap(out.value)

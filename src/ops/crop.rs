@@ -117,11 +117,8 @@ pub fn crop_flat(flat: &FlatImage, window: Window) -> Result<FlatImage> {
         let Some((cols, first)) = columns.clone() else {
             break;
         };
-        let Some(r) = window
-            .y_min
-            .checked_add(row as i32)
-            .and_then(|y| input_row(iw, y))
-        else {
+        let y = i32::try_from(i64::from(window.y_min) + row as i64).ok();
+        let Some(r) = y.and_then(|y| input_row(iw, y)) else {
             continue;
         };
         let (to, from) = (row * window.width() + cols.start, r * iw.width() + first);

@@ -249,7 +249,9 @@ pub fn resize_with_report(
         if matches!(name.as_str(), "Z" | "ZBack") {
             continue;
         }
-        let k = want.channel_index(name).expect("the same channels");
+        let Some(k) = want.channel_index(name) else {
+            continue;
+        };
         for (a, b) in got.data().chunks_exact(n).zip(want.data().chunks_exact(n)) {
             clamp_error = clamp_error.max((f64::from(a[c]) - f64::from(b[k])).abs());
         }
