@@ -289,10 +289,15 @@ fn help(cmd: &Command) -> String {
         return s;
     }
     s += "\noptions:\n";
+    // A continuation line (no flag of its own) goes with the option line above it.
+    let mut shown = false;
     for line in COMMON.lines() {
         let flag = line.split_whitespace().next().unwrap_or("");
         let flag = flag.trim_end_matches(',');
-        if has(flag) || !flag.starts_with('-') {
+        if flag.starts_with('-') {
+            shown = has(flag);
+        }
+        if shown {
             s += line;
             s.push('\n');
         }
@@ -443,6 +448,10 @@ mod tests {
                 if *o != "-o" && *o != "--by" && *o != "--flat" && *o != "--deep" {
                     assert!(h.contains(o), "{} help lacks {o}", c.name);
                 }
+            }
+            // No continuation line without the option line it continues.
+            if !c.allowed.contains(&"--model") {
+                assert!(!h.contains("deepcutVolumeModel, else"), "{}", c.name);
             }
         }
     }
