@@ -328,6 +328,18 @@ enum DeepcutFilter
    * Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
    */
   DEEPCUT_FILTER_GAUSSIAN = 2,
+  /**
+   * Catmull-Rom cubic, radius 2: negative lobes, clamped (`deepcut_resize_with_error`).
+   */
+  DEEPCUT_FILTER_CATMULL_ROM = 3,
+  /**
+   * Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes, clamped.
+   */
+  DEEPCUT_FILTER_MITCHELL = 4,
+  /**
+   * Lanczos, radius 3: negative lobes, clamped.
+   */
+  DEEPCUT_FILTER_LANCZOS3 = 5,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1103,6 +1115,29 @@ enum DeepcutStatus deepcut_slice(const struct DeepcutImage *image,
                                  struct DeepcutImage **out);
 
 /**
+ * `image` over the data window `*window` (inclusive bounds; smaller, larger or elsewhere):
+ * pixels outside `image` are empty, samples of pixels outside `*window` are dropped, the
+ * others are copied bit for bit, every channel.
+ *
+ * # Safety
+ * `image` is live; `window` is readable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_crop(const struct DeepcutImage *image,
+                                const struct DeepcutWindow *window,
+                                struct DeepcutImage **out);
+
+/**
+ * `flat` over the data window `*window`: pixels outside `flat` are those of a flatten where
+ * nothing is seen (0, `Z` and `ZBack` +inf, ids 0), the others keep their values.
+ *
+ * # Safety
+ * `flat` is live; `window` is readable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_flat_crop(const struct DeepcutFlat *flat,
+                                     const struct DeepcutWindow *window,
+                                     struct DeepcutFlat **out);
+
+/**
  * Makes a flat image over `*window` from `channel_count` channels named `names` and their
  * values interleaved per pixel, row-major (`channel_count` floats per pixel), copied: a
  * target for `deepcut_recolour`, say.
@@ -1150,6 +1185,24 @@ enum DeepcutStatus deepcut_resize(const struct DeepcutImage *image,
                                   uint32_t filter,
                                   const struct DeepcutOptions *opts,
                                   struct DeepcutImage **out);
+
+/**
+ * [`deepcut_resize`], and in `*max_error` (may be NULL) the error of clamping a filter's
+ * negative lobes at 0: the largest |difference|, over every output pixel and flattened
+ * channel but depths, between the flattened result and the true filter applied to the
+ * flattened input (0 for box, triangle and gaussian, whose deep resize is exact).
+ *
+ * # Safety
+ * `image` is live; `opts` is NULL or valid; `out` is writable; `max_error` is NULL or
+ * writable.
+ */
+enum DeepcutStatus deepcut_resize_with_error(const struct DeepcutImage *image,
+                                             uint32_t width,
+                                             uint32_t height,
+                                             uint32_t filter,
+                                             const struct DeepcutOptions *opts,
+                                             struct DeepcutImage **out,
+                                             double *max_error);
 
 /**
  * The shadow map of a deep image (what a light sees): its visibility, tidied; colour is

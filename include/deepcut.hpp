@@ -377,6 +377,20 @@ inline Image slice(const Image& image, float near, float far,
   return Image(out);
 }
 
+/// `image` over the data window `window`, smaller, larger or elsewhere (deepcut_crop).
+inline Image crop(const Image& image, const DeepcutWindow& window) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_crop(image.get(), &window, &out));
+  return Image(out);
+}
+
+/// `flat` over the data window `window`; new pixels are empty (deepcut_flat_crop).
+inline Flat crop(const Flat& flat, const DeepcutWindow& window) {
+  DeepcutFlat* out = nullptr;
+  check(deepcut_flat_crop(flat.get(), &window, &out));
+  return Flat(out);
+}
+
 /// A flat image from interleaved values, `names.size()` floats per pixel (deepcut_flat_new).
 inline Flat flat_image(const DeepcutWindow& window, const std::vector<std::string>& names,
                        const std::vector<float>& data) {
@@ -404,6 +418,16 @@ inline Image resize(const Image& image, uint32_t width, uint32_t height,
                     const DeepcutOptions& opts = default_options()) {
   DeepcutImage* out = nullptr;
   check(deepcut_resize(image.get(), width, height, filter, &opts, &out));
+  return Image(out);
+}
+
+/// resize() with a filter of negative lobes clamped at 0; `max_error`, when given, receives
+/// the largest flattened difference from the true filter (deepcut_resize_with_error).
+inline Image resize_with_error(const Image& image, uint32_t width, uint32_t height,
+                               uint32_t filter, double* max_error,
+                               const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_resize_with_error(image.get(), width, height, filter, &opts, &out, max_error));
   return Image(out);
 }
 

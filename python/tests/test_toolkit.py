@@ -1,4 +1,5 @@
-"""The deep toolkit from Python: objects by id, depth slices, recolouring, sample counts,
+"""The deep toolkit from Python: objects by id, depth slices, crops, recolouring, resizing
+(with the error of clamped negative lobes), sample counts,
 against results derived by hand and against the library's own identities (the mattes of a
 partition add up to the flatten, slices merge back, a recoloured image flattens to its
 target). Bounds as in the Rust tests: each stored value carries one f32 rounding."""
@@ -91,6 +92,64 @@ def test_resize_is_the_weighted_sum_of_pixels():
     assert float(deepcut.flatten(one).channel("R")[0, 0]) == 0.75
     with pytest.raises(ValueError):
         deepcut.resize(img, 1, 1, "lanczos")
+
+
+def test_crops_copy_samples_and_leave_new_pixels_empty():
+    # 2 x 1 pixels at x = 0, 1: two samples, then one; ids kept bit for bit.
+    counts = np.array([[2, 1]], dtype=np.uint32)
+    img = deepcut.Image(counts, {"Z": np.float32([1, 2, 3]), "A": np.float32([0.5, 1, 0.25]), "id": np.uint32([7, 8, 2**32 - 1])})
+    wide = deepcut.crop(img, (-1, 0, 2, 1))
+    assert wide.window == (-1, 0, 2, 1)
+    assert wide.sample_counts().tolist() == [[0, 2, 1, 0], [0, 0, 0, 0]]
+    assert wide.channel("id").tolist() == [7, 8, 2**32 - 1]
+    right = deepcut.crop(img, (1, 0, 1, 0))
+    assert right.channel("Z").tolist() == [3.0] and right.channel("id").tolist() == [2**32 - 1]
+    assert deepcut.crop(img, (5, 5, 6, 6)).total_samples == 0
+    flat = deepcut.crop(deepcut.flatten(img), (0, 0, 2, 0))
+    assert flat.window == (0, 0, 2, 0)
+    # Pixel 0: alphas 0.5 then 1, flattened 1 - 0.5 * 0 = 1; pixel 1: 0.25; pixel 2 is new.
+    assert flat.channel("A")[0].tolist() == [1.0, 0.25, 0.0]
+    assert flat.channel("Z")[0, 2] == np.inf
+    with pytest.raises(ValueError):
+        deepcut.crop(img, (0, 0, 1))
+
+
+def _lanczos3(t):
+    t = np.asarray(t, dtype=np.float64)
+    return np.where(np.abs(t) < 3, np.sinc(t) * np.sinc(t / 3), 0.0)
+
+
+def _resize_1d(values, out, clamp):
+    # Output centres at (o + 1/2) * ratio, the filter widened by the ratio when shrinking.
+    n = len(values)
+    ratio = n / out
+    scale = max(ratio, 1.0)
+    rows = []
+    for o in range(out):
+        w = _lanczos3((np.arange(n) + 0.5 - (o + 0.5) * ratio) / scale)
+        if clamp:
+            w = np.maximum(w, 0.0)
+        rows.append(w / w.sum())
+    return np.array(rows) @ values
+
+
+def test_resize_with_negative_lobes_reports_the_clamping_error():
+    # A row of opaque and faint pixels, one point sample each: the flatten is the samples.
+    a = np.float32([1, 1, 0.05, 0.05, 1, 0.05, 0.05, 0.05, 1, 1, 0.05, 0.05])
+    r = a * np.float32(0.5)
+    img = deepcut.Image(np.ones((1, len(a)), dtype=np.uint32), {"Z": np.float32(np.arange(len(a)) + 1), "A": a, "R": r})
+    out, err = deepcut.resize_with_error(img, 5, 1, "lanczos3")
+    flat = deepcut.flatten(out)
+    want_a = _resize_1d(a.astype(np.float64), 5, clamp=False)
+    got = np.concatenate([flat.channel("A")[0], flat.channel("R")[0]]).astype(np.float64)
+    want = np.concatenate([want_a, _resize_1d(r.astype(np.float64), 5, clamp=False)])
+    # Each flattened value carries a few f32 roundings of values below 1.3 (the weights' L1).
+    assert abs(err - np.abs(got - want).max()) <= 8 * EPS
+    clamped = _resize_1d(a.astype(np.float64), 5, clamp=True)
+    assert np.abs(flat.channel("A")[0] - clamped).max() <= 8 * EPS
+    assert err > 1e-3
+    _, exact = deepcut.resize_with_error(img, 5, 1, "triangle")
+    assert exact == 0.0
 
 
 def test_files_by_blocks_of_rows_are_the_whole_files(low_res_left_view, tmp_path):

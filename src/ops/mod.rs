@@ -6,6 +6,7 @@
 mod consolidate;
 mod consolidate_fast;
 mod counts;
+mod crop;
 mod cull;
 mod cull_fast;
 mod deep_fast;
@@ -29,12 +30,14 @@ use crate::plan::Part;
 
 pub use consolidate::consolidate;
 pub use counts::sample_counts;
+pub use crop::{crop, crop_flat};
 pub use cull::cull;
 pub use deep_out::{composite_deep, composite_deep_bounded};
 pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 pub use recolour::{recolour, Recoloured};
-pub use resize::{resize, resize_flat, Filter};
+pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
+pub(crate) use select::glob;
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 

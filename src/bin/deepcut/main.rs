@@ -5,6 +5,7 @@
 mod args;
 mod blocks;
 mod commands;
+mod crop;
 mod demo;
 mod output;
 mod paths;
@@ -72,7 +73,8 @@ const COMMANDS: &[Command] = &[
         about: "Per file and part: type, compression, channels, data window, sample statistics \
                 (total, max and mean per pixel, volume share) and whether the samples are tidy \
                 (sorted, non-overlapping), computed from the data, beside the file's \
-                deepImageState; the objects its objectID manifest names, with their ids. \
+                deepImageState; the objects its manifests (objectID, OpenEXR's idManifest) name, \
+                with their ids. \
                 --counts writes a flat map of samples and volume samples per pixel (UINT \
                 channels samples, volumes) of one file.",
         allowed: &["--part", "--threads", "--quiet", "--counts"],
@@ -192,11 +194,14 @@ const COMMANDS: &[Command] = &[
     },
     Command {
         name: "resize",
-        synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter box|triangle|gaussian] [options]",
+        synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter NAME] [options]",
         about: "Resamples a deep image of point samples with a filter of non-negative weights \
                 (default triangle): each output pixel's accumulated functions are the weighted \
                 sum of its footprint's, so its flatten is the resized flatten (to float \
-                rounding). Samples at equal depths combine, so counts stay bounded. The data \
+                rounding). Filters with negative lobes (catmull-rom, mitchell, lanczos3) have \
+                their weights clamped at 0; the command prints the error that introduces, the \
+                largest difference of the flattened result from the true filter on the \
+                flattened input. Samples at equal depths combine, so counts stay bounded. The data \
                 window keeps its origin; the display window becomes the data window. Volume \
                 samples are refused. The whole image is held in memory.",
         allowed: &[
@@ -205,6 +210,20 @@ const COMMANDS: &[Command] = &[
             "--skip-missing", "--skip-existing",
         ],
         run: select::resize,
+    },
+    Command {
+        name: "crop",
+        synopsis: "deepcut crop IN.exr --window XMIN,YMIN,XMAX,YMAX -o OUT.exr [options]",
+        about: "The image over another data window (inclusive bounds, as EXR's dataWindow, or \
+                oiiotool's geometry WxH+X+Y), smaller, larger or elsewhere: pixels outside \
+                the input are empty, samples of pixels outside the window are dropped, the \
+                others are copied bit for bit (ids too). The display window and the header's \
+                other attributes are kept.",
+        allowed: &[
+            "-o", "--window", "--compression", "--tiles", "--part", "--sanitise", "--threads",
+            "--block-rows", "--quiet", "--frames", "--frame-jobs", "--skip-missing", "--skip-existing",
+        ],
+        run: crop::crop,
     },
     Command {
         name: "recolour",
@@ -228,7 +247,9 @@ const COMMANDS: &[Command] = &[
         synopsis: "deepcut select IN.exr (--id IDS | --name PATTERN)... -o OUT.exr [--deep DEEP.exr] [--by HOLDOUT.exr] [options]",
         about: "The matte of objects by id: the samples whose id (--id-channel, default id, \
                 else the input's first UINT channel) is one of --id (7, 3-9, 1,4,10-12) or \
-                names an object of the input's objectID manifest matching --name (* matches \
+                names an object of the input's idManifest (of that channel; without \
+                --id-channel, the first UINT channel it names) or objectID manifest matching \
+                --name (* matches \
                 any run of characters), cut out by every other sample and by the holdouts, \
                 as a flat EXR; --deep also writes it deep. The mattes of a partition of the \
                 ids add up to the flattened input.",
@@ -268,10 +289,15 @@ fn help(cmd: &Command) -> String {
         return s;
     }
     s += "\noptions:\n";
+    // A continuation line (no flag of its own) goes with the option line above it.
+    let mut shown = false;
     for line in COMMON.lines() {
         let flag = line.split_whitespace().next().unwrap_or("");
         let flag = flag.trim_end_matches(',');
-        if has(flag) || !flag.starts_with('-') {
+        if flag.starts_with('-') {
+            shown = has(flag);
+        }
+        if shown {
             s += line;
             s.push('\n');
         }
@@ -282,7 +308,11 @@ fn help(cmd: &Command) -> String {
     if has("--scale") {
         s += "  --width W, --height H            the output size in pixels\n";
         s += "  --scale S                        or a factor on both (0.5: half size)\n";
-        s += "  --filter box|triangle|gaussian   the filter (default triangle)\n";
+        s += "  --filter NAME                    box, triangle, gaussian (exact), catmull-rom,\n";
+        s += "                                   mitchell, lanczos3 (clamped; default triangle)\n";
+    }
+    if has("--window") {
+        s += "  --window X0,Y0,X1,Y1 | WxH+X+Y   the new data window (required)\n";
     }
     if has("--from") {
         s += "  --from FLAT.exr                  the flat image whose colour to take (required)\n";
@@ -294,7 +324,7 @@ fn help(cmd: &Command) -> String {
     }
     if has("--id") {
         s += "  --id IDS                         ids to select: 7, 3-9 or 1,4,10-12 (repeatable)\n";
-        s += "  --name PATTERN                   objects of the objectID manifest (* wildcards)\n";
+        s += "  --name PATTERN                   objects of the idManifest or objectID manifest\n";
         s += "  --id-channel NAME                the UINT channel holding ids (default id)\n";
         s += "  --by HOLDOUT.exr                 a further holdout (repeatable)\n";
         s += "  --deep DEEP.exr                  also write the deep matte\n";
@@ -418,6 +448,10 @@ mod tests {
                 if *o != "-o" && *o != "--by" && *o != "--flat" && *o != "--deep" {
                     assert!(h.contains(o), "{} help lacks {o}", c.name);
                 }
+            }
+            // No continuation line without the option line it continues.
+            if !c.allowed.contains(&"--model") {
+                assert!(!h.contains("deepcutVolumeModel, else"), "{}", c.name);
             }
         }
     }
