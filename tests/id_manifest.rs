@@ -198,4 +198,25 @@ fn openexrs_manifest_is_listed_and_selects_by_name() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no object of the manifest matches"), "{err}");
+
+    // A corrupt manifest (a byte of its zlib stream flipped): `select --name` fails with one
+    // line naming it, `info` still describes the file and says the manifest is unreadable.
+    let mut bytes = std::fs::read(&path).unwrap();
+    let key = b"idManifest\0idmanifest\0";
+    let at = bytes.windows(key.len()).position(|w| w == key).unwrap() + key.len();
+    let size = i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    bytes[at + 4 + 8 + size / 2] ^= 0x5a;
+    let bad = tmp.file("bad.exr");
+    std::fs::write(&bad, &bytes).unwrap();
+    let out = Command::new(BIN)
+        .args(["select", &bad, "--name", "wood", "-o", &tmp.file("b.exr")])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("idManifest"), "{err}");
+    let info = Command::new(BIN).args(["info", &bad]).output().unwrap();
+    assert!(info.status.success());
+    assert!(String::from_utf8_lossy(&info.stdout).contains("idManifest: unreadable"));
 }
