@@ -171,6 +171,10 @@ fn crops_are_oiiotools_and_the_commands() {
     let input = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
     let input = input.to_str().unwrap();
     let img = read(input);
+    let input_header = read_deep_part(input, PartSelector::FirstDeep)
+        .unwrap()
+        .header()
+        .clone();
     let tmp = Tmp::new("crop");
     // Inside the data window, and past its right and bottom edges (empty pixels there).
     for (geometry, window) in [
@@ -216,6 +220,15 @@ fn crops_are_oiiotools_and_the_commands() {
             );
             let part = read_deep_part(&ours, PartSelector::FirstDeep).unwrap();
             assert_eq!(part.header().display_window, Window::new(0, 0, 1023, 575));
+            // Carried attributes (Balls' owner and view) are kept as they were.
+            for name in ["owner", "view"] {
+                let of = |h: &deepcut::exr::PartHeader| {
+                    h.attributes.iter().find(|a| a.name == name).cloned()
+                };
+                let want = of(&input_header);
+                assert!(want.is_some(), "Balls has {name}");
+                assert_eq!(of(part.header()), want, "{name}");
+            }
             let got = part.to_image().unwrap();
             assert_eq!(got.offsets(), lib.offsets(), "{args:?}");
             assert!(got.channels() == lib.channels(), "{args:?}");
