@@ -161,8 +161,9 @@ pub fn compress(
             .zip(uints)
             .map(|(n, d)| Channel::uint(n, d)),
     );
+    // Its ramps are linear pieces: the result records that it is read linear.
     let out = DeepImage::from_parts(window, offsets, channels, has_volumes)?
-        .with_volume_model(image.volume_model());
+        .with_volume_model(Some(Model::Linear));
     Ok((out, report))
 }
 
