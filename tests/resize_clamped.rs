@@ -294,3 +294,74 @@ fn lanczos3_on_balls_reports_its_error_and_the_command_prints_it() {
     let line = format!("negative lobes clamped: max error {:.3e}", r.clamp_error);
     assert!(text.contains(&line), "{text}");
 }
+
+#[test]
+fn a_tolerance_compresses_what_a_wide_filter_multiplies() {
+    // Lanczos3 at half size turns Balls' 163k samples into millions; --tolerance T compresses
+    // the result as `compress` does: every accumulated function within T (colour: T·max(1,
+    // |C|)), so the flatten moves by at most that, plus f32 rounding of the values (2^-22).
+    let Some(d) = data_dir() else { return };
+    let path = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
+    let img = read_deep_part(&path, PartSelector::FirstDeep)
+        .unwrap()
+        .to_image()
+        .unwrap();
+    let o = Options::default();
+    let out = (img.window().width() / 2, img.window().height() / 2);
+    let full = resize(&img, out.0, out.1, Filter::Lanczos3, &o).unwrap();
+    let tmp = common::tmp::Tmp::new("resize-tolerance");
+    let file = tmp.file("small.exr");
+    let tolerance = 1e-3;
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
+        .args([
+            "resize",
+            path.to_str().unwrap(),
+            "-o",
+            &file,
+            "--filter",
+            "lanczos3",
+        ])
+        .args([
+            "--width",
+            &out.0.to_string(),
+            "--height",
+            &out.1.to_string(),
+        ])
+        .args(["--tolerance", &tolerance.to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stdout).contains("compressed from"));
+    let small = read_deep_part(&file, PartSelector::FirstDeep).unwrap();
+    assert_eq!(small.volume_model(), Some(deepcut::Model::Linear));
+    let small = small.to_image().unwrap();
+    assert!(
+        small.total_samples() < full.total_samples(),
+        "{} vs {}",
+        small.total_samples(),
+        full.total_samples()
+    );
+    // Each flattened under the model it records.
+    let a = deepcut::flatten(&full, &o).unwrap();
+    let b = deepcut::flatten(&small, &o).unwrap();
+    let mut worst = 0.0f64;
+    for c in ["R", "G", "B", "A"] {
+        let (ia, ib) = (a.channel_index(c).unwrap(), b.channel_index(c).unwrap());
+        let (na, nb) = (a.channel_names().len(), b.channel_names().len());
+        for (pa, pb) in a.data().chunks_exact(na).zip(b.data().chunks_exact(nb)) {
+            let (x, y) = (f64::from(pa[ia]), f64::from(pb[ib]));
+            let allowed = tolerance * x.abs().max(1.0) + 2f64.powi(-22) * x.abs().max(1.0);
+            assert!((x - y).abs() <= allowed, "{c}: {x} vs {y}");
+            worst = worst.max((x - y).abs());
+        }
+    }
+    println!(
+        "[figures] Balls.exr lanczos3 half size: {} samples, compressed to {} within {tolerance}: largest flattened change {worst:.3e}",
+        full.total_samples(),
+        small.total_samples()
+    );
+}

@@ -371,7 +371,18 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
     let filter = p.filter.unwrap_or(deepcut::ops::Filter::Triangle);
     let report = deepcut::ops::resize_with_report(&image, width, height, filter, &o)
         .map_err(in_file(input))?;
-    let resized = report.image;
+    let mut resized = report.image;
+    // A wide filter multiplies the samples; --tolerance compresses them as `compress` does.
+    let mut compressed = String::new();
+    if let Some(tolerance) = p.tolerance {
+        let before = resized.total_samples();
+        let (small, r) = deepcut::compress(&resized, tolerance, &o).map_err(in_file(input))?;
+        compressed = format!(
+            ", compressed from {before} within {:.3e} (recorded as the linear model)",
+            r.max_error
+        );
+        resized = small;
+    }
     let tile_size = match (p.tiles, header.storage) {
         (Some(t), _) => t,
         (None, Storage::DeepTiled(t)) => Some((t.x_size, t.y_size)),
@@ -381,7 +392,8 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
         compression: p.common.compression,
         display_window: None,
         deep_image_state: Some(DeepImageState::Tidy),
-        volume_model: (o.model == deepcut::Model::Linear).then_some(o.model),
+        volume_model: (resized.model_under(&o) == deepcut::Model::Linear)
+            .then_some(deepcut::Model::Linear),
         threads: o.threads,
         tile_size,
         carried: Carried::from_header(&header),
@@ -397,7 +409,7 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
         &p.common,
         t,
         format!(
-            "resized {input} ({} x {}, {} samples) to {width} x {height} ({} samples) into {out}",
+            "resized {input} ({} x {}, {} samples) to {width} x {height} ({} samples{compressed}) into {out}",
             w.width(),
             w.height(),
             image.total_samples(),
