@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The README's pictures, from the shared data with the deepcut command and oiiotool:
+#   docs/images/select_mattes.png  objectid.deep.exr flattened | matte of circle/* | of blob/*
+#   docs/images/slice_balls.png    Balls.exr flattened | slice [0, 160) | slice [160, 1000)
+# Each over a dark grey background, sRGB, 8 bits.
+#
+#   bash scripts/pictures.sh        (DEEPCUT_DATA: the data folder, default ../shared/data)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+DATA="${DEEPCUT_DATA:-../shared/data}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-build/cargo}"
+cargo build --release --locked --bin deepcut
+DC="$CARGO_TARGET_DIR/release/deepcut"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+OBJ="$DATA/openexr-test-images/objectid.deep.exr"
+BALLS="$DATA/openexr-images/v2/LowResLeftView/Balls.exr"
+
+"$DC" flatten "$OBJ" -o "$T/all.exr" -q
+"$DC" select "$OBJ" --name 'circle/*' -o "$T/circles.exr" -q
+"$DC" select "$OBJ" --name 'blob/*' -o "$T/blobs.exr" -q
+for f in all circles blobs; do
+  oiiotool "$T/$f.exr" --ch R,G,B,A --pattern constant:color=0.12,0.12,0.12,1 256x256 4 --over \
+    --ch R,G,B -o "$T/${f}_bg.exr"
+done
+oiiotool "$T/all_bg.exr" "$T/circles_bg.exr" "$T/blobs_bg.exr" --mosaic:pad=4 3x1 \
+  --colorconvert linear sRGB -d uint8 -o docs/images/select_mattes.png
+
+"$DC" flatten "$BALLS" -o "$T/balls.exr" -q
+"$DC" slice "$BALLS" --near 0 --far 160 -o "$T/near_deep.exr" --flat "$T/near.exr" -q
+"$DC" slice "$BALLS" --near 160 --far 1000 -o "$T/far_deep.exr" --flat "$T/far.exr" -q
+for f in balls near far; do
+  oiiotool "$T/$f.exr" --ch R,G,B,A --croptofull --pattern constant:color=0.12,0.12,0.12,1 1024x576 4 \
+    --over --ch R,G,B --resize 384x216 -o "$T/${f}_bg.exr"
+done
+oiiotool "$T/balls_bg.exr" "$T/near_bg.exr" "$T/far_bg.exr" --mosaic:pad=4 3x1 \
+  --colorconvert linear sRGB -d uint8 -o docs/images/slice_balls.png
+echo "wrote docs/images/select_mattes.png docs/images/slice_balls.png"
