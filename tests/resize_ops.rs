@@ -1,6 +1,7 @@
 //! Filtered resize of deep images: worked by hand on two pixels, and the commuting identity
 //! `flatten(resize(D)) = resize(flatten(D))` on the shared Balls and Leaves for every filter,
-//! shrinking and enlarging; volume samples are refused.
+//! shrinking and enlarging; exponential volume samples are refused (linear ones:
+//! tests/resize_volumes.rs).
 //!
 //! Bound of the identity: the deep side stores every output sample's alpha and colours in f32
 //! and tidies the input first (each stored once more), the flat side rounds the flatten and

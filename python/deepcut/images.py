@@ -683,7 +683,7 @@ FILTERS = {"box": 0, "triangle": 1, "gaussian": 2, "catmull-rom": 3, "mitchell":
 
 
 def resize(image: Image, width: int, height: int, filter: str = "triangle", options: Optional[Options] = None, **opts: Any) -> Image:
-    """``image`` (point samples) resized to ``width`` x ``height`` with ``filter`` (box,
+    """``image`` (point samples, or volumes read linear) resized to ``width`` x ``height`` with ``filter`` (box,
     triangle, gaussian: its flatten is the resized flatten, to float rounding; catmull-rom,
     mitchell, lanczos3: negative weights clamped at 0, see :func:`resize_with_error`)."""
     return resize_with_error(image, width, height, filter, options, **opts)[0]

@@ -274,7 +274,8 @@ fn filter_of(value: u32) -> CResult<ops::Filter> {
 /// `image` (point samples) resized to `width` × `height` pixels with `filter`
 /// (`DeepcutFilter`): each output pixel's accumulated functions are the weighted sum of its
 /// footprint's, so its flatten is the resized flatten; the data window keeps its origin.
-/// Volume samples are refused (`DEEPCUT_STATUS_UNSUPPORTED`).
+/// Volume samples are resized when the image is read linear; exponential volumes are refused
+/// (`DEEPCUT_STATUS_UNSUPPORTED`).
 ///
 /// # Safety
 /// `image` is live; `opts` is NULL or valid; `out` is writable.

@@ -18,6 +18,7 @@ mod flat_out;
 mod rebuild;
 mod recolour;
 mod resize;
+mod resize_spans;
 mod samples;
 mod select;
 mod slice;

@@ -1,4 +1,4 @@
-//! Filtered resize of deep images of point samples. With non-negative weights, the weighted
+//! Filtered resize of deep images. With non-negative weights, the weighted
 //! sum of accumulated functions is again an accumulated function: an output pixel's
 //! visibility `v(z) = Σ w_k v_k(z)` and colour `c(z) = Σ w_k c_k(z)` over the input pixels of
 //! its filter's footprint. Each input pixel (tidied: sorted, coincident samples combined) is
@@ -6,20 +6,23 @@
 //! `T` the transmittance in front; an output pixel sums the weighted steps depth by depth and
 //! turns them back into samples, `α = Δv / (1 - v)` and `c = Δc / (1 - v)` with `v` what has
 //! accumulated in front. So `flatten(resize(D)) = resize(flatten(D))` in exact arithmetic, for
-//! any filter of non-negative weights. Volume samples would need the sum of their curves,
-//! which no one volume of the model holds: they are refused.
+//! any filter of non-negative weights. Volumes read under the linear model rise linearly, so
+//! their weighted sum is linear between the footprint's breakpoints and each span is one
+//! linear volume (`resize_spans`), exact at every depth; exponential rises sum to no
+//! exponential rise, so exponential volumes are refused (compress them to linear pieces first).
 //!
 //! Filters with negative lobes (Catmull-Rom, Mitchell-Netravali, Lanczos) have no such deep
 //! resize: a negative weight would make visibility fall with depth. Their weights are clamped
 //! at 0 (and renormalised) for the deep image, and [`resize_with_report`] measures what that
 //! costs against the true filter on the flattened image.
 
+use super::resize_spans::{walk, Scratch as SpanScratch, Steps, Tap};
 use super::tidy;
 use crate::channel::{colour_lane, Channel, ChannelData};
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
-use crate::options::Options;
+use crate::options::{Model, Options};
 use crate::validate::ValuePolicy;
 use crate::window::Window;
 
@@ -263,8 +266,9 @@ pub fn resize_with_report(
 }
 
 /// `image` resized to `width` × `height` pixels with `filter` (see the module docs; negative
-/// weights clamped at 0); the data window keeps its origin. Depth channels other than `Z` are
-/// not resampled: point samples only.
+/// weights clamped at 0); the data window keeps its origin. Volume samples are resized when
+/// the image is read linear (each span of the footprint one linear volume, exact at every
+/// depth: `resize_spans`); exponential volumes are refused.
 pub fn resize(
     image: &DeepImage,
     width: usize,
@@ -274,9 +278,12 @@ pub fn resize(
 ) -> Result<DeepImage> {
     let out_window = check_size(image.window(), width, height)?;
     let t = tidy(image, options)?;
-    if t.has_volumes() {
+    let spans = t.has_volumes();
+    if spans && t.model_under(options) != Model::Linear {
         return Err(Error::unsupported(
-            "resizing volume samples (ZBack > Z): their weighted sum is no volume of the model",
+            "resizing exponential volumes: a weighted sum of exponential rises is no exponential \
+             volume; read the image linear (--model linear) or compress it first (compress \
+             records the linear model, within its tolerance)",
         ));
     }
     let l = t.layout().clone();
@@ -304,6 +311,7 @@ pub fn resize(
         ChannelData::Uint(_) => &[],
     };
     let z = floats(l.z);
+    let zback = l.zback.map_or(z, floats);
     let (na, nc) = (alphas.len(), colours.len());
     // Every input sample's steps: Δv per alpha lane, Δc per colour.
     let total = t.total_samples();
@@ -333,6 +341,16 @@ pub fn resize(
     let mut offsets = crate::alloc::with_capacity(width * height + 1)?;
     offsets.push(0usize);
     let mut out_z: Vec<f32> = Vec::new();
+    let mut out_zb: Vec<f32> = Vec::new();
+    let colour_lanes: Vec<usize> = colours.iter().map(|&(_, lane)| lane).collect();
+    let steps = Steps {
+        dv: &dv,
+        dc: &dc,
+        lanes: na,
+        colour_lanes: &colour_lanes,
+    };
+    let mut span_taps: Vec<Tap> = Vec::new();
+    let mut span_scratch = SpanScratch::default();
     let mut out_a: Vec<Vec<f32>> = vec![Vec::new(); na];
     let mut out_c: Vec<Vec<f32>> = vec![Vec::new(); nc];
     let id_channels: Vec<usize> = l.ids.clone();
@@ -341,6 +359,38 @@ pub fn resize(
     let (mut v, mut sv, mut sc) = (vec![0f64; na], vec![0f64; na], vec![0f64; nc]);
     for ty in &wy {
         for tx in &wx {
+            if spans {
+                span_taps.clear();
+                for &(iy, a) in ty {
+                    for &(ix, b) in tx {
+                        let p = iy * iw.width() + ix;
+                        span_taps.extend((t.offsets()[p]..t.offsets()[p + 1]).map(|s| Tap {
+                            z: z[s],
+                            zb: zback[s],
+                            sample: s,
+                            weight: a * b,
+                        }));
+                    }
+                }
+                span_taps.sort_by(|x, y| x.z.total_cmp(&y.z).then(x.sample.cmp(&y.sample)));
+                walk(&span_taps, &steps, &mut span_scratch, |e| {
+                    out_z.push(e.z);
+                    out_zb.push(e.zb);
+                    for (o, &a) in out_a.iter_mut().zip(e.alpha) {
+                        o.push(a as f32);
+                    }
+                    for (o, &c) in out_c.iter_mut().zip(e.colour) {
+                        o.push(c as f32);
+                    }
+                    for (k, &ch) in id_channels.iter().enumerate() {
+                        if let ChannelData::Uint(ids) = &t.channels()[ch].data {
+                            out_ids[k].push(ids[e.source]);
+                        }
+                    }
+                });
+                offsets.push(out_z.len());
+                continue;
+            }
             taps.clear();
             for &(iy, a) in ty {
                 for &(ix, b) in tx {
@@ -406,6 +456,8 @@ pub fn resize(
     for (i, c) in t.channels().iter().enumerate() {
         let data = if i == l.z {
             ChannelData::Float(std::mem::take(&mut out_z))
+        } else if Some(i) == l.zback && spans {
+            ChannelData::Float(std::mem::take(&mut out_zb))
         } else if let Some(k) = alphas.iter().position(|&a| a == i) {
             ChannelData::Float(std::mem::take(&mut out_a[k]))
         } else if let Some(k) = colours.iter().position(|&(ch, _)| ch == i) {

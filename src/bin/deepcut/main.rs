@@ -195,16 +195,18 @@ const COMMANDS: &[Command] = &[
     Command {
         name: "resize",
         synopsis: "deepcut resize IN.exr -o OUT.exr (--width W --height H | --scale S) [--filter NAME] [--tolerance T] [options]",
-        about: "Resamples a deep image of point samples with a filter of non-negative weights \
-                (default triangle): each output pixel's accumulated functions are the weighted \
-                sum of its footprint's, so its flatten is the resized flatten (to float \
-                rounding). Filters with negative lobes (catmull-rom, mitchell, lanczos3) have \
-                their weights clamped at 0; the command prints the error that introduces, the \
-                largest difference of the flattened result from the true filter on the \
-                flattened input. Samples at equal depths combine, so counts stay bounded; with \
-                --tolerance the result is also compressed to within T of its accumulated functions \
-                (as deepcut compress: recorded as the linear model). The data window keeps its origin; the display window becomes the data window. Volume \
-                samples are refused. The whole image is held in memory.",
+        about: "Resamples a deep image with a filter of non-negative weights (default \
+                triangle): each output pixel's accumulated functions are the weighted sum of \
+                its footprint's, so its flatten is the resized flatten (to float rounding). \
+                Filters with negative lobes (catmull-rom, mitchell, lanczos3) have their weights \
+                clamped at 0; the command prints the error that introduces, the largest \
+                difference of the flattened result from the true filter on the flattened input. \
+                Samples at equal depths combine, so counts stay bounded; with --tolerance the \
+                result is also compressed to within T of its accumulated functions (as deepcut \
+                compress: recorded as the linear model). Volume samples are resized when read \
+                linear (each span one linear volume, exact); exponential volumes are refused \
+                (compress them first). The data window keeps its origin; the display window \
+                becomes the data window. The whole image is held in memory.",
         allowed: &[
             "-o", "--width", "--height", "--scale", "--filter", "--tolerance", "--compression", "--tiles",
             "--model", "--coincident", "--part", "--sanitise", "--threads", "--quiet", "--frames",

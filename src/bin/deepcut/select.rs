@@ -354,6 +354,7 @@ pub fn resize(p: &Parsed) -> Result<(), Failure> {
         deepcut::ValuePolicy::Reject
     };
     let (image, _) = part.to_image_with(policy).map_err(in_file(input))?;
+    let image = crate::commands::under_model(&p.common, image);
     let w = image.window();
     let (width, height) = match (p.width, p.height, p.scale) {
         (Some(a), Some(b), None) => (a, b),
