@@ -23,7 +23,7 @@ for f in all circles blobs; do
   oiiotool "$T/$f.exr" --ch R,G,B,A --pattern constant:color=0.12,0.12,0.12,1 256x256 4 --over \
     --ch R,G,B -o "$T/${f}_bg.exr"
 done
-oiiotool "$T/all_bg.exr" "$T/circles_bg.exr" "$T/blobs_bg.exr" --mosaic:pad=4 3x1 \
+oiiotool --nosoftwareattrib "$T/all_bg.exr" "$T/circles_bg.exr" "$T/blobs_bg.exr" --mosaic:pad=4 3x1 \
   --colorconvert linear sRGB -d uint8 -o docs/images/select_mattes.png
 
 "$DC" flatten "$BALLS" -o "$T/balls.exr" -q
@@ -33,6 +33,6 @@ for f in balls near far; do
   oiiotool "$T/$f.exr" --ch R,G,B,A --croptofull --pattern constant:color=0.12,0.12,0.12,1 1024x576 4 \
     --over --ch R,G,B --resize 384x216 -o "$T/${f}_bg.exr"
 done
-oiiotool "$T/balls_bg.exr" "$T/near_bg.exr" "$T/far_bg.exr" --mosaic:pad=4 3x1 \
+oiiotool --nosoftwareattrib "$T/balls_bg.exr" "$T/near_bg.exr" "$T/far_bg.exr" --mosaic:pad=4 3x1 \
   --colorconvert linear sRGB -d uint8 -o docs/images/slice_balls.png
 echo "wrote docs/images/select_mattes.png docs/images/slice_balls.png"
