@@ -231,31 +231,26 @@ fn clamped_filters_report_their_error_against_the_true_filter() {
     assert_eq!(Filter::from_name("lanczos"), None);
 }
 
-#[test]
-fn lanczos3_on_balls_reports_its_error_and_the_command_prints_it() {
-    let Some(d) = data_dir() else { return };
-    let path = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
+/// Balls.exr's path and image, when the shared data is there.
+fn balls() -> Option<(std::path::PathBuf, DeepImage)> {
+    let path = data_dir()?.join("openexr-images/v2/LowResLeftView/Balls.exr");
     let img = read_deep_part(&path, PartSelector::FirstDeep)
         .unwrap()
         .to_image()
         .unwrap();
+    Some((path, img))
+}
+
+#[test]
+fn lanczos3_on_balls_reports_its_error_and_the_command_prints_it() {
+    let Some((path, img)) = balls() else { return };
     let o = Options::default();
     let (w, h) = (img.window().width(), img.window().height());
     let out = (w / 2, h / 2);
     let r = resize_with_report(&img, out.0, out.1, Filter::Lanczos3, &o).unwrap();
     // Recomputed from the library's flattens (Balls has coincident samples, which the
     // flatten's policy combines), with the true weights resized here.
-    let values = |f: &deepcut::FlatImage| -> Vec<[f64; 4]> {
-        let n = f.channel_names().len();
-        let at: Vec<usize> = ["A", "R", "G", "B"]
-            .iter()
-            .map(|c| f.channel_index(c).unwrap())
-            .collect();
-        f.data()
-            .chunks_exact(n)
-            .map(|p| [0, 1, 2, 3].map(|k| f64::from(p[at[k]])))
-            .collect()
-    };
+    let values = |f: &deepcut::FlatImage| common::flat::values(f, ["A", "R", "G", "B"]);
     let input = values(&deepcut::flatten(&img, &o).unwrap());
     let got = values(&deepcut::flatten(&r.image, &o).unwrap());
     let (true_resize, l1) = resize_values(&input, (w, h), out, Filter::Lanczos3, false);
@@ -300,12 +295,7 @@ fn a_tolerance_compresses_what_a_wide_filter_multiplies() {
     // Lanczos3 at half size turns Balls' 163k samples into millions; --tolerance T compresses
     // the result as `compress` does: every accumulated function within T (colour: T·max(1,
     // |C|)), so the flatten moves by at most that, plus f32 rounding of the values (2^-22).
-    let Some(d) = data_dir() else { return };
-    let path = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
-    let img = read_deep_part(&path, PartSelector::FirstDeep)
-        .unwrap()
-        .to_image()
-        .unwrap();
+    let Some((path, img)) = balls() else { return };
     let o = Options::default();
     let out = (img.window().width() / 2, img.window().height() / 2);
     let full = resize(&img, out.0, out.1, Filter::Lanczos3, &o).unwrap();

@@ -13,13 +13,7 @@ use deepcut::{DeepImage, FlatImage, Model, Options, Window};
 /// A 9×7 image whose pixels hold sorted, non-overlapping chains of linear volumes and points
 /// (points also at volume ends), from a fixed xorshift stream.
 fn chains(seed: u64) -> Vec<Vec<V>> {
-    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = common::rng::uniform(seed);
     (0..63)
         .map(|_| {
             let mut z = (next() * 4.0).floor() as f32 * 0.5;
@@ -42,15 +36,7 @@ fn linear(pixels: &[Vec<V>]) -> DeepImage {
 }
 
 fn rgba(f: &FlatImage) -> Vec<[f64; 4]> {
-    let n = f.channel_names().len();
-    let at: Vec<usize> = ["R", "G", "B", "A"]
-        .iter()
-        .map(|c| f.channel_index(c).unwrap())
-        .collect();
-    f.data()
-        .chunks_exact(n)
-        .map(|p| [0, 1, 2, 3].map(|k| f64::from(p[at[k]])))
-        .collect()
+    common::flat::values(f, ["R", "G", "B", "A"])
 }
 
 #[test]

@@ -63,34 +63,34 @@ pub(super) struct Scratch {
 /// `emit` for every span a volume covers and every depth that holds points.
 pub(super) fn walk(taps: &[Tap], steps: &Steps, s: &mut Scratch, mut emit: impl FnMut(&Emitted)) {
     let (na, nc) = (steps.lanes, steps.colour_lanes.len());
-    s.breaks.clear();
-    s.breaks.extend(taps.iter().flat_map(|t| [t.z, t.zb]));
-    s.breaks.sort_by(f32::total_cmp);
-    s.breaks.dedup();
-    s.v.clear();
-    s.v.resize(na, 0.0);
-    s.active.clear();
+    let Scratch {
+        breaks,
+        active,
+        v,
+        sv,
+        sc,
+        alpha,
+        colour,
+    } = s;
+    breaks.clear();
+    breaks.extend(taps.iter().flat_map(|t| [t.z, t.zb]));
+    breaks.sort_by(f32::total_cmp);
+    breaks.dedup();
+    v.clear();
+    v.resize(na, 0.0);
+    active.clear();
     let mut next = 0;
-    for j in 0..s.breaks.len() {
-        let b = s.breaks[j];
+    for j in 0..breaks.len() {
+        let b = breaks[j];
+        sv.clear();
+        sv.resize(na, 0.0);
+        sc.clear();
+        sc.resize(nc, 0.0);
         if j > 0 {
-            let a = s.breaks[j - 1];
+            let a = breaks[j - 1];
             // The volumes open across (a, b): started at or before a, ending at or after b.
-            s.active.retain(|t| t.zb > a);
-            let Scratch {
-                active,
-                v,
-                sv,
-                sc,
-                alpha,
-                colour,
-                ..
-            } = &mut *s;
+            active.retain(|t| t.zb > a);
             if !active.is_empty() {
-                sv.clear();
-                sv.resize(na, 0.0);
-                sc.clear();
-                sc.resize(nc, 0.0);
                 let width = f64::from(b) - f64::from(a);
                 let (mut source, mut best) = (active[0].sample, f64::NEG_INFINITY);
                 for t in active.iter() {
@@ -108,22 +108,11 @@ pub(super) fn walk(taps: &[Tap], steps: &Steps, s: &mut Scratch, mut emit: impl 
                     colour,
                     source,
                 });
+                sv.iter_mut().for_each(|x| *x = 0.0);
+                sc.iter_mut().for_each(|x| *x = 0.0);
             }
         }
         // Samples starting at b: points add their steps here; volumes open.
-        let Scratch {
-            active,
-            v,
-            sv,
-            sc,
-            alpha,
-            colour,
-            ..
-        } = &mut *s;
-        sv.clear();
-        sv.resize(na, 0.0);
-        sc.clear();
-        sc.resize(nc, 0.0);
         let (mut points, mut source, mut best) = (false, 0, f64::NEG_INFINITY);
         while next < taps.len() && taps[next].z == b {
             let t = taps[next];

@@ -1,6 +1,16 @@
 //! Flat EXR files read back with the `exr` crate (an independent reader): each channel's name
 //! and values as f32, pixels row-major.
 
+/// The pixels of a flat image as `names`' values in f64 (each channel must exist), row-major.
+pub fn values<const N: usize>(f: &deepcut::FlatImage, names: [&str; N]) -> Vec<[f64; N]> {
+    let n = f.channel_names().len();
+    let at = names.map(|c| f.channel_index(c).unwrap());
+    f.data()
+        .chunks_exact(n)
+        .map(|p| at.map(|k| f64::from(p[k])))
+        .collect()
+}
+
 /// The first flat part of `path`: its channels' names and values.
 pub fn channels(path: &str) -> Vec<(String, Vec<f32>)> {
     let img = exr::prelude::read_first_flat_layer_from_file(path).expect("flat EXR reads");
