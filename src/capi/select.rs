@@ -22,18 +22,17 @@ unsafe fn id_set(ranges: *const u32, count: usize) -> CResult<IdSet> {
     Ok(set)
 }
 
-/// The chosen samples of `image` and everything that cuts them out: the other samples, then
-/// the holdouts.
-unsafe fn chosen_and_rest(
+/// The image, id channel and id set of a select call.
+unsafe fn selection<'a>(
     image: *const DeepcutImage,
     channel: *const std::ffi::c_char,
     ranges: *const u32,
     range_count: usize,
-) -> CResult<(crate::DeepImage, crate::DeepImage)> {
+) -> CResult<(&'a crate::DeepImage, &'a str, IdSet)> {
     let img = unsafe { reference(image, "image") }?;
     let channel = unsafe { text(channel, "channel") }?;
     let ids = unsafe { id_set(ranges, range_count) }?;
-    Ok(ops::split_by_id(&img.image, channel, &ids)?)
+    Ok((&img.image, channel, ids))
 }
 
 /// The flat matte of the objects whose id (UINT channel `channel`) lies in one of the
@@ -58,11 +57,10 @@ pub unsafe extern "C" fn deepcut_select(
 ) -> DeepcutStatus {
     guard(|| {
         need(out, "out")?;
-        let (chosen, rest) = unsafe { chosen_and_rest(image, channel, ranges, range_count) }?;
-        let mut by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
-        by.insert(0, &rest);
+        let (img, channel, ids) = unsafe { selection(image, channel, ranges, range_count) }?;
+        let by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
         let o = unsafe { options(opts) }?;
-        unsafe { put_flat(out, ops::cutout(&chosen, &by, &o)) }
+        unsafe { put_flat(out, ops::select(img, channel, &ids, &by, &o)) }
     })
 }
 
@@ -84,11 +82,10 @@ pub unsafe extern "C" fn deepcut_select_deep(
 ) -> DeepcutStatus {
     guard(|| {
         need(out, "out")?;
-        let (chosen, rest) = unsafe { chosen_and_rest(image, channel, ranges, range_count) }?;
-        let mut by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
-        by.insert(0, &rest);
+        let (img, channel, ids) = unsafe { selection(image, channel, ranges, range_count) }?;
+        let by = unsafe { images(holdouts, holdout_count, "holdouts") }?;
         let o = unsafe { options(opts) }?;
-        unsafe { put_deep(out, ops::cutout_deep(&chosen, &by, &o)) }
+        unsafe { put_deep(out, ops::select_deep(img, channel, &ids, &by, &o)) }
     })
 }
 

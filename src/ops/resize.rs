@@ -337,7 +337,8 @@ pub fn resize(
         axis_weights(iw.width(), width, filter, false),
         axis_weights(iw.height(), height, filter, false),
     );
-    // Output pixels one after the other: gather, sort by depth, sum equal depths, rebuild.
+    // Output pixels one after the other: gather the footprint's samples, sort them by depth,
+    // and walk them (`resize_spans`): equal depths sum, spans become linear volumes.
     let mut offsets = crate::alloc::with_capacity(width * height + 1)?;
     offsets.push(0usize);
     let mut out_z: Vec<f32> = Vec::new();
@@ -349,106 +350,42 @@ pub fn resize(
         lanes: na,
         colour_lanes: &colour_lanes,
     };
-    let mut span_taps: Vec<Tap> = Vec::new();
+    let mut taps: Vec<Tap> = Vec::new();
     let mut span_scratch = SpanScratch::default();
     let mut out_a: Vec<Vec<f32>> = vec![Vec::new(); na];
     let mut out_c: Vec<Vec<f32>> = vec![Vec::new(); nc];
     let id_channels: Vec<usize> = l.ids.clone();
     let mut out_ids: Vec<Vec<u32>> = vec![Vec::new(); id_channels.len()];
-    let mut taps: Vec<(f32, usize, f64)> = Vec::new();
-    let (mut v, mut sv, mut sc) = (vec![0f64; na], vec![0f64; na], vec![0f64; nc]);
     for ty in &wy {
         for tx in &wx {
-            if spans {
-                span_taps.clear();
-                for &(iy, a) in ty {
-                    for &(ix, b) in tx {
-                        let p = iy * iw.width() + ix;
-                        span_taps.extend((t.offsets()[p]..t.offsets()[p + 1]).map(|s| Tap {
-                            z: z[s],
-                            zb: zback[s],
-                            sample: s,
-                            weight: a * b,
-                        }));
-                    }
-                }
-                span_taps.sort_by(|x, y| x.z.total_cmp(&y.z).then(x.sample.cmp(&y.sample)));
-                walk(&span_taps, &steps, &mut span_scratch, |e| {
-                    out_z.push(e.z);
-                    out_zb.push(e.zb);
-                    for (o, &a) in out_a.iter_mut().zip(e.alpha) {
-                        o.push(a as f32);
-                    }
-                    for (o, &c) in out_c.iter_mut().zip(e.colour) {
-                        o.push(c as f32);
-                    }
-                    for (k, &ch) in id_channels.iter().enumerate() {
-                        if let ChannelData::Uint(ids) = &t.channels()[ch].data {
-                            out_ids[k].push(ids[e.source]);
-                        }
-                    }
-                });
-                offsets.push(out_z.len());
-                continue;
-            }
             taps.clear();
             for &(iy, a) in ty {
                 for &(ix, b) in tx {
                     let p = iy * iw.width() + ix;
-                    let first = t.offsets()[p];
-                    let depths = &z[first..t.offsets()[p + 1]];
-                    taps.extend(
-                        depths
-                            .iter()
-                            .enumerate()
-                            .map(|(k, &d)| (d, first + k, a * b)),
-                    );
+                    taps.extend((t.offsets()[p]..t.offsets()[p + 1]).map(|s| Tap {
+                        z: z[s],
+                        zb: zback[s],
+                        sample: s,
+                        weight: a * b,
+                    }));
                 }
             }
-            taps.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            v.iter_mut().for_each(|x| *x = 0.0);
-            let mut i = 0;
-            while i < taps.len() {
-                let depth = taps[i].0;
-                sv.iter_mut().for_each(|x| *x = 0.0);
-                sc.iter_mut().for_each(|x| *x = 0.0);
-                // The id of the sample adding most to lane 0 at this depth.
-                let (mut best, mut best_w) = (taps[i].1, f64::NEG_INFINITY);
-                while i < taps.len() && taps[i].0 == depth {
-                    let (_, s, w) = taps[i];
-                    for k in 0..na {
-                        sv[k] += w * dv[s * na + k];
-                    }
-                    for k in 0..nc {
-                        sc[k] += w * dc[s * nc + k];
-                    }
-                    if w * dv[s * na] > best_w {
-                        (best, best_w) = (s, w * dv[s * na]);
-                    }
-                    i += 1;
+            taps.sort_by(|x, y| x.z.total_cmp(&y.z).then(x.sample.cmp(&y.sample)));
+            walk(&taps, &steps, &mut span_scratch, |e| {
+                out_z.push(e.z);
+                out_zb.push(e.zb);
+                for (o, &a) in out_a.iter_mut().zip(e.alpha) {
+                    o.push(a as f32);
                 }
-                out_z.push(depth);
-                for k in 0..na {
-                    let left = 1.0 - v[k];
-                    let a = if left > 0.0 {
-                        (sv[k] / left).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    out_a[k].push(a as f32);
-                    v[k] += sv[k];
-                }
-                for (k, &(_, lane)) in colours.iter().enumerate() {
-                    let left = 1.0 - (v[lane] - sv[lane]);
-                    let c = if left > 0.0 { sc[k] / left } else { 0.0 };
-                    out_c[k].push(c as f32);
+                for (o, &c) in out_c.iter_mut().zip(e.colour) {
+                    o.push(c as f32);
                 }
                 for (k, &ch) in id_channels.iter().enumerate() {
                     if let ChannelData::Uint(ids) = &t.channels()[ch].data {
-                        out_ids[k].push(ids[best]);
+                        out_ids[k].push(ids[e.source]);
                     }
                 }
-            }
+            });
             offsets.push(out_z.len());
         }
     }

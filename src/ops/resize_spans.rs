@@ -1,6 +1,7 @@
-//! One output pixel of a resize whose input holds volumes read under the linear model. A tidy
-//! input pixel's accumulated functions rise linearly across each of its volumes (by the
-//! sample's `Δv = T·α`, `Δc = T·c` spread evenly over `[Z, ZBack)`) and step at its points;
+//! One output pixel of a resize: its footprint's samples, tidy per input pixel, points and
+//! volumes read under the linear model. A tidy input pixel's accumulated functions rise
+//! linearly across each of its volumes (by the sample's `Δv = T·α`, `Δc = T·c` spread evenly
+//! over `[Z, ZBack)`) and step at its points;
 //! the weighted sum is then linear between the breakpoints of the footprint and steps at its
 //! points, so each span becomes one linear volume sample, `α = ΔV / (1 - V)` and
 //! `c = ΔC / (1 - V)` with `V` what has accumulated in front: exact in the model at every

@@ -103,10 +103,14 @@ pub fn select(
     options: &Options,
 ) -> Result<FlatImage> {
     let (chosen, rest) = split_by_id(image, channel, ids)?;
-    let by: Vec<&DeepImage> = std::iter::once(&rest)
+    cutout(&chosen, &behind(&rest, holdouts), options)
+}
+
+/// What cuts a selection out: the image's other samples, then the holdouts.
+fn behind<'a>(rest: &'a DeepImage, holdouts: &[&'a DeepImage]) -> Vec<&'a DeepImage> {
+    std::iter::once(rest)
         .chain(holdouts.iter().copied())
-        .collect();
-    cutout(&chosen, &by, options)
+        .collect()
 }
 
 /// [`select`] as a deep image (it flattens to the flat matte).
@@ -118,10 +122,7 @@ pub fn select_deep(
     options: &Options,
 ) -> Result<DeepImage> {
     let (chosen, rest) = split_by_id(image, channel, ids)?;
-    let by: Vec<&DeepImage> = std::iter::once(&rest)
-        .chain(holdouts.iter().copied())
-        .collect();
-    cutout_deep(&chosen, &by, options)
+    cutout_deep(&chosen, &behind(&rest, holdouts), options)
 }
 
 /// The objects a string-vector manifest names (OpenEXR's `objectID` convention: entries
