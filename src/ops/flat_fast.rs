@@ -449,6 +449,10 @@ mod tests {
         assert_same(&[(&a, e), (&d, h)], true, "cutout by points");
         assert_same(&[(&b, e), (&a, h), (&c, h)], true, "cutout");
         assert_same(&[(&a, h), (&c, e), (&d, h), (&b, e)], true, "composite");
+        // One input recording the linear model: mixed under the exponential options.
+        let bl = b.clone().with_volume_model(Some(Model::Linear));
+        assert_same(&[(&a, e), (&bl, e), (&c, e)], true, "merge of mixed models");
+        assert_same(&[(&c, e), (&bl, h)], true, "cutout of mixed models");
     }
 
     #[test]

@@ -704,6 +704,12 @@ mod tests {
         assert!(!Sweep::new(&[(&img, Part::Element)], &linear)
             .unwrap()
             .media_walks());
+        // Inputs of mixed models (one recording linear) are the engine's.
+        let lin = img.clone().with_volume_model(Some(Model::Linear));
+        let both = [(&img, Part::Element), (&lin, Part::Element)];
+        assert!(!Sweep::new(&both, &Options::default())
+            .unwrap()
+            .media_walks());
         // Id channels are the engine's; so are pixels of points only.
         let ids = varied(6, w, Channels::VOLUMES, true);
         let sweep = Sweep::new(&[(&ids, Part::Element)], &Options::default()).unwrap();
