@@ -48,7 +48,7 @@ set(DEEPCUT_STATIC_LIB
 # cargo knows better than CMake whether the Rust sources changed, and is quick when nothing did.
 add_custom_target(deepcut_cargo ALL
   COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}"
-          ${CARGO_EXECUTABLE} build --release --locked --lib ${_deepcut_target_args}
+          ${CARGO_EXECUTABLE} build --release --locked -p deepcut --lib ${_deepcut_target_args}
           --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${DEEPCUT_CARGO_LIB}" "${DEEPCUT_STATIC_LIB}"
   WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"

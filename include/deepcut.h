@@ -79,6 +79,10 @@ typedef enum DeepcutStatus {
    * deepcut hit an internal error (a bug); the call had no effect.
    */
   DEEPCUT_STATUS_PANIC = 9,
+  /**
+   * The caller's progress callback asked to stop; nothing was written.
+   */
+  DEEPCUT_STATUS_CANCELLED = 10,
 } DeepcutStatus;
 
 /**
@@ -376,6 +380,12 @@ typedef struct DeepcutFlatWriter DeepcutFlatWriter;
 typedef struct DeepcutImage DeepcutImage;
 
 /**
+ * The manifests of one part: each `idManifest` group, then the `objectID` entries as one
+ * more group (no channels, component `name`, hash scheme `none`, encoding `objectID`).
+ */
+typedef struct DeepcutManifest DeepcutManifest;
+
+/**
  * An open deep part of a file, read by rows.
  */
 typedef struct DeepcutReader DeepcutReader;
@@ -434,6 +444,95 @@ typedef struct DeepcutReduction {
 } DeepcutReduction;
 
 /**
+ * The settings of every `deepcut_file_*` call. Fill with `deepcut_file_options_default` and
+ * change fields; a NULL pointer means the defaults.
+ */
+typedef struct DeepcutFileOptions {
+  /**
+   * The compositing options (`options.model` is replaced by the model the inputs call
+   * for, see `model`).
+   */
+  struct DeepcutOptions options;
+  /**
+   * A `DeepcutModel`: read every input under this model; `DEEPCUT_MODEL_NONE` (default)
+   * reads each under the model its file records (exponential when none).
+   */
+  uint32_t model;
+  /**
+   * The part of every input by name (NUL-terminated), or NULL to use `part_index`.
+   */
+  const char *part_name;
+  /**
+   * The part by index when ≥ 0; < 0 (default): the first deep part, and every deep part
+   * of a multipart first input, each written to a part of the same name.
+   */
+  int64_t part_index;
+  /**
+   * A `DeepcutValuePolicy`.
+   */
+  uint32_t value_policy;
+  /**
+   * Rows read, composited and written at a time: < 0 (default) as many as hold about
+   * `DEEPCUT_DEFAULT_BLOCK_BYTES` of input samples, 0 the whole image. Results do not
+   * depend on it.
+   */
+  int64_t block_rows;
+  /**
+   * A `DeepcutCompression` of deep outputs (default ZIPS).
+   */
+  uint32_t compression;
+  /**
+   * A `DeepcutFileLayout` of deep outputs.
+   */
+  uint32_t layout;
+  /**
+   * Tile width for `DEEPCUT_FILE_LAYOUT_TILES`.
+   */
+  uint32_t tile_width;
+  /**
+   * Tile height for `DEEPCUT_FILE_LAYOUT_TILES`.
+   */
+  uint32_t tile_height;
+  /**
+   * A `DeepcutFlatType` of flat outputs.
+   */
+  uint32_t flat_type;
+  /**
+   * The flattened depth where nothing is seen (default +infinity).
+   */
+  float empty_depth;
+} DeepcutFileOptions;
+
+/**
+ * One report of a running file call, borrowed for the callback only.
+ */
+typedef struct DeepcutEvent {
+  /**
+   * A `DeepcutEventKind`.
+   */
+  uint32_t kind;
+  /**
+   * NUL-terminated UTF-8 text, valid during the callback.
+   */
+  const char *text;
+  /**
+   * Rows written so far, over every part.
+   */
+  uint64_t done;
+  /**
+   * Rows to write, over every part (0 while not known).
+   */
+  uint64_t total;
+} DeepcutEvent;
+
+/**
+ * The progress callback of a file call: return 0 to go on, anything else to stop (the call
+ * then fails with `DEEPCUT_STATUS_CANCELLED` and writes nothing). Called on the calling
+ * thread; it must not unwind (throw) into deepcut.
+ */
+typedef int32_t (*DeepcutProgressCallback)(const struct DeepcutEvent *event, void *user_data);
+
+/**
  * What sanitising changed when an image was created.
  */
 typedef struct DeepcutReport {
@@ -454,6 +553,72 @@ typedef struct DeepcutReport {
    */
   uint64_t zback_raised;
 } DeepcutReport;
+
+/**
+ * What a finished file call did; each call fills the fields that apply to it (the others
+ * are 0).
+ */
+typedef struct DeepcutFileSummary {
+  /**
+   * Samples read, over every input and part.
+   */
+  uint64_t input_samples;
+  /**
+   * Samples written to the deep output.
+   */
+  uint64_t output_samples;
+  /**
+   * Parts processed.
+   */
+  uint32_t parts;
+  /**
+   * Values repaired under `DEEPCUT_VALUES_SANITISE`, over every input.
+   */
+  struct DeepcutReport repaired;
+  /**
+   * compress, shadow and resize with a tolerance: what the compression saved and cost;
+   * reduce: the whole reduction (its error the sum of the steps').
+   */
+  struct DeepcutReduction reduction;
+  /**
+   * reduce: each step run (cull, drop, consolidate, in that order) and `step_count`.
+   */
+  struct DeepcutReduction steps[3];
+  /**
+   * reduce: how many of `steps` ran.
+   */
+  uint32_t step_count;
+  /**
+   * recolour: pixels whose alpha could not be matched; select: ids the names gave.
+   */
+  uint64_t count;
+  /**
+   * resize: the error of clamping the filter's negative lobes.
+   */
+  double clamp_error;
+} DeepcutFileSummary;
+
+/**
+ * The steps of `deepcut_file_reduce`: a step runs when its value is ≥ 0.
+ */
+typedef struct DeepcutReduceSteps {
+  /**
+   * Drop what lies behind the depth where alpha reaches this (0 to 1).
+   */
+  double cull;
+  /**
+   * Drop samples whose alpha is below this (0 to 1).
+   */
+  double drop;
+  /**
+   * Turn runs of points less than this behind their front into one point.
+   */
+  double consolidate_depth;
+  /**
+   * ... raising the accumulated alpha along the run by at most this (1: no limit).
+   */
+  double consolidate_alpha;
+} DeepcutReduceSteps;
 
 /**
  * A data window with inclusive bounds (OpenEXR's `dataWindow`).
@@ -540,6 +705,36 @@ typedef struct DeepcutImageDesc {
   uint32_t value_policy;
 } DeepcutImageDesc;
 
+/**
+ * One group of a manifest; its strings are owned by the manifest.
+ */
+typedef struct DeepcutManifestGroup {
+  /**
+   * The channels holding the ids, joined by `,` (one for `id`, two for `id2`).
+   */
+  const char *channels;
+  /**
+   * What each entry's names are (`model`, `material`, ...), joined by `,`.
+   */
+  const char *components;
+  /**
+   * How ids were made from names (`MurmurHash3_32`, ..., `none`).
+   */
+  const char *hash_scheme;
+  /**
+   * `id`, `id2`, ..., or `objectID` for the string-vector manifest.
+   */
+  const char *encoding_scheme;
+  /**
+   * 0 frame, 1 shot, 2 stable.
+   */
+  uint32_t lifetime;
+  /**
+   * Entries in the group.
+   */
+  size_t entry_count;
+} DeepcutManifestGroup;
+
 
 
 #ifdef __cplusplus
@@ -585,6 +780,234 @@ enum DeepcutStatus deepcut_compress(const struct DeepcutImage *image,
                                     double tolerance,
                                     struct DeepcutImage **out,
                                     struct DeepcutReduction *report);
+
+/**
+ * Flattens the deep file `input` into the flat file `output`.
+ *
+ * # Safety
+ * Paths are NUL-terminated; `options` is NULL or valid; `summary` is NULL or writable;
+ * `callback` is NULL or a function that may be called with `user_data` during the call.
+ */
+enum DeepcutStatus deepcut_file_flatten(const char *input,
+                                        const char *output,
+                                        const struct DeepcutFileOptions *options,
+                                        DeepcutProgressCallback callback,
+                                        void *user_data,
+                                        struct DeepcutFileSummary *summary);
+
+/**
+ * Merges the `count` deep files `inputs` into the deep file `deep_output` and/or the flat
+ * file `flat_output` (either may be NULL, not both).
+ *
+ * # Safety
+ * `inputs` holds `count` NUL-terminated paths; outputs are NULL or NUL-terminated; as
+ * [`deepcut_file_flatten`] otherwise.
+ */
+enum DeepcutStatus deepcut_file_merge(const char *const *inputs,
+                                      size_t count,
+                                      const char *deep_output,
+                                      const char *flat_output,
+                                      const struct DeepcutFileOptions *options,
+                                      DeepcutProgressCallback callback,
+                                      void *user_data,
+                                      struct DeepcutFileSummary *summary);
+
+/**
+ * Cuts the deep file `input` out by the `count` holdout files into the flat file
+ * `flat_output` and/or the deep file `deep_output` (either may be NULL, not both).
+ *
+ * # Safety
+ * As [`deepcut_file_merge`].
+ */
+enum DeepcutStatus deepcut_file_cutout(const char *input,
+                                       const char *const *holdouts,
+                                       size_t count,
+                                       const char *flat_output,
+                                       const char *deep_output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * Sorts and combines coincident and overlapping samples of `input` into the tidy deep file
+ * `output`.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_tidy(const char *input,
+                                     const char *output,
+                                     const struct DeepcutFileOptions *options,
+                                     DeepcutProgressCallback callback,
+                                     void *user_data,
+                                     struct DeepcutFileSummary *summary);
+
+/**
+ * Compresses `input` to within `tolerance` of its accumulated functions into `output`
+ * (recorded as the linear model); `summary->reduction` is what it saved and cost.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_compress(const char *input,
+                                         double tolerance,
+                                         const char *output,
+                                         const struct DeepcutFileOptions *options,
+                                         DeepcutProgressCallback callback,
+                                         void *user_data,
+                                         struct DeepcutFileSummary *summary);
+
+/**
+ * Removes samples of `input` by `steps` (cull, drop, consolidate, in that order) into
+ * `output`; `summary->steps` holds each step run, `summary->reduction` the whole.
+ *
+ * # Safety
+ * `steps` is valid; as [`deepcut_file_flatten`] otherwise.
+ */
+enum DeepcutStatus deepcut_file_reduce(const char *input,
+                                       const struct DeepcutReduceSteps *steps,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * The matte of the objects of `input` whose id (in `id_channel`, NULL: the default channel)
+ * lies in one of the `range_count` inclusive ranges `id_ranges[2k]..=id_ranges[2k+1]` or is
+ * named by one of the `name_count` patterns (`*` any run of characters) in the file's
+ * manifests, cut out by every other sample and the holdouts, into the flat file
+ * `flat_output` and/or the deep file `deep_output`; `summary->count` is the ids the names
+ * gave.
+ *
+ * # Safety
+ * `id_ranges` holds `2 * range_count` values, `names` `name_count` NUL-terminated patterns;
+ * as [`deepcut_file_cutout`] otherwise.
+ */
+enum DeepcutStatus deepcut_file_select(const char *input,
+                                       const uint32_t *id_ranges,
+                                       size_t range_count,
+                                       const char *const *names,
+                                       size_t name_count,
+                                       const char *id_channel,
+                                       const char *const *holdouts,
+                                       size_t count,
+                                       const char *flat_output,
+                                       const char *deep_output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * What of `input` lies in `[near, far)` into the deep file `deep_output` and/or its flatten
+ * `flat_output` (either may be NULL, not both).
+ *
+ * # Safety
+ * As [`deepcut_file_merge`].
+ */
+enum DeepcutStatus deepcut_file_slice(const char *input,
+                                      float near,
+                                      float far,
+                                      const char *deep_output,
+                                      const char *flat_output,
+                                      const struct DeepcutFileOptions *options,
+                                      DeepcutProgressCallback callback,
+                                      void *user_data,
+                                      struct DeepcutFileSummary *summary);
+
+/**
+ * Gives the samples of `input` the colour of the flat file `from` (with `match_alpha` ≠ 0,
+ * its alpha too) into `output`; `summary->count` is the pixels that could not be matched.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_recolour(const char *input,
+                                         const char *from,
+                                         uint32_t match_alpha,
+                                         const char *output,
+                                         const struct DeepcutFileOptions *options,
+                                         DeepcutProgressCallback callback,
+                                         void *user_data,
+                                         struct DeepcutFileSummary *summary);
+
+/**
+ * Resizes `input` to `width` × `height` pixels (both 0: the input's size times `scale`) with
+ * `filter` (`DeepcutFilter`) into `output`; with `tolerance` > 0 the result is also
+ * compressed to within it (recorded as the linear model). The whole image is held in
+ * memory. `summary->clamp_error` is the error of clamping negative lobes,
+ * `summary->reduction` the compression's.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_resize(const char *input,
+                                       uint32_t width,
+                                       uint32_t height,
+                                       double scale,
+                                       uint32_t filter,
+                                       double tolerance,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * `input` over `window` (smaller, larger or elsewhere), samples copied bit for bit, into
+ * `output`.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_crop(const char *input,
+                                     struct DeepcutWindow window,
+                                     const char *output,
+                                     const struct DeepcutFileOptions *options,
+                                     DeepcutProgressCallback callback,
+                                     void *user_data,
+                                     struct DeepcutFileSummary *summary);
+
+/**
+ * The flat map of samples and volume samples per pixel of `input` (UINT channels `samples`,
+ * `volumes`) into `output`.
+ *
+ * # Safety
+ * As [`deepcut_file_flatten`].
+ */
+enum DeepcutStatus deepcut_file_counts(const char *input,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * The deep shadow map of the `count` deep files `inputs` into `output`, compressed to
+ * within `tolerance` of its transmittance when `tolerance` > 0 (`summary->reduction`). The
+ * inputs are read whole.
+ *
+ * # Safety
+ * As [`deepcut_file_merge`].
+ */
+enum DeepcutStatus deepcut_file_shadow(const char *const *inputs,
+                                       size_t count,
+                                       double tolerance,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
+
+/**
+ * Writes the default file options to `out`.
+ *
+ * # Safety
+ * `out` is NULL or points to writable memory for one `DeepcutFileOptions`.
+ */
+enum DeepcutStatus deepcut_file_options_default(struct DeepcutFileOptions *out);
 
 /**
  * Reads one deep part of an OpenEXR file (deep scanline or deep tiled, level 0) into an image.
@@ -639,6 +1062,15 @@ enum DeepcutStatus deepcut_write_exr_tiled(const struct DeepcutImage *image,
 enum DeepcutStatus deepcut_write_flat_exr(const struct DeepcutFlat *flat,
                                           const char *path,
                                           uint32_t as_half);
+
+/**
+ * Reads the first flat part of an OpenEXR file (any compression OpenEXR writes) into a flat
+ * image: every channel as float, over the part's data window.
+ *
+ * # Safety
+ * `path` is NUL-terminated; `out` is writable.
+ */
+enum DeepcutStatus deepcut_read_flat_exr(const char *path, struct DeepcutFlat **out);
 
 /**
  * Frees a flat image; NULL is a no-op.
@@ -819,6 +1251,76 @@ enum DeepcutStatus deepcut_image_channel_info(const struct DeepcutImage *image,
 enum DeepcutStatus deepcut_image_read(const struct DeepcutImage *image,
                                       const struct DeepcutChannel *channels,
                                       size_t channel_count);
+
+/**
+ * Reads the manifests of one part of the file at `path` (chosen as `deepcut_read_exr`
+ * chooses it) from its header; a part without any gives an empty manifest. An unreadable
+ * `idManifest` is `DEEPCUT_STATUS_FORMAT`.
+ *
+ * # Safety
+ * `path` is NUL-terminated, `part_name` NULL or NUL-terminated; `out` is writable.
+ */
+enum DeepcutStatus deepcut_manifest_read(const char *path,
+                                         const char *part_name,
+                                         int64_t part_index,
+                                         struct DeepcutManifest **out);
+
+/**
+ * Frees a manifest; NULL is a no-op.
+ *
+ * # Safety
+ * `manifest` is NULL or a live manifest, not used afterwards.
+ */
+void deepcut_manifest_free(struct DeepcutManifest *manifest);
+
+/**
+ * The number of groups.
+ *
+ * # Safety
+ * `manifest` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_manifest_group_count(const struct DeepcutManifest *manifest,
+                                                size_t *out);
+
+/**
+ * Group `group`'s description (strings valid while the manifest lives).
+ *
+ * # Safety
+ * `manifest` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_manifest_group(const struct DeepcutManifest *manifest,
+                                          size_t group,
+                                          struct DeepcutManifestGroup *out);
+
+/**
+ * Entry `entry` of group `group`: its id, and its names joined by `,` (valid while the
+ * manifest lives).
+ *
+ * # Safety
+ * `manifest` is live; `id` and `names` are writable.
+ */
+enum DeepcutStatus deepcut_manifest_entry(const struct DeepcutManifest *manifest,
+                                          size_t group,
+                                          size_t entry,
+                                          uint64_t *id,
+                                          const char **names);
+
+/**
+ * The ids of the entries, over the groups listing `channel` (NULL: every group), whose
+ * names (joined by `,`, or any one of them) match `pattern` (`*` any run of characters):
+ * the first `capacity` go to `ids` (may be NULL when `capacity` is 0), and how many there
+ * are in all to `*count`.
+ *
+ * # Safety
+ * `manifest` is live; strings NUL-terminated; `ids` holds `capacity` values; `count` is
+ * writable.
+ */
+enum DeepcutStatus deepcut_manifest_lookup(const struct DeepcutManifest *manifest,
+                                           const char *channel,
+                                           const char *pattern,
+                                           uint64_t *ids,
+                                           size_t capacity,
+                                           size_t *count);
 
 /**
  * Flattens one deep image.

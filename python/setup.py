@@ -36,7 +36,7 @@ def built_library() -> Path:
     cargo = shutil.which("cargo")
     if cargo is None:
         sys.exit("deepcut: cargo not found: install Rust (rustup), or set DEEPCUT_LIBRARY to a built libdeepcut")
-    subprocess.run([cargo, "build", "--release", "--locked", "--lib"], cwd=SOURCE, check=True)
+    subprocess.run([cargo, "build", "--release", "--locked", "-p", "deepcut", "--lib"], cwd=SOURCE, check=True)
     target = Path(os.environ.get("CARGO_TARGET_DIR", SOURCE / "target"))
     if not target.is_absolute():
         target = SOURCE / target

@@ -122,7 +122,7 @@ run_all() { # BIN RUN
     # shellcheck disable=SC2086 # the list's words are the arguments
     (cd "$T" && eval "\"$1\" $args" >"$out/.stdout" 2>"$out/.stderr"; echo $? >"$out/.status") || true
     # Times differ between runs; nothing else may.
-    sed -i -E 's/[0-9]+(\.[0-9]+)? (s|ms)\b/T \2/g' "$out/.stdout" "$out/.stderr"
+    sed -i -E 's/ +[0-9]+(\.[0-9]+)? (s|ms)\b/ T \2/g' "$out/.stdout" "$out/.stderr"
     sed -i "s|$T/$2/|RUN/|g" "$out/.stdout" "$out/.stderr"
   done <"$T/commands"
 }

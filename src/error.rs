@@ -19,6 +19,8 @@ pub enum ErrorKind {
     Io,
     /// A file is not a valid (deep) OpenEXR file.
     Format,
+    /// The caller stopped the work (a file call's monitor said stop); nothing was written.
+    Cancelled,
 }
 
 /// An error with its kind and a one-line explanation.

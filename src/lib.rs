@@ -20,6 +20,7 @@ pub mod channel;
 mod compress;
 pub mod error;
 pub mod exr;
+pub mod files;
 pub mod flat;
 pub mod image;
 pub mod math;

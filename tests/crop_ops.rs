@@ -1,6 +1,6 @@
 //! Crops: against a per-pixel copy written here (every window relation: inside, larger,
 //! straddling, disjoint, one pixel, empty), against `oiiotool --crop` on a real file sample
-//! for sample, and `deepcut crop` writing the library's crop with the display window kept.
+//! for sample, and `files::crop` writing the library's crop with the display window kept.
 //! No tolerance anywhere: a crop copies values, so every comparison is of bit patterns.
 
 mod common;
@@ -8,11 +8,10 @@ mod common;
 use common::data::data_dir;
 use common::tmp::Tmp;
 use deepcut::exr::{read_deep_part, PartSelector};
+use deepcut::files::{self, FileOptions};
 use deepcut::ops::{crop, crop_flat};
 use deepcut::{Channel, ChannelData, DeepImage, FlatImage, Window};
 use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_deepcut");
 
 /// A Z, ZBack, A, R, id image over `w` with 0 to 3 samples per pixel (points and volumes),
 /// values from a fixed linear congruential sequence.
@@ -162,7 +161,7 @@ fn read(path: impl AsRef<std::path::Path>) -> DeepImage {
 }
 
 #[test]
-fn crops_are_oiiotools_and_the_commands() {
+fn crops_are_oiiotools_and_the_file_calls() {
     let Some(d) = data_dir() else { return };
     if Command::new("oiiotool").arg("--version").output().is_err() {
         println!("oiiotool not found: skipped");
@@ -198,26 +197,14 @@ fn crops_are_oiiotools_and_the_commands() {
         assert_eq!(lib.window(), oiio.window(), "{geometry}");
         assert_eq!(lib.offsets(), oiio.offsets(), "{geometry}");
         assert!(lib.channels() == oiio.channels(), "{geometry}");
-        // The command, by bounds and by geometry, in blocks of 7 rows and whole.
-        let bounds = format!(
-            "{},{},{},{}",
-            window.x_min, window.y_min, window.x_max, window.y_max
-        );
-        for args in [
-            vec!["--window", &bounds],
-            vec!["--window", geometry, "--block-rows", "7"],
-        ] {
+        // The file call, whole and in blocks of 7 rows.
+        for rows in [None, Some(7)] {
             let ours = tmp.file("ours.exr");
-            let out = Command::new(BIN)
-                .args(["crop", input, "-o", &ours, "-q"])
-                .args(&args)
-                .output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{}",
-                String::from_utf8_lossy(&out.stderr)
-            );
+            let options = FileOptions {
+                block_rows: rows,
+                ..FileOptions::default()
+            };
+            files::crop(input, window, &ours, &options, &mut files::quiet()).unwrap();
             let part = read_deep_part(&ours, PartSelector::FirstDeep).unwrap();
             assert_eq!(part.header().display_window, Window::new(0, 0, 1023, 575));
             // Carried attributes (Balls' owner and view) are kept as they were.
@@ -230,27 +217,8 @@ fn crops_are_oiiotools_and_the_commands() {
                 assert_eq!(of(part.header()), want, "{name}");
             }
             let got = part.to_image().unwrap();
-            assert_eq!(got.offsets(), lib.offsets(), "{args:?}");
-            assert!(got.channels() == lib.channels(), "{args:?}");
+            assert_eq!(got.offsets(), lib.offsets(), "{rows:?}");
+            assert!(got.channels() == lib.channels(), "{rows:?}");
         }
     }
-    let run = |args: &[&str]| Command::new(BIN).args(args).output().unwrap();
-    let out = tmp.file("x.exr");
-    assert_eq!(run(&["crop", input, "-o", &out]).status.code(), Some(2));
-    assert_eq!(
-        run(&["crop", input, "-o", &out, "--window", "3,2,1"])
-            .status
-            .code(),
-        Some(2)
-    );
-    let missing = run(&[
-        "crop",
-        "/nonexistent.exr",
-        "-o",
-        &out,
-        "--window",
-        "0,0,1,1",
-    ]);
-    assert_eq!(missing.status.code(), Some(1));
-    assert_eq!(String::from_utf8_lossy(&missing.stderr).lines().count(), 1);
 }

@@ -174,22 +174,15 @@ fn objectid_file_matches_a_reference_from_its_samples() {
     }
     assert!(with_id > 0, "some pixel has an id");
 
-    // Written as UINT channels and read back by the exr crate, then by the command's output.
+    // Written as UINT channels and read back by the exr crate, then as the file call writes it.
     let tmp = Tmp::new("flat-ids");
     let file = tmp.file("objectid.exr");
     deepcut::exr::write_flat(&file, &flat, deepcut::exr::FlatType::Half).unwrap();
     check_file(&file, &img, &names);
-    let cli = tmp.file("cli.exr");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-        .args(["flatten", path.to_str().unwrap(), "-o", &cli])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    check_file(&cli, &img, &names);
+    let streamed = tmp.file("streamed.exr");
+    let fo = deepcut::files::FileOptions::default();
+    deepcut::files::flatten(&path, &streamed, &fo, &mut deepcut::files::quiet()).unwrap();
+    check_file(&streamed, &img, &names);
 }
 
 /// The flat file `path` holds each of `names` as a UINT channel equal to the reference ids.

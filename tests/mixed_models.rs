@@ -9,9 +9,9 @@ mod common;
 use common::tmp::Tmp;
 use common::volumes::{read_pixel, truncate, v, volume_image, V};
 use deepcut::exr::{read_deep, write_deep, PartSelector, WriteOptions};
+use deepcut::files::{self, Event, FileOptions, Flow, Outputs};
 use deepcut::ops::{composite_deep_bounded, cutout, merge, merge_flat};
 use deepcut::{DeepImage, FlatImage, Model, Options, Part, Window};
-use std::process::Command;
 
 const W: i32 = 12;
 const H: i32 = 8;
@@ -211,7 +211,7 @@ fn a_mixed_deep_merge_is_within_its_bound_inside_every_stored_span() {
 }
 
 #[test]
-fn files_record_the_model_and_the_command_reads_each_input_under_its_own() {
+fn files_record_the_model_and_the_file_calls_read_each_input_under_its_own() {
     let tmp = Tmp::new("mixed-models");
     let lin = with_model(&scene(21), Some(Model::Linear));
     let exp = with_model(&scene(22), None);
@@ -223,28 +223,41 @@ fn files_record_the_model_and_the_command_reads_each_input_under_its_own() {
     assert_eq!(read(&pe).volume_model(), None);
     assert_eq!(content(&read(&pl)), content(&lin));
 
-    let bin = env!("CARGO_BIN_EXE_deepcut");
-    let run = |args: &[&str]| {
-        let out = Command::new(bin).args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
     let (deep, flat) = (tmp.file("m.exr"), tmp.file("m_flat.exr"));
-    run(&["merge", &pl, &pe, "-o", &deep, "--flat", &flat, "-q"]);
+    // The notes and warnings of one merge of the two files.
+    let run = |model: Option<Model>| {
+        let mut notes = Vec::new();
+        let fo = FileOptions {
+            model,
+            ..FileOptions::default()
+        };
+        let outputs = Outputs::deep(&deep).with_flat(&flat);
+        files::merge(&[&pl, &pe], &outputs, &fo, &mut |e| {
+            if let Event::Note(n) | Event::Warning(n) = e {
+                notes.push(n.to_string());
+            }
+            Flow::Continue
+        })
+        .unwrap();
+        notes
+    };
+    let notes = run(None);
     let o = Options::default();
-    // The command is the library on the files' images, bit for bit.
+    // The file call is the library on the files' images, bit for bit, and says the inputs'
+    // models differ.
+    assert!(
+        notes[0].contains("inputs record different volume models"),
+        "{notes:?}"
+    );
     assert_eq!(
         content(&read(&deep)),
         content(&merge(&[&lin, &exp], &o).unwrap())
     );
     common::flat::assert_holds(&flat, &merge_flat(&[&lin, &exp], &o).unwrap());
-    // --model reads both under one model.
-    run(&[
-        "merge", &pl, &pe, "-o", &deep, "--flat", &flat, "--model", "linear", "-q",
-    ]);
+    // A model given reads both under it; neither records another (one linear, one nothing),
+    // so nothing is said.
+    let notes = run(Some(Model::Linear));
+    assert!(notes.is_empty(), "{notes:?}");
     let as_linear = |i: &DeepImage| i.clone().with_volume_model(Some(Model::Linear));
     let forced = merge(&[&as_linear(&lin), &as_linear(&exp)], &o).unwrap();
     assert_eq!(content(&read(&deep)), content(&forced));

@@ -13,6 +13,7 @@ mod common;
 
 use common::data::data_dir;
 use deepcut::exr::{read_deep_part, PartSelector};
+use deepcut::files::{self, FileOptions};
 use deepcut::ops::recolour;
 use deepcut::{Channel, ChannelData, DeepImage, FlatImage, Options};
 
@@ -128,50 +129,31 @@ fn matching_alpha_raises_the_alphas_to_the_flat_alpha() {
 }
 
 #[test]
-fn the_command_recolours_as_the_library_does() {
+fn the_file_call_recolours_as_the_library_does() {
     let (Some(balls), Some(leaves)) = (load("Balls.exr"), load("Leaves.exr")) else {
         return;
     };
     let Some(d) = data_dir() else { return };
     let dir = d.join("openexr-images/v2/LowResLeftView");
-    let tmp = common::tmp::Tmp::new("recolour-cli");
-    let bin = env!("CARGO_BIN_EXE_deepcut");
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(bin).args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout).into_owned()
-    };
+    let tmp = common::tmp::Tmp::new("recolour-files");
     let (target, out, back) = (tmp.file("t.exr"), tmp.file("r.exr"), tmp.file("b.exr"));
-    let leaves_path = dir.join("Leaves.exr");
-    let balls_path = dir.join("Balls.exr");
-    run(&[
-        "flatten",
-        leaves_path.to_str().unwrap(),
-        "-o",
-        &target,
-        "--float",
-        "-q",
-    ]);
-    let said = run(&[
-        "recolour",
-        balls_path.to_str().unwrap(),
-        "--from",
-        &target,
-        "-o",
-        &out,
-        "--match-alpha",
-        "--block-rows",
-        "9",
-    ]);
-    assert!(said.contains("could not be matched"), "{said}");
-    run(&["flatten", &out, "-o", &back, "--float", "-q"]);
+    let float = FileOptions {
+        flat_type: Some(deepcut::exr::FlatType::Float),
+        ..FileOptions::default()
+    };
+    let quiet = &mut files::quiet();
+    files::flatten(dir.join("Leaves.exr"), &target, &float, quiet).unwrap();
+    let blocks = FileOptions {
+        block_rows: Some(9),
+        ..FileOptions::default()
+    };
+    let said = files::recolour(dir.join("Balls.exr"), &target, true, &out, &blocks, quiet).unwrap();
+    assert!(said.unmatched > 0, "some pixels cannot be matched");
+    files::flatten(&out, &back, &float, quiet).unwrap();
     let o = Options::default();
     // The library's result as the file stores it (each channel in its type: Balls' HALF).
     let r = recolour(&balls, &deepcut::flatten(&leaves, &o).unwrap(), true, &o).unwrap();
+    assert_eq!(said.unmatched, r.unmatched);
     let bytes = deepcut::exr::write_deep_to_vec(&r.image, &Default::default()).unwrap();
     let stored = deepcut::exr::read_deep_bytes(&bytes, PartSelector::FirstDeep).unwrap();
     let want = deepcut::flatten(&stored, &o).unwrap();

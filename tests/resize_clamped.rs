@@ -17,6 +17,7 @@ mod common;
 
 use common::data::data_dir;
 use deepcut::exr::{read_deep_part, PartSelector};
+use deepcut::files::{self, FileOptions, ResizeTo};
 use deepcut::ops::{resize, resize_with_report, Filter};
 use deepcut::{Channel, DeepImage, Options, Window};
 
@@ -242,7 +243,7 @@ fn balls() -> Option<(std::path::PathBuf, DeepImage)> {
 }
 
 #[test]
-fn lanczos3_on_balls_reports_its_error_and_the_command_prints_it() {
+fn lanczos3_on_balls_reports_its_error_and_the_file_call_too() {
     let Some((path, img)) = balls() else { return };
     let o = Options::default();
     let (w, h) = (img.window().width(), img.window().height());
@@ -269,30 +270,25 @@ fn lanczos3_on_balls_reports_its_error_and_the_command_prints_it() {
     );
     let tmp = common::tmp::Tmp::new("resize-lanczos");
     let file = tmp.file("half.exr");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-        .args(["resize", path.to_str().unwrap(), "-o", &file])
-        .args([
-            "--width",
-            &out.0.to_string(),
-            "--height",
-            &out.1.to_string(),
-        ])
-        .args(["--filter", "lanczos3"])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let text = String::from_utf8(run.stdout).unwrap();
-    let line = format!("negative lobes clamped: max error {:.3e}", r.clamp_error);
-    assert!(text.contains(&line), "{text}");
+    let to = ResizeTo::Size(out.0, out.1);
+    let fo = FileOptions::default();
+    let done = files::resize(
+        &path,
+        to,
+        Filter::Lanczos3,
+        None,
+        &file,
+        &fo,
+        &mut files::quiet(),
+    )
+    .unwrap();
+    assert_eq!(done.clamp_error, r.clamp_error);
+    assert_eq!(done.output, (out.0, out.1, r.image.total_samples()));
 }
 
 #[test]
 fn a_tolerance_compresses_what_a_wide_filter_multiplies() {
-    // Lanczos3 at half size turns Balls' 163k samples into millions; --tolerance T compresses
+    // Lanczos3 at half size turns Balls' 163k samples into millions; a tolerance T compresses
     // the result as `compress` does: every accumulated function within T (colour: T·max(1,
     // |C|)), so the flatten moves by at most that, plus f32 rounding of the values (2^-22).
     let Some((path, img)) = balls() else { return };
@@ -302,30 +298,20 @@ fn a_tolerance_compresses_what_a_wide_filter_multiplies() {
     let tmp = common::tmp::Tmp::new("resize-tolerance");
     let file = tmp.file("small.exr");
     let tolerance = 1e-3;
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-        .args([
-            "resize",
-            path.to_str().unwrap(),
-            "-o",
-            &file,
-            "--filter",
-            "lanczos3",
-        ])
-        .args([
-            "--width",
-            &out.0.to_string(),
-            "--height",
-            &out.1.to_string(),
-        ])
-        .args(["--tolerance", &tolerance.to_string()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(String::from_utf8_lossy(&run.stdout).contains("compressed from"));
+    let to = ResizeTo::Size(out.0, out.1);
+    let fo = FileOptions::default();
+    let quiet = &mut files::quiet();
+    let done = files::resize(
+        &path,
+        to,
+        Filter::Lanczos3,
+        Some(tolerance),
+        &file,
+        &fo,
+        quiet,
+    )
+    .unwrap();
+    assert_eq!(done.compressed.map(|c| c.0), Some(full.total_samples()));
     let small = read_deep_part(&file, PartSelector::FirstDeep).unwrap();
     assert_eq!(small.volume_model(), Some(deepcut::Model::Linear));
     let small = small.to_image().unwrap();

@@ -16,6 +16,7 @@ mod common;
 use common::data::data_dir;
 use common::volumes::{v, volume_pixel};
 use deepcut::exr::{read_deep_part, PartSelector};
+use deepcut::files::{self, FileOptions, ResizeTo};
 use deepcut::ops::{resize, resize_flat, Filter};
 use deepcut::{Channel, DeepImage, Options, Window};
 
@@ -112,30 +113,14 @@ fn resizing_commutes_with_flattening() {
 }
 
 #[test]
-fn the_command_resizes_as_the_library_does() {
+fn the_file_call_resizes_as_the_library_does() {
     let Some(d) = data_dir() else { return };
-    let tmp = common::tmp::Tmp::new("resize-cli");
+    let tmp = common::tmp::Tmp::new("resize-files");
     let path = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
     let out = tmp.file("half.exr");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-        .args([
-            "resize",
-            path.to_str().unwrap(),
-            "-o",
-            &out,
-            "--scale",
-            "0.5",
-            "--filter",
-            "box",
-            "-q",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    let fo = FileOptions::default();
+    let to = ResizeTo::Scale(0.5);
+    files::resize(&path, to, Filter::Box, None, &out, &fo, &mut files::quiet()).unwrap();
     let img = read_deep_part(&path, PartSelector::FirstDeep)
         .unwrap()
         .to_image()
@@ -160,16 +145,18 @@ fn the_command_resizes_as_the_library_does() {
     assert_eq!(got.window(), want.window());
     assert_eq!(got.offsets(), want.offsets());
     assert!(got.channels() == want.channels());
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-        .args([
-            "resize",
-            path.to_str().unwrap(),
-            "-o",
-            &out,
-            "--width",
-            "10",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
+    let bad = ResizeTo::Scale(-1.0);
+    let refused = files::resize(
+        &path,
+        bad,
+        Filter::Box,
+        None,
+        &out,
+        &fo,
+        &mut files::quiet(),
+    );
+    assert_eq!(
+        refused.unwrap_err().kind(),
+        deepcut::ErrorKind::InvalidArgument
+    );
 }

@@ -153,7 +153,7 @@ fn exponential_volumes_are_refused_and_compressed_ones_resize() {
 }
 
 #[test]
-fn the_command_resizes_files_recording_the_linear_model() {
+fn the_file_call_resizes_files_recording_the_linear_model() {
     use deepcut::exr::{read_deep, write_deep, PartSelector, WriteOptions};
     let tmp = common::tmp::Tmp::new("resize-volumes");
     let img = linear(&chains(9));
@@ -170,19 +170,12 @@ fn the_command_resizes_files_recording_the_linear_model() {
     )
     .unwrap();
     let run = |input: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_deepcut"))
-            .args([
-                "resize", input, "-o", &out, "--width", "4", "--height", "3", "-q",
-            ])
-            .output()
-            .unwrap()
+        let fo = deepcut::files::FileOptions::default();
+        let to = deepcut::files::ResizeTo::Size(4, 3);
+        let quiet = &mut deepcut::files::quiet();
+        deepcut::files::resize(input, to, Filter::Triangle, None, &out, &fo, quiet)
     };
-    let done = run(&lin);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    run(&lin).unwrap();
     let got = read_deep(&out, PartSelector::FirstDeep).unwrap();
     assert_eq!(got.volume_model(), Some(Model::Linear));
     let o = Options::default();
@@ -193,11 +186,10 @@ fn the_command_resizes_files_recording_the_linear_model() {
         rgba(&deepcut::flatten(&want, &o).unwrap())
     );
     // Read exponential (no record), the same volumes are refused with one clear line.
-    let refused = run(&exp);
-    assert_eq!(refused.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&refused.stderr);
+    let refused = run(&exp).unwrap_err();
+    assert_eq!(refused.kind(), deepcut::ErrorKind::Unsupported);
     assert!(
-        err.contains("exponential volumes") && err.lines().count() == 1,
-        "{err}"
+        refused.message().contains("exponential volumes"),
+        "{refused}"
     );
 }

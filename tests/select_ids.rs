@@ -17,9 +17,6 @@ use deepcut::exr::{read_deep_part, PartSelector};
 use deepcut::ops::{manifest_ids, sample_counts, select, select_deep, IdSet};
 use deepcut::{ChannelData, DeepImage, FlatImage, Options};
 use std::collections::BTreeSet;
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_deepcut");
 
 fn objectid() -> Option<(DeepImage, Vec<String>)> {
     let d = data_dir()?;
@@ -149,25 +146,30 @@ fn mattes_of_a_partition_of_the_ids_add_up_to_the_flatten() {
 }
 
 #[test]
-fn the_command_writes_the_librarys_mattes_and_the_counts() {
+fn the_file_call_writes_the_librarys_mattes_and_the_counts() {
+    use deepcut::files::{self, FileOptions, Outputs, Selection};
     let Some((img, manifest)) = objectid() else {
         return;
     };
     let Some(d) = data_dir() else { return };
     let input = d.join("openexr-test-images/objectid.deep.exr");
-    let input = input.to_str().unwrap();
     let tmp = Tmp::new("select");
     let (flat, deep) = (tmp.file("blobs.exr"), tmp.file("blobs-deep.exr"));
-    let run = |args: &[&str]| Command::new(BIN).args(args).output().unwrap();
-    let out = run(&[
-        "select", input, "--name", "blob/*", "-o", &flat, "--deep", &deep, "--float", "-q",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let fo = FileOptions {
+        flat_type: Some(deepcut::exr::FlatType::Float),
+        ..FileOptions::default()
+    };
+    let quiet = &mut files::quiet();
+    let none: [&str; 0] = [];
+    let by_name = Selection {
+        names: vec!["blob/*".into()],
+        ..Selection::default()
+    };
+    let outputs = Outputs::flat(&flat).with_deep(&deep);
+    let done = files::select(&input, &by_name, &none, &outputs, &fo, quiet).unwrap();
     let blobs = set(manifest_ids(&manifest, "blob/*").into_iter().map(|e| e.1));
+    assert_eq!(done.channel, "id");
+    assert_eq!(done.named, manifest_ids(&manifest, "blob/*").len());
     let want = select(&img, "id", &blobs, &[], &Options::default()).unwrap();
     common::flat::assert_holds(&flat, &want);
     let kept = ids_of(
@@ -178,40 +180,36 @@ fn the_command_writes_the_librarys_mattes_and_the_counts() {
         "id",
     );
     assert!(kept.iter().all(|&i| blobs.contains(i)));
-    // Ids by number and range, the same objects.
-    let list: Vec<String> = manifest_ids(&manifest, "blob/*")
-        .iter()
-        .map(|e| e.1.to_string())
-        .collect();
+    // Ids by number, the same objects.
     let by_id = tmp.file("by-id.exr");
-    let out = run(&[
-        "select",
-        input,
-        "--id",
-        &list.join(","),
-        "-o",
-        &by_id,
-        "--float",
-        "-q",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let ids = Selection {
+        ids: manifest_ids(&manifest, "blob/*")
+            .iter()
+            .map(|e| e.1..=e.1)
+            .collect(),
+        ..Selection::default()
+    };
+    files::select(&input, &ids, &none, &Outputs::flat(&by_id), &fo, quiet).unwrap();
     assert!(std::fs::read(&by_id).unwrap() == std::fs::read(&flat).unwrap());
-    // Usage and failures.
-    assert_eq!(run(&["select", input, "-o", &by_id]).status.code(), Some(2));
-    let missing = run(&["select", input, "--name", "teapot*", "-o", &by_id]);
-    assert_eq!(missing.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("no object of the manifest"));
-    // info lists the manifest; --counts maps samples per pixel.
-    let info = run(&["info", input]);
-    assert!(String::from_utf8_lossy(&info.stdout).contains("objects (objectID manifest): 100"));
+    // Nothing to select, and a name nothing matches, are refused.
+    let nothing = Selection::default();
+    let refused = files::select(&input, &nothing, &none, &Outputs::flat(&by_id), &fo, quiet);
+    assert_eq!(
+        refused.unwrap_err().kind(),
+        deepcut::ErrorKind::InvalidArgument
+    );
+    let teapot = Selection {
+        names: vec!["teapot*".into()],
+        ..Selection::default()
+    };
+    let missing = files::select(&input, &teapot, &none, &Outputs::flat(&by_id), &fo, quiet);
+    assert!(missing
+        .unwrap_err()
+        .message()
+        .contains("no object of the manifest"));
+    // The counts map samples per pixel.
     let counts = tmp.file("counts.exr");
-    assert!(run(&["info", input, "--counts", &counts, "-q"])
-        .status
-        .success());
+    files::counts(&input, &counts, &FileOptions::default(), quiet).unwrap();
     let map = sample_counts(&img);
     let file = exr::prelude::read_first_flat_layer_from_file(&counts).unwrap();
     let samples = file

@@ -195,33 +195,30 @@ fn slices_of_a_point_image_composite_back_exactly() {
 }
 
 #[test]
-fn the_command_writes_slices_that_merge_back() {
+fn the_file_calls_write_slices_that_merge_back() {
+    use deepcut::files::{self, FileOptions, Outputs};
     let Some(d) = data_dir() else { return };
-    let tmp = common::tmp::Tmp::new("slice-cli");
-    let bin = env!("CARGO_BIN_EXE_deepcut");
+    let tmp = common::tmp::Tmp::new("slice-files");
     let balls = d.join("openexr-images/v2/LowResLeftView/Balls.exr");
     let balls = balls.to_str().unwrap();
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(bin).args(args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
+    let fo = FileOptions::default();
+    let quiet = &mut files::quiet();
     let (front, back) = (tmp.file("front.exr"), tmp.file("back.exr"));
-    run(&[
-        "slice",
+    let blocks = FileOptions {
+        block_rows: Some(7),
+        ..FileOptions::default()
+    };
+    let far = f32::INFINITY;
+    files::slice(
         balls,
-        "--far",
-        "40",
-        "-o",
-        &front,
-        "-q",
-        "--block-rows",
-        "7",
-    ]);
-    run(&["slice", balls, "--near", "40", "-o", &back, "-q"]);
+        f32::NEG_INFINITY,
+        40.0,
+        &Outputs::deep(&front),
+        &blocks,
+        quiet,
+    )
+    .unwrap();
+    files::slice(balls, 40.0, far, &Outputs::deep(&back), &fo, quiet).unwrap();
     let img = read_deep_part(balls, PartSelector::FirstDeep)
         .unwrap()
         .to_image()
@@ -234,25 +231,14 @@ fn the_command_writes_slices_that_merge_back() {
         .unwrap();
     assert_eq!(got.offsets(), want.offsets());
     assert!(got.channels() == want.channels());
-    let (merged, flat) = (tmp.file("m.exr"), tmp.file("flat.exr"));
-    run(&[
-        "merge",
-        &front,
-        &back,
-        "-o",
-        &merged,
-        "--flat",
-        &tmp.file("mf.exr"),
-        "-q",
-    ]);
-    run(&["flatten", balls, "-o", &flat, "-q"]);
+    let (merged, flat, mf) = (tmp.file("m.exr"), tmp.file("flat.exr"), tmp.file("mf.exr"));
+    let outputs = Outputs::deep(&merged).with_flat(&mf);
+    files::merge(&[&front, &back], &outputs, &fo, quiet).unwrap();
+    files::flatten(balls, &flat, &fo, quiet).unwrap();
     assert!(
-        common::flat::bits(&tmp.file("mf.exr")) == common::flat::bits(&flat),
+        common::flat::bits(&mf) == common::flat::bits(&flat),
         "the slices merge back to the flatten"
     );
-    let bad = std::process::Command::new(bin)
-        .args(["slice", balls, "--near", "5", "--far", "5", "-o", &merged])
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
+    let bad = files::slice(balls, 5.0, 5.0, &Outputs::deep(&merged), &fo, quiet);
+    assert_eq!(bad.unwrap_err().kind(), deepcut::ErrorKind::InvalidArgument);
 }

@@ -141,3 +141,21 @@ pub unsafe extern "C" fn deepcut_write_flat_exr(
         Ok(())
     })
 }
+
+/// Reads the first flat part of an OpenEXR file (any compression OpenEXR writes) into a flat
+/// image: every channel as float, over the part's data window.
+///
+/// # Safety
+/// `path` is NUL-terminated; `out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_read_flat_exr(
+    path: *const std::ffi::c_char,
+    out: *mut *mut DeepcutFlat,
+) -> DeepcutStatus {
+    guard(|| {
+        need(out, "out")?;
+        let path = unsafe { text(path, "path") }?;
+        let flat = exr::read_flat(path)?;
+        unsafe { write(out, DeepcutFlat::boxed(flat), "out") }
+    })
+}

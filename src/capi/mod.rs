@@ -10,9 +10,12 @@
 #![allow(non_camel_case_types)]
 
 mod compress;
+mod file_ops;
+mod file_options;
 mod files;
 mod flat;
 mod image;
+mod manifest;
 mod ops;
 mod reduce;
 mod render;
@@ -23,9 +26,12 @@ mod stream;
 mod types;
 
 pub use compress::*;
+pub use file_ops::*;
+pub use file_options::*;
 pub use files::*;
 pub use flat::*;
 pub use image::*;
+pub use manifest::*;
 pub use ops::*;
 pub use reduce::*;
 pub use render::*;

@@ -251,7 +251,7 @@ pub enum DeepcutFilter {
 }
 
 /// The filter a `DeepcutFilter` value names.
-fn filter_of(value: u32) -> CResult<ops::Filter> {
+pub(crate) fn filter_of(value: u32) -> CResult<ops::Filter> {
     Ok(match value {
         0 => ops::Filter::Box,
         1 => ops::Filter::Triangle,

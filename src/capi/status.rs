@@ -31,6 +31,8 @@ pub enum DeepcutStatus {
     DEEPCUT_STATUS_FORMAT = 8,
     /// deepcut hit an internal error (a bug); the call had no effect.
     DEEPCUT_STATUS_PANIC = 9,
+    /// The caller's progress callback asked to stop; nothing was written.
+    DEEPCUT_STATUS_CANCELLED = 10,
 }
 
 use DeepcutStatus::*;
@@ -45,6 +47,7 @@ impl From<ErrorKind> for DeepcutStatus {
             ErrorKind::Unsupported => DEEPCUT_STATUS_UNSUPPORTED,
             ErrorKind::Io => DEEPCUT_STATUS_IO,
             ErrorKind::Format => DEEPCUT_STATUS_FORMAT,
+            ErrorKind::Cancelled => DEEPCUT_STATUS_CANCELLED,
         }
     }
 }
@@ -120,6 +123,7 @@ pub extern "C" fn deepcut_status_name(status: u32) -> *const c_char {
         7 => b"DEEPCUT_STATUS_IO\0",
         8 => b"DEEPCUT_STATUS_FORMAT\0",
         9 => b"DEEPCUT_STATUS_PANIC\0",
+        10 => b"DEEPCUT_STATUS_CANCELLED\0",
         _ => b"unknown status\0",
     };
     s.as_ptr().cast()

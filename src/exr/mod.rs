@@ -13,8 +13,10 @@ mod bytes;
 mod chunk;
 mod compression;
 mod flat;
+mod flat_read;
 mod header;
 mod id_manifest;
+mod manifests;
 mod read;
 mod stream_read;
 mod stream_write;
@@ -30,11 +32,14 @@ pub use flat::{
     write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatType,
     FlatWriteOptions,
 };
+pub use flat_read::{is_flat_file, read_flat, read_flat_headers, FlatHeader};
 pub use header::{
     Attribute, ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage,
     TileDescription,
 };
 pub use id_manifest::{IdEntry, IdGroup, IdManifest, ID_MANIFEST_ATTRIBUTE, ID_MANIFEST_TYPE};
+pub use manifests::OBJECT_ID_ATTRIBUTE;
+pub(crate) use read::read_bytes;
 pub use read::{
     read_deep, read_deep_bytes, read_deep_file, read_deep_file_bytes, read_deep_part,
     read_deep_part_bytes, read_headers, DeepFile, DeepPart, PartSelector,

@@ -1,0 +1,439 @@
+//! The block pipeline every streamed file call runs: inputs opened, each output part laid out
+//! from an empty block, then every block of rows read (all inputs at once), handed to the
+//! operation and appended to the outputs, and the outputs renamed into place together.
+
+use super::monitor::Reporter;
+use super::options::{FileOptions, Layout};
+use super::parts::{self, in_file, Named, Source};
+use super::stats::{self, SampleStats};
+use crate::error::Result;
+use crate::exr::{
+    plan_blocks, read_block, Carried, ChannelInfo, DeepImageState, DeepPartSpec, DeepReader,
+    DeepWriter, FlatPartSpec, FlatType, FlatWriteOptions, FlatWriter, PartHeader, Storage,
+    WriteOptions, DEFAULT_BLOCK_BYTES,
+};
+use crate::flat::FlatImage;
+use crate::image::DeepImage;
+use crate::options::{Model, Options};
+use crate::output_file::PendingFile;
+use crate::validate::Report;
+use crate::window::Window;
+use crate::SampleType;
+use std::path::{Path, PathBuf};
+
+/// The files a call writes: a deep file, a flat file, or both.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Outputs {
+    /// The deep output.
+    pub deep: Option<PathBuf>,
+    /// The flat output.
+    pub flat: Option<PathBuf>,
+}
+
+impl Outputs {
+    /// A deep output only.
+    pub fn deep(path: impl AsRef<Path>) -> Outputs {
+        Outputs {
+            deep: Some(path.as_ref().to_path_buf()),
+            flat: None,
+        }
+    }
+
+    /// A flat output only.
+    pub fn flat(path: impl AsRef<Path>) -> Outputs {
+        Outputs {
+            deep: None,
+            flat: Some(path.as_ref().to_path_buf()),
+        }
+    }
+
+    /// These outputs and a deep one.
+    pub fn with_deep(mut self, path: impl AsRef<Path>) -> Outputs {
+        self.deep = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// These outputs and a flat one.
+    pub fn with_flat(mut self, path: impl AsRef<Path>) -> Outputs {
+        self.flat = Some(path.as_ref().to_path_buf());
+        self
+    }
+}
+
+/// What a finished file call did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Samples read of each input (every part).
+    pub input_samples: Vec<usize>,
+    /// Samples written to the deep output (every part; 0 without one).
+    pub output_samples: usize,
+    /// Parts processed (1, or the deep parts of a multipart first input).
+    pub parts: usize,
+    /// Values repaired under [`ValuePolicy::Sanitise`](crate::ValuePolicy), per input.
+    pub repaired: Vec<Report>,
+}
+
+/// What one block of inputs gives: a deep result, a flat result, or both.
+pub(crate) type Results = (Option<DeepImage>, Option<FlatImage>);
+
+/// The outputs of a run: the deep and flat paths, and the model the deep one records
+/// (`None`: the one the inputs call for).
+pub(crate) struct Targets<'a> {
+    pub deep: Option<&'a Path>,
+    pub model: Option<Model>,
+    pub flat: Option<&'a Path>,
+}
+
+impl<'a> Targets<'a> {
+    pub fn of(outputs: &'a Outputs) -> Targets<'a> {
+        Targets {
+            deep: outputs.deep.as_deref(),
+            model: None,
+            flat: outputs.flat.as_deref(),
+        }
+    }
+}
+
+/// Runs `op` over every block of every part of `inputs` (the first the element, the others as
+/// the call takes them), writing what it returns to `targets`, over `window` when given (each
+/// block's inputs then span its rows of `window`, over their own columns), else over the union
+/// of the inputs' windows. `op` gets the options the inputs call for, and `true` for the empty
+/// block that finds each part's output channels (nothing it counts there is real).
+pub(crate) fn run(
+    inputs: &[Named],
+    what: &str,
+    targets: Targets,
+    window: Option<Window>,
+    fo: &FileOptions,
+    report: &mut Reporter,
+    mut op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results>,
+) -> Result<Summary> {
+    let result_window = |sources: &[Source]| window.unwrap_or_else(|| union(sources));
+    let plan = parts::part_plan(inputs, &fo.part)?;
+    let mut parts: Vec<Vec<Source>> = Vec::with_capacity(plan.len());
+    for selectors in &plan {
+        parts.push(parts::open(inputs, selectors)?);
+    }
+    let all = parts
+        .iter()
+        .flatten()
+        .map(|s| (s.header(), s.name.as_str()));
+    let o = fo.resolve(all, report);
+    let multipart = parts.len() > 1;
+    let deep_name = targets.deep.map(|p| p.display().to_string());
+    let flat_name = targets.flat.map(|p| p.display().to_string());
+    let deep_name = deep_name.as_deref().unwrap_or_default();
+    let flat_name = flat_name.as_deref().unwrap_or_default();
+    // Each part's outputs are named by the first input's part, and laid out as it is.
+    let mut deep_specs = Vec::new();
+    let mut flat_specs = Vec::new();
+    for sources in parts.iter_mut() {
+        let window = result_window(sources);
+        let first = sources[0].header().clone();
+        // An empty block (below the window) gives the results' channels and nothing else.
+        let below = window.y_max.saturating_add(1)..window.y_max.saturating_add(2);
+        let probe = sources
+            .iter_mut()
+            .map(|s| {
+                let r = read_block(&mut s.reader, below.clone(), fo.values, 1);
+                r.map(|(img, _)| img).map_err(in_file(&s.name))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let (deep, flat) = op(&probe, &o, true)?;
+        if let (Some(_), Some(d)) = (targets.deep, &deep) {
+            let model = targets.model.unwrap_or(o.model);
+            deep_specs.push(deep_spec(window, &first, d, model, fo));
+        }
+        if let (Some(_), Some(f)) = (targets.flat, &flat) {
+            let inputs: Vec<&DeepImage> = probe.iter().collect();
+            flat_specs.push(flat_spec(window, &first, f, &inputs, fo));
+        }
+        report.total += window.height() as u64;
+    }
+    let mut deep = match targets.deep {
+        Some(path) if multipart => Some(DeepWriter::create_multipart(path, &deep_specs)),
+        Some(path) => {
+            let s = &deep_specs[0];
+            Some(DeepWriter::create(path, s.window, &s.channels, &s.options))
+        }
+        None => None,
+    }
+    .transpose()
+    .map_err(in_file(deep_name))?;
+    let mut flat = match targets.flat {
+        Some(path) if multipart => Some(FlatWriter::create_multipart(path, &flat_specs)),
+        Some(path) => {
+            let s = &flat_specs[0];
+            let o = &s.options;
+            Some(FlatWriter::create(path, s.window, &s.names, &s.id_names, o))
+        }
+        None => None,
+    }
+    .transpose()
+    .map_err(in_file(flat_name))?;
+    let mut output_samples = 0;
+    let n_parts = parts.len();
+    for (k, sources) in parts.iter_mut().enumerate() {
+        let window = result_window(sources);
+        let label = match (multipart, sources[0].header().name.as_deref()) {
+            (true, Some(name)) => format!("{what} ({name})"),
+            _ => what.to_string(),
+        };
+        let mut st = SampleStats::default();
+        each_block(sources, window, fo, report, &label, |images| {
+            let (d, f) = op(images, &o, false)?;
+            if let (Some(w), Some(d)) = (deep.as_mut(), d) {
+                st.add(&stats::sample_stats(&d));
+                output_samples += d.total_samples();
+                w.write_part_rows(k, &d).map_err(in_file(deep_name))?;
+            }
+            if let (Some(w), Some(mut f)) = (flat.as_mut(), f) {
+                if let Some(z) = fo.empty_depth {
+                    f.set_empty_depth(z);
+                }
+                w.write_part_rows(k, &f).map_err(in_file(flat_name))?;
+            }
+            Ok(())
+        })?;
+        if let Some(w) = deep.as_mut() {
+            w.set_part_state(k, stats::state(&st))
+                .map_err(in_file(deep_name))?;
+        }
+    }
+    let mut staged = Vec::new();
+    if let Some(w) = deep {
+        staged.push(w.finish().map_err(in_file(deep_name))?);
+    }
+    if let Some(w) = flat {
+        staged.push(w.finish().map_err(in_file(flat_name))?);
+    }
+    report.check()?;
+    commit_all(staged)?;
+    let mut input_samples = vec![0; inputs.len()];
+    let mut repaired = vec![Report::default(); inputs.len()];
+    for sources in &parts {
+        for (i, s) in sources.iter().enumerate() {
+            input_samples[i] += s.samples;
+            add_report(&mut repaired[i], &s.report);
+        }
+    }
+    Ok(Summary {
+        input_samples,
+        output_samples,
+        parts: n_parts,
+        repaired,
+    })
+}
+
+/// The union of the inputs' data windows: the window of every result.
+fn union(sources: &[Source]) -> Window {
+    sources
+        .iter()
+        .fold(Window::EMPTY, |w, s| w.union(&s.reader.window()))
+}
+
+/// The tile size of a deep output: `layout`'s, or the first input's.
+pub(crate) fn tile_size(layout: Layout, first: &PartHeader) -> Option<(u32, u32)> {
+    match (layout, first.storage) {
+        (Layout::Tiles(w, h), _) => Some((w, h)),
+        (Layout::Scanlines, _) => None,
+        (Layout::AsInput, Storage::DeepTiled(t)) => Some((t.x_size, t.y_size)),
+        (Layout::AsInput, _) => None,
+    }
+}
+
+/// The deep output part over `window` with `like`'s channels, the display window, layout and
+/// carried attributes of `first` (the first input's part) unless the layout says otherwise.
+fn deep_spec(
+    window: Window,
+    first: &PartHeader,
+    like: &DeepImage,
+    model: Model,
+    fo: &FileOptions,
+) -> DeepPartSpec {
+    let channels = like
+        .channels()
+        .iter()
+        .map(|c| ChannelInfo {
+            name: c.name.clone(),
+            sample_type: c.sample_type,
+        })
+        .collect();
+    DeepPartSpec {
+        window,
+        channels,
+        options: WriteOptions {
+            compression: fo.compression,
+            display_window: Some(first.display_window),
+            // Decided at the end; the slot is written now.
+            deep_image_state: Some(DeepImageState::Messy),
+            volume_model: (model == Model::Linear).then_some(model),
+            threads: fo.options.threads,
+            tile_size: tile_size(fo.layout, first),
+            carried: Carried::from_header(first),
+        },
+    }
+}
+
+/// The flat output part over `window` with `like`'s channels, each in its inputs' type
+/// unless [`FileOptions::flat_type`] says one, and the display window and carried attributes
+/// of `first`.
+fn flat_spec(
+    window: Window,
+    first: &PartHeader,
+    like: &FlatImage,
+    inputs: &[&DeepImage],
+    fo: &FileOptions,
+) -> FlatPartSpec {
+    let (ty, channel_types) = flat_types(like, inputs, fo.flat_type);
+    FlatPartSpec {
+        window,
+        names: like.channel_names().to_vec(),
+        id_names: like.id_names().to_vec(),
+        options: FlatWriteOptions {
+            ty,
+            channel_types,
+            display_window: Some(first.display_window),
+            threads: fo.options.threads,
+            carried: Carried::from_header(first),
+        },
+    }
+}
+
+/// Calls `f` with every block of rows of `window`, each input's share of it read (all inputs
+/// at once) as a deep image over the block's rows; then notes repaired values per input.
+fn each_block(
+    sources: &mut [Source],
+    window: Window,
+    fo: &FileOptions,
+    report: &mut Reporter,
+    what: &str,
+    mut f: impl FnMut(&[DeepImage]) -> Result<()>,
+) -> Result<()> {
+    let rows = match fo.block_rows {
+        Some(0) => Some(window.height().max(1)),
+        other => other,
+    };
+    let blocks = {
+        let mut readers: Vec<&mut DeepReader> = sources.iter_mut().map(|s| &mut s.reader).collect();
+        plan_blocks(&mut readers, window, rows, DEFAULT_BLOCK_BYTES)?
+    };
+    let (policy, threads) = (fo.values, fo.options.threads);
+    let n = blocks.len();
+    for (i, ys) in blocks.into_iter().enumerate() {
+        if n > 1 {
+            report.stage(&format!(
+                "{what}: rows {}..{} of {} (block {} of {n})",
+                ys.start - window.y_min,
+                ys.end - window.y_min,
+                window.height(),
+                i + 1
+            ))?;
+        } else {
+            report.stage(what)?;
+        }
+        let images = std::thread::scope(|scope| {
+            let reads: Vec<_> = sources
+                .iter_mut()
+                .map(|s| {
+                    let ys = ys.clone();
+                    scope.spawn(move || -> Result<DeepImage> {
+                        let (image, repaired) = read_block(&mut s.reader, ys, policy, threads)
+                            .map_err(in_file(&s.name))?;
+                        let image = fo.under_model(image);
+                        add_report(&mut s.report, &repaired);
+                        s.samples += image.total_samples();
+                        Ok(image)
+                    })
+                })
+                .collect();
+            reads
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect::<Result<Vec<_>>>()
+        })?;
+        f(&images)?;
+        report.done += (ys.end - ys.start) as u64;
+    }
+    for s in sources.iter() {
+        if let Some(line) = repaired_note(&s.name, &s.report) {
+            report.note(&line);
+        }
+    }
+    Ok(())
+}
+
+/// The note of the values repaired in `name`, if any.
+pub(crate) fn repaired_note(name: &str, r: &Report) -> Option<String> {
+    (!r.is_clean()).then(|| {
+        format!(
+            "{name}: repaired {} alpha, {} NaN colour, {} infinite colour, {} ZBack < Z",
+            r.alpha_clamped, r.colour_nan_zeroed, r.colour_inf_clamped, r.zback_raised
+        )
+    })
+}
+
+fn add_report(total: &mut Report, r: &Report) {
+    total.alpha_clamped += r.alpha_clamped;
+    total.colour_nan_zeroed += r.colour_nan_zeroed;
+    total.colour_inf_clamped += r.colour_inf_clamped;
+    total.zback_raised += r.zback_raised;
+}
+
+/// Storage types of a flat result's channels: each in the type the inputs store it in (FLOAT
+/// if any input stores it as FLOAT), coloured alphas as their inputs' A when they have none;
+/// HALF for the rest. `forced` makes every channel that type.
+fn flat_types(
+    flat: &FlatImage,
+    inputs: &[&DeepImage],
+    forced: Option<FlatType>,
+) -> (FlatType, Vec<(String, FlatType)>) {
+    if let Some(ty) = forced {
+        return (ty, Vec::new());
+    }
+    let stored = |name: &str| {
+        let types = inputs
+            .iter()
+            .filter_map(|i| i.channel(name).map(|c| c.sample_type));
+        types.fold(None, |acc, t| match (acc, t) {
+            (Some(FlatType::Float), _) | (_, SampleType::Float) => Some(FlatType::Float),
+            (_, SampleType::Half) => Some(FlatType::Half),
+            (acc, SampleType::Uint) => acc,
+        })
+    };
+    let types = flat
+        .channel_names()
+        .iter()
+        .filter_map(|n| {
+            let coloured_alpha = matches!(n.as_str(), "AR" | "AG" | "AB");
+            let ty = stored(n).or_else(|| coloured_alpha.then(|| stored("A")).flatten())?;
+            Some((n.clone(), ty))
+        })
+        .collect();
+    (FlatType::Half, types)
+}
+
+/// Replaces the final names of finished outputs, only once every one of them is complete:
+/// a call that fails leaves all its existing outputs untouched.
+pub(crate) fn commit_all(staged: Vec<PendingFile>) -> Result<()> {
+    for pending in staged {
+        pending.commit()?; // the message names the file
+    }
+    Ok(())
+}
+
+/// Runs `a` and `b` at once (each may be parallel inside), returning both results: outputs
+/// that do not depend on each other are computed side by side.
+pub(crate) fn concurrently<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    std::thread::scope(|s| {
+        let other = s.spawn(b);
+        let first = a();
+        let second = other
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (first, second)
+    })
+}

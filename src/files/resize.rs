@@ -1,0 +1,99 @@
+//! `resize`: a deep file resampled with a filter (the whole image held in memory: an output
+//! row needs the input rows of its filter's footprint).
+
+use super::monitor::{Monitor, Reporter};
+use super::options::FileOptions;
+use super::parts::{in_file, Named};
+use super::pipeline::tile_size;
+use super::whole::read_whole;
+use crate::error::{Error, Result};
+use crate::exr::{write_deep, Carried, DeepImageState, WriteOptions};
+use crate::ops::Filter;
+use crate::options::Model;
+use std::path::Path;
+
+/// The size of a resized image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ResizeTo {
+    /// This many pixels across and down.
+    Size(usize, usize),
+    /// The input's size times this, rounded (at least one pixel).
+    Scale(f64),
+}
+
+/// What a resize did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ResizeSummary {
+    /// The input's width, height and samples.
+    pub input: (usize, usize, usize),
+    /// The output's width, height and samples.
+    pub output: (usize, usize, usize),
+    /// With a tolerance: the samples before compression and the compression's largest error.
+    pub compressed: Option<(usize, f64)>,
+    /// The error of clamping a filter's negative lobes (see
+    /// [`ops::Resized`](crate::ops::Resized)); 0 for filters without them.
+    pub clamp_error: f64,
+}
+
+/// Resizes `input` to `to` with `filter` (see [`ops::resize`](crate::ops::resize)) into
+/// `output`; with `tolerance`, the result is also compressed to within it (as
+/// [`compress`](super::compress()), recorded as the linear model).
+pub fn resize(
+    input: impl AsRef<Path>,
+    to: ResizeTo,
+    filter: Filter,
+    tolerance: Option<f64>,
+    output: impl AsRef<Path>,
+    options: &FileOptions,
+    monitor: &mut Monitor,
+) -> Result<ResizeSummary> {
+    let mut report = Reporter::new(monitor);
+    let input = Named::new(input.as_ref());
+    let output = output.as_ref();
+    report.stage(&format!("reading {}", input.name))?;
+    let (whole, _) = read_whole(&input, options)?;
+    let (image, header) = (whole.image, whole.header);
+    let w = image.window();
+    let (width, height) = match to {
+        ResizeTo::Size(a, b) => (a, b),
+        ResizeTo::Scale(s) if s.is_finite() && s > 0.0 => (
+            ((w.width() as f64 * s).round() as usize).max(1),
+            ((w.height() as f64 * s).round() as usize).max(1),
+        ),
+        ResizeTo::Scale(s) => {
+            return Err(Error::invalid_argument(format!(
+                "resize: scale {s} is not a number above 0"
+            )))
+        }
+    };
+    let o = options.resolve([(&header, input.name.as_str())], &mut report);
+    report.stage(&format!("resizing {}", input.name))?;
+    let resized = crate::ops::resize_with_report(&image, width, height, filter, &o)
+        .map_err(in_file(&input.name))?;
+    let mut out = resized.image;
+    // A wide filter multiplies the samples; a tolerance compresses them as `compress` does.
+    let mut compressed = None;
+    if let Some(tolerance) = tolerance {
+        let before = out.total_samples();
+        let (small, r) = crate::compress(&out, tolerance, &o).map_err(in_file(&input.name))?;
+        compressed = Some((before, r.max_error));
+        out = small;
+    }
+    let write = WriteOptions {
+        compression: options.compression,
+        display_window: None,
+        deep_image_state: Some(DeepImageState::Tidy),
+        volume_model: (out.model_under(&o) == Model::Linear).then_some(Model::Linear),
+        threads: o.threads,
+        tile_size: tile_size(options.layout, &header),
+        carried: Carried::from_header(&header),
+    };
+    report.stage(&format!("writing {}", output.display()))?;
+    write_deep(output, &out, &write).map_err(in_file(&output.display().to_string()))?;
+    Ok(ResizeSummary {
+        input: (w.width(), w.height(), image.total_samples()),
+        output: (width, height, out.total_samples()),
+        compressed,
+        clamp_error: resized.clamp_error,
+    })
+}
