@@ -24,7 +24,7 @@ fn window() -> Window {
 /// `near_one`), points inside and at the ends of them, coincident depths; from a fixed
 /// xorshift stream.
 fn scene_with(seed: u64, near_one: bool) -> Vec<Vec<V>> {
-    let mut next = common::rng::uniform(seed);
+    let mut next = common::rng::uniform_f64(seed);
     let all = [0.0, 1e-6, 0.25, 0.5, 0.9, 1.0, 1.0 - 2f64.powi(-24)];
     let alphas = &all[..all.len() - usize::from(!near_one)];
     (0..W * H)

@@ -13,7 +13,7 @@ use deepcut::{DeepImage, FlatImage, Model, Options, Window};
 /// A 9×7 image whose pixels hold sorted, non-overlapping chains of linear volumes and points
 /// (points also at volume ends), from a fixed xorshift stream.
 fn chains(seed: u64) -> Vec<Vec<V>> {
-    let mut next = common::rng::uniform(seed);
+    let mut next = common::rng::uniform_f64(seed);
     (0..63)
         .map(|_| {
             let mut z = (next() * 4.0).floor() as f32 * 0.5;
