@@ -4,7 +4,7 @@
 
 use crate::error::{Error, ErrorKind};
 use std::cell::RefCell;
-use std::ffi::{c_char, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// What a call did. 0 is success; the values are fixed forever.
@@ -34,6 +34,46 @@ pub enum DeepcutStatus {
 }
 
 use DeepcutStatus::*;
+
+/// Each status's C name and the list of them, from one list of the variants: `name` matches
+/// every listed variant and nothing else, so a status left out of the list does not compile,
+/// and each name is its variant's identifier, so the names cannot drift from the header.
+macro_rules! status_names {
+    ($($status:ident),* $(,)?) => {
+        impl DeepcutStatus {
+            /// Every status, each once.
+            const ALL: &'static [DeepcutStatus] = &[$(DeepcutStatus::$status),*];
+
+            /// The status's C name, such as `DEEPCUT_STATUS_OK`.
+            fn name(self) -> &'static CStr {
+                match self {
+                    $(DeepcutStatus::$status => const { c_str(concat!(stringify!($status), "\0")) },)*
+                }
+            }
+        }
+    };
+}
+
+/// `text`, which ends in its only NUL, as a C string.
+const fn c_str(text: &'static str) -> &'static CStr {
+    match CStr::from_bytes_with_nul(text.as_bytes()) {
+        Ok(s) => s,
+        Err(_) => panic!("a status name holds one NUL, at its end"),
+    }
+}
+
+status_names!(
+    DEEPCUT_STATUS_OK,
+    DEEPCUT_STATUS_NULL_ARGUMENT,
+    DEEPCUT_STATUS_INVALID_ARGUMENT,
+    DEEPCUT_STATUS_INVALID_VALUE,
+    DEEPCUT_STATUS_SIZE_OVERFLOW,
+    DEEPCUT_STATUS_OUT_OF_MEMORY,
+    DEEPCUT_STATUS_UNSUPPORTED,
+    DEEPCUT_STATUS_IO,
+    DEEPCUT_STATUS_FORMAT,
+    DEEPCUT_STATUS_PANIC,
+);
 
 impl From<ErrorKind> for DeepcutStatus {
     fn from(kind: ErrorKind) -> Self {
@@ -109,18 +149,38 @@ pub extern "C" fn deepcut_last_error() -> *const c_char {
 /// A static name for a status, such as "DEEPCUT_STATUS_OK"; "unknown status" for other values.
 #[no_mangle]
 pub extern "C" fn deepcut_status_name(status: u32) -> *const c_char {
-    let s: &'static [u8] = match status {
-        0 => b"DEEPCUT_STATUS_OK\0",
-        1 => b"DEEPCUT_STATUS_NULL_ARGUMENT\0",
-        2 => b"DEEPCUT_STATUS_INVALID_ARGUMENT\0",
-        3 => b"DEEPCUT_STATUS_INVALID_VALUE\0",
-        4 => b"DEEPCUT_STATUS_SIZE_OVERFLOW\0",
-        5 => b"DEEPCUT_STATUS_OUT_OF_MEMORY\0",
-        6 => b"DEEPCUT_STATUS_UNSUPPORTED\0",
-        7 => b"DEEPCUT_STATUS_IO\0",
-        8 => b"DEEPCUT_STATUS_FORMAT\0",
-        9 => b"DEEPCUT_STATUS_PANIC\0",
-        _ => b"unknown status\0",
-    };
-    s.as_ptr().cast()
+    DeepcutStatus::ALL
+        .iter()
+        .find(|s| **s as u32 == status)
+        .map_or(c"unknown status", |s| s.name())
+        .as_ptr()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn name_of(status: u32) -> &'static str {
+        let p = deepcut_status_name(status);
+        unsafe { CStr::from_ptr(p) }.to_str().unwrap()
+    }
+
+    #[test]
+    fn every_status_is_named_as_in_the_header() {
+        let mut values: Vec<u32> = DeepcutStatus::ALL.iter().map(|s| *s as u32).collect();
+        values.sort_unstable();
+        values.dedup();
+        assert_eq!(
+            values.len(),
+            DeepcutStatus::ALL.len(),
+            "a status listed twice"
+        );
+        for &s in DeepcutStatus::ALL {
+            assert_eq!(name_of(s as u32), format!("{s:?}"));
+        }
+        assert_eq!(name_of(DEEPCUT_STATUS_PANIC as u32), "DEEPCUT_STATUS_PANIC");
+        for unknown in [10, 1000, u32::MAX] {
+            assert_eq!(name_of(unknown), "unknown status");
+        }
+    }
 }
