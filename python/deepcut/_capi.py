@@ -87,9 +87,12 @@ class DeepcutImageDesc(Structure):
 Handle = c_void_p
 PHandle = POINTER(c_void_p)
 Status = c_uint32
+# DEEPCUT_STATUS_NULL_ARGUMENT, which a freed handle is refused with before reaching C.
+STATUS_NULL_ARGUMENT = 1
 P = POINTER
 
-# name: (restype, argtypes). Every fallible function returns a DeepcutStatus.
+# name: (restype, argtypes), every function of include/deepcut.h (python/tests/test_header.py
+# checks them against it). Every fallible function returns a DeepcutStatus.
 _SIGNATURES = {
     "deepcut_version": (c_char_p, []),
     "deepcut_options_default": (Status, [P(DeepcutOptions)]),
@@ -97,6 +100,7 @@ _SIGNATURES = {
     "deepcut_compress": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
     "deepcut_read_exr": (Status, [c_char_p, c_char_p, c_int64, c_uint32, P(DeepcutReport), PHandle]),
     "deepcut_write_exr": (Status, [Handle, c_char_p, c_uint32, c_uint32]),
+    "deepcut_write_exr_tiled": (Status, [Handle, c_char_p, c_uint32, c_uint32, c_uint32, c_uint32]),
     "deepcut_write_flat_exr": (Status, [Handle, c_char_p, c_uint32]),
     "deepcut_flat_free": (None, [Handle]),
     "deepcut_flat_window": (Status, [Handle, P(DeepcutWindow)]),

@@ -145,7 +145,7 @@ class _Handle:
     @property
     def _live(self) -> int:
         if self._ptr is None:
-            raise _capi.Error(1, f"this {self._kind} has been freed")
+            raise _capi.Error(_capi.STATUS_NULL_ARGUMENT, f"this {self._kind} has been freed")
         return self._ptr
 
     def __del__(self) -> None:
