@@ -431,9 +431,16 @@ class Image(_Windowed):
 
         return deepdata_from_image(self)
 
-    def write(self, path: PathLike, compression: Union[str, int] = "zips", threads: int = 0) -> None:
-        """Writes a single-part deep scanline OpenEXR file (see :func:`deepcut.write`)."""
-        write(self, path, compression=compression, threads=threads)
+    def write(
+        self,
+        path: PathLike,
+        compression: Union[str, int] = "zips",
+        threads: int = 0,
+        tiles: Union[None, int, Tuple[int, int]] = None,
+    ) -> None:
+        """Writes a single-part deep OpenEXR file, scanline or, with ``tiles``, tiled (see
+        :func:`deepcut.write`)."""
+        write(self, path, compression=compression, threads=threads, tiles=tiles)
 
     def __repr__(self) -> str:
         if self._ptr is None:
@@ -547,6 +554,16 @@ def read(path: PathLike, part: Union[None, int, str] = None, value_policy: Union
     return Image._wrap(out.value, Report._from_c(report))
 
 
+def _tile_size(tiles: Union[int, Tuple[int, int]]) -> Tuple[int, int]:
+    """``(width, height)`` from one size (square tiles) or a pair, each a C ``uint32_t``."""
+    size = (tiles, tiles) if isinstance(tiles, (int, np.integer)) else tuple(tiles)
+    if len(size) != 2 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in size):
+        raise TypeError(f"tiles must be a size or a (width, height) pair of integers, not {tiles!r}")
+    if not all(0 <= v < 2**32 for v in size):
+        raise ValueError(f"tile sizes must lie in [0, 2^32), not {tiles!r}")
+    return int(size[0]), int(size[1])
+
+
 def write(
     image: Union[Image, Flat],
     path: PathLike,
@@ -554,14 +571,24 @@ def write(
     compression: Union[str, int] = "zips",
     threads: int = 0,
     half: bool = True,
+    tiles: Union[None, int, Tuple[int, int]] = None,
 ) -> None:
     """Writes an OpenEXR file: a deep :class:`Image` as single-part deep scanline, each
-    channel in its stored type, with ``compression`` (``"none"``, ``"rle"``, ``"zips"``);
-    a :class:`Flat` as scanline, half floats when ``half`` (default) else floats."""
+    channel in its stored type, with ``compression`` (``"none"``, ``"rle"``, ``"zips"``), or
+    deep tiled with ``tiles`` (``(width, height)``, or one size for square tiles: one level,
+    the last column and row of tiles partial); a :class:`Flat` as scanline, half floats when
+    ``half`` (default) else floats."""
     encoded = os.fsencode(path)
     if isinstance(image, Image):
-        check(lib.deepcut_write_exr(image._live, encoded, _enum(compression, COMPRESSIONS, "compression"), threads))
+        c = _enum(compression, COMPRESSIONS, "compression")
+        if tiles is None:
+            check(lib.deepcut_write_exr(image._live, encoded, c, threads))
+        else:
+            width, height = _tile_size(tiles)
+            check(lib.deepcut_write_exr_tiled(image._live, encoded, c, width, height, threads))
     elif isinstance(image, Flat):
+        if tiles is not None:
+            raise ValueError("flat files are written as scanlines: tiles are for deep images")
         check(lib.deepcut_write_flat_exr(image._live, encoded, 1 if half else 0))
     else:
         raise TypeError(f"write takes a deepcut.Image or deepcut.Flat, not {type(image).__name__}")

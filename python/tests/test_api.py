@@ -6,6 +6,7 @@ neighbour, so the bound is one f32 ulp at the value (`ulp`). Cases through log/e
 """
 
 import ctypes
+import struct
 import threading
 import time
 import tracemalloc
@@ -388,6 +389,53 @@ def test_round_trip_through_a_deep_file(tmp_path):
         np.testing.assert_array_equal(back.channel("A", dtype=np.float16), a)
         np.testing.assert_array_equal(back.channel("id"), ids)
     assert deepcut.read(path, part=0).total_samples == 6
+
+
+def exr_attribute(path, name):
+    """The value of attribute ``name`` in the header of a single-part OpenEXR file, or None."""
+    data = path.read_bytes()
+    at = 8  # magic number, version
+    while data[at] != 0:
+        name_end = data.index(b"\0", at)
+        type_end = data.index(b"\0", name_end + 1)
+        size = int.from_bytes(data[type_end + 1 : type_end + 5], "little")
+        value = data[type_end + 5 : type_end + 5 + size]
+        if data[at:name_end] == name:
+            return value
+        at = type_end + 5 + size
+    return None
+
+
+def test_round_trip_through_a_deep_tiled_file(tmp_path):
+    # 5 x 3 pixels: tiles of 2 x 2 and of 4 x 1 leave the last column (and row) partial.
+    counts = np.array([[1, 0, 2, 1, 0], [0, 3, 1, 0, 1], [2, 1, 0, 1, 1]], dtype=np.uint32)
+    n = int(counts.sum())
+    z = np.arange(1, n + 1, dtype=np.float32)
+    a = np.linspace(0.0625, 1, n, dtype=np.float32)
+    img = deepcut.Image(counts, {"Z": z, "A": a}, window=(-2, 4, 2, 6))
+    path = tmp_path / "img.exr"
+    deepcut.write(img, path)
+    assert exr_attribute(path, b"type") == b"deepscanline" and exr_attribute(path, b"tiles") is None
+    for tiles, size in ((2, (2, 2)), ((4, 1), (4, 1))):
+        for compression in ("none", "rle", "zips"):
+            img.write(path, compression=compression, tiles=tiles)
+            assert exr_attribute(path, b"type") == b"deeptile"
+            assert exr_attribute(path, b"tiles") == struct.pack("<IIB", *size, 0)  # one level
+            back = deepcut.read(path)
+            assert back.window == (-2, 4, 2, 6)
+            np.testing.assert_array_equal(back.sample_counts(), counts)
+            np.testing.assert_array_equal(back.channel("Z"), z)
+            np.testing.assert_array_equal(back.channel("A"), a)
+    with pytest.raises(deepcut.Error) as e:
+        deepcut.write(img, tmp_path / "none.exr", tiles=(0, 2))
+    assert e.value.status_name == "DEEPCUT_STATUS_INVALID_ARGUMENT" and not (tmp_path / "none.exr").exists()
+    with pytest.raises(ValueError):
+        deepcut.write(img, tmp_path / "none.exr", tiles=-1)  # would wrap to 2^32 - 1 in C
+    for bad in ("16", (2, 2, 2), True, (2.0, 2)):
+        with pytest.raises(TypeError):
+            deepcut.write(img, tmp_path / "none.exr", tiles=bad)
+    with pytest.raises(ValueError):
+        deepcut.write(deepcut.flatten(img), tmp_path / "none.exr", tiles=2)
 
 
 def test_flat_round_trip(tmp_path):
