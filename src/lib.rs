@@ -21,6 +21,7 @@ mod compress;
 pub mod error;
 pub mod exr;
 pub mod flat;
+mod glob;
 pub mod image;
 pub mod math;
 mod media;

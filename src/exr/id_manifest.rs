@@ -177,7 +177,7 @@ impl IdManifest {
     /// (`*` matches any run of characters), over the groups that list `channel`: each with
     /// its text and its id.
     pub fn ids(&self, channel: &str, pattern: &str) -> Vec<(String, u64)> {
-        let glob = crate::ops::glob;
+        let glob = crate::glob::glob;
         self.groups
             .iter()
             .filter(|g| g.channels.iter().any(|c| c == channel))

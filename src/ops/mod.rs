@@ -38,7 +38,6 @@ pub use drop::drop_transparent;
 pub use flat_out::{composite_flat, composite_pixel_f64, PixelValues};
 pub use recolour::{recolour, Recoloured};
 pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
-pub(crate) use select::glob;
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 
