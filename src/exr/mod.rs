@@ -12,6 +12,7 @@ mod blocks;
 mod bytes;
 mod chunk;
 mod compression;
+mod encode;
 mod flat;
 mod header;
 mod id_manifest;

@@ -7,8 +7,8 @@
 
 use super::bytes::put_i32;
 use super::compression::Compression;
+use super::encode::{assemble_chunk, put_samples, ChunkBuffers};
 use super::header::{type_size, PartHeader, Storage};
-use super::write::{assemble_chunk, put_samples, ChunkBuffers};
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 
