@@ -1,4 +1,4 @@
-//! Consolidating a layered pixel (see `sweep::Layered`): its points are at distinct depths,
+//! Consolidating a layered pixel (see `image::Layered`): its points are at distinct depths,
 //! so every coincident group is one point, whose weight is 1 under every policy, and a run
 //! never reaches past a volume (the next point lies behind its back). Each run is composited
 //! as it grows, without the groups' buffers, and emitted as the general rule emits it

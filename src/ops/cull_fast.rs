@@ -1,4 +1,4 @@
-//! Culling a layered pixel (see `sweep::Layered`) without the engine: its samples are the
+//! Culling a layered pixel (see `image::Layered`) without the engine: its samples are the
 //! engine's events one by one, whole, so the cut is at the first sample behind which every
 //! lane's transmittance is at most the threshold's, the samples up to it are kept and those
 //! behind it dropped (none reaches past it), and the error is what the dropped ones add,

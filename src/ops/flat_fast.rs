@@ -1,4 +1,4 @@
-//! The flat fast path: a pixel whose inputs are layered there (see `sweep::Layered`), and
+//! The flat fast path: a pixel whose inputs are layered there (see `image::Layered`), and
 //! stay layered when merged, is composited by a plain front-to-back over of its samples, with
 //! no keys, sort or groups; an empty pixel costs its output only. Every other pixel, and every
 //! pixel longer than [`PLAIN_MAX`] samples, is the engine's. The result is the engine's bit for

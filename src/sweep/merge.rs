@@ -1,6 +1,7 @@
-//! The samples of several inputs' layered pixels (see `flags`) in front-to-back order, by a
-//! k-way merge of their already sorted lists instead of a sort; the merged list is checked to
-//! be layered too (no equal depths, no overlaps across inputs), else the pixel is the engine's.
+//! The samples of several inputs' layered pixels (see `image::Layered`) in front-to-back
+//! order, by a k-way merge of their already sorted lists instead of a sort; the merged list is
+//! checked to be layered too (no equal depths, no overlaps across inputs), else the pixel is
+//! the engine's.
 
 use super::Source;
 use std::ops::Range;

@@ -3,24 +3,22 @@
 //! keeping the transmittance in front. Consumers (flat and deep outputs) see each group's
 //! combined alpha, transmittance, and what its elements add; holdouts only attenuate.
 //!
-//! Beside it: the per-pixel flags that say which pixels need less than the walk (`flags`), the
-//! merge of such pixels across inputs (`merge`) and the scan of an output row (`rows`), which
-//! the fast paths of the outputs use.
+//! Beside it: the merge across inputs of the pixels that need less than the walk (layered
+//! ones, see [`crate::image::Layered`]) (`merge`) and the scan of an output row (`rows`),
+//! which the fast paths of the outputs use.
 
 mod batch;
-mod flags;
 mod media_walk;
 mod merge;
 mod mixed_bound;
 mod rows;
 
-pub(crate) use flags::Layered;
 pub(crate) use merge::{merge_layered, Active};
 pub(crate) use rows::RowScan;
 
 use crate::channel::LANES;
 use crate::error::Result;
-use crate::image::DeepImage;
+use crate::image::{DeepImage, Layered};
 use crate::math::{coincident, mixed, split};
 use crate::media::{layer_terms, Media};
 use crate::options::{Coincidence, Model, Options};

@@ -1,12 +1,16 @@
 //! The deep image: a data window, per-pixel sample offsets and named channels stored as
-//! structure of arrays (one vector per channel, samples of all pixels in row-major order).
+//! structure of arrays (one vector per channel, samples of all pixels in row-major order),
+//! with the per-pixel flags found once when it is made (`layered`).
+
+mod layered;
 
 use crate::channel::{role_of, Channel, ChannelData, Role, SampleType};
 use crate::error::{Error, Result};
 use crate::options::Model;
-use crate::sweep::Layered;
 use crate::validate::{check_values, Report, ValuePolicy};
 use crate::window::Window;
+
+pub(crate) use layered::Layered;
 
 /// Where the channels with a compositing role sit in an image's channel list.
 #[derive(Clone, Debug, PartialEq, Eq)]
