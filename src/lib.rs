@@ -18,22 +18,20 @@ mod alloc;
 pub mod capi;
 pub mod channel;
 mod compress;
+mod engine;
 pub mod error;
 pub mod exr;
 pub mod flat;
 mod glob;
 pub mod image;
 pub mod math;
-mod media;
 pub mod ops;
 pub mod options;
 pub mod output_file;
 mod parallel;
-mod plan;
 pub mod reduction;
 pub mod render;
 pub mod shadow;
-mod sweep;
 #[cfg(test)]
 mod test_images;
 #[cfg(test)]
@@ -44,6 +42,7 @@ pub mod window;
 pub use alloc::{memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
 pub use channel::{Channel, ChannelData, SampleType};
 pub use compress::compress;
+pub use engine::Part;
 pub use error::{Error, ErrorKind, Result};
 pub use flat::FlatImage;
 pub use image::DeepImage;
@@ -51,7 +50,6 @@ pub use ops::{
     consolidate, cull, cutout, cutout_deep, drop_transparent, flatten, merge, merge_flat, tidy,
 };
 pub use options::{Coincidence, DepthMode, Model, Options};
-pub use plan::Part;
 pub use reduction::Reduction;
 pub use validate::{Report, ValuePolicy};
 pub use window::Window;

@@ -5,9 +5,9 @@ use super::image::DeepcutImage;
 use super::status::{guard, CError, CResult, DeepcutStatus};
 use super::types::{part, DeepcutOptions};
 use super::{need, options, reference, slice, write};
+use crate::engine::Part;
 use crate::image::DeepImage;
 use crate::ops;
-use crate::plan::Part;
 
 /// The images behind an array of handles; every handle must be non-NULL.
 pub(crate) unsafe fn images<'a>(

@@ -3,9 +3,9 @@
 //! an error, never undefined behaviour.
 
 use super::status::CResult;
+use crate::engine::Part;
 use crate::error::Error;
 use crate::options::{Coincidence, DepthMode, Model, Options};
-use crate::plan::Part;
 use crate::validate::{Report, ValuePolicy};
 use crate::window::Window;
 use std::ffi::{c_char, c_void};

@@ -11,13 +11,12 @@ mod polyline;
 mod samples;
 
 use crate::channel::Channel;
+use crate::engine::{Part, Scratch, Sweep};
 use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use crate::options::{Model, Options};
 use crate::parallel;
-use crate::plan::Part;
 use crate::reduction::Reduction;
-use crate::sweep::{Scratch, Sweep};
 use fit::Fit;
 use gap::max_gap;
 use polyline::{Polyline, Rises, Shape};

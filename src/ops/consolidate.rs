@@ -3,8 +3,8 @@
 
 use super::consolidate_fast;
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
-use super::samples::Samples;
 use crate::channel::LANES;
+use crate::engine::Samples;
 use crate::error::{Error, Result};
 use crate::image::{DeepImage, Layout};
 use crate::math::coincident;

@@ -6,8 +6,8 @@
 
 use super::consolidate::{Consolidate, ConsolidateScratch, Piece};
 use super::rebuild::Sink;
-use super::samples::{Alphas, OnAlphas};
 use crate::channel::LANES;
+use crate::engine::{Alphas, OnAlphas};
 use crate::math::coincident;
 use std::ops::Range;
 
@@ -49,7 +49,7 @@ fn stretches(rule: &Consolidate, range: Range<usize>, mut visit: impl FnMut(usiz
 }
 
 /// Layered pixel `range`, to be sent to `sink` (its volumes, then its points and runs front
-/// to back) by [`Samples::on_alphas`](super::samples::Samples::on_alphas), which returns the
+/// to back) by [`Samples::on_alphas`](crate::engine::Samples::on_alphas), which returns the
 /// error it introduces.
 pub(super) struct Pixel<'r, 'a, S> {
     pub rule: &'r Consolidate<'a>,

@@ -3,15 +3,13 @@
 
 use super::cull_fast;
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
-use super::samples::Samples;
 use crate::channel::LANES;
+use crate::engine::{Part, Samples, Scratch, Sweep};
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::math::sum::Sum;
 use crate::options::Options;
-use crate::plan::Part;
 use crate::reduction::Reduction;
-use crate::sweep::{Scratch, Sweep};
 use std::ops::Range;
 
 /// Where a pixel is cut: the depth of the event at which the threshold was reached, and

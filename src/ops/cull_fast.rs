@@ -4,7 +4,7 @@
 //! behind it dropped (none reaches past it), and the error is what the dropped ones add,
 //! summed in the engine's order. The result is the engine's bit for bit (tests below).
 
-use super::samples::{Alphas, OnAlphas, Samples};
+use crate::engine::{Alphas, OnAlphas, Samples};
 use crate::math::sum::Sum;
 use std::ops::Range;
 

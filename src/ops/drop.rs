@@ -3,8 +3,8 @@
 
 use super::drop_fast;
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
-use super::samples::Samples;
 use crate::channel::LANES;
+use crate::engine::Samples;
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::options::Options;

@@ -5,8 +5,8 @@
 
 use super::drop::Drop;
 use super::rebuild::Sink;
-use super::samples::{Alphas, OnAlphas};
 use crate::channel::LANES;
+use crate::engine::{Alphas, OnAlphas};
 use std::ops::Range;
 
 /// Per-thread memory of the fast path.
@@ -44,7 +44,7 @@ pub(super) fn pixel<S: Sink>(
     rule.samples.on_alphas(range, alphas, work)
 }
 
-/// One pixel's drop, for [`Samples::on_alphas`](super::samples::Samples::on_alphas).
+/// One pixel's drop, for [`Samples::on_alphas`](crate::engine::Samples::on_alphas).
 struct Pixel<'s, 'a, S> {
     rule: &'s Drop<'a>,
     range: Range<usize>,

@@ -127,9 +127,8 @@ impl Lookup {
 mod tests {
     use super::*;
     use crate::channel::Channel;
+    use crate::engine::{Part, Scratch, Sweep};
     use crate::options::Options;
-    use crate::plan::Part;
-    use crate::sweep::{Scratch, Sweep};
 
     /// Two pixels of `n` overlapping volumes, zero-length volumes, coincident points and an
     /// opaque lane, with coloured alpha (xorshift, reproducible).

@@ -7,11 +7,12 @@
 //! transmittance in front times alpha (lane 0) is positive, the same product the engine tests;
 //! without id channels nothing of that is done.
 
-use super::flat_out::Depth;
+use super::Depth;
+use crate::engine::rows::RowScan;
+use crate::engine::sweep::{Lane, Source, Sweep};
 use crate::flat::NO_ID;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
-use crate::sweep::{Lane, RowScan, Source, Sweep};
 
 /// Per-thread memory of the fast path, reused from row to row.
 #[derive(Default)]
@@ -331,12 +332,12 @@ fn empty(pixels: &mut [f32], nch: usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::flat_out::composite;
+    use super::super::composite;
     use super::{FlatFast, Scratch};
+    use crate::engine::plan::Part;
+    use crate::engine::sweep::Sweep;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::plan::Part;
-    use crate::sweep::Sweep;
     use crate::test_images::{real_files, varied, Channels};
     use crate::window::Window;
 

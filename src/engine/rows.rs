@@ -1,7 +1,8 @@
 //! The inputs along one output row, as the fast paths read them: which inputs have samples on
 //! the row and, per column, the inputs' sample ranges when every one of them is layered there.
 
-use super::{merge_layered, Active, Sweep};
+use super::merge::{merge_layered, Active};
+use super::sweep::Sweep;
 use crate::image::Layered;
 
 /// An input's part of the current row: its offsets along the row (one per column plus one),

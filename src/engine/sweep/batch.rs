@@ -6,7 +6,7 @@
 
 use super::{Event, Group, Scratch, Sweep};
 use crate::channel::LANES;
-use crate::media::{span_of, LaneState, MediaSpan};
+use crate::engine::media::{span_of, LaneState, MediaSpan};
 
 /// One event of a pixel: its bounds and flags, its lanes (a span's media state until it is
 /// finished), and where its colours and ids start in [`Steps`].
@@ -129,9 +129,9 @@ impl Sweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::super::{Scratch, Sweep};
+    use crate::engine::plan::Part;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::plan::Part;
     use crate::test_images::{varied, Channels};
     use crate::window::Window;
 

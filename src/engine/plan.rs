@@ -17,6 +17,16 @@ pub enum Part {
     Holdout,
 }
 
+/// Refuses a composite without an element: holdouts alone have nothing to show.
+pub(crate) fn check_inputs(inputs: &[(&DeepImage, Part)]) -> Result<()> {
+    if !inputs.iter().any(|(_, p)| *p == Part::Element) {
+        return Err(Error::invalid_argument(
+            "a composite needs at least one element image",
+        ));
+    }
+    Ok(())
+}
+
 /// Where an input finds the alpha of one lane.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum LaneSource {

@@ -5,9 +5,10 @@
 //! and no subdivision of lone volumes). Every other pixel is the engine's, and the result is
 //! the engine's bit for bit (tests below).
 
-use super::deep_out::RowOut;
+use super::RowOut;
 use crate::channel::LANES;
-use crate::sweep::{RowScan, Source, Sweep};
+use crate::engine::rows::RowScan;
+use crate::engine::sweep::{Source, Sweep};
 
 /// The fast path, bound to a sweep's inputs.
 pub(super) struct DeepFast<'s, 'a> {
@@ -173,13 +174,14 @@ fn present_colours<'a>(sweep: &Sweep<'a>) -> Vec<Vec<(usize, &'a [f32])>> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::deep_out::composite;
+    use super::super::composite;
     use super::DeepFast;
     use crate::channel::ChannelData;
+    use crate::engine::plan::Part;
+    use crate::engine::rows::RowScan;
+    use crate::engine::sweep::Sweep;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::plan::Part;
-    use crate::sweep::{RowScan, Sweep};
     use crate::test_images::{every_policy, real_files, varied, Channels};
     use crate::window::Window;
 

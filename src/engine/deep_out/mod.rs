@@ -1,15 +1,17 @@
 //! Deep output of a composite, in two passes: count every pixel's output samples, take the
 //! prefix sum, then fill each row's disjoint slice of the output channels in parallel.
 
-use super::check_inputs;
-use super::deep_fast::DeepFast;
+mod fast;
+
+use super::plan::{check_inputs, Part, Plan};
+use super::rows::RowScan;
+use super::sweep::{Scratch, Sweep};
 use crate::channel::{Channel, SampleType, LANES};
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::options::Options;
 use crate::parallel;
-use crate::plan::{Part, Plan};
-use crate::sweep::{RowScan, Scratch, Sweep};
+use fast::DeepFast;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Names and types of the float output channels: Z, ZBack?, A, coloured alphas?, colours.
@@ -60,27 +62,11 @@ fn split_rows<'a, T>(
     }
 }
 
-/// Composites `inputs` to a tidy deep image over the union of their windows. Each output
-/// sample is one group of coincident input points, or one span between breakpoints of the open
-/// volumes, that holds an element. With holdouts, samples are re-expressed against the
-/// output's own transmittance so that the result flattens to the flat cutout.
-pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<DeepImage> {
-    composite_deep_bounded(inputs, options).map(|(image, _)| image)
-}
-
-/// As [`composite_deep`], also returning the largest interior-error bound of the stored
-/// volume samples (0 where the output is exact: points, and exponential merges), which
-/// [`Options::tolerance`] keeps below the tolerance where f32 depths allow.
-pub fn composite_deep_bounded(
-    inputs: &[(&DeepImage, Part)],
-    options: &Options,
-) -> Result<(DeepImage, f64)> {
-    composite(inputs, options, true)
-}
-
-/// As [`composite_deep_bounded`], through the fast path where it applies (`fast`), else the
-/// engine alone: the reference the fast path is tested against.
-pub(super) fn composite(
+/// Composites `inputs` to a tidy deep image over the union of their windows, with the largest
+/// interior-error bound of its volume samples (see [`crate::ops::composite_deep_bounded`]),
+/// through the fast path where it applies (`fast`), else the engine alone: the reference the
+/// fast path is tested against.
+pub(crate) fn composite(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
     fast: bool,

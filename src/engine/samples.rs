@@ -1,11 +1,11 @@
 //! One image's samples as the compositing engine reads them: depths, alpha lanes (a missing
 //! `A` is the mean of the coloured alphas) and colours with the lane that attenuates each.
 
+use super::plan::{Part, Plan};
+use super::sweep::Lane;
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::DeepImage;
-use crate::plan::{Part, Plan};
-use crate::sweep::Lane;
 use std::ops::Range;
 
 /// A pixel's alpha lanes, as slices from its first sample, without a branch on where they

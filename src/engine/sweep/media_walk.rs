@@ -19,12 +19,12 @@
 
 use super::{sort_packed, total_key, Group, Sweep};
 use crate::channel::LANES;
+use crate::engine::media::{
+    colour_state, lane_state, layer_terms, span_depths, span_from_exps, LaneState, MediaSpan,
+};
 use crate::math::coincident;
 use crate::math::split;
 use crate::math::sum::Sum;
-use crate::media::{
-    colour_state, lane_state, layer_terms, span_depths, span_from_exps, LaneState, MediaSpan,
-};
 use std::ops::Range;
 
 /// An operation of the walk: `depth key << 32 | kind << 30 | row`, where the row is the
@@ -595,9 +595,9 @@ fn run(s: &mut Scratch, layout: &Layout, sums: &mut [Sum]) -> Option<usize> {
 mod tests {
     use super::super::{Scratch, Sweep};
     use crate::channel::{Channel, LANES};
+    use crate::engine::plan::Part;
     use crate::image::DeepImage;
     use crate::options::{Model, Options};
-    use crate::plan::Part;
     use crate::test_images::{crowded, real_files, varied, Channels};
     use crate::window::Window;
 

@@ -9,20 +9,15 @@
 
 mod batch;
 mod media_walk;
-mod merge;
 mod mixed_bound;
-mod rows;
 
-pub(crate) use merge::{merge_layered, Active};
-pub(crate) use rows::RowScan;
-
+use super::media::{layer_terms, Media};
+use super::plan::{LaneSource, Part, Plan};
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::{DeepImage, Layered};
 use crate::math::{coincident, mixed, split};
-use crate::media::{layer_terms, Media};
 use crate::options::{Coincidence, Model, Options};
-use crate::plan::{LaneSource, Part, Plan};
 use crate::window::Window;
 use std::cmp::Ordering;
 

@@ -1,8 +1,10 @@
 //! Flat output of a composite: colour, alpha lanes and one depth per pixel, and the ids of
 //! the front-most visible sample (see [`FlatImage`]).
 
-use super::check_inputs;
-use super::flat_fast::{self, FlatFast};
+mod fast;
+
+use super::plan::{check_inputs, Part, Plan};
+use super::sweep::{Scratch, Sweep};
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::flat::{FlatImage, NO_ID};
@@ -10,8 +12,7 @@ use crate::image::DeepImage;
 use crate::math::sum::{Accumulate, Plain, Sum, PLAIN_MAX};
 use crate::options::{DepthMode, Options};
 use crate::parallel;
-use crate::plan::{Part, Plan};
-use crate::sweep::{Scratch, Sweep};
+use fast::FlatFast;
 
 /// Output channel names: colours, `A`, coloured alphas when present, then `Z`.
 fn flat_channels(plan: &Plan) -> Vec<String> {
@@ -164,14 +165,10 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     out[last] = f64::from(depth.value());
 }
 
-/// Composites `inputs` to a flat image over the union of their windows.
-pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
-    composite(inputs, options, true)
-}
-
-/// As [`composite_flat`], through the fast path where it applies (`fast`), else the engine
-/// alone: the reference the fast path is tested against.
-pub(super) fn composite(
+/// Composites `inputs` to a flat image over the union of their windows (see
+/// [`crate::ops::composite_flat`]), through the fast path where it applies (`fast`), else the
+/// engine alone: the reference the fast path is tested against.
+pub(crate) fn composite(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
     fast: bool,
@@ -198,7 +195,7 @@ pub(super) fn composite(
                 ids: vec![NO_ID; nid],
                 ..Work::default()
             };
-            (flat_fast::Scratch::default(), work)
+            (fast::Scratch::default(), work)
         },
         |(scratch, w), row, out, out_ids| {
             let y = window.y_min + row as i32;
@@ -241,31 +238,14 @@ fn engine_pixel(sweep: &Sweep, x: i32, y: i32, mode: DepthMode, w: &mut Work) {
     }
 }
 
-/// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for
-/// conformance tests and for callers that want the engine's full precision.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PixelValues {
-    /// Channel names, as a flat result would have them.
-    pub channels: Vec<String>,
-    /// One value per channel.
-    pub values: Vec<f64>,
-}
-
-impl PixelValues {
-    /// The value of channel `name`.
-    pub fn get(&self, name: &str) -> Option<f64> {
-        let i = self.channels.iter().position(|c| c == name)?;
-        Some(self.values[i])
-    }
-}
-
-/// Composites one pixel of `inputs` in f64 (see [`PixelValues`]).
-pub fn composite_pixel_f64(
+/// Composites one pixel of `inputs` in f64, before the rounding to f32 of a [`FlatImage`]:
+/// the flat channels' names and one value per channel (see [`crate::ops::PixelValues`]).
+pub(crate) fn pixel_f64(
     inputs: &[(&DeepImage, Part)],
     x: i32,
     y: i32,
     options: &Options,
-) -> Result<PixelValues> {
+) -> Result<(Vec<String>, Vec<f64>)> {
     check_inputs(inputs)?;
     let sweep = Sweep::new(inputs, options)?;
     let channels = flat_channels(&sweep.plan);
@@ -280,5 +260,5 @@ pub fn composite_pixel_f64(
         &mut values,
         &mut [],
     );
-    Ok(PixelValues { channels, values })
+    Ok((channels, values))
 }

@@ -1,0 +1,61 @@
+//! The general composites: any inputs, each an element or a holdout, to a flat image, a tidy
+//! deep image, or one pixel in f64. Flatten, merge, cutout and tidy are these with their
+//! inputs' parts fixed; the work is the engine's ([`crate::engine`]).
+
+use crate::engine::{self, Part};
+use crate::error::Result;
+use crate::flat::FlatImage;
+use crate::image::DeepImage;
+use crate::options::Options;
+
+/// Composites `inputs` to a flat image over the union of their windows.
+pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
+    engine::flat_out::composite(inputs, options, true)
+}
+
+/// Composites `inputs` to a tidy deep image over the union of their windows. Each output
+/// sample is one group of coincident input points, or one span between breakpoints of the open
+/// volumes, that holds an element. With holdouts, samples are re-expressed against the
+/// output's own transmittance so that the result flattens to the flat cutout.
+pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<DeepImage> {
+    composite_deep_bounded(inputs, options).map(|(image, _)| image)
+}
+
+/// As [`composite_deep`], also returning the largest interior-error bound of the stored
+/// volume samples (0 where the output is exact: points, and exponential merges), which
+/// [`Options::tolerance`] keeps below the tolerance where f32 depths allow.
+pub fn composite_deep_bounded(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+) -> Result<(DeepImage, f64)> {
+    engine::deep_out::composite(inputs, options, true)
+}
+
+/// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for
+/// conformance tests and for callers that want the engine's full precision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelValues {
+    /// Channel names, as a flat result would have them.
+    pub channels: Vec<String>,
+    /// One value per channel.
+    pub values: Vec<f64>,
+}
+
+impl PixelValues {
+    /// The value of channel `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let i = self.channels.iter().position(|c| c == name)?;
+        Some(self.values[i])
+    }
+}
+
+/// Composites one pixel of `inputs` in f64 (see [`PixelValues`]).
+pub fn composite_pixel_f64(
+    inputs: &[(&DeepImage, Part)],
+    x: i32,
+    y: i32,
+    options: &Options,
+) -> Result<PixelValues> {
+    let (channels, values) = engine::flat_out::pixel_f64(inputs, x, y, options)?;
+    Ok(PixelValues { channels, values })
+}
