@@ -7,20 +7,16 @@
 
 mod composite;
 mod consolidate;
-mod consolidate_fast;
 mod counts;
 mod crop;
 mod cull;
-mod cull_fast;
 mod cutout;
 mod drop;
-mod drop_fast;
 mod flatten;
 mod merge;
 mod rebuild;
 mod recolour;
 mod resize;
-mod resize_spans;
 mod select;
 mod slice;
 mod tidy;

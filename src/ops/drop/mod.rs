@@ -1,7 +1,8 @@
 //! Dropping nearly transparent samples: every sample whose alpha is below a threshold in every
 //! lane goes, with a bound on what that changes in the flattened pixel.
 
-use super::drop_fast;
+mod fast;
+
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
 use crate::engine::Samples;
@@ -52,7 +53,7 @@ impl Drop<'_> {
 pub(super) struct DropScratch {
     kept: Vec<f64>,
     dropped: Vec<f64>,
-    lanes: drop_fast::Scratch,
+    lanes: fast::Scratch,
 }
 
 impl Rule for Drop<'_> {
@@ -70,7 +71,7 @@ impl Rule for Drop<'_> {
         sink: &mut S,
     ) -> f64 {
         if self.fast {
-            return drop_fast::pixel(self, range, &mut s.lanes, sink);
+            return fast::pixel(self, range, &mut s.lanes, sink);
         }
         let lanes = self.samples.lanes;
         let ncol = self.samples.colours.len();

@@ -4,11 +4,11 @@
 //! as it grows, without the groups' buffers, and emitted as the general rule emits it
 //! (`Consolidate::emit_run`). Bit for bit the general rule's results (tests below).
 
-use super::consolidate::{Consolidate, ConsolidateScratch, Piece};
-use super::rebuild::Sink;
+use super::{Consolidate, ConsolidateScratch, Piece};
 use crate::channel::LANES;
 use crate::engine::{Alphas, OnAlphas};
 use crate::math::coincident;
+use crate::ops::rebuild::Sink;
 use std::ops::Range;
 
 /// The combined alpha and transmittance of one point (a group of one) in each of `L` lanes;
@@ -164,7 +164,7 @@ fn join<const L: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::consolidate::consolidate_with;
+    use super::super::consolidate_with;
     use crate::image::DeepImage;
     use crate::test_images::{
         assert_same_reduction, every_policy, layered_shares, real_files, reduction_inputs,

@@ -8,7 +8,7 @@
 //! accumulated in front. So `flatten(resize(D)) = resize(flatten(D))` in exact arithmetic, for
 //! any filter of non-negative weights. Volumes read under the linear model rise linearly, so
 //! their weighted sum is linear between the footprint's breakpoints and each span is one
-//! linear volume (`resize_spans`), exact at every depth; exponential rises sum to no
+//! linear volume (`spans`), exact at every depth; exponential rises sum to no
 //! exponential rise, so exponential volumes are refused (compress them to linear pieces first).
 //!
 //! Filters with negative lobes (Catmull-Rom, Mitchell-Netravali, Lanczos) have no such deep
@@ -16,7 +16,8 @@
 //! at 0 (and renormalised) for the deep image, and [`resize_with_report`] measures what that
 //! costs against the true filter on the flattened image.
 
-use super::resize_spans::{walk, Scratch as SpanScratch, Steps, Tap};
+mod spans;
+
 use super::tidy;
 use crate::channel::{colour_lane, Channel, ChannelData};
 use crate::error::{Error, Result};
@@ -25,6 +26,7 @@ use crate::image::DeepImage;
 use crate::options::{Model, Options};
 use crate::validate::ValuePolicy;
 use crate::window::Window;
+use spans::{walk, Scratch as SpanScratch, Steps, Tap};
 
 /// A resampling filter, its radius in input pixels when not shrinking (widened by the ratio
 /// when shrinking).
@@ -268,7 +270,7 @@ pub fn resize_with_report(
 /// `image` resized to `width` × `height` pixels with `filter` (see the module docs; negative
 /// weights clamped at 0); the data window keeps its origin. Volume samples are resized when
 /// the image is read linear (each span of the footprint one linear volume, exact at every
-/// depth: `resize_spans`); exponential volumes are refused.
+/// depth: `spans`); exponential volumes are refused.
 pub fn resize(
     image: &DeepImage,
     width: usize,
@@ -338,7 +340,7 @@ pub fn resize(
         axis_weights(iw.height(), height, filter, false),
     );
     // Output pixels one after the other: gather the footprint's samples, sort them by depth,
-    // and walk them (`resize_spans`): equal depths sum, spans become linear volumes.
+    // and walk them (`spans`): equal depths sum, spans become linear volumes.
     let mut offsets = crate::alloc::with_capacity(width * height + 1)?;
     offsets.push(0usize);
     let mut out_z: Vec<f32> = Vec::new();

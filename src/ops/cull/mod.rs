@@ -1,7 +1,8 @@
 //! Occlusion culling: per pixel, drop every sample that lies entirely behind the depth at which
 //! the accumulated alpha reaches a threshold in every lane.
 
-use super::cull_fast;
+mod fast;
+
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
 use crate::engine::{Part, Samples, Scratch, Sweep};
@@ -44,7 +45,7 @@ struct Cull<'a> {
 /// and colour.
 struct CullScratch {
     sweep: Scratch,
-    layered: cull_fast::Scratch,
+    layered: fast::Scratch,
     colour: Vec<Sum>,
     dropped: Vec<f64>,
     tails: Vec<f64>,
@@ -56,7 +57,7 @@ impl Rule for Cull<'_> {
     fn scratch(&self) -> CullScratch {
         CullScratch {
             sweep: Scratch::default(),
-            layered: cull_fast::Scratch::default(),
+            layered: fast::Scratch::default(),
             colour: Vec::new(),
             dropped: Vec::new(),
             tails: Vec::new(),
@@ -72,7 +73,7 @@ impl Rule for Cull<'_> {
     ) -> f64 {
         if self.fast && self.image.layered().at(at.index) {
             let (kept, error) =
-                cull_fast::layered(&self.samples, range.clone(), self.clear, &mut s.layered);
+                fast::layered(&self.samples, range.clone(), self.clear, &mut s.layered);
             sink.copy_range(range.start..range.start + kept);
             return error;
         }

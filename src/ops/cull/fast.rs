@@ -110,7 +110,7 @@ fn cut<const L: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::cull::cull_with;
+    use super::super::cull_with;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{

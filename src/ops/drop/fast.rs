@@ -3,10 +3,10 @@
 //! one that loses some sums its kept and dropped parts a channel at a time, the same sums in
 //! the same order as the sample-by-sample rule, so the same bits (tests below).
 
-use super::drop::Drop;
-use super::rebuild::Sink;
+use super::Drop;
 use crate::channel::LANES;
 use crate::engine::{Alphas, OnAlphas};
+use crate::ops::rebuild::Sink;
 use std::ops::Range;
 
 /// Per-thread memory of the fast path.
@@ -150,7 +150,7 @@ const RUN: usize = 8;
 
 #[cfg(test)]
 mod tests {
-    use super::super::drop::drop_with;
+    use super::super::drop_with;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{assert_same_reduction, real_files, reduction_inputs};

@@ -1,7 +1,8 @@
 //! Consolidation: runs of near-coincident point samples become one point sample, their exact
 //! composite (over in depth order, coincident groups by the coincidence policy).
 
-use super::consolidate_fast;
+mod fast;
+
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
 use crate::engine::Samples;
@@ -301,7 +302,7 @@ impl Rule for Consolidate<'_> {
             return self.pixel(s, r, sink);
         }
         let mut room = std::mem::take(&mut s.lanes);
-        let work = consolidate_fast::Pixel {
+        let work = fast::Pixel {
             rule: self,
             range: r.clone(),
             s,
