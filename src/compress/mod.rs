@@ -200,7 +200,7 @@ impl Job<'_> {
     fn rises(&self, x: i32, y: i32, w: &mut Work) -> Result<()> {
         let Work { sweep, rises, .. } = w;
         rises.clear();
-        sweep.bound = 0.0;
+        sweep.reset_bound();
         let lanes = self.lanes;
         let mut finite = true;
         self.sweep.pixel(x, y, sweep, |g, front| {
@@ -258,7 +258,7 @@ impl Job<'_> {
         }
         let eps = self.tolerance / 4.0;
         w.poly.build(&w.rises, lanes, &self.lane_of, &w.scale, eps);
-        let extra = w.poly.chord + w.sweep.bound;
+        let extra = w.poly.chord + w.sweep.bound();
         // The fit may use all that is left but a thousandth, which f32 rounding of the
         // samples (a few ulps, each aimed at the fit's absolute values) stays well inside for
         // tolerances above 1e-5; below that, or if it does not, the retries take over.

@@ -3,7 +3,7 @@
 //! checked to be layered too (no equal depths, no overlaps across inputs), else the pixel is
 //! the engine's.
 
-use super::sweep::Source;
+use super::source::Source;
 use std::ops::Range;
 
 /// One input's samples at a pixel: its index and the range of its samples there.

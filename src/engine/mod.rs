@@ -15,6 +15,7 @@ mod merge;
 mod plan;
 mod rows;
 mod samples;
+mod source;
 mod sweep;
 
 pub use plan::Part;

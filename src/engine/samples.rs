@@ -2,7 +2,7 @@
 //! `A` is the mean of the coloured alphas) and colours with the lane that attenuates each.
 
 use super::plan::{Part, Plan};
-use super::sweep::Lane;
+use super::source::Lane;
 use crate::channel::LANES;
 use crate::error::Result;
 use crate::image::DeepImage;

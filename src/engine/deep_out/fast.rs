@@ -8,7 +8,8 @@
 use super::RowOut;
 use crate::channel::LANES;
 use crate::engine::rows::RowScan;
-use crate::engine::sweep::{Source, Sweep};
+use crate::engine::source::Source;
+use crate::engine::sweep::Sweep;
 
 /// The fast path, bound to a sweep's inputs.
 pub(super) struct DeepFast<'s, 'a> {

@@ -182,7 +182,7 @@ pub(crate) fn composite(
                 }
             }
             // Bounds are non-negative, so their bit patterns order like the values.
-            bound.fetch_max(scratch.bound.to_bits(), Ordering::Relaxed);
+            bound.fetch_max(scratch.bound().to_bits(), Ordering::Relaxed);
         },
     );
 

@@ -9,7 +9,8 @@
 
 use super::Depth;
 use crate::engine::rows::RowScan;
-use crate::engine::sweep::{Lane, Source, Sweep};
+use crate::engine::source::{Lane, Source};
+use crate::engine::sweep::Sweep;
 use crate::flat::NO_ID;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;

@@ -68,7 +68,7 @@ impl Sweep<'_> {
                     let mut state = [LaneState::default(); LANES];
                     let c = steps.colour.len();
                     steps.colour.resize(c + ncol, 0.0);
-                    s.media.state(
+                    s.open.media.state(
                         &mut state[..lanes],
                         &self.plan.colour_lanes,
                         &mut steps.colour[c..],
@@ -81,7 +81,7 @@ impl Sweep<'_> {
                         z: from,
                         zback: to,
                         span: true,
-                        elements: s.open_elements > 0,
+                        elements: s.open.elements > 0,
                         id_weight: 0.0,
                         state,
                         values: MediaSpan::default(),

@@ -17,7 +17,8 @@
 //! with coincident points, with a depth of -0 (whose sign the engine's breakpoints keep), or
 //! that are already layers (which the engine takes whole) are the engine's.
 
-use super::{sort_packed, total_key, Group, Sweep};
+use super::gather::{sort_packed, total_key};
+use super::{Group, Sweep};
 use crate::channel::LANES;
 use crate::engine::media::{
     colour_state, lane_state, layer_terms, span_depths, span_from_exps, LaneState, MediaSpan,
@@ -650,7 +651,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(sl.bound.to_bits(), se.bound.to_bits(), "{what}: bounds");
+        assert_eq!(sl.bound().to_bits(), se.bound().to_bits(), "{what}: bounds");
         taken
     }
 

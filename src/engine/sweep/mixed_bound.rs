@@ -24,33 +24,33 @@ fn exponential_gap(u: f64) -> f64 {
 }
 
 impl Sweep<'_> {
-    /// The bound of the module docs for [`from`, `to`], `s.members` holding its pieces.
+    /// The bound of the module docs for [`from`, `to`], `s.event.members` holding its pieces.
     pub(super) fn mixed_span_bound(&self, s: &mut Scratch, from: f32, to: f32) -> f64 {
-        let mut stored_colour = std::mem::take(&mut s.bound_colour);
+        let mut stored_colour = std::mem::take(&mut s.bound.colour);
         let g = self.evaluate(s, Event::Span(from, to));
         let visible = g.visible;
         let trans = g.trans;
         stored_colour.clear();
         stored_colour.extend_from_slice(g.colour);
-        s.span_trans = trans;
+        s.bound.span_trans = trans;
         // Exponential pieces alone, without holdouts, compose to an exponential rise: exact.
-        if !self.plan.holdouts && !s.linear.contains(&true) {
-            s.bound_colour = stored_colour;
+        if !self.plan.holdouts && !s.event.linear.contains(&true) {
+            s.bound.colour = stored_colour;
             return 0.0;
         }
-        let mut gap = std::mem::take(&mut s.bound_gap);
-        let mut before = std::mem::take(&mut s.bound_prefix);
-        let n = s.members.len();
+        let mut gap = std::mem::take(&mut s.bound.gap);
+        let mut before = std::mem::take(&mut s.bound.prefix);
+        let n = s.event.members.len();
         let mut worst = 0.0f64;
         #[allow(clippy::needless_range_loop)] // l indexes lanes of several arrays and slices
         for l in 0..self.plan.lanes {
-            let alphas = &s.alphas[l * n..(l + 1) * n];
-            let scales = &s.scales[l * n..(l + 1) * n];
+            let alphas = &s.event.alphas[l * n..(l + 1) * n];
+            let scales = &s.event.scales[l * n..(l + 1) * n];
             // An opaque exponential piece makes both the composite and the store a step at
             // the span's front: exact.
             if alphas
                 .iter()
-                .zip(&s.linear)
+                .zip(&s.event.linear)
                 .any(|(&a, &lin)| !lin && a >= 1.0)
             {
                 continue;
@@ -68,9 +68,9 @@ impl Sweep<'_> {
             let mut alpha_gap = 0.0;
             let mut after = 1.0;
             for m in (0..n).rev() {
-                let key = s.keys[s.members[m]];
+                let key = s.order.keys[s.event.members[m]];
                 let src = &self.sources[key.input as usize];
-                let (a, lin) = (alphas[m], s.linear[m]);
+                let (a, lin) = (alphas[m], s.event.linear[m]);
                 let others = before[m] * after;
                 after *= 1.0 - a;
                 if src.holdout {
@@ -90,7 +90,7 @@ impl Sweep<'_> {
                     }
                 }
             }
-            let front = s.front[l];
+            let front = s.bound.front[l];
             worst = worst.max(front * (alpha_gap + visible[l] * stored));
             for (ch, (g, c)) in gap.iter().zip(&stored_colour).enumerate() {
                 if self.plan.colour_lanes[ch] == l {
@@ -98,9 +98,9 @@ impl Sweep<'_> {
                 }
             }
         }
-        s.bound_colour = stored_colour;
-        s.bound_gap = gap;
-        s.bound_prefix = before;
+        s.bound.colour = stored_colour;
+        s.bound.gap = gap;
+        s.bound.prefix = before;
         worst
     }
 }
