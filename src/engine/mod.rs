@@ -13,11 +13,13 @@ pub(crate) mod flat_out;
 mod media;
 mod merge;
 mod plan;
+mod route;
 mod rows;
 mod samples;
 mod source;
 mod sweep;
 
 pub use plan::Part;
+pub(crate) use route::Route;
 pub(crate) use samples::{Alphas, OnAlphas, Samples};
 pub(crate) use sweep::{Scratch, Sweep};

@@ -2,7 +2,7 @@
 //! deep image, or one pixel in f64. Flatten, merge, cutout and tidy are these with their
 //! inputs' parts fixed; the work is the engine's ([`crate::engine`]).
 
-use crate::engine::{self, Part};
+use crate::engine::{self, Part, Route};
 use crate::error::Result;
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
@@ -10,7 +10,7 @@ use crate::options::Options;
 
 /// Composites `inputs` to a flat image over the union of their windows.
 pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
-    engine::flat_out::composite(inputs, options, true)
+    engine::flat_out::composite(inputs, options, Route::Auto)
 }
 
 /// Composites `inputs` to a tidy deep image over the union of their windows. Each output
@@ -28,7 +28,7 @@ pub fn composite_deep_bounded(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
 ) -> Result<(DeepImage, f64)> {
-    engine::deep_out::composite(inputs, options, true)
+    engine::deep_out::composite(inputs, options, Route::Auto)
 }
 
 /// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for

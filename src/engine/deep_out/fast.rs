@@ -181,6 +181,7 @@ mod tests {
     use crate::engine::plan::Part;
     use crate::engine::rows::RowScan;
     use crate::engine::sweep::Sweep;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{every_policy, real_files, varied, Channels};
@@ -217,8 +218,8 @@ mod tests {
             "{what}: {fast} fast, {engine} engine"
         );
         for options in every_policy() {
-            let (fast, fb) = composite(inputs, &options, true).unwrap();
-            let (engine, eb) = composite(inputs, &options, false).unwrap();
+            let (fast, fb) = composite(inputs, &options, Route::Auto).unwrap();
+            let (engine, eb) = composite(inputs, &options, Route::EngineOnly).unwrap();
             assert_eq!(fb.to_bits(), eb.to_bits(), "{what}: bounds");
             assert_eq!(fast.offsets(), engine.offsets(), "{what}, {options:?}");
             for (f, e) in fast.channels().iter().zip(engine.channels()) {

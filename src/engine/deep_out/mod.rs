@@ -4,6 +4,7 @@
 mod fast;
 
 use super::plan::{check_inputs, Part, Plan};
+use super::route::Route;
 use super::rows::RowScan;
 use super::sweep::{Scratch, Sweep};
 use crate::channel::{Channel, SampleType, LANES};
@@ -64,15 +65,16 @@ fn split_rows<'a, T>(
 
 /// Composites `inputs` to a tidy deep image over the union of their windows, with the largest
 /// interior-error bound of its volume samples (see [`crate::ops::composite_deep_bounded`]),
-/// through the fast path where it applies (`fast`), else the engine alone: the reference the
-/// fast path is tested against.
+/// by the paths of `route`: through the fast path where it applies, or (from
+/// [`Route::EngineOnly`] on) the engine alone, the reference the fast path is tested against.
 pub(crate) fn composite(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
-    fast: bool,
+    route: Route,
 ) -> Result<(DeepImage, f64)> {
     check_inputs(inputs)?;
-    let mut sweep = Sweep::new(inputs, options)?;
+    let mut sweep = Sweep::routed(inputs, options, route)?;
+    let fast = route.fast_paths();
     sweep.bound_spans(options.tolerance);
     let bound = AtomicU64::new(0);
     let plan = &sweep.plan;

@@ -337,6 +337,7 @@ mod tests {
     use super::{FlatFast, Scratch};
     use crate::engine::plan::Part;
     use crate::engine::sweep::Sweep;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
     use crate::test_images::{real_files, varied, Channels};
@@ -378,8 +379,8 @@ mod tests {
                         threads: 1,
                         ..Options::default()
                     };
-                    let fast = composite(inputs, &options, true).unwrap();
-                    let engine = composite(inputs, &options, false).unwrap();
+                    let fast = composite(inputs, &options, Route::Auto).unwrap();
+                    let engine = composite(inputs, &options, Route::EngineOnly).unwrap();
                     assert_eq!(fast.channel_names(), engine.channel_names());
                     assert_eq!(fast.id_names(), engine.id_names());
                     let nid = fast.id_names().len();

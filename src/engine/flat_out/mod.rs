@@ -4,6 +4,7 @@
 mod fast;
 
 use super::plan::{check_inputs, Part, Plan};
+use super::route::Route;
 use super::sweep::{Scratch, Sweep};
 use crate::channel::LANES;
 use crate::error::Result;
@@ -166,15 +167,17 @@ fn composite_lanes<A: Accumulate, const L: usize>(
 }
 
 /// Composites `inputs` to a flat image over the union of their windows (see
-/// [`crate::ops::composite_flat`]), through the fast path where it applies (`fast`), else the
-/// engine alone: the reference the fast path is tested against.
+/// [`crate::ops::composite_flat`]), by the paths of `route`: through the fast path where it
+/// applies, or (from [`Route::EngineOnly`] on) the engine alone, the reference the fast path
+/// is tested against.
 pub(crate) fn composite(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
-    fast: bool,
+    route: Route,
 ) -> Result<FlatImage> {
     check_inputs(inputs)?;
-    let sweep = Sweep::new(inputs, options)?;
+    let sweep = Sweep::routed(inputs, options, route)?;
+    let fast = route.fast_paths();
     let window = sweep.plan.window;
     let names = flat_channels(&sweep.plan);
     let id_names = sweep.plan.id_names.clone();

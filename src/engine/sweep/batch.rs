@@ -130,6 +130,7 @@ impl Sweep<'_> {
 mod tests {
     use super::super::{Scratch, Sweep};
     use crate::engine::plan::Part;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{varied, Channels};
@@ -164,9 +165,9 @@ mod tests {
         ];
         for inputs in cases {
             for tolerance in [None, Some(1e-4)] {
-                let mut one = Sweep::new(inputs, &Options::default()).unwrap();
-                let mut batched = Sweep::new(inputs, &Options::default()).unwrap();
-                one.batched = false;
+                let options = Options::default();
+                let mut one = Sweep::routed(inputs, &options, Route::OnePass).unwrap();
+                let mut batched = Sweep::new(inputs, &options).unwrap();
                 if let Some(t) = tolerance {
                     one.bound_spans(t);
                     batched.bound_spans(t);

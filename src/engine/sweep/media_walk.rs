@@ -132,12 +132,13 @@ fn depth_of(key: u32) -> f32 {
 }
 
 impl Sweep<'_> {
-    /// True when pixels go to [`Sweep::media_walk`] first: exponential spans from running
-    /// sums in batches, no id channels, spans never cut, and volumes in some input.
+    /// True when pixels go to [`Sweep::media_walk`] first: a route that takes it, exponential
+    /// spans from running sums in batches, no id channels, spans never cut, and volumes in
+    /// some input.
     pub(super) fn media_walks(&self) -> bool {
-        self.media_walk
+        self.route.lean_walk()
             && self.media()
-            && self.batched
+            && self.route.batches()
             && self.plan.has_volumes
             && self.plan.id_names.is_empty()
             && !self.subdivides()
@@ -597,6 +598,7 @@ mod tests {
     use super::super::{Scratch, Sweep};
     use crate::channel::{Channel, LANES};
     use crate::engine::plan::Part;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Model, Options};
     use crate::test_images::{crowded, real_files, varied, Channels};
@@ -614,10 +616,9 @@ mod tests {
     /// (deep outputs' bounded spans with `tolerance`), asserting the same events bit for bit
     /// and the same bound; returns how many pixels the lean walk took.
     fn assert_same(inputs: &[(&DeepImage, Part)], tolerance: Option<f64>, what: &str) -> usize {
-        let lean = Sweep::new(inputs, &Options::default()).unwrap();
-        let mut engine = Sweep::new(inputs, &Options::default()).unwrap();
-        engine.media_walk = false;
-        let mut lean = lean;
+        let mut lean = Sweep::new(inputs, &Options::default()).unwrap();
+        let general = Route::GeneralWalk;
+        let mut engine = Sweep::routed(inputs, &Options::default(), general).unwrap();
         if let Some(t) = tolerance {
             lean.bound_spans(t);
             engine.bound_spans(t);

@@ -21,6 +21,7 @@ mod walk;
 pub(crate) use evaluate::Group;
 
 use super::plan::{LaneSource, Part, Plan};
+use super::route::Route;
 use super::source::{Lane, Source};
 use crate::channel::LANES;
 use crate::error::Result;
@@ -75,13 +76,9 @@ pub(crate) struct Sweep<'a> {
     mixed: bool,
     /// The options' policy is the symmetric one: resolved per group by its members' models.
     symmetric: bool,
-    /// Exponential spans from running sums (true) or from their pieces (a cross-check).
-    media_spans: bool,
-    /// Exponential walks in batches (true) or in one pass (a cross-check).
-    batched: bool,
-    /// Pixels of volumes through the lean exponential walk where it applies (true), or the
-    /// engine's walk alone (a cross-check).
-    media_walk: bool,
+    /// Which of the walk's fast paths it takes: running sums, batches, the lean exponential
+    /// walk (see [`Route`]).
+    route: Route,
     /// Deep outputs: bound the interior error of spans, subdividing to this tolerance.
     subdivide: Option<f64>,
 }
@@ -119,7 +116,7 @@ impl<'a> Sweep<'a> {
     /// True when exponential spans come from the running sums: every input read exponential.
     #[inline]
     fn media(&self) -> bool {
-        !self.mixed && self.model == Model::Exponential && self.media_spans
+        !self.mixed && self.model == Model::Exponential && self.route.running_sums()
     }
 
     /// Makes the walk bound (and to `tolerance`, when positive, subdivide) the spans of a
@@ -128,8 +125,17 @@ impl<'a> Sweep<'a> {
         self.subdivide = Some(tolerance);
     }
 
-    /// Resolves `inputs` against their plan.
+    /// Resolves `inputs` against their plan, for every fast path of the walk.
     pub fn new(inputs: &[(&'a DeepImage, Part)], options: &Options) -> Result<Self> {
+        Self::routed(inputs, options, Route::Auto)
+    }
+
+    /// Resolves `inputs` against their plan, for the paths of `route`.
+    pub fn routed(
+        inputs: &[(&'a DeepImage, Part)],
+        options: &Options,
+        route: Route,
+    ) -> Result<Self> {
         let plan = Plan::new(inputs)?;
         let models: Vec<Model> = inputs.iter().map(|(i, _)| i.model_under(options)).collect();
         let mixed = models.windows(2).any(|w| w[0] != w[1]);
@@ -176,9 +182,7 @@ impl<'a> Sweep<'a> {
             model,
             mixed,
             symmetric: options.coincidence == Coincidence::Symmetric,
-            media_spans: true,
-            batched: true,
-            media_walk: true,
+            route,
             subdivide: None,
         })
     }
@@ -245,7 +249,7 @@ impl<'a> Sweep<'a> {
             }
             return;
         }
-        if self.media() && self.batched {
+        if self.media() && self.route.batches() {
             self.walk_batched(scratch, &mut visit);
             return;
         }
@@ -369,8 +373,7 @@ mod tests {
             let h = crowd(n / 2 + 1, seed + 100);
             let inputs = [(&a, Part::Element), (&h, Part::Holdout)];
             let fast = Sweep::new(&inputs, &Options::default()).unwrap();
-            let mut slow = Sweep::new(&inputs, &Options::default()).unwrap();
-            slow.media_spans = false;
+            let slow = Sweep::routed(&inputs, &Options::default(), Route::Pieces).unwrap();
             let run = |s: &Sweep| {
                 let mut out = Vec::new();
                 s.pixel(0, 0, &mut Scratch::default(), |g, front| {

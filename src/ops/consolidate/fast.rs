@@ -165,6 +165,7 @@ fn join<const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::super::consolidate_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::test_images::{
         assert_same_reduction, every_policy, layered_shares, real_files, reduction_inputs,
@@ -191,8 +192,8 @@ mod tests {
                 (f64::INFINITY, 1.0),
                 (f64::INFINITY, 0.0),
             ] {
-                let fast = consolidate_with(img, dz, da, &options, true).unwrap();
-                let rule = consolidate_with(img, dz, da, &options, false).unwrap();
+                let fast = consolidate_with(img, dz, da, &options, Route::Auto).unwrap();
+                let rule = consolidate_with(img, dz, da, &options, Route::EngineOnly).unwrap();
                 let what = format!("{what}, {options:?}, {dz}:{da}");
                 assert_same_reduction(&fast, &rule, &what);
             }

@@ -5,7 +5,7 @@ mod fast;
 
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
-use crate::engine::Samples;
+use crate::engine::{Route, Samples};
 use crate::error::{Error, Result};
 use crate::image::{DeepImage, Layout};
 use crate::math::coincident;
@@ -22,8 +22,9 @@ pub(super) struct Consolidate<'a> {
     policy: Coincidence,
     pub depth_tolerance: f64,
     pub alpha_tolerance: f64,
-    /// Layered pixels by the fast path (true) or all by the general rule (the reference).
-    fast: bool,
+    /// Layered pixels by the fast path ([`Route::Auto`]) or all by the general rule (the
+    /// reference).
+    route: Route,
 }
 
 /// What a group of coincident points (or a run of groups) adds, relative to the transmittance
@@ -275,7 +276,7 @@ impl Consolidate<'_> {
 impl Consolidate<'_> {
     /// True when pixel `at` takes the fast path: layered, and consolidation is on.
     fn layered(&self, at: Pixel) -> bool {
-        self.fast && self.depth_tolerance > 0.0 && self.image.layered().at(at.index)
+        self.route.fast_paths() && self.depth_tolerance > 0.0 && self.image.layered().at(at.index)
     }
 }
 
@@ -336,16 +337,23 @@ pub fn consolidate(
     alpha_tolerance: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
-    consolidate_with(image, depth_tolerance, alpha_tolerance, options, true)
+    consolidate_with(
+        image,
+        depth_tolerance,
+        alpha_tolerance,
+        options,
+        Route::Auto,
+    )
 }
 
-/// [`consolidate`], with layered pixels by the fast path (`fast`) or by the general rule.
+/// [`consolidate`] by the paths of `route`: layered pixels by the fast path, or all by the
+/// general rule.
 pub(super) fn consolidate_with(
     image: &DeepImage,
     depth_tolerance: f64,
     alpha_tolerance: f64,
     options: &Options,
-    fast: bool,
+    route: Route,
 ) -> Result<(DeepImage, Reduction)> {
     if depth_tolerance.is_nan() || depth_tolerance < 0.0 {
         return Err(Error::invalid_argument(format!(
@@ -367,7 +375,7 @@ pub(super) fn consolidate_with(
         policy: options.coincidence.resolve(image.model_under(options)),
         depth_tolerance,
         alpha_tolerance,
-        fast,
+        route,
     };
     rebuild(image, &rule, options.threads)
 }

@@ -111,6 +111,7 @@ fn cut<const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::super::cull_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{
@@ -128,8 +129,8 @@ mod tests {
         );
         for options in every_policy() {
             for t in [1.0, 0.999, 0.9, 0.5, 0.0] {
-                let fast = cull_with(img, t, &options, true).unwrap();
-                let engine = cull_with(img, t, &options, false).unwrap();
+                let fast = cull_with(img, t, &options, Route::Auto).unwrap();
+                let engine = cull_with(img, t, &options, Route::EngineOnly).unwrap();
                 assert_same_reduction(&fast, &engine, &format!("{what}, {options:?}, {t}"));
             }
         }

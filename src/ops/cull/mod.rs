@@ -5,7 +5,7 @@ mod fast;
 
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
-use crate::engine::{Part, Samples, Scratch, Sweep};
+use crate::engine::{Part, Route, Samples, Scratch, Sweep};
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::math::sum::Sum;
@@ -37,8 +37,8 @@ struct Cull<'a> {
     image: &'a DeepImage,
     /// Largest transmittance at which a lane counts as hidden: `1 - alpha_threshold`.
     clear: f64,
-    /// Layered pixels by the fast path (true) or all by the engine (the reference).
-    fast: bool,
+    /// Layered pixels by the fast path ([`Route::Auto`]) or all by the engine (the reference).
+    route: Route,
 }
 
 /// Per-thread memory: the sweep's, the fast path's, and what lies behind the cut per lane
@@ -71,7 +71,7 @@ impl Rule for Cull<'_> {
         range: Range<usize>,
         sink: &mut S,
     ) -> f64 {
-        if self.fast && self.image.layered().at(at.index) {
+        if self.route.fast_paths() && self.image.layered().at(at.index) {
             let (kept, error) =
                 fast::layered(&self.samples, range.clone(), self.clear, &mut s.layered);
             sink.copy_range(range.start..range.start + kept);
@@ -180,23 +180,23 @@ pub fn cull(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
-    cull_with(image, alpha_threshold, options, true)
+    cull_with(image, alpha_threshold, options, Route::Auto)
 }
 
-/// [`cull`], with layered pixels by the fast path (`fast`) or by the engine.
+/// [`cull`] by the paths of `route`: layered pixels by the fast path, or all by the engine.
 pub(super) fn cull_with(
     image: &DeepImage,
     alpha_threshold: f64,
     options: &Options,
-    fast: bool,
+    route: Route,
 ) -> Result<(DeepImage, Reduction)> {
     super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Cull {
-        sweep: Sweep::new(&[(image, Part::Element)], options)?,
+        sweep: Sweep::routed(&[(image, Part::Element)], options, route)?,
         samples: Samples::new(image)?,
         image,
         clear: 1.0 - alpha_threshold,
-        fast,
+        route,
     };
     rebuild(image, &rule, options.threads)
 }

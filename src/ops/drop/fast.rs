@@ -151,6 +151,7 @@ const RUN: usize = 8;
 #[cfg(test)]
 mod tests {
     use super::super::drop_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{assert_same_reduction, real_files, reduction_inputs};
@@ -162,8 +163,8 @@ mod tests {
             ..Options::default()
         };
         for t in [0.0, 1e-4, 0.01, 0.3, 0.7, 1.0] {
-            let fast = drop_with(img, t, &options, true).unwrap();
-            let each = drop_with(img, t, &options, false).unwrap();
+            let fast = drop_with(img, t, &options, Route::Auto).unwrap();
+            let each = drop_with(img, t, &options, Route::EngineOnly).unwrap();
             assert_same_reduction(&fast, &each, &format!("{what}, {t}"));
         }
     }

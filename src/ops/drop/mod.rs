@@ -5,7 +5,7 @@ mod fast;
 
 use super::rebuild::{rebuild, Pixel, Rule, Sink};
 use crate::channel::LANES;
-use crate::engine::Samples;
+use crate::engine::{Route, Samples};
 use crate::error::Result;
 use crate::image::DeepImage;
 use crate::options::Options;
@@ -15,8 +15,8 @@ use std::ops::Range;
 pub(super) struct Drop<'a> {
     pub samples: Samples<'a>,
     pub threshold: f64,
-    /// Whole lanes at a time (true) or sample by sample (the reference).
-    fast: bool,
+    /// Whole lanes at a time ([`Route::Auto`]) or sample by sample (the reference).
+    route: Route,
 }
 
 impl Drop<'_> {
@@ -70,7 +70,7 @@ impl Rule for Drop<'_> {
         range: Range<usize>,
         sink: &mut S,
     ) -> f64 {
-        if self.fast {
+        if self.route.fast_paths() {
             return fast::pixel(self, range, &mut s.lanes, sink);
         }
         let lanes = self.samples.lanes;
@@ -123,21 +123,21 @@ pub fn drop_transparent(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
-    drop_with(image, alpha_threshold, options, true)
+    drop_with(image, alpha_threshold, options, Route::Auto)
 }
 
-/// [`drop_transparent`], whole lanes at a time (`fast`) or sample by sample.
+/// [`drop_transparent`] by the paths of `route`: whole lanes at a time, or sample by sample.
 pub(super) fn drop_with(
     image: &DeepImage,
     alpha_threshold: f64,
     options: &Options,
-    fast: bool,
+    route: Route,
 ) -> Result<(DeepImage, Reduction)> {
     super::rebuild::check_unit("alpha threshold", alpha_threshold)?;
     let rule = Drop {
         samples: Samples::new(image)?,
         threshold: alpha_threshold,
-        fast,
+        route,
     };
     rebuild(image, &rule, options.threads)
 }
