@@ -2,16 +2,25 @@
 //! ADD identity, for colour and visibility, on point samples.
 //!
 //! Module map:
-//! - [`image`], [`channel`], [`window`]: the deep image and its channels;
+//! - [`image`], [`channel`], [`window`]: the deep image and its channels, with the pixels
+//!   already in layers found once when it is made;
 //! - [`flat`]: flat results;
 //! - [`validate`]: the policy for bad sample values;
 //! - [`options`]: volume model, coincidence policy, flattened depth, threads;
-//! - [`math`]: the formulas (coincident-group weights);
-//! - [`ops`]: flatten, merge, cutout, tidy; cull, drop and consolidate (approximating);
+//! - [`math`]: the formulas (coincident-group weights, pieces of volumes, sums);
+//! - [`ops`]: one file or folder per operation: flatten, merge, cutout, tidy and the general
+//!   composites; select, slice, crop, recolour, resize; cull, drop and consolidate
+//!   (approximating), each with its fast path;
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
+//! - [`render`], [`shadow`]: cutouts during rendering; deep shadow maps;
+//! - [`exr`]: deep and flat OpenEXR files, the idManifest;
 //! - [`output_file`]: files written whole through a temporary file and a rename;
-//! - `sweep`, `plan`, `parallel`: the engine behind every operation;
+//! - `engine`: the engine behind every composite: the walk, the channel plan, the media sums,
+//!   the output stages, each fast path as a child of what it speeds up, and the one switch
+//!   of routes that the tests hold the fast paths to the engine with;
+//! - `parallel`, `alloc`, `glob`: the one module naming rayon; fallible allocation; name
+//!   patterns;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
 mod alloc;

@@ -1,6 +1,6 @@
 //! The general composites: any inputs, each an element or a holdout, to a flat image, a tidy
 //! deep image, or one pixel in f64. Flatten, merge, cutout and tidy are these with their
-//! inputs' parts fixed; the work is the engine's ([`crate::engine`]).
+//! inputs' parts fixed; the work is the engine's (`crate::engine`).
 
 use crate::engine::{self, Part, Route};
 use crate::error::Result;

@@ -1,6 +1,6 @@
 //! The operations, one file (or folder) each: flatten, merge, cutout and tidy, to flat and to
 //! deep results, all of them one composite of inputs that are elements or holdouts
-//! (`composite`, through [`crate::engine`]); objects by id (`select`), depth slices, crops,
+//! (`composite`, through `crate::engine`); objects by id (`select`), depth slices, crops,
 //! recolouring, resizing and sample-count maps; and the approximating operations that keep
 //! only what a scene needs (cull, drop, consolidate, over the frame in `rebuild`), each
 //! reporting the error it introduces.
