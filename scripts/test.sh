@@ -57,6 +57,9 @@ python3 -c "import mpmath; print('mpmath', mpmath.__version__)"
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
+step "No module imports one that imports it"
+python3 scripts/module_cycles.py src cli/src
+
 step "cargo clippy -D warnings"
 cargo clippy --all-targets --locked -- -D warnings
 
@@ -81,7 +84,7 @@ VENV="$BUILD_DIR/venv"
 "$PYTHON" -m venv --system-site-packages "$VENV"
 # Offline: the build uses the system's setuptools; cargo finds the library CMake just built.
 "$VENV/bin/python" -m pip install -q --no-build-isolation --force-reinstall --no-deps "$ROOT/python"
-cargo build --release --locked --bin deepcut
+cargo build --release --locked -p deepcut-cli
 export DEEPCUT_CLI="$CARGO_TARGET_DIR/release/deepcut"
 export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
 # From outside the checkout, so that the installed package is the one imported.

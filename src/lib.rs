@@ -2,38 +2,46 @@
 //! ADD identity, for colour and visibility, on point samples.
 //!
 //! Module map:
-//! - [`image`], [`channel`], [`window`]: the deep image and its channels;
+//! - [`image`], [`channel`], [`window`]: the deep image and its channels, with the pixels
+//!   already in layers found once when it is made;
 //! - [`flat`]: flat results;
 //! - [`validate`]: the policy for bad sample values;
 //! - [`options`]: volume model, coincidence policy, flattened depth, threads;
-//! - [`math`]: the formulas (coincident-group weights);
-//! - [`ops`]: flatten, merge, cutout, tidy; cull, drop and consolidate (approximating);
+//! - [`math`]: the formulas (coincident-group weights, pieces of volumes, sums);
+//! - [`ops`]: one file or folder per operation: flatten, merge, cutout, tidy and the general
+//!   composites; select, slice, crop, recolour, resize; cull, drop and consolidate
+//!   (approximating), each with its fast path;
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
+//! - [`render`], [`shadow`]: cutouts during rendering; deep shadow maps;
+//! - [`exr`]: deep and flat OpenEXR files, the idManifest;
 //! - [`output_file`]: files written whole through a temporary file and a rename;
-//! - `sweep`, `plan`, `parallel`: the engine behind every operation;
+//! - `engine`: the engine behind every composite: the walk, the channel plan, the media sums,
+//!   the output stages, each fast path as a child of what it speeds up, and the one switch
+//!   of routes that the tests hold the fast paths to the engine with;
+//! - `parallel`, `alloc`, `glob`: the one module naming rayon; fallible allocation; name
+//!   patterns;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
 mod alloc;
 pub mod capi;
 pub mod channel;
 mod compress;
+mod engine;
 pub mod error;
 pub mod exr;
 pub mod files;
 pub mod flat;
+mod glob;
 pub mod image;
 pub mod math;
-mod media;
 pub mod ops;
 pub mod options;
 pub mod output_file;
 mod parallel;
-mod plan;
 pub mod reduction;
 pub mod render;
 pub mod shadow;
-mod sweep;
 #[cfg(test)]
 mod test_images;
 #[cfg(test)]
@@ -44,6 +52,7 @@ pub mod window;
 pub use alloc::{memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
 pub use channel::{Channel, ChannelData, SampleType};
 pub use compress::compress;
+pub use engine::Part;
 pub use error::{Error, ErrorKind, Result};
 pub use flat::FlatImage;
 pub use image::DeepImage;
@@ -51,7 +60,6 @@ pub use ops::{
     consolidate, cull, cutout, cutout_deep, drop_transparent, flatten, merge, merge_flat, tidy,
 };
 pub use options::{Coincidence, DepthMode, Model, Options};
-pub use plan::Part;
 pub use reduction::Reduction;
 pub use validate::{Report, ValuePolicy};
 pub use window::Window;

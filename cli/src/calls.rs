@@ -1,11 +1,13 @@
-//! How a command calls the library's file operations: its options as [`FileOptions`], and a
-//! monitor that shows each stage on the terminal, prints warnings always and notes unless
-//! `--quiet`.
+//! How a command calls the library's file operations: its inputs and outputs checked, its
+//! options as [`FileOptions`], a monitor that shows each stage on the terminal and prints
+//! warnings always and notes unless `--quiet`, and the summary line it prints after.
 
 use crate::args::{Common, Failure, Parsed};
+use crate::output::outln;
 use crate::progress::Progress;
-use deepcut::files::{Event, FileOptions, Flow, Layout};
+use deepcut::files::{Event, FileOptions, Flow, Layout, Outputs};
 use deepcut::ValuePolicy;
+use std::time::Instant;
 
 /// The library's file options for this command line.
 pub fn file_options(p: &Parsed) -> FileOptions {
@@ -57,4 +59,53 @@ pub fn with_monitor<T>(
     let r = call(&mut monitor);
     drop(progress);
     r.map_err(|e| Failure::Run(e.message().to_string()))
+}
+
+pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
+    p.output.clone().ok_or_else(|| {
+        Failure::Usage(format!(
+            "{cmd}: -o OUT.exr is required (see deepcut {cmd} --help)"
+        ))
+    })
+}
+
+pub(crate) fn need_inputs(
+    p: &Parsed,
+    cmd: &str,
+    min: usize,
+    max: usize,
+    what: &str,
+) -> Result<(), Failure> {
+    let n = p.inputs.len();
+    if n < min || n > max {
+        return Err(Failure::Usage(format!(
+            "{cmd}: expected {what}, got {n} (see deepcut {cmd} --help)"
+        )));
+    }
+    Ok(())
+}
+
+/// The one-line summary of a finished command, unless `--quiet`.
+pub(crate) fn done(common: &Common, t: Instant, what: String) -> Result<(), Failure> {
+    if common.quiet {
+        return Ok(());
+    }
+    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
+}
+
+/// The share of samples an approximating operation kept, in percent (100 for an empty image).
+pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
+    if r.samples_in > 0 {
+        100.0 * r.samples_out as f64 / r.samples_in as f64
+    } else {
+        100.0
+    }
+}
+
+/// The outputs of a command: the deep and flat files it names.
+pub(crate) fn outputs(deep: Option<&String>, flat: Option<&String>) -> Outputs {
+    Outputs {
+        deep: deep.map(Into::into),
+        flat: flat.map(Into::into),
+    }
 }

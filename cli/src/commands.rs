@@ -2,54 +2,15 @@
 //! line, calls one of the library's file operations and prints a summary.
 
 use crate::args::{Common, Failure, Parsed};
-use crate::calls::{file_options, with_monitor};
-use crate::output::{self, out, outln};
+use crate::calls::{
+    done, file_options, kept_percent, need_inputs, need_output, outputs, with_monitor,
+};
+use crate::output::{self, out};
 use crate::progress::Progress;
 use deepcut::exr::{Compression, DeepImageState, FlatHeader, LevelMode, PartHeader, Storage};
-use deepcut::files::{self, FileDescription, Outputs, PartDescription, Summary};
+use deepcut::files::{self, FileDescription, PartDescription, Summary};
 use deepcut::{SampleType, Window};
 use std::time::Instant;
-
-pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
-    p.output.clone().ok_or_else(|| {
-        Failure::Usage(format!(
-            "{cmd}: -o OUT.exr is required (see deepcut {cmd} --help)"
-        ))
-    })
-}
-
-pub(crate) fn need_inputs(
-    p: &Parsed,
-    cmd: &str,
-    min: usize,
-    max: usize,
-    what: &str,
-) -> Result<(), Failure> {
-    let n = p.inputs.len();
-    if n < min || n > max {
-        return Err(Failure::Usage(format!(
-            "{cmd}: expected {what}, got {n} (see deepcut {cmd} --help)"
-        )));
-    }
-    Ok(())
-}
-
-/// The one-line summary of a finished command, unless `--quiet`.
-pub(crate) fn done(common: &Common, t: Instant, what: String) -> Result<(), Failure> {
-    if common.quiet {
-        return Ok(());
-    }
-    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
-}
-
-/// The share of samples an approximating operation kept, in percent (100 for an empty image).
-pub(crate) fn kept_percent(r: &deepcut::Reduction) -> f64 {
-    if r.samples_in > 0 {
-        100.0 * r.samples_out as f64 / r.samples_in as f64
-    } else {
-        100.0
-    }
-}
 
 /// " and PATH" when `path` is given.
 fn and(path: &Option<String>) -> String {
@@ -64,14 +25,6 @@ fn parts_note(ran: &Summary) -> String {
         format!(" ({} parts)", ran.parts)
     } else {
         String::new()
-    }
-}
-
-/// The outputs of a command: the deep and flat files it names.
-pub(crate) fn outputs(deep: Option<&String>, flat: Option<&String>) -> Outputs {
-    Outputs {
-        deep: deep.map(Into::into),
-        flat: flat.map(Into::into),
     }
 }
 
@@ -341,7 +294,7 @@ fn info_one(path: &str, common: &Common) -> Result<String, Failure> {
             let mut s = format!("{path}: {parts} part(s)\n");
             for d in &described {
                 s += &describe(d);
-                s += &crate::select::manifest_text(&d.header);
+                s += &crate::manifests::manifest_text(&d.header);
             }
             Ok(s)
         }

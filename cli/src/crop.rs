@@ -1,8 +1,7 @@
 //! The crop command: a deep file over another data window (the library's `files::crop`).
 
 use crate::args::{Failure, Parsed};
-use crate::calls::{file_options, with_monitor};
-use crate::commands::{done, need_output};
+use crate::calls::{done, file_options, need_output, with_monitor};
 use deepcut::files;
 use std::time::Instant;
 

@@ -7,6 +7,7 @@ mod calls;
 mod commands;
 mod crop;
 mod demo;
+mod manifests;
 mod output;
 mod paths;
 mod preview;

@@ -3,8 +3,7 @@
 //! flattened image.
 
 use crate::args::{Failure, Parsed};
-use crate::calls::{file_options, with_monitor};
-use crate::commands::{done, kept_percent, need_inputs, need_output};
+use crate::calls::{done, file_options, kept_percent, need_inputs, need_output, with_monitor};
 use crate::output::outln;
 use deepcut::files::{self, Steps};
 use deepcut::Reduction;

@@ -2,8 +2,7 @@
 //! `files::shadow`), and look one up at a pixel and depth.
 
 use crate::args::{Failure, Parsed};
-use crate::calls::{common_options, with_monitor};
-use crate::commands::{done, need_inputs, need_output};
+use crate::calls::{common_options, done, need_inputs, need_output, with_monitor};
 use crate::output::outln;
 use deepcut::files;
 use deepcut::shadow::ShadowMap;

@@ -12,7 +12,7 @@ use std::ffi::{c_char, CString};
 /// The manifests of one part: each `idManifest` group, then the `objectID` entries as one
 /// more group (no channels, component `name`, hash scheme `none`, encoding `objectID`).
 pub struct DeepcutManifest {
-    groups: Vec<IdGroup>,
+    manifest: IdManifest,
     /// Per group: channels and components joined by `,`, hash and encoding schemes.
     texts: Vec<[CString; 4]>,
     /// Per group, per entry: its names joined by `,`.
@@ -59,7 +59,7 @@ impl DeepcutManifest {
             .map(|g| g.entries.iter().map(|e| c(&e.text())).collect())
             .collect();
         DeepcutManifest {
-            groups: manifest.groups,
+            manifest,
             texts,
             entries,
         }
@@ -141,13 +141,13 @@ pub unsafe extern "C" fn deepcut_manifest_group_count(
 ) -> DeepcutStatus {
     guard(|| {
         let m = unsafe { reference(manifest, "manifest") }?;
-        unsafe { write(out, m.groups.len(), "out") }
+        unsafe { write(out, m.manifest.groups.len(), "out") }
     })
 }
 
 fn group_of(m: &DeepcutManifest, group: usize) -> CResult<&IdGroup> {
-    m.groups.get(group).ok_or_else(|| {
-        Error::invalid_argument(format!("group {group} of {}", m.groups.len())).into()
+    m.manifest.groups.get(group).ok_or_else(|| {
+        Error::invalid_argument(format!("group {group} of {}", m.manifest.groups.len())).into()
     })
 }
 
@@ -228,13 +228,9 @@ pub unsafe extern "C" fn deepcut_manifest_lookup(
             true => None,
             false => Some(unsafe { text(channel, "channel") }?),
         };
-        let glob = crate::ops::glob;
         let found: Vec<u64> = m
-            .groups
-            .iter()
-            .filter(|g| channel.is_none_or(|c| g.channels.iter().any(|x| x == c)))
-            .flat_map(|g| &g.entries)
-            .filter(|e| glob(pattern, &e.text()) || e.names.iter().any(|n| glob(pattern, n)))
+            .manifest
+            .matching(channel, pattern)
             .map(|e| e.id)
             .collect();
         if capacity > 0 {

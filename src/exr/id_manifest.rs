@@ -177,14 +177,24 @@ impl IdManifest {
     /// (`*` matches any run of characters), over the groups that list `channel`: each with
     /// its text and its id.
     pub fn ids(&self, channel: &str, pattern: &str) -> Vec<(String, u64)> {
-        let glob = crate::ops::glob;
-        self.groups
-            .iter()
-            .filter(|g| g.channels.iter().any(|c| c == channel))
-            .flat_map(|g| &g.entries)
-            .filter(|e| glob(pattern, &e.text()) || e.names.iter().any(|n| glob(pattern, n)))
+        self.matching(Some(channel), pattern)
             .map(|e| (e.text(), e.id))
             .collect()
+    }
+
+    /// The entries matching `pattern` as [`IdManifest::ids`] finds them, over the groups that
+    /// list `channel` (`None`: every group).
+    pub fn matching<'a>(
+        &'a self,
+        channel: Option<&'a str>,
+        pattern: &'a str,
+    ) -> impl Iterator<Item = &'a IdEntry> + 'a {
+        let glob = crate::glob::glob;
+        self.groups
+            .iter()
+            .filter(move |g| channel.is_none_or(|c| g.channels.iter().any(|x| x == c)))
+            .flat_map(|g| &g.entries)
+            .filter(move |e| glob(pattern, &e.text()) || e.names.iter().any(|n| glob(pattern, n)))
     }
 }
 

@@ -1,14 +1,14 @@
-//! Consolidating a layered pixel (see `sweep::Layered`): its points are at distinct depths,
+//! Consolidating a layered pixel (see `image::Layered`): its points are at distinct depths,
 //! so every coincident group is one point, whose weight is 1 under every policy, and a run
 //! never reaches past a volume (the next point lies behind its back). Each run is composited
 //! as it grows, without the groups' buffers, and emitted as the general rule emits it
 //! (`Consolidate::emit_run`). Bit for bit the general rule's results (tests below).
 
-use super::consolidate::{Consolidate, ConsolidateScratch, Piece};
-use super::rebuild::Sink;
-use super::samples::{Alphas, OnAlphas};
+use super::{Consolidate, ConsolidateScratch, Piece};
 use crate::channel::LANES;
+use crate::engine::{Alphas, OnAlphas};
 use crate::math::coincident;
+use crate::ops::rebuild::Sink;
 use std::ops::Range;
 
 /// The combined alpha and transmittance of one point (a group of one) in each of `L` lanes;
@@ -49,7 +49,7 @@ fn stretches(rule: &Consolidate, range: Range<usize>, mut visit: impl FnMut(usiz
 }
 
 /// Layered pixel `range`, to be sent to `sink` (its volumes, then its points and runs front
-/// to back) by [`Samples::on_alphas`](super::samples::Samples::on_alphas), which returns the
+/// to back) by [`Samples::on_alphas`](crate::engine::Samples::on_alphas), which returns the
 /// error it introduces.
 pub(super) struct Pixel<'r, 'a, S> {
     pub rule: &'r Consolidate<'a>,
@@ -164,7 +164,8 @@ fn join<const L: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::consolidate::consolidate_with;
+    use super::super::consolidate_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::test_images::{
         assert_same_reduction, every_policy, layered_shares, real_files, reduction_inputs,
@@ -191,8 +192,8 @@ mod tests {
                 (f64::INFINITY, 1.0),
                 (f64::INFINITY, 0.0),
             ] {
-                let fast = consolidate_with(img, dz, da, &options, true).unwrap();
-                let rule = consolidate_with(img, dz, da, &options, false).unwrap();
+                let fast = consolidate_with(img, dz, da, &options, Route::Auto).unwrap();
+                let rule = consolidate_with(img, dz, da, &options, Route::EngineOnly).unwrap();
                 let what = format!("{what}, {options:?}, {dz}:{da}");
                 assert_same_reduction(&fast, &rule, &what);
             }

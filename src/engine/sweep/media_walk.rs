@@ -17,14 +17,15 @@
 //! with coincident points, with a depth of -0 (whose sign the engine's breakpoints keep), or
 //! that are already layers (which the engine takes whole) are the engine's.
 
-use super::{sort_packed, total_key, Group, Sweep};
+use super::gather::{sort_packed, total_key};
+use super::{Group, Sweep};
 use crate::channel::LANES;
+use crate::engine::media::{
+    colour_state, lane_state, layer_terms, span_depths, span_from_exps, LaneState, MediaSpan,
+};
 use crate::math::coincident;
 use crate::math::split;
 use crate::math::sum::Sum;
-use crate::media::{
-    colour_state, lane_state, layer_terms, span_depths, span_from_exps, LaneState, MediaSpan,
-};
 use std::ops::Range;
 
 /// An operation of the walk: `depth key << 32 | kind << 30 | row`, where the row is the
@@ -131,12 +132,13 @@ fn depth_of(key: u32) -> f32 {
 }
 
 impl Sweep<'_> {
-    /// True when pixels go to [`Sweep::media_walk`] first: exponential spans from running
-    /// sums in batches, no id channels, spans never cut, and volumes in some input.
+    /// True when pixels go to [`Sweep::media_walk`] first: a route that takes it, exponential
+    /// spans from running sums in batches, no id channels, spans never cut, and volumes in
+    /// some input.
     pub(super) fn media_walks(&self) -> bool {
-        self.media_walk
+        self.route.lean_walk()
             && self.media()
-            && self.batched
+            && self.route.batches()
             && self.plan.has_volumes
             && self.plan.id_names.is_empty()
             && !self.subdivides()
@@ -595,9 +597,10 @@ fn run(s: &mut Scratch, layout: &Layout, sums: &mut [Sum]) -> Option<usize> {
 mod tests {
     use super::super::{Scratch, Sweep};
     use crate::channel::{Channel, LANES};
+    use crate::engine::plan::Part;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Model, Options};
-    use crate::plan::Part;
     use crate::test_images::{crowded, real_files, varied, Channels};
     use crate::window::Window;
 
@@ -613,10 +616,9 @@ mod tests {
     /// (deep outputs' bounded spans with `tolerance`), asserting the same events bit for bit
     /// and the same bound; returns how many pixels the lean walk took.
     fn assert_same(inputs: &[(&DeepImage, Part)], tolerance: Option<f64>, what: &str) -> usize {
-        let lean = Sweep::new(inputs, &Options::default()).unwrap();
-        let mut engine = Sweep::new(inputs, &Options::default()).unwrap();
-        engine.media_walk = false;
-        let mut lean = lean;
+        let mut lean = Sweep::new(inputs, &Options::default()).unwrap();
+        let general = Route::GeneralWalk;
+        let mut engine = Sweep::routed(inputs, &Options::default(), general).unwrap();
         if let Some(t) = tolerance {
             lean.bound_spans(t);
             engine.bound_spans(t);
@@ -650,7 +652,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(sl.bound.to_bits(), se.bound.to_bits(), "{what}: bounds");
+        assert_eq!(sl.bound().to_bits(), se.bound().to_bits(), "{what}: bounds");
         taken
     }
 

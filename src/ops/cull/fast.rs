@@ -1,10 +1,10 @@
-//! Culling a layered pixel (see `sweep::Layered`) without the engine: its samples are the
+//! Culling a layered pixel (see `image::Layered`) without the engine: its samples are the
 //! engine's events one by one, whole, so the cut is at the first sample behind which every
 //! lane's transmittance is at most the threshold's, the samples up to it are kept and those
 //! behind it dropped (none reaches past it), and the error is what the dropped ones add,
 //! summed in the engine's order. The result is the engine's bit for bit (tests below).
 
-use super::samples::{Alphas, OnAlphas, Samples};
+use crate::engine::{Alphas, OnAlphas, Samples};
 use crate::math::sum::Sum;
 use std::ops::Range;
 
@@ -110,7 +110,8 @@ fn cut<const L: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::super::cull::cull_with;
+    use super::super::cull_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{
@@ -128,8 +129,8 @@ mod tests {
         );
         for options in every_policy() {
             for t in [1.0, 0.999, 0.9, 0.5, 0.0] {
-                let fast = cull_with(img, t, &options, true).unwrap();
-                let engine = cull_with(img, t, &options, false).unwrap();
+                let fast = cull_with(img, t, &options, Route::Auto).unwrap();
+                let engine = cull_with(img, t, &options, Route::EngineOnly).unwrap();
                 assert_same_reduction(&fast, &engine, &format!("{what}, {options:?}, {t}"));
             }
         }

@@ -3,10 +3,10 @@
 //! one that loses some sums its kept and dropped parts a channel at a time, the same sums in
 //! the same order as the sample-by-sample rule, so the same bits (tests below).
 
-use super::drop::Drop;
-use super::rebuild::Sink;
-use super::samples::{Alphas, OnAlphas};
+use super::Drop;
 use crate::channel::LANES;
+use crate::engine::{Alphas, OnAlphas};
+use crate::ops::rebuild::Sink;
 use std::ops::Range;
 
 /// Per-thread memory of the fast path.
@@ -44,7 +44,7 @@ pub(super) fn pixel<S: Sink>(
     rule.samples.on_alphas(range, alphas, work)
 }
 
-/// One pixel's drop, for [`Samples::on_alphas`](super::samples::Samples::on_alphas).
+/// One pixel's drop, for [`Samples::on_alphas`](crate::engine::Samples::on_alphas).
 struct Pixel<'s, 'a, S> {
     rule: &'s Drop<'a>,
     range: Range<usize>,
@@ -150,7 +150,8 @@ const RUN: usize = 8;
 
 #[cfg(test)]
 mod tests {
-    use super::super::drop::drop_with;
+    use super::super::drop_with;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{assert_same_reduction, real_files, reduction_inputs};
@@ -162,8 +163,8 @@ mod tests {
             ..Options::default()
         };
         for t in [0.0, 1e-4, 0.01, 0.3, 0.7, 1.0] {
-            let fast = drop_with(img, t, &options, true).unwrap();
-            let each = drop_with(img, t, &options, false).unwrap();
+            let fast = drop_with(img, t, &options, Route::Auto).unwrap();
+            let each = drop_with(img, t, &options, Route::EngineOnly).unwrap();
             assert_same_reduction(&fast, &each, &format!("{what}, {t}"));
         }
     }

@@ -6,7 +6,7 @@
 
 use super::{Event, Group, Scratch, Sweep};
 use crate::channel::LANES;
-use crate::media::{span_of, LaneState, MediaSpan};
+use crate::engine::media::{span_of, LaneState, MediaSpan};
 
 /// One event of a pixel: its bounds and flags, its lanes (a span's media state until it is
 /// finished), and where its colours and ids start in [`Steps`].
@@ -68,7 +68,7 @@ impl Sweep<'_> {
                     let mut state = [LaneState::default(); LANES];
                     let c = steps.colour.len();
                     steps.colour.resize(c + ncol, 0.0);
-                    s.media.state(
+                    s.open.media.state(
                         &mut state[..lanes],
                         &self.plan.colour_lanes,
                         &mut steps.colour[c..],
@@ -81,7 +81,7 @@ impl Sweep<'_> {
                         z: from,
                         zback: to,
                         span: true,
-                        elements: s.open_elements > 0,
+                        elements: s.open.elements > 0,
                         id_weight: 0.0,
                         state,
                         values: MediaSpan::default(),
@@ -129,9 +129,10 @@ impl Sweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::super::{Scratch, Sweep};
+    use crate::engine::plan::Part;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::plan::Part;
     use crate::test_images::{varied, Channels};
     use crate::window::Window;
 
@@ -164,9 +165,9 @@ mod tests {
         ];
         for inputs in cases {
             for tolerance in [None, Some(1e-4)] {
-                let mut one = Sweep::new(inputs, &Options::default()).unwrap();
-                let mut batched = Sweep::new(inputs, &Options::default()).unwrap();
-                one.batched = false;
+                let options = Options::default();
+                let mut one = Sweep::routed(inputs, &options, Route::OnePass).unwrap();
+                let mut batched = Sweep::new(inputs, &options).unwrap();
                 if let Some(t) = tolerance {
                     one.bound_spans(t);
                     batched.bound_spans(t);

@@ -1,4 +1,4 @@
-//! The flat fast path: a pixel whose inputs are layered there (see `sweep::Layered`), and
+//! The flat fast path: a pixel whose inputs are layered there (see `image::Layered`), and
 //! stay layered when merged, is composited by a plain front-to-back over of its samples, with
 //! no keys, sort or groups; an empty pixel costs its output only. Every other pixel, and every
 //! pixel longer than [`PLAIN_MAX`] samples, is the engine's. The result is the engine's bit for
@@ -7,11 +7,13 @@
 //! transmittance in front times alpha (lane 0) is positive, the same product the engine tests;
 //! without id channels nothing of that is done.
 
-use super::flat_out::Depth;
+use super::Depth;
+use crate::engine::rows::RowScan;
+use crate::engine::source::{Lane, Source};
+use crate::engine::sweep::Sweep;
 use crate::flat::NO_ID;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
-use crate::sweep::{Lane, RowScan, Source, Sweep};
 
 /// Per-thread memory of the fast path, reused from row to row.
 #[derive(Default)]
@@ -331,12 +333,13 @@ fn empty(pixels: &mut [f32], nch: usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::flat_out::composite;
+    use super::super::composite;
     use super::{FlatFast, Scratch};
+    use crate::engine::plan::Part;
+    use crate::engine::sweep::Sweep;
+    use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::plan::Part;
-    use crate::sweep::Sweep;
     use crate::test_images::{real_files, varied, Channels};
     use crate::window::Window;
 
@@ -376,8 +379,8 @@ mod tests {
                         threads: 1,
                         ..Options::default()
                     };
-                    let fast = composite(inputs, &options, true).unwrap();
-                    let engine = composite(inputs, &options, false).unwrap();
+                    let fast = composite(inputs, &options, Route::Auto).unwrap();
+                    let engine = composite(inputs, &options, Route::EngineOnly).unwrap();
                     assert_eq!(fast.channel_names(), engine.channel_names());
                     assert_eq!(fast.id_names(), engine.id_names());
                     let nid = fast.id_names().len();
