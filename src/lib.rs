@@ -39,6 +39,7 @@ pub mod ops;
 pub mod options;
 pub mod output_file;
 mod parallel;
+pub mod profile;
 pub mod reduction;
 pub mod render;
 pub mod shadow;

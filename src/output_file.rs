@@ -1,8 +1,13 @@
 //! Output files that appear whole or not at all. Every file deepcut writes goes first to a
-//! temporary file in the destination's folder, is flushed to the disk (`sync_all`), and is
-//! then renamed over the final name. A process killed at any moment leaves the old file or
-//! the new one under the final name, never a truncated one; a write that fails (a full disk,
-//! a read-only folder) removes its temporary file and leaves an existing output untouched.
+//! temporary file in the destination's folder and is then renamed over the final name. A
+//! process killed at any moment leaves the old file or the new one under the final name,
+//! never a truncated one; a write that fails (a full disk, a read-only folder) removes its
+//! temporary file and leaves an existing output untouched.
+//!
+//! Surviving a power cut as well takes flushing the file and its folder to the disk before
+//! and after the rename, which costs a device round trip per file (4 to 10 ms per output on
+//! the machines measured here, a tenth of a typical frame's whole run); as `cp` and OpenEXR
+//! do not flush, deepcut flushes only when told to, process-wide ([`set_durable`]).
 //!
 //! The temporary file is named `.NAME.deepcut-tmp.HOST.PID.N` next to `NAME` (see
 //! [`TEMP_MARKER`]). Only a killed process leaves one behind; on Linux the next write of the
@@ -10,15 +15,32 @@
 //! to take the suffix (near the file system's 255 bytes) fails with the system's error.
 
 use crate::error::{Error, ErrorKind, Result};
+use crate::profile::{self, Stage};
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
 use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::OnceLock;
 
 /// What every temporary name holds between the final name and the host, pid and counter.
 pub const TEMP_MARKER: &str = ".deepcut-tmp.";
+
+/// Whether outputs are flushed to the disk before and after their rename ([`set_durable`]).
+static DURABLE: AtomicBool = AtomicBool::new(false);
+
+/// Makes every later output of this process flushed to the disk (`fsync` of the file before
+/// its rename and of its folder after) when `durable`, so that it survives a power cut too;
+/// returns the previous setting. Off by default: a killed process never leaves a partial
+/// file either way.
+pub fn set_durable(durable: bool) -> bool {
+    DURABLE.swap(durable, Ordering::Relaxed)
+}
+
+/// Whether outputs are flushed to the disk (see [`set_durable`]).
+pub fn durable() -> bool {
+    DURABLE.load(Ordering::Relaxed)
+}
 
 /// Counts the temporary files of this process, so concurrent writes never share a name.
 static NEXT: AtomicU64 = AtomicU64::new(0);
@@ -64,22 +86,27 @@ impl StagedFile {
 
     /// Appends `bytes` at the current end.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
-        self.file.write_all(bytes).map_err(|e| self.fail(e))
+        let r = profile::timed(Stage::Write, bytes.len(), || self.file.write_all(bytes));
+        r.map_err(|e| self.fail(e))
     }
 
     /// Overwrites bytes already written at `pos`, then goes on at the end.
     pub fn write_at(&mut self, pos: u64, bytes: &[u8]) -> Result<()> {
-        let r = (|| {
+        let r = profile::timed(Stage::Write, bytes.len(), || {
             self.file.seek(SeekFrom::Start(pos))?;
             self.file.write_all(bytes)?;
             self.file.seek(SeekFrom::End(0)).map(|_| ())
-        })();
+        });
         r.map_err(|e| self.fail(e))
     }
 
-    /// Flushes the file to the disk: complete, waiting for [`PendingFile::commit`].
+    /// Completes the file (flushed to the disk when [`durable`]), waiting for
+    /// [`PendingFile::commit`].
     pub fn finish(self) -> Result<PendingFile> {
-        let r = self.file.sync_all();
+        let r = match durable() {
+            true => profile::timed(Stage::Write, 0, || self.file.sync_all()),
+            false => Ok(()),
+        };
         match r {
             Ok(()) => Ok(self.pending),
             Err(e) => Err(self.fail(e)),
@@ -147,18 +174,23 @@ impl PendingFile {
         &self.target
     }
 
-    /// Renames the temporary file over the final name and flushes the folder, so the new
-    /// name survives a power cut too. On failure the temporary file is removed.
+    /// Renames the temporary file over the final name (and flushes the folder when
+    /// [`durable`], so that the new name survives a power cut too). On failure the temporary
+    /// file is removed.
     pub fn commit(mut self) -> Result<()> {
         let Some(temp) = self.temp.take() else {
             return Ok(());
         };
-        if let Err(e) = fs::rename(&temp, &self.target) {
+        let renamed = profile::timed(Stage::Write, 0, || fs::rename(&temp, &self.target));
+        if let Err(e) = renamed {
             let _ = fs::remove_file(&temp);
             return Err(Error::new(
                 ErrorKind::Io,
                 format!("{}: {e}", self.target.display()),
             ));
+        }
+        if !durable() {
+            return Ok(());
         }
         if let Some(dir) = self.target.parent() {
             let dir = if dir.as_os_str().is_empty() {
@@ -168,7 +200,7 @@ impl PendingFile {
             };
             // Folders cannot be opened as files everywhere (Windows); the rename stands.
             if let Ok(d) = File::open(dir) {
-                let _ = d.sync_all();
+                let _ = profile::timed(Stage::Write, 0, || d.sync_all());
             }
         }
         Ok(())

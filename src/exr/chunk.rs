@@ -2,7 +2,7 @@
 //! and decoding a chunk's sample-count table and sample data (OpenEXR deep chunk layout).
 
 use super::bytes::{format_error, Cursor};
-use super::compression::{unpack, Compression};
+use super::compression::{room, unpack, Compression};
 use super::header::{type_size, ChannelInfo};
 use super::values::{get_floats, get_uints};
 use crate::channel::SampleType;
@@ -136,9 +136,8 @@ pub(crate) fn decode_counts(
     s: &mut Scratch,
 ) -> Result<u64> {
     let (at, bytes_per_sample) = (chunk.x0, part.bytes_per_sample);
-    s.raw.clear();
     let needed = chunk.width * chunk.height * 4;
-    s.raw.resize(needed, 0);
+    let raw = room(&mut s.raw, needed);
     let mut table = &part.bytes[chunk.table.clone()];
     // OpenEXR stores a partial tile's count table raw (uncompressed, or not shrunk by its
     // compression) at the full tile's size, its own rows first: read those. A compressed
@@ -149,12 +148,12 @@ pub(crate) fn decode_counts(
     unpack(
         part.compression,
         table,
-        &mut s.raw,
+        raw,
         &mut s.tmp,
         "a sample-count table",
     )?;
     let mut total = 0u64;
-    for (r, row) in s.raw.chunks_exact(chunk.width * 4).enumerate() {
+    for (r, row) in raw.chunks_exact(chunk.width * 4).enumerate() {
         let out = &mut counts[at + r * row_stride..][..chunk.width];
         let mut prev = 0i32;
         for (o, b) in out.iter_mut().zip(row.chunks_exact(4)) {
@@ -196,15 +195,10 @@ pub(crate) fn decode_samples(
     out: &mut [OutSlice],
     s: &mut Scratch,
 ) -> Result<()> {
-    s.raw.clear();
-    s.raw.resize(chunk.unpacked, 0);
-    unpack(
-        part.compression,
-        &part.bytes[chunk.data.clone()],
-        &mut s.raw,
-        &mut s.tmp,
-        "sample data",
-    )?;
+    let raw = room(&mut s.raw, chunk.unpacked);
+    let data = &part.bytes[chunk.data.clone()];
+    unpack(part.compression, data, raw, &mut s.tmp, "sample data")?;
+    let t = std::time::Instant::now();
     let mut pos = 0;
     for r in 0..chunk.height {
         let p = (chunk.y0 + r) * width + chunk.x0;
@@ -212,11 +206,12 @@ pub(crate) fn decode_samples(
         let n = offsets[p + chunk.width] - offsets[p];
         for (info, o) in part.channels.iter().zip(out.iter_mut()) {
             let len = n * type_size(info.sample_type);
-            let src = &s.raw[pos..pos + len];
+            let src = &raw[pos..pos + len];
             pos += len;
             convert(info.sample_type, src, o, start..start + n, &mut s.bits)?;
         }
     }
+    crate::profile::add(crate::profile::Stage::Unpack, t.elapsed(), 0);
     Ok(())
 }
 

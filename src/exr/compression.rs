@@ -6,6 +6,8 @@ use super::bytes::format_error;
 use super::transform::{predict_and_interleave, split_and_difference};
 use super::zlib;
 use crate::error::{Error, Result};
+use crate::profile::Stage;
+use std::cell::RefCell;
 
 /// How a deep part's blocks are compressed; deep data allows only these three.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -82,17 +84,54 @@ pub(crate) fn unpack(
         Compression::Rle => rle_decode(packed, t, what)?,
         Compression::Zips => zlib::inflate(packed, t, what)?,
     }
-    predict_and_interleave(t, out);
+    let n = out.len();
+    crate::profile::timed(Stage::Unpack, n, || predict_and_interleave(t, out));
     Ok(())
+}
+
+thread_local! {
+    /// The last block this thread packed and what it packed to: a block equal to it (rows of
+    /// empty pixels, runs of equal values) is copied, not compressed again. The compressors
+    /// are deterministic, so the bytes are those compressing would give.
+    static LAST: RefCell<(Compression, Vec<u8>, Vec<u8>)> =
+        const { RefCell::new((Compression::None, Vec::new(), Vec::new())) };
 }
 
 /// Packs `raw` into `out` (cleared first); stores it raw when compression does not shrink it,
 /// which the reader recognises by equal packed and unpacked sizes.
 pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scratch: &mut Vec<u8>) {
+    if compression == Compression::None || raw.is_empty() {
+        out.clear();
+        out.extend_from_slice(raw);
+        return;
+    }
+    let again = LAST.with_borrow(|(c, last, packed)| {
+        let same = *c == compression && last[..] == *raw;
+        if same {
+            out.clear();
+            out.extend_from_slice(packed);
+        }
+        same
+    });
+    if again {
+        return;
+    }
+    pack_anew(compression, raw, out, scratch);
+    LAST.with_borrow_mut(|(c, last, packed)| {
+        *c = compression;
+        last.clear();
+        last.extend_from_slice(raw);
+        packed.clear();
+        packed.extend_from_slice(out);
+    });
+}
+
+/// [`pack`] without the memory of the last block.
+fn pack_anew(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scratch: &mut Vec<u8>) {
     out.clear();
     if compression != Compression::None && !raw.is_empty() {
         let t = room(scratch, raw.len());
-        split_and_difference(raw, t);
+        crate::profile::timed(Stage::Pack, raw.len(), || split_and_difference(raw, t));
         match compression {
             Compression::Rle => rle_encode(t, out),
             Compression::Zips => zlib::deflate(t, out),
@@ -108,7 +147,7 @@ pub(crate) fn pack(compression: Compression, raw: &[u8], out: &mut Vec<u8>, scra
 
 /// The first `n` bytes of `v`, grown when shorter (never shrunk, so not zeroed again on every
 /// block); the caller overwrites them.
-fn room(v: &mut Vec<u8>, n: usize) -> &mut [u8] {
+pub(crate) fn room(v: &mut Vec<u8>, n: usize) -> &mut [u8] {
     if v.len() < n {
         v.resize(n, 0);
     }

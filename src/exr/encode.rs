@@ -50,7 +50,7 @@ pub(crate) fn assemble_chunk(
     chunk.extend_from_slice(packed);
     raw.clear();
     raw.reserve(data_len);
-    put(raw, bits);
+    crate::profile::timed(crate::profile::Stage::Pack, 0, || put(raw, bits));
     debug_assert_eq!(raw.len(), data_len);
     pack(compression, raw, packed, scratch);
     chunk[sizes_at..sizes_at + 8].copy_from_slice(&(packed.len() as u64).to_le_bytes());

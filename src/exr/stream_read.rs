@@ -16,6 +16,11 @@ use std::path::{Path, PathBuf};
 /// Largest chunk blob OpenEXR accepts (as [`super::chunk`] checks).
 const MAX_BLOB: u64 = i32::MAX as u64;
 
+/// Files up to this size are read whole when opened, in one read: their chunks are then taken
+/// from memory instead of a seek and a read each (what a block's chunks hold unpacked is
+/// budgeted apart, by the callers).
+pub const WHOLE_FILE_BYTES: u64 = 64 << 20;
+
 /// First guess at the header's size; doubled until the header parses.
 const HEADER_GUESS: u64 = 64 << 10;
 
@@ -42,6 +47,8 @@ pub struct DeepReader {
     offsets: Vec<u64>,
     /// Each chunk's span, once its header has been read.
     spans: Vec<Option<ChunkSpan>>,
+    /// The whole file, when it is at most [`WHOLE_FILE_BYTES`].
+    whole: Option<Vec<u8>>,
 }
 
 impl DeepReader {
@@ -82,10 +89,22 @@ impl DeepReader {
         for _ in 0..n {
             offsets.push(c.u64("offset table")?);
         }
+        let whole = if len <= WHOLE_FILE_BYTES.min(crate::memory_limit()) {
+            let mut all = filled(len as usize, 0u8)?;
+            crate::profile::timed(crate::profile::Stage::Read, all.len(), || {
+                file.seek(SeekFrom::Start(0))?;
+                file.read_exact(&mut all)
+            })
+            .map_err(io)?;
+            Some(all)
+        } else {
+            None
+        };
         Ok(DeepReader {
             file,
             path,
             len,
+            whole,
             index,
             header,
             part: file_header.multipart.then_some(index as i32),
@@ -150,33 +169,58 @@ impl DeepReader {
                     "the chunks of the rows exceed the memory limit",
                 )
             })?;
-        // The chunks, one after the other, in a buffer of their own; offsets into it.
-        let mut buffer = filled(total as usize, 0u8)?;
-        let mut local = Vec::with_capacity(spans.len());
-        let mut at = 0usize;
-        for s in &spans {
-            let piece = &mut buffer[at..at + s.len as usize];
-            self.file
-                .seek(SeekFrom::Start(s.at))
-                .map_err(|e| self.io(e))?;
-            self.file.read_exact(piece).map_err(|e| self.io(e))?;
-            local.push(at as u64);
-            at += s.len as usize;
-        }
         let r = self.bands.rows;
         let (b0, b1) = (rows.start / r, rows.end.div_ceil(r));
+        // The chunks where they lie in the file read whole, or in a buffer of their own.
+        let (buffer, offsets) = match self.whole {
+            Some(_) => (None, spans.iter().map(|s| s.at).collect()),
+            None => {
+                let (buffer, local) = self.read_spans(&spans, total as usize)?;
+                (Some(buffer), local)
+            }
+        };
+        let bytes = buffer
+            .as_deref()
+            .or(self.whole.as_deref())
+            .unwrap_or_default();
+        let header = self.header.clone();
         let part = decode_bands(
-            &buffer,
+            bytes,
             self.index,
-            self.header.clone(),
-            &local,
+            header,
+            &offsets,
             b0..b1,
             self.part,
             threads,
         )
         .map_err(|e| named(&self.path, e))?;
-        drop(buffer);
         Ok(part.crop_rows(rows.start - b0 * r..rows.end - b0 * r))
+    }
+
+    /// The chunks of `spans` one after the other in a buffer of their own (`total` bytes), and
+    /// their offsets into it; chunks that follow each other in the file are read in one go.
+    fn read_spans(&mut self, spans: &[ChunkSpan], total: usize) -> Result<(Vec<u8>, Vec<u64>)> {
+        let mut buffer = filled(total, 0u8)?;
+        let mut local = Vec::with_capacity(spans.len());
+        let (mut at, mut k) = (0usize, 0);
+        while k < spans.len() {
+            let (start, first) = (spans[k].at, at);
+            let mut end = start;
+            while k < spans.len() && spans[k].at == end {
+                local.push(at as u64);
+                at += spans[k].len as usize;
+                end += spans[k].len;
+                k += 1;
+            }
+            let piece = &mut buffer[first..at];
+            let file = &mut self.file;
+            crate::profile::timed(crate::profile::Stage::Read, piece.len(), || {
+                file.seek(SeekFrom::Start(start))?;
+                file.read_exact(piece)
+            })
+            .map_err(|e| self.io(e))?;
+        }
+        Ok((buffer, local))
     }
 
     fn io(&self, e: std::io::Error) -> Error {
@@ -209,12 +253,17 @@ impl DeepReader {
             return Err(bad(format!("chunk offset {at} lies outside the file")));
         }
         let mut raw = [0u8; 44];
-        self.file
-            .seek(SeekFrom::Start(at))
-            .map_err(|e| self.io(e))?;
-        self.file
-            .read_exact(&mut raw[..head])
-            .map_err(|e| self.io(e))?;
+        match &self.whole {
+            Some(all) => raw[..head].copy_from_slice(&all[at as usize..at as usize + head]),
+            None => {
+                self.file
+                    .seek(SeekFrom::Start(at))
+                    .map_err(|e| self.io(e))?;
+                self.file
+                    .read_exact(&mut raw[..head])
+                    .map_err(|e| self.io(e))?;
+            }
+        }
         let size =
             |k: usize| u64::from_le_bytes(raw[ids + 8 * k..ids + 8 * k + 8].try_into().unwrap());
         let (table, data, unpacked) = (size(0), size(1), size(2));

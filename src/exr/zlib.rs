@@ -1,67 +1,80 @@
-//! The zlib streams of ZIPS and ZIP blocks: deflate through libdeflate at OpenEXR's level, one
-//! compressor per thread; inflate through fdeflate, straight into the block's known size.
+//! The zlib streams of ZIPS and ZIP blocks through libdeflate, one compressor and one
+//! decompressor per thread, kept: deflate at level 1, inflate straight into the block's known
+//! size.
 //!
-//! Measured on the real deep files (every ZIPS blob of LowResLeftView and the deep test images,
-//! one thread): libdeflate deflates at level 4 about 1.9× faster than miniz_oxide and 2.3–2.7×
-//! faster than zlib 1.2.13 at level 4 (1.8–2.2× on flat HALF blocks), to slightly smaller
-//! streams; fdeflate (pure Rust, already a dependency of `png`) inflates 5–8% faster than
-//! libdeflate over all blobs (not on every file), 1.6× faster than miniz_oxide and 1.7× faster
-//! than zlib.
+//! Measured on every ZIPS blob of the LowRes set (2,832 blobs, 11.4 MB raw; instructions
+//! counted by callgrind, one thread): level 1 deflates in 491 M instructions where OpenEXR's
+//! level 4 takes 763 M (1.55× fewer), to streams 1.1 % larger (4.90 MB for 4.84 MB),
+//! well within +10 % of OpenEXR's size for the same data. Inflate through a reused libdeflate decompressor
+//! takes 143 M instructions where fdeflate, whose decompressor is built anew per stream,
+//! takes 323 M; zlib and miniz_oxide were slower than both.
 
 use super::bytes::format_error;
 use crate::error::Result;
-use libdeflater::{CompressionLvl, Compressor};
+use crate::profile::Stage;
+use libdeflater::{CompressionLvl, Compressor, DecompressionError, Decompressor};
 use std::cell::RefCell;
 
-/// OpenEXR's default zlib level. OpenEXR 3.1 passes `s_DefaultZipCompressionLevel = 4`
-/// (src/lib/OpenEXR/ImfHeader.cpp) to zlib's `compress2` (ImfZip.cpp); 3.2, which moved to
-/// libdeflate, keeps 4 (`EXR_DEFAULT_ZLIB_COMPRESS_LEVEL`, src/lib/OpenEXRCore/compression.c).
-const LEVEL: i32 = 4;
+/// The deflate level: libdeflate's fastest (see the module docs). OpenEXR's default is 4
+/// (`s_DefaultZipCompressionLevel` in 3.1's ImfHeader.cpp, `EXR_DEFAULT_ZLIB_COMPRESS_LEVEL`
+/// in 3.2's OpenEXRCore); any level reads back the same bytes.
+const LEVEL: i32 = 1;
 
 thread_local! {
-    /// libdeflate's compressor allocates its match-finder tables: one per thread, kept.
-    static COMPRESSOR: RefCell<Option<Compressor>> = const { RefCell::new(None) };
+    /// libdeflate's compressor allocates its match-finder tables: one per thread, kept, with
+    /// the room it compresses into.
+    static COMPRESSOR: RefCell<(Option<Compressor>, Vec<u8>)> =
+        const { RefCell::new((None, Vec::new())) };
+    /// The decompressor's tables likewise.
+    static DECOMPRESSOR: RefCell<Option<Decompressor>> = const { RefCell::new(None) };
 }
 
 /// Replaces the contents of `out` by the zlib stream of `raw`; leaves `out` empty if the
 /// compressor fails (the caller then stores the block raw).
 pub(crate) fn deflate(raw: &[u8], out: &mut Vec<u8>) {
+    crate::profile::timed(Stage::Deflate, raw.len(), || deflate_into(raw, out));
+}
+
+fn deflate_into(raw: &[u8], out: &mut Vec<u8>) {
     out.clear();
-    COMPRESSOR.with_borrow_mut(|slot| {
+    COMPRESSOR.with_borrow_mut(|(slot, room)| {
         let compressor = slot
             .get_or_insert_with(|| Compressor::new(CompressionLvl::new(LEVEL).unwrap_or_default()));
-        out.resize(compressor.zlib_compress_bound(raw.len()), 0);
-        let n = compressor.zlib_compress(raw, out).unwrap_or(0);
-        out.truncate(n);
+        // Grown, never shrunk: zeroed once, not before every block.
+        let bound = compressor.zlib_compress_bound(raw.len());
+        if room.len() < bound {
+            room.resize(bound, 0);
+        }
+        let n = compressor
+            .zlib_compress(raw, &mut room[..bound])
+            .unwrap_or(0);
+        out.extend_from_slice(&room[..n]);
     });
 }
 
 /// Inflates the zlib stream `packed` into `out`, which it must fill exactly: a stream that
 /// is corrupt, fails its checksum, or holds fewer or more bytes is an error naming `what`.
 pub(crate) fn inflate(packed: &[u8], out: &mut [u8], what: &str) -> Result<()> {
-    let mut d = fdeflate::Decompressor::new();
-    let (mut read, mut written) = (0, 0);
-    while !d.is_done() {
-        let (r, w) = d
-            .read(&packed[read..], out, written, true)
-            .map_err(|e| format_error(format!("zlib data of {what} is corrupt ({e:?})")))?;
-        if r == 0 && w == 0 {
-            // The output is full and the stream goes on.
-            return Err(format_error(format!(
-                "zlib data of {what} inflates to more than the expected {} bytes",
-                out.len()
-            )));
-        }
-        read += r;
-        written += w;
-    }
-    if written != out.len() {
-        return Err(format_error(format!(
-            "zlib data of {what} inflates to {written} bytes, expected {}",
+    let written = crate::profile::timed(Stage::Inflate, out.len(), || {
+        DECOMPRESSOR.with_borrow_mut(|slot| {
+            slot.get_or_insert_with(Decompressor::new)
+                .zlib_decompress(packed, out)
+        })
+    });
+    match written {
+        Ok(n) if n == out.len() => Ok(()),
+        Ok(n) => Err(format_error(format!(
+            "zlib data of {what} inflates to {n} bytes, expected {}",
             out.len()
-        )));
+        ))),
+        Err(DecompressionError::InsufficientSpace) => Err(format_error(format!(
+            "zlib data of {what} inflates to more than the expected {} bytes",
+            out.len()
+        ))),
+        Err(DecompressionError::BadData) => Err(format_error(format!(
+            "zlib data of {what} is corrupt (a bad header, stream or checksum)"
+        ))),
     }
-    Ok(())
 }
 
 #[cfg(test)]

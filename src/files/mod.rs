@@ -55,7 +55,7 @@ pub use flatten::flatten;
 pub use merge::merge;
 pub use monitor::{quiet, Event, Flow, Monitor, Progress};
 pub use options::{FileOptions, Layout};
-pub use pipeline::{Outputs, Summary};
+pub use pipeline::{Outputs, Summary, Timings};
 pub use recolour::{recolour, RecolourSummary};
 pub use reduce::{reduce, ReduceSummary, Steps};
 pub use resize::{resize, ResizeSummary, ResizeTo};

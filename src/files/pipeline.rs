@@ -5,7 +5,7 @@
 use super::monitor::Reporter;
 use super::options::{FileOptions, Layout};
 use super::parts::{self, in_file, Named, Source};
-use super::stats::{self, SampleStats};
+use super::stats;
 use crate::error::Result;
 use crate::exr::{
     plan_blocks, read_block, Carried, ChannelInfo, DeepImageState, DeepPartSpec, DeepReader,
@@ -20,6 +20,7 @@ use crate::validate::Report;
 use crate::window::Window;
 use crate::SampleType;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// The files a call writes: a deep file, a flat file, or both.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -71,6 +72,22 @@ pub struct Summary {
     pub parts: usize,
     /// Values repaired under [`ValuePolicy::Sanitise`](crate::ValuePolicy), per input.
     pub repaired: Vec<Report>,
+    /// Where the call's time went.
+    pub timings: Timings,
+}
+
+/// The wall time of a file call's stages, summed over its blocks: reading and decoding the
+/// inputs' rows, the operation on them, and encoding and writing the outputs (with their
+/// renames). Stages of one block do not overlap, so they add up to the call's time, but for
+/// opening the files.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Timings {
+    /// Reading, inflating and unpacking the inputs.
+    pub read: Duration,
+    /// The operation on the decoded rows.
+    pub composite: Duration,
+    /// Packing, deflating and writing the outputs, and renaming them into place.
+    pub write: Duration,
 }
 
 /// What one block of inputs gives: a deep result, a flat result, or both.
@@ -172,6 +189,7 @@ pub(crate) fn run(
     .transpose()
     .map_err(in_file(flat_name))?;
     let mut output_samples = 0;
+    let mut timings = Timings::default();
     let n_parts = parts.len();
     for (k, sources) in parts.iter_mut().enumerate() {
         let window = result_window(sources);
@@ -179,27 +197,45 @@ pub(crate) fn run(
             (true, Some(name)) => format!("{what} ({name})"),
             _ => what.to_string(),
         };
-        let mut st = SampleStats::default();
-        each_block(sources, window, fo, report, &label, |images| {
+        let mut state = DeepImageState::Tidy;
+        let read = each_block(sources, window, fo, report, &label, |images| {
+            let t = Instant::now();
             let (d, f) = op(images, &o, false)?;
-            if let (Some(w), Some(d)) = (deep.as_mut(), d) {
-                st.add(&stats::sample_stats(&d));
+            let spent = t.elapsed();
+            crate::profile::add(crate::profile::Stage::Composite, spent, 0);
+            timings.composite += spent;
+            let t = Instant::now();
+            if let Some(d) = &d {
+                state = stats::both(state, stats::image_state(d));
                 output_samples += d.total_samples();
-                w.write_part_rows(k, &d).map_err(in_file(deep_name))?;
             }
-            if let (Some(w), Some(mut f)) = (flat.as_mut(), f) {
-                if let Some(z) = fo.empty_depth {
-                    f.set_empty_depth(z);
-                }
-                w.write_part_rows(k, &f).map_err(in_file(flat_name))?;
-            }
+            // The two outputs encode and write side by side.
+            let (wrote_deep, wrote_flat) = concurrently(
+                || match (deep.as_mut(), d) {
+                    (Some(w), Some(d)) => w.write_part_rows(k, &d).map_err(in_file(deep_name)),
+                    _ => Ok(()),
+                },
+                || match (flat.as_mut(), f) {
+                    (Some(w), Some(mut f)) => {
+                        if let Some(z) = fo.empty_depth {
+                            f.set_empty_depth(z);
+                        }
+                        w.write_part_rows(k, &f).map_err(in_file(flat_name))
+                    }
+                    _ => Ok(()),
+                },
+            );
+            wrote_deep?;
+            wrote_flat?;
+            timings.write += t.elapsed();
             Ok(())
         })?;
+        timings.read += read;
         if let Some(w) = deep.as_mut() {
-            w.set_part_state(k, stats::state(&st))
-                .map_err(in_file(deep_name))?;
+            w.set_part_state(k, state).map_err(in_file(deep_name))?;
         }
     }
+    let t = Instant::now();
     let mut staged = Vec::new();
     if let Some(w) = deep {
         staged.push(w.finish().map_err(in_file(deep_name))?);
@@ -209,6 +245,7 @@ pub(crate) fn run(
     }
     report.check()?;
     commit_all(staged)?;
+    timings.write += t.elapsed();
     let mut input_samples = vec![0; inputs.len()];
     let mut repaired = vec![Report::default(); inputs.len()];
     for sources in &parts {
@@ -222,6 +259,7 @@ pub(crate) fn run(
         output_samples,
         parts: n_parts,
         repaired,
+        timings,
     })
 }
 
@@ -309,7 +347,8 @@ fn each_block(
     report: &mut Reporter,
     what: &str,
     mut f: impl FnMut(&[DeepImage]) -> Result<()>,
-) -> Result<()> {
+) -> Result<Duration> {
+    let mut read = Duration::ZERO;
     let rows = match fo.block_rows {
         Some(0) => Some(window.height().max(1)),
         other => other,
@@ -332,6 +371,7 @@ fn each_block(
         } else {
             report.stage(what)?;
         }
+        let t = Instant::now();
         let images = std::thread::scope(|scope| {
             let reads: Vec<_> = sources
                 .iter_mut()
@@ -352,6 +392,7 @@ fn each_block(
                 .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
                 .collect::<Result<Vec<_>>>()
         })?;
+        read += t.elapsed();
         f(&images)?;
         report.done += (ys.end - ys.start) as u64;
     }
@@ -360,7 +401,7 @@ fn each_block(
             report.note(&line);
         }
     }
-    Ok(())
+    Ok(read)
 }
 
 /// The note of the values repaired in `name`, if any.

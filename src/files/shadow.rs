@@ -4,7 +4,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{in_file, named};
-use super::stats::{sample_stats, state};
+use super::stats::image_state;
 use super::whole::read_all;
 use crate::error::{Error, Result};
 use crate::exr::{write_deep_to_vec, WriteOptions};
@@ -74,7 +74,7 @@ pub fn shadow<P: AsRef<Path>>(
     let write = WriteOptions {
         compression: options.compression,
         display_window: Some(read[0].header.display_window),
-        deep_image_state: Some(state(&sample_stats(image))),
+        deep_image_state: Some(image_state(image)),
         volume_model: (model == Model::Linear).then_some(model),
         threads: options.options.threads,
         ..WriteOptions::default()

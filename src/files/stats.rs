@@ -107,6 +107,30 @@ pub fn sample_stats(image: &DeepImage) -> SampleStats {
     compute(image.offsets(), image.float("Z"), image.float("ZBack"))
 }
 
+/// The `deepImageState` an image may claim: tidy at once when every pixel is layered (depths
+/// strictly increasing, no sample reaching past the next: sorted and non-overlapping), else
+/// from its statistics.
+pub(crate) fn image_state(image: &DeepImage) -> DeepImageState {
+    let pixels = image.offsets().len().saturating_sub(1);
+    if image.layered().all(pixels) {
+        return DeepImageState::Tidy;
+    }
+    state(&sample_stats(image))
+}
+
+/// The state of an image made of parts in states `a` and `b` (each claim holds per pixel).
+pub(crate) fn both(a: DeepImageState, b: DeepImageState) -> DeepImageState {
+    use DeepImageState::*;
+    let sorted = |s| matches!(s, Tidy | Sorted);
+    let separate = |s| matches!(s, Tidy | NonOverlapping);
+    match (sorted(a) && sorted(b), separate(a) && separate(b)) {
+        (true, true) => Tidy,
+        (true, false) => Sorted,
+        (false, true) => NonOverlapping,
+        (false, false) => Messy,
+    }
+}
+
 /// The `deepImageState` an image of these statistics may claim.
 pub(crate) fn state(st: &SampleStats) -> DeepImageState {
     if st.tidy() {

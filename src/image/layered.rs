@@ -39,6 +39,14 @@ impl Layered {
         Layered { bits }
     }
 
+    /// True when each of the first `pixels` pixels is layered.
+    pub fn all(&self, pixels: usize) -> bool {
+        let (whole, rest) = (pixels / 64, pixels % 64);
+        self.bits.len() >= pixels.div_ceil(64)
+            && self.bits[..whole].iter().all(|&w| w == u64::MAX)
+            && (rest == 0 || self.bits[whole] & ((1u64 << rest) - 1) == (1u64 << rest) - 1)
+    }
+
     /// True when pixel `p` (row-major index) is layered.
     #[inline]
     pub fn at(&self, p: usize) -> bool {
