@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # deepcut against OpenImageIO and OpenEXR, speed against error (cpp_tests/bench/): builds
-# bench_composite and the deepcut command, times the command against oiiotool as whole
+# bench_composite and the deepcut command, times the command against oiiotool (Debian's 2.4 and
+# the `openimageio` wheel's 3.x, in a venv made once by scripts/peers_venv.sh) as whole
 # processes (scripts/whole_process.py), runs bench_composite once (every in-process case in one
-# process), writes bench/results/ (results.md, results.csv, results.json, whole_process.json,
-# PNG plots) and prints the table.
+# process), the stages bench (each stage of the file commands beside its floor) and the readers
+# bench (OpenEXR 3.5 and OpenImageIO 3.x reading the same deep files in Python), writes
+# bench/results/ (results.md, results.csv, results.json, whole_process.json, stages.md,
+# readers.md, PNG plots) and prints the tables.
 #
 #   bash scripts/bench.sh [build-dir]      (default: build/, or $DEEPCUT_BUILD_DIR)
 #
@@ -64,8 +67,11 @@ fi
 
 mkdir -p "$OUT"
 need "command -v oiiotool" openimageio-tools "the whole-process comparison (oiiotool)"
+# Today's oiiotool beside Debian's, from the `openimageio` wheel in a venv made once.
+PEERS="$(bash "$ROOT/scripts/peers_venv.sh")"
 start=$(date +%s)
 /usr/bin/python3 "$ROOT/scripts/whole_process.py" --deepcut "$DEEPCUT" --data "$DATA" --threads "$THREADS" \
+  --oiiotool "$(command -v oiiotool)" --oiiotool "$PEERS/bin/oiiotool" \
   --runs "$WHOLE_RUNS" --revision "$REVISION" --out "$OUT/whole_process.json"
 echo "whole-process comparison took $(( $(date +%s) - start )) s" >&2
 
@@ -76,4 +82,12 @@ echo "bench_composite took $(( $(date +%s) - start )) s" >&2
 
 need "/usr/bin/python3 -c 'import matplotlib'" python3-matplotlib "the plots"
 /usr/bin/python3 "$ROOT/scripts/plot_bench.py" "$OUT"
-cat "$OUT/results.md"
+# Each stage of the file commands beside its floor, with both oiiotools on the same jobs.
+CARGO_TARGET_DIR="$CARGO_DIR" cargo bench --locked -p deepcut-cli --bench stages \
+  --manifest-path "$ROOT/Cargo.toml" -- --threads "$THREADS" --runs "$WHOLE_RUNS" \
+  --oiiotool "$(command -v oiiotool)" --oiiotool "$PEERS/bin/oiiotool" --out "$OUT/stages.md" > /dev/null
+# Reading the same deep files in process: OpenEXR 3.5's and OpenImageIO 3.x's Python modules.
+CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked -p deepcut --manifest-path "$ROOT/Cargo.toml"
+"$PEERS/bin/python" "$ROOT/scripts/bench_readers.py" --library "$CARGO_DIR/release/libdeepcut.so" \
+  --data "$DATA" --threads "$THREADS" --out "$OUT/readers.md" > /dev/null
+cat "$OUT/results.md" "$OUT/stages.md" "$OUT/readers.md"

@@ -1,16 +1,18 @@
 #!/usr/bin/python3
-"""Whole-process comparison of the deepcut command with oiiotool (scripts/bench.sh): each
-case runs both tools on the same files with the same thread count, writing to a temporary
-folder, alternating which goes first, after one untimed warm-up run of each (which also puts
-the inputs in the page cache). Per run: wall time from spawn to exit, the child's CPU time
-(user + system) and peak resident set. Afterwards the two flat outputs are compared with
-`oiiotool --diff` on R, G, B, A (and the deep outputs after flattening both with oiiotool),
-and deepcut is run once more, untimed, with `--coincident ordered` to show how much of the
-difference is the coincidence policy. Writes a JSON file that bench_composite reads
-(--whole-process) into results.md.
+"""Whole-process comparison of the deepcut command with oiiotool, one release or several
+(scripts/bench.sh gives Debian's 2.4 and the 3.x of the `openimageio` wheel): each case runs
+every tool on the same files with the same thread count, writing to a temporary folder,
+alternating the order, after one untimed warm-up run of each (which also puts the inputs in
+the page cache). Cases: the LowRes merge to deep and flat outputs, the flatten of Balls, the
+flatten of a sparse 1920x1080 frame (Trunks cropped into it). Per run: wall time from spawn
+to exit, the child's CPU time (user + system) and peak resident set. Afterwards each tool's
+flat output is compared with deepcut's by `oiiotool --diff` on R, G, B, A (the deep outputs
+after flattening both), and deepcut is run once more, untimed, with `--coincident ordered`
+to show how much of the difference is the coincidence policy. Writes a JSON file that
+bench_composite reads (--whole-process) into results.md.
 
     /usr/bin/python3 scripts/whole_process.py --deepcut BIN --data DIR --threads N \\
-        --runs R --out whole_process.json
+        --runs R --out whole_process.json [--oiiotool PATH ...]
 """
 import argparse
 import json
@@ -59,20 +61,25 @@ def diff(oiiotool, a, b, flatten=False):
     }
 
 
-def cases(deepcut, oiiotool, data, threads):
+def cases(deepcut, oiiotools, data, threads, sparse):
     """(operation, {tool: command}, flat output, deep output or None, inputs) per case, the
-    outputs named by {out}."""
+    outputs named by {out}; `oiiotools` maps each oiiotool's name to its path, `sparse` is the
+    sparse full-resolution frame."""
     d = Path(data) / LOWRES
     balls, leaves, trunks = (str(d / f) for f in ("Balls.exr", "Leaves.exr", "Trunks.exr"))
     t = str(threads)
+
+    def each(args):
+        return {name: [path, "--threads", t] + args for name, path in oiiotools.items()}
+
     return [
         (
             "merge, deep + flat outputs",
             {
                 "deepcut": [deepcut, "merge", balls, leaves, trunks, "-o", "{out}/m.exr", "--flat", "{out}/f.exr",
                             "--threads", t],
-                "oiiotool": [oiiotool, "--threads", t, balls, leaves, "--deepmerge", trunks, "--deepmerge",
-                             "-o", "{out}/m.exr", "--flatten", "-o", "{out}/f.exr"],
+                **each([balls, leaves, "--deepmerge", trunks, "--deepmerge", "-o", "{out}/m.exr", "--flatten",
+                        "-o", "{out}/f.exr"]),
             },
             "f.exr",
             "m.exr",
@@ -82,11 +89,21 @@ def cases(deepcut, oiiotool, data, threads):
             "flatten",
             {
                 "deepcut": [deepcut, "flatten", balls, "-o", "{out}/f.exr", "--threads", t],
-                "oiiotool": [oiiotool, "--threads", t, balls, "--flatten", "-o", "{out}/f.exr"],
+                **each([balls, "--flatten", "-o", "{out}/f.exr"]),
             },
             "f.exr",
             None,
             "Balls",
+        ),
+        (
+            "flatten, sparse 1920x1080 frame",
+            {
+                "deepcut": [deepcut, "flatten", sparse, "-o", "{out}/f.exr", "--threads", t],
+                **each([sparse, "--flatten", "-o", "{out}/f.exr"]),
+            },
+            "f.exr",
+            None,
+            "Trunks in a 1920x1080 frame",
         ),
     ]
 
@@ -94,25 +111,33 @@ def cases(deepcut, oiiotool, data, threads):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--deepcut", required=True)
-    p.add_argument("--oiiotool", default="oiiotool")
+    p.add_argument("--oiiotool", action="append",
+                   help="an oiiotool to measure (repeatable; default: the one on PATH)")
     p.add_argument("--data", required=True)
     p.add_argument("--threads", type=int, required=True)
     p.add_argument("--runs", type=int, default=9)
     p.add_argument("--out", required=True)
     p.add_argument("--revision", default="", help="the deepcut checkout the command was built from")
     a = p.parse_args()
+    version = lambda tool: subprocess.run([tool, "--version"], capture_output=True, text=True).stdout.strip()
+    oiiotools = {f"oiiotool {version(path)}": path for path in (a.oiiotool or ["oiiotool"])}
+    reference = next(iter(oiiotools.values()))  # the tool that compares the outputs
 
     result = {
         "threads": a.threads,
         "runs": a.runs,
         "deepcut_revision": a.revision,
-        "oiiotool_version": subprocess.run([a.oiiotool, "--version"], capture_output=True, text=True).stdout.strip(),
+        "oiiotool_versions": list(oiiotools),
         "cases": [],
     }
     with tempfile.TemporaryDirectory(prefix="deepcut-whole-") as tmp:
-        for index, (op, commands, flat, deep, inputs) in enumerate(cases(a.deepcut, a.oiiotool, a.data, a.threads)):
+        sparse = str(Path(tmp) / "sparse_trunks.exr")
+        subprocess.run([a.deepcut, "crop", str(Path(a.data) / LOWRES / "Trunks.exr"), "--window", "1920x1080-448-252",
+                        "-o", sparse, "-q"], check=True)
+        for index, (op, commands, flat, deep, inputs) in enumerate(cases(a.deepcut, oiiotools, a.data, a.threads,
+                                                                         sparse)):
             tools = list(commands)
-            folders = {tool: Path(tmp) / f"{index}-{tool}" for tool in tools}
+            folders = {tool: Path(tmp) / f"{index}-{tool.replace(' ', '-')}" for tool in tools}
             for f in folders.values():
                 f.mkdir()
             cmd = {tool: [arg.replace("{out}", str(folders[tool])) for arg in commands[tool]] for tool in tools}
@@ -136,21 +161,23 @@ def main():
                     "max_rss_bytes": list(rss),
                     "output_bytes": {p.name: p.stat().st_size for p in outputs},
                 }
-            entry["flat_difference"] = diff(a.oiiotool, folders["deepcut"] / flat, folders["oiiotool"] / flat)
-            if deep:
-                entry["deep_difference"] = diff(a.oiiotool, folders["deepcut"] / deep, folders["oiiotool"] / deep,
-                                                flatten=True)
             ordered = Path(tmp) / f"{index}-deepcut-ordered"
             ordered.mkdir()
             timed([arg.replace(str(folders["deepcut"]), str(ordered)) for arg in cmd["deepcut"]]
                   + ["--coincident", "ordered"], log)
-            entry["flat_difference_ordered"] = diff(a.oiiotool, ordered / flat, folders["oiiotool"] / flat)
-            result["cases"].append(entry)
             dc = statistics.median(entry["tools"]["deepcut"]["wall_s"])
-            oi = statistics.median(entry["tools"]["oiiotool"]["wall_s"])
-            print(f"whole process, {op} ({inputs}): deepcut {dc * 1e3:.1f} ms, oiiotool {oi * 1e3:.1f} ms "
-                  f"({oi / dc:.1f}x), flat outputs differ by at most {entry['flat_difference']['max']:.3g}",
-                  file=sys.stderr)
+            for tool in oiiotools:
+                t = entry["tools"][tool]
+                t["flat_difference"] = diff(reference, folders["deepcut"] / flat, folders[tool] / flat)
+                if deep:
+                    t["deep_difference"] = diff(reference, folders["deepcut"] / deep, folders[tool] / deep,
+                                                flatten=True)
+                t["flat_difference_ordered"] = diff(reference, ordered / flat, folders[tool] / flat)
+                oi = statistics.median(t["wall_s"])
+                print(f"whole process, {op} ({inputs}): deepcut {dc * 1e3:.1f} ms, {tool} {oi * 1e3:.1f} ms "
+                      f"({oi / dc:.1f}x), flat outputs differ by at most {t['flat_difference']['max']:.3g}",
+                      file=sys.stderr)
+            result["cases"].append(entry)
     Path(a.out).write_text(json.dumps(result, indent=1) + "\n")
 
 

@@ -12,8 +12,12 @@ namespace {
 
 const Row* find(const Results& res, const std::string& group, const std::string& op, const std::string& tool,
                 const std::string& kind = "", uint32_t spp = 0) {
+  // A tool ending in a dot names a family: "oiiotool 3." matches "oiiotool 3.2.3.0".
+  const auto named = [&](const std::string& t) {
+    return t == tool || (!tool.empty() && tool.back() == '.' && t.rfind(tool, 0) == 0);
+  };
   for (const Row& r : res.rows) {
-    if (r.group == group && r.op == op && r.tool == tool && r.run && (kind.empty() || r.kind == kind) &&
+    if (r.group == group && r.op == op && named(r.tool) && r.run && (kind.empty() || r.kind == kind) &&
         (spp == 0 || r.spp == spp)) {
       return &r;
     }
@@ -66,10 +70,16 @@ void at_least_everywhere(Results& res, const std::string& what, const std::funct
 }  // namespace
 
 void check_targets(Results& res) {
-  at_least(res, "whole process, LowRes merge with deep and flat outputs: `deepcut merge` vs oiiotool --deepmerge ×2, "
-           "-o, --flatten, -o", find(res, "whole process", "merge, deep + flat outputs", "oiiotool"), 8);
-  at_least(res, "whole process, LowRes Balls: `deepcut flatten` vs `oiiotool --flatten`",
-           find(res, "whole process", "flatten", "oiiotool"), 12);
+  at_least(res, "whole process, LowRes merge with deep and flat outputs: `deepcut merge` vs oiiotool 2.4 --deepmerge ×2, "
+           "-o, --flatten, -o", find(res, "whole process", "merge, deep + flat outputs", "oiiotool 2."), 8);
+  at_least(res, "whole process, LowRes Balls: `deepcut flatten` vs `oiiotool --flatten` 2.4",
+           find(res, "whole process", "flatten", "oiiotool 2."), 12);
+  at_least(res, "whole process, LowRes merge with deep and flat outputs: vs oiiotool 3.x",
+           find(res, "whole process", "merge, deep + flat outputs", "oiiotool 3."), 10);
+  at_least(res, "whole process, LowRes Balls flatten: vs oiiotool 3.x",
+           find(res, "whole process", "flatten", "oiiotool 3."), 10);
+  at_least(res, "whole process, flatten of a sparse 1920×1080 frame: vs oiiotool 3.x",
+           find(res, "whole process", "flatten, sparse 1920x1080 frame", "oiiotool 3."), 10);
   at_least(res, "in process, LowRes merge+flatten: deepcut (symmetric) vs OpenImageIO deep_merge×2 + flatten",
            find(res, "LowRes", "merge+flatten", "OpenImageIO"), 100);
   at_least(res, "in process, LowRes merge+flatten: deepcut (ordered) vs OpenEXR CompositeDeepScanLine "

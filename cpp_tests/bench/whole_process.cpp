@@ -35,8 +35,7 @@ void whole_process_rows(Results& res, const std::string& path) {
   for (const nlohmann::json& c : j.at("cases")) {
     const nlohmann::json& tools = c.at("tools");
     const std::vector<double> deepcut_wall = tools.at("deepcut").at("wall_s").get<std::vector<double>>();
-    for (const std::string tool : {"deepcut", "oiiotool"}) {
-      const nlohmann::json& t = tools.at(tool);
+    for (const auto& [tool, t] : tools.items()) {
       Row r;
       r.group = "whole process";
       r.kind = c.at("inputs").get<std::string>();
@@ -51,32 +50,35 @@ void whole_process_rows(Results& res, const std::string& path) {
       r.reps = int(wall.size());
       r.out_bytes = 0;
       for (const auto& [name, bytes] : t.at("output_bytes").items()) r.out_bytes += bytes.get<double>();
-      if (tool == "oiiotool") {
+      if (tool != "deepcut") {
         r.speedup = r.time_s / median(deepcut_wall);
         // Runs alternate, so run i of each tool are neighbours in time: their ratios show the noise.
         std::vector<double> ratios;
         for (std::size_t i = 0; i < wall.size() && i < deepcut_wall.size(); ++i) ratios.push_back(wall[i] / deepcut_wall[i]);
         std::sort(ratios.begin(), ratios.end());
-        r.max_error = c.at("flat_difference").at("max").get<double>();
+        r.max_error = t.at("flat_difference").at("max").get<double>();
         char note[160];
         std::snprintf(note, sizeof note, "ratio of neighbouring runs %.1f–%.1f×; ", ratios.front(), ratios.back());
         r.note = note;
-        r.note += "flat outputs: " + difference(c.at("flat_difference")) +
-                  "; with deepcut --coincident ordered: " + difference(c.at("flat_difference_ordered"));
-        if (c.contains("deep_difference")) {
-          r.note += "; deep outputs, both flattened by oiiotool: " + difference(c.at("deep_difference"));
+        r.note += "flat outputs: " + difference(t.at("flat_difference")) +
+                  "; with deepcut --coincident ordered: " + difference(t.at("flat_difference_ordered"));
+        if (t.contains("deep_difference")) {
+          r.note += "; deep outputs, both flattened by oiiotool: " + difference(t.at("deep_difference"));
         }
       }
       res.rows.push_back(r);
     }
   }
-  char note[320];
+  std::string versions;
+  for (const nlohmann::json& v : j.value("oiiotool_versions", nlohmann::json::array())) {
+    versions += (versions.empty() ? "" : ", ") + v.get<std::string>();
+  }
+  char note[400];
   std::snprintf(note, sizeof note,
                 "Whole process: %d alternating runs of each command (after one warm-up run of each), %d threads, "
-                "deepcut built from %s, oiiotool %s.",
+                "deepcut built from %s, against %s.",
                 j.at("runs").get<int>(), j.at("threads").get<int>(),
-                j.value("deepcut_revision", std::string("this checkout")).c_str(),
-                j.value("oiiotool_version", std::string("?")).c_str());
+                j.value("deepcut_revision", std::string("this checkout")).c_str(), versions.c_str());
   res.notes.push_back(note);
 }
 
