@@ -54,8 +54,12 @@ impl ChannelData {
 /// A named channel with its storage type and samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Channel {
+    /// The OpenEXR channel name (`R`, `A`, `Z`, `diffuse.R`, ...), which gives its [`Role`].
     pub name: String,
+    /// How it is stored in a file; [`SampleType::Uint`] holds [`ChannelData::Uint`], the others
+    /// [`ChannelData::Float`].
     pub sample_type: SampleType,
+    /// One value per sample of the image, in pixel order.
     pub data: ChannelData,
 }
 

@@ -17,7 +17,9 @@ use crate::window::Window;
 /// The alpha of a fragment: mono, or one per colour channel R, G, B.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Alpha {
+    /// One alpha in [0, 1] for every colour channel.
     Mono(f32),
+    /// The alphas in [0, 1] of R, G and B; other colours take their mean.
     Rgb([f32; 3]),
 }
 

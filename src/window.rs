@@ -6,9 +6,13 @@ use crate::error::{Error, Result};
 /// A window with `x_max < x_min` or `y_max < y_min` is empty.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Window {
+    /// The leftmost pixel column, included.
     pub x_min: i32,
+    /// The top pixel row, included (OpenEXR's y grows downwards).
     pub y_min: i32,
+    /// The rightmost pixel column, included.
     pub x_max: i32,
+    /// The bottom pixel row, included.
     pub y_max: i32,
 }
 

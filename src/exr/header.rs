@@ -29,8 +29,11 @@ pub enum Storage {
 /// Tile size and mip/rip levels of a tiled part (only level 0 is read).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TileDescription {
+    /// Tile width in pixels, at least 1.
     pub x_size: u32,
+    /// Tile height in pixels, at least 1.
     pub y_size: u32,
+    /// Which reduced-resolution levels the part holds.
     pub levels: LevelMode,
     /// True when level sizes round up (OpenEXR ROUND_UP), false for ROUND_DOWN.
     pub round_up: bool,
@@ -39,25 +42,35 @@ pub struct TileDescription {
 /// Whether a tiled part holds reduced-resolution levels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LevelMode {
+    /// `ONE_LEVEL`: the full resolution only.
     One,
+    /// `MIPMAP_LEVELS`: levels halving width and height together.
     Mip,
+    /// `RIPMAP_LEVELS`: levels halving width and height independently.
     Rip,
 }
 
 /// The order in which chunks were written (the offset table is always in y order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LineOrder {
+    /// `INCREASING_Y`: from the top row (`y_min`) down; the default, and what deepcut writes.
     IncreasingY,
+    /// `DECREASING_Y`: from the bottom row (`y_max`) up.
     DecreasingY,
+    /// `RANDOM_Y`: in any order (which OpenEXR allows for tiled parts only).
     RandomY,
 }
 
 /// The optional `deepImageState` claim about sample order; files may lie about it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DeepImageState {
+    /// No claim: samples may be in any order and overlap.
     Messy,
+    /// Each pixel's samples in (Z, ZBack) order; they may overlap.
     Sorted,
+    /// No two samples of a pixel overlap in depth; they may be in any order.
     NonOverlapping,
+    /// Sorted and non-overlapping.
     Tidy,
 }
 
@@ -79,7 +92,9 @@ const STATE: &str = "deepImageState";
 /// One channel as the header lists it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ChannelInfo {
+    /// The channel's name, as stored.
     pub name: String,
+    /// The channel's storage type (`pixelType`).
     pub sample_type: SampleType,
 }
 
@@ -88,13 +103,23 @@ pub struct ChannelInfo {
 pub struct PartHeader {
     /// `name`; required in multipart files only.
     pub name: Option<String>,
+    /// `type` and `tiles`: scanline or tiled, deep or flat.
     pub storage: Storage,
+    /// `compression`: how each chunk is compressed.
     pub compression: Compression,
+    /// `lineOrder`: the order the chunks were written in.
     pub line_order: LineOrder,
+    /// `dataWindow`: the pixels the part holds.
     pub data_window: Window,
+    /// `displayWindow`: the frame the image is meant to be seen in (the data window when
+    /// absent).
     pub display_window: Window,
+    /// `pixelAspectRatio`: a pixel's width over its height (1 when absent).
     pub pixel_aspect_ratio: f32,
+    /// `screenWindowCenter`: the centre of the screen window of the projection that made the
+    /// image (0, 0 when absent).
     pub screen_window_center: [f32; 2],
+    /// `screenWindowWidth`: the width of that screen window (1 when absent).
     pub screen_window_width: f32,
     /// `deepImageState` when present (absent means messy).
     pub deep_image_state: Option<DeepImageState>,
@@ -113,8 +138,11 @@ pub struct PartHeader {
 /// A header attribute kept as stored: its name, its type's name and its value's bytes.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Attribute {
+    /// The attribute's name, such as `comments`.
     pub name: String,
+    /// Its type's name, such as `string` or `v2f`.
     pub type_name: String,
+    /// Its value as stored in the file, without the size before it.
     pub value: Vec<u8>,
 }
 

@@ -19,8 +19,9 @@
 use super::bytes::format_error;
 use crate::error::Result;
 
-/// The attribute's name and type.
+/// The attribute's name.
 pub const ID_MANIFEST_ATTRIBUTE: &str = "idManifest";
+/// The attribute's type name.
 pub const ID_MANIFEST_TYPE: &str = "idmanifest";
 
 /// The most a zlib stream inflates to: 1032 bytes per byte (deflate's limit, 258-byte
@@ -31,6 +32,7 @@ const MAX_EXPANSION: u64 = 1032;
 /// A decoded ID manifest: its channel groups, in file order.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct IdManifest {
+    /// One group per set of id channels.
     pub groups: Vec<IdGroup>,
 }
 
@@ -55,7 +57,9 @@ pub struct IdGroup {
 /// One object of a group: its id and one name per component.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct IdEntry {
+    /// The object's id as stored, the value its group's channels hold for it.
     pub id: u64,
+    /// One name per component of the group, in the group's order.
     pub names: Vec<String>,
 }
 

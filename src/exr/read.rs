@@ -201,6 +201,7 @@ impl DeepPart {
 /// Every deep part of a file, in file order; flat parts of a multipart file are skipped.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeepFile {
+    /// The deep parts, each with the index it has among all the file's parts.
     pub parts: Vec<DeepPart>,
 }
 

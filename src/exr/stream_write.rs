@@ -80,8 +80,12 @@ impl Progress {
 /// channels (any order) and options (`options.carried.name` names it; it must be given).
 #[derive(Clone, Debug)]
 pub struct DeepPartSpec {
+    /// The part's data window; not empty.
     pub window: Window,
+    /// The channels, in any order, names unique; the rows written must have these names and
+    /// types.
     pub channels: Vec<ChannelInfo>,
+    /// How to write the part.
     pub options: WriteOptions,
 }
 
@@ -356,9 +360,13 @@ impl DeepRows {
 /// float and id channel names, and options (`options.carried.name` names it).
 #[derive(Clone, Debug)]
 pub struct FlatPartSpec {
+    /// The part's data window.
     pub window: Window,
+    /// The float channels' names, in the order of the rows written to the part.
     pub names: Vec<String>,
+    /// The id (UINT) channels' names, in the order of the rows written to the part.
     pub id_names: Vec<String>,
+    /// How to write the part.
     pub options: FlatWriteOptions,
 }
 

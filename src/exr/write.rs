@@ -22,6 +22,7 @@ use std::path::Path;
 /// How to write a deep file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WriteOptions {
+    /// `compression` of every chunk; ZIPS (one scanline per chunk) by default.
     pub compression: Compression,
     /// `displayWindow`; the data window when `None`.
     pub display_window: Option<Window>,
@@ -56,10 +57,15 @@ impl Default for WriteOptions {
 /// `idManifest`, any type), as stored.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Carried {
+    /// The part's `name`; none written when `None` (a multipart file needs one per part).
     pub name: Option<String>,
+    /// `pixelAspectRatio`: a pixel's width over its height (1 by default).
     pub pixel_aspect_ratio: f32,
+    /// `screenWindowCenter` (0, 0 by default).
     pub screen_window_center: [f32; 2],
+    /// `screenWindowWidth` (1 by default).
     pub screen_window_width: f32,
+    /// Every other attribute to write as it was stored; reserved names are not carried.
     pub attributes: Vec<Attribute>,
 }
 

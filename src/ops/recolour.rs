@@ -27,7 +27,10 @@ use crate::validate::ValuePolicy;
 /// where a pixel has no sample).
 #[derive(Clone, Debug)]
 pub struct Recoloured {
+    /// The deep image with the flat image's colour (and, with `match_alpha`, its alpha).
     pub image: DeepImage,
+    /// Pixels left unmatched: alphas with nothing to scale, plus pixels with no sample where
+    /// the flat colour is not 0 (a pixel can count once for each).
     pub unmatched: usize,
 }
 

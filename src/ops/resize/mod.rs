@@ -214,6 +214,7 @@ pub fn resize_flat(
 /// A deep resize and the error its clamped weights introduce.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Resized {
+    /// The resized deep image, as [`resize`] gives it.
     pub image: DeepImage,
     /// The largest |difference|, over every output pixel and flattened channel but depths,
     /// between the flattened result and [`resize_flat`] (the true filter) of the flattened
