@@ -624,9 +624,21 @@ typedef struct DeepcutReduceSteps {
  * A data window with inclusive bounds (OpenEXR's `dataWindow`).
  */
 typedef struct DeepcutWindow {
+  /**
+   * The leftmost pixel column, included.
+   */
   int32_t x_min;
+  /**
+   * The top pixel row, included (OpenEXR's y grows downwards).
+   */
   int32_t y_min;
+  /**
+   * The rightmost pixel column, included.
+   */
   int32_t x_max;
+  /**
+   * The bottom pixel row, included.
+   */
   int32_t y_max;
 } DeepcutWindow;
 

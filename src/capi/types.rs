@@ -97,9 +97,13 @@ pub enum DeepcutPart {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct DeepcutWindow {
+    /// The leftmost pixel column, included.
     pub x_min: i32,
+    /// The top pixel row, included (OpenEXR's y grows downwards).
     pub y_min: i32,
+    /// The rightmost pixel column, included.
     pub x_max: i32,
+    /// The bottom pixel row, included.
     pub y_max: i32,
 }
 
