@@ -2,9 +2,9 @@
 //! result, compensated (Neumaier) where a pixel is long enough to need it.
 //!
 //! Plain recursive summation of n terms errs by at most `(n-1)·2⁻⁵³·Σ|x|`. Up to
-//! [`PLAIN_MAX`] terms that is below `2⁻⁴¹·Σ|x|`, 2¹⁷ times below the half-ulp of an f32 result
-//! (`2⁻²⁵` relative), and of the same order as the rounding of the terms themselves (each is a
-//! product of up to n transmittance factors). Compensation keeps f64 accuracy whatever n, for a
+//! `PLAIN_MAX` (4096) terms that is below `2⁻⁴¹·Σ|x|`, 2¹⁷ times below the half-ulp of an f32
+//! result (`2⁻²⁵` relative), and of the same order as the rounding of the terms themselves
+//! (each is a product of up to n transmittance factors). Compensation keeps f64 accuracy whatever n, for a
 //! few extra additions per term: the f64 results (`composite_pixel_f64`) always use it.
 
 /// The largest number of samples a pixel of an f32 result is summed for without compensation.
