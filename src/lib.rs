@@ -23,6 +23,8 @@
 //!   patterns;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
+#![warn(missing_docs)]
+
 mod alloc;
 pub mod capi;
 pub mod channel;
