@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The project's one test command: system packages, Rust formatting, lints and tests, then the
+# The project's one test command: system packages, Rust formatting, lints, docs and tests, then the
 # CMake build (Release) and every ctest (C++ tests against OpenEXR and OpenImageIO, the
 # installed package, the installed headers), then the Python package installed into a venv
 # and its pytest tests, and the conformance runner on deepcut and its peers.
@@ -62,6 +62,9 @@ python3 scripts/module_cycles.py src cli/src
 
 step "cargo clippy -D warnings"
 cargo clippy --all-targets --locked -- -D warnings
+
+step "cargo doc -D warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps -p deepcut --locked
 
 step "cargo test"
 cargo test --locked
