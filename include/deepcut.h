@@ -29,11 +29,9 @@
 #define DEEPCUT_DEFAULT_MEMORY_LIMIT 8589934592
 
 /**
- * The id of a flat pixel in which no sample is seen: 0, the background of OpenEXR's
- * `objectid` convention and of Cryptomatte, and what a deep sample without the channel
- * carries. A sample whose own id is 0 reads the same; its alpha tells the two apart.
+ * The default number of unpacked sample bytes a block aims to stay under (128 MiB).
  */
-#define NO_ID 0
+#define DEEPCUT_DEFAULT_BLOCK_BYTES 134217728
 
 /**
  * What a call did. 0 is success; the values are fixed forever.
@@ -350,6 +348,93 @@ enum DeepcutFilter
 typedef enum DeepcutFilter DeepcutFilter;
 #else
 typedef uint32_t DeepcutFilter;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * How deep outputs of a file call are stored (`DeepcutFileOptions::layout`).
+ */
+enum DeepcutFileLayout
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * As the first input is stored (default).
+   */
+  DEEPCUT_FILE_LAYOUT_AS_INPUT = 0,
+  /**
+   * Scanlines.
+   */
+  DEEPCUT_FILE_LAYOUT_SCANLINES = 1,
+  /**
+   * Tiles of `tile_width` × `tile_height` pixels.
+   */
+  DEEPCUT_FILE_LAYOUT_TILES = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutFileLayout DeepcutFileLayout;
+#else
+typedef uint32_t DeepcutFileLayout;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * The storage type of flat output channels (`DeepcutFileOptions::flat_type`).
+ */
+enum DeepcutFlatType
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * Each channel in its inputs' type (HALF colour, FLOAT Z, ...; default).
+   */
+  DEEPCUT_FLAT_TYPE_AS_INPUT = 0,
+  /**
+   * Every channel HALF.
+   */
+  DEEPCUT_FLAT_TYPE_HALF = 1,
+  /**
+   * Every channel FLOAT.
+   */
+  DEEPCUT_FLAT_TYPE_FLOAT = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutFlatType DeepcutFlatType;
+#else
+typedef uint32_t DeepcutFlatType;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * What a `DeepcutEvent` reports.
+ */
+enum DeepcutEventKind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * A stage began or a block of rows is read: `text` says which, `done` of `total` rows.
+   */
+  DEEPCUT_EVENT_PROGRESS = 0,
+  /**
+   * What the files say is not what was asked (an input recording another volume model).
+   */
+  DEEPCUT_EVENT_WARNING = 1,
+  /**
+   * Worth knowing, changes nothing asked (values repaired, inputs of different models).
+   */
+  DEEPCUT_EVENT_NOTE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutEventKind DeepcutEventKind;
+#else
+typedef uint32_t DeepcutEventKind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 

@@ -153,6 +153,14 @@ mod tests {
     }
 
     #[test]
+    fn the_c_block_size_is_the_library_default() {
+        assert_eq!(
+            super::DEEPCUT_DEFAULT_BLOCK_BYTES,
+            crate::exr::DEFAULT_BLOCK_BYTES
+        );
+    }
+
+    #[test]
     fn version_macros_match_the_package() {
         assert_eq!(
             env!("CARGO_PKG_VERSION_MAJOR").parse::<u32>().unwrap(),
