@@ -1,12 +1,14 @@
 /* deepcut: a thin header-only C++17 wrapper over deepcut.h.
  *
- * - deepcut::Image, deepcut::Flat, deepcut::ShadowMap, deepcut::Reader, deepcut::DeepWriter and
- *   deepcut::FlatWriter own a handle (move-only, freed on destruction);
+ * - deepcut::Image, deepcut::Flat, deepcut::ShadowMap, deepcut::Reader, deepcut::DeepWriter,
+ *   deepcut::FlatWriter and deepcut::Manifest own a handle (move-only, freed on destruction);
  * - every failing call throws deepcut::Error, carrying the DeepcutStatus and the text of
  *   deepcut_last_error();
  * - the operations are free functions taking images by reference and DeepcutOptions by
  *   value (deepcut::default_options());
- * - channels read back into std::vector.
+ * - channels read back into std::vector;
+ * - deepcut::files holds the file calls (paths in, paths out, by blocks of rows), each taking
+ *   DeepcutFileOptions (deepcut::files::default_options()) and an optional progress callback.
  * Everything else (descriptors, enums, options) is the C API itself. */
 
 #ifndef DEEPCUT_HPP
@@ -17,6 +19,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -672,6 +675,344 @@ class FlatWriter : public detail::Handle<DeepcutFlatWriter, deepcut_flat_writer_
   void write(const Flat& rows) { check(deepcut_flat_writer_write(get(), rows.get())); }
   void finish() { check(deepcut_flat_writer_finish(get())); }
 };
+
+
+/// The first flat part of an OpenEXR file, every channel as float over its data window
+/// (deepcut_read_flat_exr).
+inline Flat read_flat_exr(const std::string& path) {
+  DeepcutFlat* out = nullptr;
+  check(deepcut_read_flat_exr(path.c_str(), &out));
+  return Flat(out);
+}
+
+/// The object manifests of one part of a file, read from its header (deepcut_manifest_*):
+/// each idManifest group, then the objectID string vector as one more group.
+class Manifest : public detail::Handle<DeepcutManifest, deepcut_manifest_free> {
+ public:
+  using Handle::Handle;
+
+  /// A group of entries (DeepcutManifestGroup, its strings copied).
+  struct Group {
+    std::string channels;         ///< the channels holding the ids, joined by ','
+    std::string components;       ///< what each entry's names are, joined by ','
+    std::string hash_scheme;      ///< MurmurHash3_32, ..., none
+    std::string encoding_scheme;  ///< id, id2, ..., or objectID
+    uint32_t lifetime;            ///< 0 frame, 1 shot, 2 stable
+    std::size_t entry_count;
+  };
+
+  /// One entry: its id and its names joined by ','.
+  struct Entry {
+    uint64_t id;
+    std::string names;
+  };
+
+  /// The part at `part_index` (>= 0), else the first deep part.
+  static Manifest read(const std::string& path, int64_t part_index = -1) {
+    DeepcutManifest* p = nullptr;
+    check(deepcut_manifest_read(path.c_str(), nullptr, part_index, &p));
+    return Manifest(p);
+  }
+
+  /// The part called `part_name`.
+  static Manifest read(const std::string& path, const std::string& part_name) {
+    DeepcutManifest* p = nullptr;
+    check(deepcut_manifest_read(path.c_str(), part_name.c_str(), -1, &p));
+    return Manifest(p);
+  }
+
+  std::size_t group_count() const {
+    std::size_t n = 0;
+    check(deepcut_manifest_group_count(get(), &n));
+    return n;
+  }
+
+  Group group(std::size_t index) const {
+    DeepcutManifestGroup g{};
+    check(deepcut_manifest_group(get(), index, &g));
+    return Group{g.channels, g.components, g.hash_scheme, g.encoding_scheme, g.lifetime,
+                 g.entry_count};
+  }
+
+  std::vector<Group> groups() const {
+    std::vector<Group> out;
+    const std::size_t n = group_count();
+    for (std::size_t i = 0; i < n; ++i) out.push_back(group(i));
+    return out;
+  }
+
+  Entry entry(std::size_t group, std::size_t index) const {
+    uint64_t id = 0;
+    const char* names = nullptr;
+    check(deepcut_manifest_entry(get(), group, index, &id, &names));
+    return Entry{id, names};
+  }
+
+  /// Every entry of group `index`.
+  std::vector<Entry> entries(std::size_t index) const {
+    std::vector<Entry> out;
+    const std::size_t n = group(index).entry_count;
+    for (std::size_t i = 0; i < n; ++i) out.push_back(entry(index, i));
+    return out;
+  }
+
+  /// The ids of the entries of every group whose names (joined by ',', or any one of them)
+  /// match `pattern` ('*' any run of characters).
+  std::vector<uint64_t> lookup(const std::string& pattern) const {
+    return find(nullptr, pattern);
+  }
+
+  /// lookup() over the groups listing `channel`.
+  std::vector<uint64_t> lookup(const std::string& channel, const std::string& pattern) const {
+    return find(channel.c_str(), pattern);
+  }
+
+ private:
+  std::vector<uint64_t> find(const char* channel, const std::string& pattern) const {
+    std::size_t n = 0;
+    check(deepcut_manifest_lookup(get(), channel, pattern.c_str(), nullptr, 0, &n));
+    std::vector<uint64_t> ids(n);
+    if (n > 0) check(deepcut_manifest_lookup(get(), channel, pattern.c_str(), ids.data(), n, &n));
+    return ids;
+  }
+};
+
+/// Files in, files out (deepcut_file_*): what the deepcut command does, a block of rows at a
+/// time, every deep part of a multipart input, the first input's attributes carried, outputs
+/// appearing whole or not at all. Paths are std::string; an empty output path is no such
+/// output. Each call returns its DeepcutFileSummary.
+namespace files {
+
+/// A progress callback: sees every stage, block, warning and note (DeepcutEvent, its text
+/// valid during the call); returning false stops the file call, which then throws
+/// deepcut::Error with DEEPCUT_STATUS_CANCELLED and writes nothing. An exception it throws
+/// stops the call too, and is rethrown once the call has returned.
+using Progress = std::function<bool(const DeepcutEvent&)>;
+
+/// Input paths.
+using Paths = std::vector<std::string>;
+
+/// The defaults of every file call (deepcut_file_options_default).
+inline DeepcutFileOptions default_options() {
+  DeepcutFileOptions o{};
+  check(deepcut_file_options_default(&o));
+  return o;
+}
+
+/// Steps for reduce() with none running: set the ones to run (values >= 0).
+inline DeepcutReduceSteps no_steps() {
+  DeepcutReduceSteps s{};
+  s.cull = -1.0;
+  s.drop = -1.0;
+  s.consolidate_depth = -1.0;
+  s.consolidate_alpha = 1.0;
+  return s;
+}
+
+namespace detail {
+
+/// What the C callback reaches through user_data.
+struct Callback {
+  const Progress& progress;
+  std::exception_ptr error;
+  bool stopped;
+};
+
+/// The C callback: calls the C++ one and never lets an exception through to deepcut.
+inline int32_t forward(const DeepcutEvent* event, void* user_data) noexcept {
+  Callback& c = *static_cast<Callback*>(user_data);
+  if (!c.stopped) {
+    try {
+      c.stopped = !c.progress(*event);
+    } catch (...) {
+      c.error = std::current_exception();
+      c.stopped = true;
+    }
+  }
+  return c.stopped ? 1 : 0;
+}
+
+/// Runs `call(callback, user_data, &summary)`, then rethrows what the progress callback
+/// threw, else throws for a failed status.
+template <class Call>
+DeepcutFileSummary run(const Progress& progress, Call&& call) {
+  Callback c{progress, nullptr, false};
+  DeepcutFileSummary summary{};
+  const DeepcutProgressCallback callback = progress ? &forward : nullptr;
+  const DeepcutStatus status = call(callback, progress ? static_cast<void*>(&c) : nullptr, &summary);
+  if (c.error) std::rethrow_exception(c.error);
+  check(status);
+  return summary;
+}
+
+inline const char* optional(const std::string& path) {
+  return path.empty() ? nullptr : path.c_str();
+}
+
+inline std::vector<const char*> c_strings(const std::vector<std::string>& strings) {
+  std::vector<const char*> out;
+  out.reserve(strings.size());
+  for (const std::string& s : strings) out.push_back(s.c_str());
+  return out;
+}
+
+}  // namespace detail
+
+/// Flattens the deep file `input` into the flat file `output`.
+inline DeepcutFileSummary flatten(const std::string& input, const std::string& output,
+                                  const DeepcutFileOptions& opts = default_options(),
+                                  const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_flatten(input.c_str(), output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Merges deep files into the deep file `deep_output` and/or the flat file `flat_output`.
+inline DeepcutFileSummary merge(const Paths& inputs, const std::string& deep_output,
+                                const std::string& flat_output,
+                                const DeepcutFileOptions& opts = default_options(),
+                                const Progress& progress = {}) {
+  const std::vector<const char*> in = detail::c_strings(inputs);
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_merge(in.data(), in.size(), detail::optional(deep_output),
+                              detail::optional(flat_output), &opts, cb, ud, s);
+  });
+}
+
+/// Cuts `input` out by the `holdouts` into the flat file `flat_output` and/or the deep file
+/// `deep_output`.
+inline DeepcutFileSummary cutout(const std::string& input, const Paths& holdouts,
+                                 const std::string& flat_output, const std::string& deep_output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  const std::vector<const char*> h = detail::c_strings(holdouts);
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_cutout(input.c_str(), h.data(), h.size(), detail::optional(flat_output),
+                               detail::optional(deep_output), &opts, cb, ud, s);
+  });
+}
+
+/// Sorts and combines coincident and overlapping samples into the tidy deep file `output`.
+inline DeepcutFileSummary tidy(const std::string& input, const std::string& output,
+                               const DeepcutFileOptions& opts = default_options(),
+                               const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_tidy(input.c_str(), output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Compresses `input` to within `tolerance` into `output` (to be read linear);
+/// `reduction` is what it saved and cost.
+inline DeepcutFileSummary compress(const std::string& input, double tolerance,
+                                   const std::string& output,
+                                   const DeepcutFileOptions& opts = default_options(),
+                                   const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_compress(input.c_str(), tolerance, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Removes samples by `steps` (no_steps() with the ones to run set) into `output`; `steps`
+/// and `step_count` of the summary are each step run, `reduction` the whole.
+inline DeepcutFileSummary reduce(const std::string& input, const DeepcutReduceSteps& steps,
+                                 const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_reduce(input.c_str(), &steps, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// The matte of the objects whose id (in `id_channel`, empty: the default channel) is in
+/// `ids` or is named by one of the `names` patterns in the file's manifests, cut out by
+/// every other sample and the `holdouts`, into `flat_output` and/or `deep_output`; `count`
+/// is the ids the names gave.
+inline DeepcutFileSummary select(const std::string& input, const IdRanges& ids,
+                                 const std::vector<std::string>& names,
+                                 const std::string& id_channel, const Paths& holdouts,
+                                 const std::string& flat_output, const std::string& deep_output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  const std::vector<std::uint32_t> r = deepcut::detail::flat_ranges(ids);
+  const std::vector<const char*> n = detail::c_strings(names);
+  const std::vector<const char*> h = detail::c_strings(holdouts);
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_select(input.c_str(), r.data(), ids.size(), n.data(), n.size(),
+                               detail::optional(id_channel), h.data(), h.size(),
+                               detail::optional(flat_output), detail::optional(deep_output),
+                               &opts, cb, ud, s);
+  });
+}
+
+/// What lies in [near, far) into `deep_output` and/or its flatten `flat_output`.
+inline DeepcutFileSummary slice(const std::string& input, float near, float far,
+                                const std::string& deep_output, const std::string& flat_output,
+                                const DeepcutFileOptions& opts = default_options(),
+                                const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_slice(input.c_str(), near, far, detail::optional(deep_output),
+                              detail::optional(flat_output), &opts, cb, ud, s);
+  });
+}
+
+/// `input` given the colour (and with `match_alpha` the alpha) of the flat file `from`, into
+/// `output`; `count` is the pixels that could not be matched.
+inline DeepcutFileSummary recolour(const std::string& input, const std::string& from,
+                                   bool match_alpha, const std::string& output,
+                                   const DeepcutFileOptions& opts = default_options(),
+                                   const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_recolour(input.c_str(), from.c_str(), match_alpha ? 1 : 0,
+                                 output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// `input` resized to width x height (both 0: its size times `scale`) with a DeepcutFilter
+/// into `output`, compressed to within `tolerance` when it is > 0; `clamp_error` is the error
+/// of clamping negative lobes, `reduction` the compression's.
+inline DeepcutFileSummary resize(const std::string& input, uint32_t width, uint32_t height,
+                                 double scale, uint32_t filter, double tolerance,
+                                 const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_resize(input.c_str(), width, height, scale, filter, tolerance,
+                               output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// `input` over `window`, samples copied bit for bit, into `output`.
+inline DeepcutFileSummary crop(const std::string& input, const DeepcutWindow& window,
+                               const std::string& output,
+                               const DeepcutFileOptions& opts = default_options(),
+                               const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_crop(input.c_str(), window, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Samples and volume samples per pixel (UINT channels samples, volumes) into the flat file
+/// `output`.
+inline DeepcutFileSummary counts(const std::string& input, const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_counts(input.c_str(), output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// The deep shadow map of `inputs` into `output`, compressed to within `tolerance` of its
+/// transmittance when it is > 0 (`reduction`).
+inline DeepcutFileSummary shadow(const Paths& inputs, double tolerance, const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  const std::vector<const char*> in = detail::c_strings(inputs);
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_shadow(in.data(), in.size(), tolerance, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+}  // namespace files
 
 }  // namespace deepcut
 
