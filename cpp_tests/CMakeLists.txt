@@ -33,12 +33,16 @@ add_executable(deepcut_cpp_tests
   procedural_render_test.cpp
   shadow_oracle_test.cpp
   select_test.cpp
-  threads_test.cpp)
+  threads_test.cpp
+  file_calls_test.cpp
+  file_merge_c.c)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
-# The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data.
+# The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data; the program that
+# writes a file with an idManifest through OpenEXR (file_calls_test.cpp runs it).
 target_compile_definitions(deepcut_cpp_tests PRIVATE
-  "DEEPCUT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+  "DEEPCUT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\""
+  "DEEPCUT_ID_MANIFEST_WRITER=\"$<TARGET_FILE:id_manifest_writer>\"")
 target_link_libraries(deepcut_cpp_tests PRIVATE
   deepcut::deepcut OpenEXR::OpenEXR OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main
   nlohmann_json::nlohmann_json)
@@ -90,12 +94,13 @@ target_compile_features(bench_io PRIVATE cxx_std_17)
 target_compile_options(bench_io PRIVATE -Wall -Wextra)
 target_link_libraries(bench_io PRIVATE deepcut::deepcut OpenEXR::OpenEXR)
 
-# A deep file with an idManifest written by OpenEXR itself, for tests/id_manifest.rs (which
-# builds its own copy); built here so that it keeps compiling, not run by ctest.
+# A deep file with an idManifest written by OpenEXR itself, for cli/tests/id_manifest.rs (which
+# builds its own copy) and file_calls_test.cpp (which runs this one).
 add_executable(id_manifest_writer id_manifest_writer.cpp)
 target_compile_features(id_manifest_writer PRIVATE cxx_std_17)
 target_compile_options(id_manifest_writer PRIVATE -Wall -Wextra)
 target_link_libraries(id_manifest_writer PRIVATE OpenEXR::OpenEXR)
+add_dependencies(deepcut_cpp_tests id_manifest_writer)
 
 # deepcut against OpenImageIO and OpenEXR, speed against error (scripts/bench.sh); built, not
 # run by ctest.
