@@ -41,6 +41,7 @@ from .images import (
     merge,
     merge_flat,
     read,
+    read_flat,
     recolour,
     resize,
     resize_with_error,
@@ -54,6 +55,8 @@ from .images import (
 )
 from .render import Compositor, ShadowMap, merge_shadow_maps, shadow_map
 from .stream import DeepWriter, FlatWriter, Reader
+from .manifest import Manifest, ManifestEntry, ManifestGroup
+from . import files
 
 __version__ = version()
 
@@ -70,6 +73,9 @@ __all__ = [
     "Flat",
     "FlatWriter",
     "Image",
+    "Manifest",
+    "ManifestEntry",
+    "ManifestGroup",
     "Options",
     "Reader",
     "Reduction",
@@ -86,6 +92,7 @@ __all__ = [
     "cutout",
     "cutout_deep",
     "drop_transparent",
+    "files",
     "flat_image",
     "flatten",
     "library_path",
@@ -93,6 +100,7 @@ __all__ = [
     "merge_flat",
     "merge_shadow_maps",
     "read",
+    "read_flat",
     "recolour",
     "resize",
     "resize_with_error",

@@ -12,6 +12,7 @@ import ctypes
 import os
 import sys
 from ctypes import (
+    CFUNCTYPE,
     POINTER,
     Structure,
     c_char_p,
@@ -83,12 +84,72 @@ class DeepcutImageDesc(Structure):
     ]
 
 
+class DeepcutFileOptions(Structure):
+    _fields_ = [
+        ("options", DeepcutOptions),
+        ("model", c_uint32),
+        ("part_name", c_char_p),
+        ("part_index", c_int64),
+        ("value_policy", c_uint32),
+        ("block_rows", c_int64),
+        ("compression", c_uint32),
+        ("layout", c_uint32),
+        ("tile_width", c_uint32),
+        ("tile_height", c_uint32),
+        ("flat_type", c_uint32),
+        ("empty_depth", c_float),
+    ]
+
+
+class DeepcutEvent(Structure):
+    _fields_ = [("kind", c_uint32), ("text", c_char_p), ("done", c_uint64), ("total", c_uint64)]
+
+
+class DeepcutFileSummary(Structure):
+    _fields_ = [
+        ("input_samples", c_uint64),
+        ("output_samples", c_uint64),
+        ("parts", c_uint32),
+        ("repaired", DeepcutReport),
+        ("reduction", DeepcutReduction),
+        ("steps", DeepcutReduction * 3),
+        ("step_count", c_uint32),
+        ("count", c_uint64),
+        ("clamp_error", c_double),
+    ]
+
+
+class DeepcutReduceSteps(Structure):
+    _fields_ = [
+        ("cull", c_double),
+        ("drop", c_double),
+        ("consolidate_depth", c_double),
+        ("consolidate_alpha", c_double),
+    ]
+
+
+class DeepcutManifestGroup(Structure):
+    _fields_ = [
+        ("channels", c_char_p),
+        ("components", c_char_p),
+        ("hash_scheme", c_char_p),
+        ("encoding_scheme", c_char_p),
+        ("lifetime", c_uint32),
+        ("entry_count", c_size_t),
+    ]
+
+
+# The progress callback of the file calls: non-zero to stop.
+DeepcutProgressCallback = CFUNCTYPE(c_int32, POINTER(DeepcutEvent), c_void_p)
+
 # Opaque handles are plain addresses on the Python side.
 Handle = c_void_p
 PHandle = POINTER(c_void_p)
 Status = c_uint32
 # DEEPCUT_STATUS_NULL_ARGUMENT, which a freed handle is refused with before reaching C.
 STATUS_NULL_ARGUMENT = 1
+# DEEPCUT_STATUS_CANCELLED, what a file call stopped by its progress callback fails with.
+STATUS_CANCELLED = 10
 P = POINTER
 
 # name: (restype, argtypes), every function of include/deepcut.h (python/tests/test_header.py
@@ -200,6 +261,72 @@ _SIGNATURES = {
     "deepcut_flat_writer_write": (Status, [Handle, Handle]),
     "deepcut_flat_writer_finish": (Status, [Handle]),
     "deepcut_flat_writer_free": (None, [Handle]),
+    "deepcut_read_flat_exr": (Status, [c_char_p, PHandle]),
+    "deepcut_file_options_default": (Status, [P(DeepcutFileOptions)]),
+    "deepcut_file_flatten": (
+        Status,
+        [c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_merge": (
+        Status,
+        [P(c_char_p), c_size_t, c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_cutout": (
+        Status,
+        [c_char_p, P(c_char_p), c_size_t, c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_tidy": (
+        Status,
+        [c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_compress": (
+        Status,
+        [c_char_p, c_double, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_reduce": (
+        Status,
+        [c_char_p, P(DeepcutReduceSteps), c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_select": (
+        Status,
+        [
+            c_char_p, P(c_uint32), c_size_t, P(c_char_p), c_size_t, c_char_p, P(c_char_p), c_size_t, c_char_p, c_char_p,
+            P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary),
+        ],
+    ),
+    "deepcut_file_slice": (
+        Status,
+        [c_char_p, c_float, c_float, c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_recolour": (
+        Status,
+        [c_char_p, c_char_p, c_uint32, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_resize": (
+        Status,
+        [
+            c_char_p, c_uint32, c_uint32, c_double, c_uint32, c_double, c_char_p,
+            P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary),
+        ],
+    ),
+    "deepcut_file_crop": (
+        Status,
+        [c_char_p, DeepcutWindow, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_counts": (
+        Status,
+        [c_char_p, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_file_shadow": (
+        Status,
+        [P(c_char_p), c_size_t, c_double, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_manifest_read": (Status, [c_char_p, c_char_p, c_int64, PHandle]),
+    "deepcut_manifest_free": (None, [Handle]),
+    "deepcut_manifest_group_count": (Status, [Handle, P(c_size_t)]),
+    "deepcut_manifest_group": (Status, [Handle, c_size_t, P(DeepcutManifestGroup)]),
+    "deepcut_manifest_entry": (Status, [Handle, c_size_t, c_size_t, P(c_uint64), P(c_char_p)]),
+    "deepcut_manifest_lookup": (Status, [Handle, c_char_p, c_char_p, P(c_uint64), c_size_t, P(c_size_t)]),
     "deepcut_last_error": (c_char_p, []),
     "deepcut_status_name": (c_char_p, [c_uint32]),
 }

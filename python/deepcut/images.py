@@ -554,6 +554,14 @@ def read(path: PathLike, part: Union[None, int, str] = None, value_policy: Union
     return Image._wrap(out.value, Report._from_c(report))
 
 
+def read_flat(path: PathLike) -> Flat:
+    """Reads the first flat part of an OpenEXR file (any compression OpenEXR writes): every
+    channel as float32 over the part's data window."""
+    out = _out()
+    check(lib.deepcut_read_flat_exr(os.fsencode(path), ctypes.byref(out)))
+    return Flat._wrap(out.value)
+
+
 def _tile_size(tiles: Union[int, Tuple[int, int]]) -> Tuple[int, int]:
     """``(width, height)`` from one size (square tiles) or a pair, each a C ``uint32_t``."""
     size = (tiles, tiles) if isinstance(tiles, (int, np.integer)) else tuple(tiles)

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import deepcut
-from deepcut import _capi, images
+from deepcut import _capi, files, images
 
 ROOT = Path(__file__).resolve().parents[2]
 HEADER = ROOT / "include" / "deepcut.h"
@@ -32,9 +32,9 @@ ENUMS = {
 
 
 def _typed(declaration: str):
-    """``const char *name`` as ("const char *", "name")."""
-    c_type, name = re.fullmatch(r"(.*?)(\w+)", " ".join(declaration.split())).groups()
-    return c_type.strip(), name
+    """``const char *name`` as ("const char *", "name"); an array ``T name[3]`` as ("T [3]", "name")."""
+    c_type, name, size = re.fullmatch(r"(.*?)(\w+)\s*(\[\d+\])?", " ".join(declaration.split())).groups()
+    return (c_type.strip() + (f" {size}" if size else "")), name
 
 
 # Structs with fields, as (type, name) pairs; and the opaque ones, known only by name.
@@ -43,6 +43,11 @@ STRUCTS = {
     for name, body in re.findall(r"typedef struct (\w+) \{([^}]*)\} \1;", SOURCE)
 }
 OPAQUE = set(re.findall(r"typedef struct (\w+) \1;", SOURCE))
+# Function pointer types: `typedef int32_t (*Name)(const struct DeepcutEvent *event, void *user_data);`
+CALLBACKS = {
+    name: (" ".join(ret.split()), [_typed(p)[0] for p in params.split(",")])
+    for ret, name, params in re.findall(r"typedef ([\w \*]+?)\s*\(\*(\w+)\)\(([^)]*)\);", SOURCE)
+}
 DEFINES = dict(re.findall(r"#define (\w+)[ \t]+([^\n]+)", SOURCE))
 
 
@@ -80,10 +85,28 @@ def _split(c_type: str):
 
 def _accepts(c_type: str, py_type) -> bool:
     """Whether ``py_type`` (a ctypes type, or None for void) passes a C ``c_type`` as C reads it."""
+    array = re.fullmatch(r"(.*) \[(\d+)\]", c_type)
+    if array:  # a fixed array field: that many of the element
+        element, length = array.groups()
+        return (
+            isinstance(py_type, type)
+            and issubclass(py_type, ctypes.Array)
+            and py_type._length_ == int(length)
+            and _accepts(element, py_type._type_)
+        )
     base, depth = _split(c_type)
     if depth == 0:
         if base == "void":
             return py_type is None
+        if base in CALLBACKS:  # the package's CFUNCTYPE of that name, taking what C passes
+            ret, params = CALLBACKS[base]
+            ours = getattr(_capi, base, None)
+            return (
+                py_type is ours
+                and _accepts(ret, ours._restype_)
+                and len(ours._argtypes_) == len(params)
+                and all(_accepts(c, p) for c, p in zip(params, ours._argtypes_))
+            )
         if base in ENUMS:  # fixed to uint32_t (cbindgen), DeepcutStatus the size of an int
             return py_type is ctypes.c_uint32
         if base in STRUCTS:
@@ -112,6 +135,8 @@ def test_the_header_was_read():
     assert ("int32_t", "x_max") in STRUCTS["DeepcutWindow"] and "DeepcutImage" in OPAQUE
     assert ("const char *", "name") in STRUCTS["DeepcutChannel"]
     assert DEFINES["DEEPCUT_VERSION_STRING"].startswith('"')
+    assert ("struct DeepcutReduction [3]", "steps") in STRUCTS["DeepcutFileSummary"]
+    assert CALLBACKS["DeepcutProgressCallback"] == ("int32_t", ["const struct DeepcutEvent *", "void *"])
 
 
 def test_every_c_function_is_declared_and_nothing_else():
@@ -156,7 +181,13 @@ TABLES = {
     "DeepcutPart": ("DEEPCUT_PART_", images.PARTS),
     "DeepcutCompression": ("DEEPCUT_COMPRESSION_", images.COMPRESSIONS),
     "DeepcutFilter": ("DEEPCUT_FILTER_", images.FILTERS),
-    "DeepcutStatus": ("DEEPCUT_STATUS_", {"null_argument": _capi.STATUS_NULL_ARGUMENT}),
+    "DeepcutStatus": (
+        "DEEPCUT_STATUS_",
+        {"null_argument": _capi.STATUS_NULL_ARGUMENT, "cancelled": _capi.STATUS_CANCELLED},
+    ),
+    "DeepcutFileLayout": ("DEEPCUT_FILE_LAYOUT_", files.LAYOUTS),
+    "DeepcutFlatType": ("DEEPCUT_FLAT_TYPE_", files.FLAT_TYPES),
+    "DeepcutEventKind": ("DEEPCUT_EVENT_", files.EVENT_KINDS),
 }
 PARTIAL = {
     "DeepcutLayout",  # NumPy arrays are passed contiguous, never as per-pixel pointers
