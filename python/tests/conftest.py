@@ -27,6 +27,16 @@ def low_res_left_view():
 
 
 @pytest.fixture
+def objectid_file():
+    """openexr-test-images/objectid.deep.exr (an objectID manifest of 100 objects), or a skip."""
+    d = data_dir()
+    path = d / "openexr-test-images" / "objectid.deep.exr" if d else None
+    if path is None or not path.exists():
+        pytest.skip("the shared real files are absent: set DEEPCUT_DATA or put them at ../shared/data")
+    return path
+
+
+@pytest.fixture
 def cli():
     """The deepcut command: $DEEPCUT_CLI, the checkout's release build, or PATH."""
     for candidate in (
