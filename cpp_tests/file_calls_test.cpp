@@ -176,10 +176,11 @@ TEST(FileCalls, TheCallbackSeesEveryBlock) {
     texts.emplace_back(e.text);
     return true;
   });
-  EXPECT_GE(progress, 6u);
+  EXPECT_EQ(progress, 7u);  // each block, then the outputs finished
   EXPECT_EQ(total, 576u);
-  EXPECT_EQ(done, 500u);  // the last block's first row
-  EXPECT_NE(texts.back().find("block 6 of 6"), std::string::npos) << texts.back();
+  EXPECT_EQ(done, 576u);  // every row, at the last event
+  EXPECT_NE(texts[texts.size() - 2].find("block 6 of 6"), std::string::npos) << texts[texts.size() - 2];
+  EXPECT_NE(texts.back().find("finishing"), std::string::npos) << texts.back();
   EXPECT_TRUE(fs::is_regular_file(tmp / "flat.exr"));
 }
 

@@ -97,10 +97,14 @@ fn blocks_of_any_size_give_the_bytes_of_one_block() {
         let done = files::merge(&[&a, &b], &outputs, &fo, &mut watch(&mut seen)).unwrap();
         assert!(bytes(&deep) == bytes(&deep0), "{rows} rows a block: deep");
         assert!(bytes(&flat) == bytes(&flat0), "{rows} rows a block: flat");
-        // One progress event per block, rows counted up to the window's 23.
+        // One progress event per block, rows counted up to the window's 23, then the last
+        // with every row done.
         let blocks = 23usize.div_ceil(rows);
-        assert_eq!(seen.progress.len(), blocks, "{rows}");
-        for (k, (stage, done_rows, total)) in seen.progress.iter().enumerate() {
+        assert_eq!(seen.progress.len(), blocks + 1, "{rows}");
+        let last = seen.progress.last().unwrap();
+        assert_eq!((last.1, last.2), (23, 23));
+        assert!(last.0.ends_with("finishing the outputs"), "{}", last.0);
+        for (k, (stage, done_rows, total)) in seen.progress[..blocks].iter().enumerate() {
             assert_eq!(*total, 23);
             assert_eq!(*done_rows, (k * rows) as u64);
             if blocks > 1 {
@@ -133,7 +137,7 @@ fn a_stop_at_any_event_writes_nothing_and_keeps_what_was_there() {
         block_rows: Some(4),
         ..FileOptions::default()
     };
-    for stop_at in 0..6 {
+    for stop_at in 0..7 {
         let mut events = 0;
         let outputs = Outputs::deep(&deep).with_flat(&flat);
         let r = files::merge(&[&a, &b], &outputs, &fo, &mut |_| {

@@ -183,6 +183,14 @@ fn objectid_file_matches_a_reference_from_its_samples() {
     let fo = deepcut::files::FileOptions::default();
     deepcut::files::flatten(&path, &streamed, &fo, &mut deepcut::files::quiet()).unwrap();
     check_file(&streamed, &img, &names);
+    // Read back by the library's flat reader: the ids as ids, exact (hashes above 2^24 too).
+    let back = deepcut::exr::read_flat(&streamed).unwrap();
+    assert_eq!(back.id_names(), &names[..]);
+    assert_eq!(back.ids(), flat.ids());
+    assert!(
+        flat.ids().iter().any(|&i| i > 1 << 24),
+        "ids that a float cannot hold"
+    );
 }
 
 /// The flat file `path` holds each of `names` as a UINT channel equal to the reference ids.

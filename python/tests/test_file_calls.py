@@ -84,10 +84,11 @@ def test_the_callback_sees_every_block(low_res_left_view, tmp_path):
     events = []
     deepcut.files.merge(low_res_left_view, flat=tmp_path / "flat.exr", block_rows=100, progress=events.append)
     progress = [e for e in events if e.kind == "progress"]
-    assert len(progress) == 6  # 576 rows by 100
-    assert [e.done for e in progress] == [0, 100, 200, 300, 400, 500]
+    assert len(progress) == 7  # 576 rows by 100, then the outputs finished
+    assert [e.done for e in progress] == [0, 100, 200, 300, 400, 500, 576]
     assert {e.total for e in progress} == {576}
-    assert "block 6 of 6" in progress[-1].text
+    assert "block 6 of 6" in progress[-2].text
+    assert "finishing" in progress[-1].text
     assert all(isinstance(e, deepcut.files.Event) for e in events)
     # the same file as one block
     deepcut.files.merge(low_res_left_view, flat=tmp_path / "whole.exr", block_rows=0)

@@ -7,7 +7,8 @@ use crate::window::Window;
 use crate::SampleType;
 use std::path::Path;
 
-/// The first flat part of the file at `path`, every channel as f32, over its data window.
+/// The first flat part of the file at `path` over its data window: its HALF and FLOAT
+/// channels as f32, its UINT channels as id channels (exact, as they are stored).
 pub fn read_flat(path: impl AsRef<Path>) -> Result<FlatImage> {
     let path = path.as_ref();
     let name = path.display();
@@ -21,19 +22,38 @@ pub fn read_flat(path: impl AsRef<Path>) -> Result<FlatImage> {
     let (w, h) = (layer.size.width(), layer.size.height());
     let window = Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
     let list = &layer.channel_data.list;
-    let names: Vec<String> = list.iter().map(|c| c.name.to_string()).collect();
-    let n = names.len();
-    let len = w
+    let is_id = |c: &&::exr::image::AnyChannel<::exr::image::FlatSamples>| {
+        matches!(c.sample_data, ::exr::image::FlatSamples::U32(_))
+    };
+    let (ids, values): (Vec<_>, Vec<_>) = list.iter().partition(is_id);
+    let pixels = w
         .checked_mul(h)
-        .and_then(|p| p.checked_mul(n))
         .ok_or_else(|| Error::overflow("the flat image's size"))?;
-    let mut data = crate::alloc::filled(len, 0f32)?;
-    for (k, c) in list.iter().enumerate() {
-        for p in 0..w * h {
+    let room = |n: usize| {
+        pixels
+            .checked_mul(n)
+            .ok_or_else(|| Error::overflow("the flat image's size"))
+    };
+    let (n, nid) = (values.len(), ids.len());
+    let mut data = crate::alloc::filled(room(n)?, 0f32)?;
+    for (k, c) in values.iter().enumerate() {
+        for p in 0..pixels {
             data[p * n + k] = c.sample_data.value_by_flat_index(p).to_f32();
         }
     }
-    FlatImage::new(window, names, data).map_err(|e| Error::new(e.kind(), format!("{name}: {e}")))
+    let mut id_data = crate::alloc::filled(room(nid)?, 0u32)?;
+    for (k, c) in ids.iter().enumerate() {
+        if let ::exr::image::FlatSamples::U32(v) = &c.sample_data {
+            for (p, &id) in v.iter().enumerate().take(pixels) {
+                id_data[p * nid + k] = id;
+            }
+        }
+    }
+    let names = values.iter().map(|c| c.name.to_string()).collect();
+    let id_names = ids.iter().map(|c| c.name.to_string()).collect();
+    let flat = FlatImage::new(window, names, data)
+        .map_err(|e| Error::new(e.kind(), format!("{name}: {e}")))?;
+    Ok(flat.with_ids(id_names, id_data))
 }
 
 /// One part of a flat file, as its header describes it.

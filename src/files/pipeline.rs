@@ -200,6 +200,9 @@ pub(crate) fn run(
                 .map_err(in_file(deep_name))?;
         }
     }
+    // Every row is written: the last report, and the last chance to stop.
+    report.done = report.total;
+    report.stage(&format!("{what}: finishing the outputs"))?;
     let mut staged = Vec::new();
     if let Some(w) = deep {
         staged.push(w.finish().map_err(in_file(deep_name))?);
