@@ -211,8 +211,10 @@ def test_every_other_call(low_res_left_view, tmp_path):
     np.testing.assert_array_equal(deepcut.read(tmp_path / "crop.exr").sample_counts(), cropped.sample_counts())
 
     deepcut.files.counts(tmp_path / "crop.exr", tmp_path / "counts.exr")
-    # read_flat gives every channel as float, UINT ones too
-    np.testing.assert_array_equal(deepcut.read_flat(tmp_path / "counts.exr").channel("samples"), cropped.sample_counts())
+    # read_flat gives UINT channels as ids, exact
+    counts = deepcut.read_flat(tmp_path / "counts.exr")
+    assert counts.id_names == ["samples", "volumes"]
+    np.testing.assert_array_equal(counts.ids("samples"), cropped.sample_counts())
 
     s = deepcut.files.shadow([balls, leaves], tmp_path / "shadow.exr", compress=1e-3)
     assert s.reduction.samples_out == s.output_samples > 0
