@@ -235,6 +235,9 @@ pub(crate) fn run(
             w.set_part_state(k, state).map_err(in_file(deep_name))?;
         }
     }
+    // Every row is written: the last report, and the last chance to stop.
+    report.done = report.total;
+    report.stage(&format!("{what}: finishing the outputs"))?;
     let t = Instant::now();
     let mut staged = Vec::new();
     if let Some(w) = deep {
