@@ -834,6 +834,8 @@ typedef struct DeepcutManifestGroup {
 
 
 
+
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus

@@ -19,7 +19,7 @@ const MAX_BLOB: u64 = i32::MAX as u64;
 /// Files up to this size are read whole when opened, in one read: their chunks are then taken
 /// from memory instead of a seek and a read each (what a block's chunks hold unpacked is
 /// budgeted apart, by the callers).
-pub const WHOLE_FILE_BYTES: u64 = 64 << 20;
+pub(crate) const WHOLE_FILE_BYTES: u64 = 64 << 20;
 
 /// First guess at the header's size; doubled until the header parses.
 const HEADER_GUESS: u64 = 64 << 10;
