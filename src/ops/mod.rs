@@ -1,5 +1,5 @@
 //! The operations, one file (or folder) each: flatten, merge, cutout and tidy, to flat and to
-//! deep results, all of them one composite of inputs that are elements or holdouts
+//! deep results, and deepen (flat to deep), all of them one composite of inputs that are elements or holdouts
 //! (`composite`, through `crate::engine`); objects by id (`select`), depth slices, crops,
 //! recolouring, resizing and sample-count maps; and the approximating operations that keep
 //! only what a scene needs (cull, drop, consolidate, over the frame in `rebuild`), each
@@ -11,9 +11,12 @@ mod counts;
 mod crop;
 mod cull;
 mod cutout;
+mod deepen;
 mod drop;
 mod flatten;
+mod grade;
 mod merge;
+mod pieces;
 mod rebuild;
 mod recolour;
 mod resize;
@@ -29,8 +32,10 @@ pub use counts::sample_counts;
 pub use crop::{crop, crop_flat};
 pub use cull::cull;
 pub use cutout::{cutout, cutout_deep};
+pub use deepen::{deepen, Deepen, DepthFrom};
 pub use drop::drop_transparent;
 pub use flatten::flatten;
+pub use grade::{grade, Grade, Mask};
 pub use merge::{merge, merge_flat};
 pub use recolour::{recolour, Recoloured};
 pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
