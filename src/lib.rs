@@ -15,6 +15,7 @@
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
 //! - [`render`], [`shadow`]: cutouts during rendering; deep shadow maps;
 //! - [`exr`]: deep and flat OpenEXR files, the idManifest;
+//! - [`png_out`]: flat results as PNG (a flat output named `.png`);
 //! - [`output_file`]: files written whole through a temporary file and a rename;
 //! - `engine`: the engine behind every composite: the walk, the channel plan, the media sums,
 //!   the output stages, each fast path as a child of what it speeds up, and the one switch
@@ -39,6 +40,7 @@ pub mod ops;
 pub mod options;
 pub mod output_file;
 mod parallel;
+pub mod png_out;
 pub mod reduction;
 pub mod render;
 pub mod shadow;

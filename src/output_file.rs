@@ -6,8 +6,10 @@
 //!
 //! The temporary file is named `.NAME.deepcut-tmp.HOST.PID.N` next to `NAME` (see
 //! [`TEMP_MARKER`]). Only a killed process leaves one behind; on Linux the next write of the
-//! same `NAME` from the same host removes those whose process is gone. A file name too long
-//! to take the suffix (near the file system's 255 bytes) fails with the system's error.
+//! same `NAME` from the same host removes those whose process is gone. A program that ends on
+//! a signal calls [`remove_temporary_files`] first, so that an interrupted run leaves none. A
+//! file name too long to take the suffix (near the file system's 255 bytes) fails with the
+//! system's error.
 
 use crate::error::{Error, ErrorKind, Result};
 use std::ffi::OsString;
@@ -15,13 +17,40 @@ use std::fs::{self, File, OpenOptions};
 use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// What every temporary name holds between the final name and the host, pid and counter.
 pub const TEMP_MARKER: &str = ".deepcut-tmp.";
 
 /// Counts the temporary files of this process, so concurrent writes never share a name.
 static NEXT: AtomicU64 = AtomicU64::new(0);
+
+/// The temporary files of this process not yet renamed or removed, and whether
+/// [`remove_temporary_files`] has closed the list (no file may be created after it).
+static LIVE: Mutex<(Vec<PathBuf>, bool)> = Mutex::new((Vec::new(), false));
+
+fn live() -> std::sync::MutexGuard<'static, (Vec<PathBuf>, bool)> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Forgets a temporary file that was renamed or removed.
+fn forget(temp: &Path) {
+    let mut l = live();
+    if let Some(i) = l.0.iter().position(|t| t == temp) {
+        l.0.swap_remove(i);
+    }
+}
+
+/// Removes every temporary file this process is writing and refuses new ones from then on:
+/// for a program about to end on a signal (SIGINT, SIGTERM), which runs no destructors. The
+/// outputs keep their old contents; their writes fail from here on.
+pub fn remove_temporary_files() {
+    let mut l = live();
+    l.1 = true;
+    for temp in l.0.drain(..) {
+        let _ = fs::remove_file(temp);
+    }
+}
 
 /// A complete, flushed temporary file waiting to be renamed over its final name. Dropping it
 /// without [`PendingFile::commit`] removes the temporary file, so a command that produces
@@ -121,11 +150,22 @@ pub fn create(path: impl AsRef<Path>) -> Result<StagedFile> {
         NEXT.fetch_add(1, Ordering::Relaxed)
     ));
     let temp = dir.join(temp_name);
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&temp)
-        .map_err(|e| fail("cannot create a file in its folder: ", e))?;
+    let file = {
+        let mut l = live();
+        if l.1 {
+            return Err(Error::new(
+                ErrorKind::Cancelled,
+                format!("{}: stopped before it was written", path.display()),
+            ));
+        }
+        let file = OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+            .map_err(|e| fail("cannot create a file in its folder: ", e))?;
+        l.0.push(temp.clone());
+        file
+    };
     let pending = PendingFile {
         temp: Some(temp),
         target,
@@ -153,7 +193,9 @@ impl PendingFile {
         let Some(temp) = self.temp.take() else {
             return Ok(());
         };
-        if let Err(e) = fs::rename(&temp, &self.target) {
+        let renamed = fs::rename(&temp, &self.target);
+        forget(&temp);
+        if let Err(e) = renamed {
             let _ = fs::remove_file(&temp);
             return Err(Error::new(
                 ErrorKind::Io,
@@ -178,7 +220,8 @@ impl PendingFile {
 impl Drop for PendingFile {
     fn drop(&mut self) {
         if let Some(temp) = self.temp.take() {
-            let _ = fs::remove_file(temp);
+            let _ = fs::remove_file(&temp);
+            forget(&temp);
         }
     }
 }

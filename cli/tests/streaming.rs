@@ -149,6 +149,7 @@ fn writing_by_rows_gives_the_whole_images_bytes() {
                 display_window: None,
                 threads: 0,
                 carried: carried.clone(),
+                ..FlatWriteOptions::default()
             };
             let (deep_path, flat_path) = (tmp.file("d.exr"), tmp.file("f.exr"));
             let mut reader = DeepReader::open(&path, &PartSelector::FirstDeep).unwrap();

@@ -146,6 +146,7 @@ impl DeepcutFileOptions {
             layout,
             flat_type,
             empty_depth: (self.empty_depth != f32::INFINITY).then_some(self.empty_depth),
+            ..FileOptions::default()
         })
     }
 }

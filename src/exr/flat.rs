@@ -1,7 +1,9 @@
-//! Flat EXR output of flattened results: a single-part scanline file, ZIP blocks of 16
-//! scanlines encoded in parallel, channels in name byte order, each float channel HALF or
-//! FLOAT (one type for all, or per channel) and each id channel UINT, display window as given
-//! (else the data window). No channel claims pLinear (a hint for B44 only).
+//! Flat EXR output of flattened results: a single-part scanline file, blocks encoded in
+//! parallel (ZIP by default: 16 scanlines a block; NONE, RLE, ZIPS, PIZ on request),
+//! channels in name byte order, each float channel HALF or FLOAT (one type for all, or per
+//! channel) and each id channel UINT, display window as given (else the data window). No
+//! channel claims pLinear (a hint for B44 only). PIZ blocks are encoded by the `exr` crate's
+//! PIZ codec (wavelet and Huffman), the others here.
 
 use super::bytes::{put_i32, put_u64};
 use super::compression::{pack, Compression};
@@ -24,8 +26,54 @@ pub enum FlatType {
     Float,
 }
 
-/// Scanlines per ZIP block (OpenEXR's ZIP_COMPRESSION).
-const LINES_PER_BLOCK: usize = 16;
+/// The compression of a flat file's blocks (OpenEXR's names; all lossless).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
+pub enum FlatCompression {
+    /// Stored as is, one scanline a block.
+    None,
+    /// Run-length encoded, one scanline a block.
+    Rle,
+    /// zlib, one scanline a block.
+    Zips,
+    /// zlib, 16 scanlines a block (what flat files use most).
+    #[default]
+    Zip,
+    /// Wavelet and Huffman, 32 scanlines a block: smaller than ZIP for grainy images.
+    Piz,
+}
+
+impl FlatCompression {
+    /// The OpenEXR id.
+    pub fn id(self) -> u8 {
+        match self {
+            FlatCompression::None => 0,
+            FlatCompression::Rle => 1,
+            FlatCompression::Zips => 2,
+            FlatCompression::Zip => 3,
+            FlatCompression::Piz => 4,
+        }
+    }
+
+    /// Scanlines per block (OpenEXR's).
+    pub fn lines(self) -> usize {
+        match self {
+            FlatCompression::None | FlatCompression::Rle | FlatCompression::Zips => 1,
+            FlatCompression::Zip => 16,
+            FlatCompression::Piz => 32,
+        }
+    }
+
+    /// The name, as OpenEXR's tools print it in lower case.
+    pub fn name(self) -> &'static str {
+        match self {
+            FlatCompression::None => "none",
+            FlatCompression::Rle => "rle",
+            FlatCompression::Zips => "zips",
+            FlatCompression::Zip => "zip",
+            FlatCompression::Piz => "piz",
+        }
+    }
+}
 
 /// How to write a flat file.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -42,6 +90,8 @@ pub struct FlatWriteOptions {
     pub threads: usize,
     /// Attributes carried from an input's header (name, screen attributes, custom ones).
     pub carried: Carried,
+    /// The compression of the blocks (ZIP by default).
+    pub compression: FlatCompression,
 }
 
 /// Writes `image` to `path` as a flat scanline EXR (ZIP compression), encoding on every core.
@@ -113,6 +163,7 @@ pub(crate) struct FlatLayout {
     /// Indices of the float channels, then the id channels (from `float_count`), in file order.
     order: Vec<usize>,
     types: Vec<SampleType>,
+    pub compression: FlatCompression,
     float_count: usize,
     id_count: usize,
     block_bytes: usize,
@@ -137,7 +188,9 @@ impl FlatLayout {
             display_window,
             threads: _,
             ref carried,
+            compression,
         } = *options;
+        let lines = compression.lines();
         let w = window;
         // Float channels, then id channels: an index into `names` is one into the floats below
         // `nf`, else one into the ids.
@@ -195,9 +248,9 @@ impl FlatLayout {
                     sample_type: t,
                 })
                 .collect(),
-            chunk_count: w.height().div_ceil(LINES_PER_BLOCK),
+            chunk_count: w.height().div_ceil(lines),
         };
-        let head = write_flat_header(&header)?;
+        let head = write_flat_header(&header, compression.id())?;
         let pixel_bytes: usize = types
             .iter()
             .map(|t| match t {
@@ -205,16 +258,19 @@ impl FlatLayout {
                 SampleType::Float | SampleType::Uint => 4,
             })
             .sum();
-        let block_bytes = (LINES_PER_BLOCK * w.width())
+        let block_bytes = (lines * w.width())
             .checked_mul(pixel_bytes)
             .filter(|&b| b <= i32::MAX as usize)
             .ok_or_else(|| {
-                Error::unsupported("the image is too wide for an OpenEXR block of 16 scanlines")
+                Error::unsupported(format!(
+                    "the image is too wide for an OpenEXR block of {lines} scanlines"
+                ))
             })?;
         Ok(FlatLayout {
             window: w,
             order,
             types,
+            compression,
             float_count: nf,
             id_count: ids.len(),
             block_bytes,
@@ -225,16 +281,19 @@ impl FlatLayout {
     }
 
     /// Scanlines per block.
-    pub(crate) const LINES: usize = LINES_PER_BLOCK;
+    pub(crate) fn lines(&self) -> usize {
+        self.compression.lines()
+    }
 
     /// The blocks of `image`, whose rows are whole blocks of the file's window (the last may
     /// end with the window), encoded on `threads` workers.
     pub(crate) fn encode_blocks(&self, image: &FlatImage, threads: usize) -> Result<Vec<Vec<u8>>> {
         let w = image.window();
         let width = self.window.width();
+        let lines = self.lines();
         let same = w.x_min == self.window.x_min
             && w.x_max == self.window.x_max
-            && (w.y_min - self.window.y_min) as usize % LINES_PER_BLOCK == 0
+            && (w.y_min - self.window.y_min) as usize % lines == 0
             && image.channel_names().len() == self.float_count
             && image.id_names().len() == self.id_count;
         if !same {
@@ -242,17 +301,46 @@ impl FlatLayout {
                 "the rows do not match the flat file's window, blocks or channels",
             ));
         }
-        let blocks: Vec<usize> = (0..w.height().div_ceil(LINES_PER_BLOCK)).collect();
+        let blocks: Vec<usize> = (0..w.height().div_ceil(lines)).collect();
+        let piz = (self.compression == FlatCompression::Piz).then(|| self.piz_header());
         crate::parallel::try_map(
             threads,
             blocks,
             || Block::with_capacity(width, self.block_bytes),
             |b, block| {
-                let rows = block * LINES_PER_BLOCK..((block + 1) * LINES_PER_BLOCK).min(w.height());
+                let rows = block * lines..((block + 1) * lines).min(w.height());
                 let y = w.y_min + rows.start as i32;
-                Ok::<_, Error>(b.encode(image, &self.order, &self.types, rows, y))
+                b.fill(image, &self.order, &self.types, rows.clone());
+                match &piz {
+                    None => Ok(b.chunk(self.compression, y)),
+                    Some(h) => b.piz_chunk(h, w.x_min, y, width, rows.len()),
+                }
             },
         )
+    }
+
+    /// The `exr` crate's header of this layout's blocks, for its PIZ codec: the channels in
+    /// file order over blocks of 32 scanlines of the window's width.
+    fn piz_header(&self) -> exr::meta::header::Header {
+        use exr::meta::attribute::{ChannelDescription, SampleType as ExrType, Text};
+        let channels = self
+            .header
+            .channels
+            .iter()
+            .map(|c| {
+                let ty = match c.sample_type {
+                    SampleType::Half => ExrType::F16,
+                    SampleType::Float => ExrType::F32,
+                    SampleType::Uint => ExrType::U32,
+                };
+                ChannelDescription::new(Text::from(c.name.as_str()), ty, false)
+            })
+            .collect();
+        let size = (self.window.width(), self.lines());
+        let mut h = exr::meta::header::Header::new(Text::from("piz"), size, channels);
+        h.blocks = exr::meta::BlockDescription::ScanLines;
+        h.compression = exr::compression::Compression::PIZ;
+        h
     }
 }
 
@@ -278,17 +366,16 @@ impl Block {
         }
     }
 
-    /// The chunk of scanlines `rows` (from the window's top), first line `y`: y, packed size,
-    /// then per scanline every channel's values in file order, ZIP-packed. `order` indexes
-    /// the float channels, then the id channels.
-    fn encode(
+    /// Fills the raw bytes of scanlines `rows` (from the window's top): per scanline every
+    /// channel's values in file order, little-endian. `order` indexes the float channels,
+    /// then the id channels.
+    fn fill(
         &mut self,
         image: &FlatImage,
         order: &[usize],
         types: &[SampleType],
         rows: std::ops::Range<usize>,
-        y: i32,
-    ) -> Vec<u8> {
+    ) {
         let width = self.line.len();
         let (n, nid) = (image.channel_names().len(), image.id_names().len());
         self.raw.clear();
@@ -314,18 +401,52 @@ impl Block {
                 );
             }
         }
-        pack(
-            Compression::Zips,
-            &self.raw,
-            &mut self.packed,
-            &mut self.scratch,
-        );
-        let mut chunk = Vec::with_capacity(8 + self.packed.len());
-        put_i32(&mut chunk, y);
-        put_i32(&mut chunk, self.packed.len() as i32);
-        chunk.extend_from_slice(&self.packed);
-        chunk
     }
+
+    /// The chunk of the filled scanlines, first line `y`: y, packed size, then the bytes
+    /// packed as `compression` packs them (ZIP packs as ZIPS does, over more scanlines).
+    fn chunk(&mut self, compression: FlatCompression, y: i32) -> Vec<u8> {
+        let packing = match compression {
+            FlatCompression::None => Compression::None,
+            FlatCompression::Rle => Compression::Rle,
+            FlatCompression::Zips | FlatCompression::Zip | FlatCompression::Piz => {
+                Compression::Zips
+            }
+        };
+        pack(packing, &self.raw, &mut self.packed, &mut self.scratch);
+        framed(y, &self.packed)
+    }
+
+    /// The PIZ chunk of the filled scanlines (`rows` lines of `width` pixels from column
+    /// `x`, first line `y`), by the `exr` crate's codec, which stores a block raw when PIZ
+    /// does not shrink it.
+    fn piz_chunk(
+        &mut self,
+        header: &exr::meta::header::Header,
+        x: i32,
+        y: i32,
+        width: usize,
+        rows: usize,
+    ) -> Result<Vec<u8>> {
+        // The codec takes the host's byte order; the bytes here are little-endian.
+        if cfg!(target_endian = "big") {
+            return Err(Error::unsupported("PIZ output on a big-endian machine"));
+        }
+        let bounds = exr::meta::attribute::IntegerBounds::new((x, y), (width, rows));
+        let packed = exr::compression::Compression::PIZ
+            .compress_image_section_to_le(header, self.raw.clone(), bounds)
+            .map_err(|e| Error::new(ErrorKind::Io, format!("PIZ compression: {e}")))?;
+        Ok(framed(y, &packed))
+    }
+}
+
+/// A scanline chunk: its first line, the packed size and the packed bytes.
+fn framed(y: i32, packed: &[u8]) -> Vec<u8> {
+    let mut chunk = Vec::with_capacity(8 + packed.len());
+    put_i32(&mut chunk, y);
+    put_i32(&mut chunk, packed.len() as i32);
+    chunk.extend_from_slice(packed);
+    chunk
 }
 
 #[cfg(test)]

@@ -680,9 +680,9 @@ fn deep_attributes(h: &PartHeader) -> Result<Vec<Written>> {
     Ok(attrs)
 }
 
-/// The attributes of a flat scanline part (ZIP).
-fn flat_attributes(h: &PartHeader) -> Result<Vec<Written>> {
-    let mut attrs = common_attributes(h, ZIP_ID, "scanlineimage")?;
+/// The attributes of a flat scanline part of compression `compression_id`.
+fn flat_attributes(h: &PartHeader, compression_id: u8) -> Result<Vec<Written>> {
+    let mut attrs = common_attributes(h, compression_id, "scanlineimage")?;
     if let Some(n) = &h.name {
         attrs.push(attr("name", "string", n.as_bytes().to_vec()));
     }
@@ -703,9 +703,11 @@ pub(crate) fn write_single_part_header_at(h: &PartHeader) -> Result<(Vec<u8>, Op
 /// The bytes of a multipart file up to its offset tables: magic, version word (0x1000, plus
 /// 0x800 when a part is deep and 0x400 for long names), every part's header (deep or flat as
 /// its storage says; each named, names distinct), the empty header that ends the list; with
-/// where each part's `deepImageState` value lies, when it has one.
+/// where each part's `deepImageState` value lies, when it has one. A flat part `i` is of
+/// OpenEXR compression `flat_ids[i]` (ZIP when not given).
 pub(crate) fn write_multipart_header(
     parts: &[PartHeader],
+    flat_ids: &[u8],
 ) -> Result<(Vec<u8>, Vec<Option<usize>>)> {
     let mut names: Vec<&str> = Vec::with_capacity(parts.len());
     for h in parts {
@@ -732,9 +734,9 @@ pub(crate) fn write_multipart_header(
     }
     let mut bodies = Vec::with_capacity(parts.len());
     let mut long = false;
-    for h in parts {
+    for (i, h) in parts.iter().enumerate() {
         let attrs = match h.storage {
-            Storage::Flat => flat_attributes(h)?,
+            Storage::Flat => flat_attributes(h, flat_ids.get(i).copied().unwrap_or(3))?,
             _ => deep_attributes(h)?,
         };
         long |= long_names(h, &attrs);
@@ -755,13 +757,11 @@ pub(crate) fn write_multipart_header(
     Ok((out, states))
 }
 
-/// OpenEXR's id of ZIP compression (zlib, 16 scanlines per block), which flat files use.
-const ZIP_ID: u8 = 3;
-
-/// The bytes of a single-part flat scanline file up to the offset table, ZIP-compressed, with
-/// the attributes of `h` that flat files have (no deep state, volume model or version).
-pub(crate) fn write_flat_header(h: &PartHeader) -> Result<Vec<u8>> {
-    Ok(single_part_bytes(h, 0, flat_attributes(h)?).0)
+/// The bytes of a single-part flat scanline file up to the offset table, of OpenEXR
+/// compression `compression_id`, with the attributes of `h` that flat files have (no deep
+/// state, volume model or version).
+pub(crate) fn write_flat_header(h: &PartHeader, compression_id: u8) -> Result<Vec<u8>> {
+    Ok(single_part_bytes(h, 0, flat_attributes(h, compression_id)?).0)
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! Deep OpenEXR files: reading deep scanline and deep tiled parts (single or multipart; NONE,
 //! RLE, ZIPS; HALF, FLOAT, UINT), whole or a block of rows at a time; writing deep scanline
-//! and deep tiled files and flat (ZIP) scanline files, one part or several, whole or a block
+//! and deep tiled files and flat scanline files (ZIP, or NONE, RLE, ZIPS, PIZ), one part or several, whole or a block
 //! of rows at a time, with the attributes of an input header carried through.
 //!
 //! Hostile files give errors, never panics: every size is checked against the file length,
@@ -8,6 +8,7 @@
 //! level 0 only (mip/rip levels are skipped). Files are written whole or not at all, through a
 //! temporary file and a rename ([`crate::output_file`]).
 
+mod attribute_value;
 mod blocks;
 mod bytes;
 mod chunk;
@@ -27,11 +28,12 @@ mod values;
 mod write;
 mod zlib;
 
+pub use attribute_value::AttributeValue;
 pub use blocks::{plan_blocks, read_block, DEFAULT_BLOCK_BYTES};
 pub use compression::Compression;
 pub use flat::{
-    write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatType,
-    FlatWriteOptions,
+    write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatCompression,
+    FlatType, FlatWriteOptions,
 };
 pub use flat_read::{is_flat_file, read_flat, read_flat_headers, FlatHeader};
 pub use header::{

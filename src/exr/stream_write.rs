@@ -212,7 +212,7 @@ impl DeepWriter {
             .iter()
             .map(|p| deep_header(p.window, &p.channels, &p.options))
             .collect::<Result<Vec<_>>>()?;
-        let (head, states) = write_multipart_header(&headers)?;
+        let (head, states) = write_multipart_header(&headers, &[])?;
         let chunks: Vec<usize> = headers.iter().map(|h| h.chunk_count).collect();
         Ok(DeepWriter {
             progress: Progress::start(path.as_ref(), &head, &chunks, true)?,
@@ -364,7 +364,7 @@ pub struct FlatPartSpec {
 
 /// A flat scanline file (one part or several) written by blocks of rows
 /// ([`FlatWriter::write_rows`], [`FlatWriter::write_part_rows`]); rows that do not fill a
-/// block of 16 wait for the next call.
+/// block (of 16 scanlines for ZIP, 32 for PIZ, 1 for the others) wait for the next call.
 #[derive(Debug)]
 pub struct FlatWriter {
     progress: Progress,
@@ -421,7 +421,8 @@ impl FlatWriter {
             });
         }
         let headers: Vec<PartHeader> = rows.iter().map(|r| r.layout.header.clone()).collect();
-        let (head, _) = write_multipart_header(&headers)?;
+        let ids: Vec<u8> = rows.iter().map(|r| r.layout.compression.id()).collect();
+        let (head, _) = write_multipart_header(&headers, &ids)?;
         let chunks: Vec<usize> = rows.iter().map(|r| r.layout.chunk_count).collect();
         Ok(FlatWriter {
             progress: Progress::start(path.as_ref(), &head, &chunks, true)?,
@@ -494,7 +495,8 @@ impl FlatRows {
         self.next_row += iw.height();
         let at_end = self.rows_left() == 0;
         // Whole blocks and no rows waiting: encoded as they are, not copied.
-        if self.carry.is_none() && (at_end || iw.height() % FlatLayout::LINES == 0) {
+        let lines = self.layout.lines();
+        if self.carry.is_none() && (at_end || iw.height() % lines == 0) {
             return self.layout.encode_blocks(image, threads);
         }
         let rows = match self.carry.take() {
@@ -502,11 +504,7 @@ impl FlatRows {
             None => image.clone(),
         };
         let h = rows.window().height();
-        let whole = if at_end {
-            h
-        } else {
-            h / FlatLayout::LINES * FlatLayout::LINES
-        };
+        let whole = if at_end { h } else { h / lines * lines };
         let (ready, rest) = split_rows(rows, whole);
         self.carry = rest;
         match ready {

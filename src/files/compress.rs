@@ -25,6 +25,7 @@ pub fn compress(
     let mut targets = Targets::of(&outputs);
     targets.model = Some(Model::Linear);
     let mut total = Reduction::default();
+    let mut exponential_volumes = false;
     let summary = pipeline::run(
         &inputs,
         "compressing",
@@ -33,11 +34,27 @@ pub fn compress(
         options,
         &mut report,
         |images, o, _| {
+            exponential_volumes |= o.model == Model::Exponential && images[0].has_volumes();
             let (small, block) = crate::compress(&images[0], tolerance, o)?;
             add_reduction(&mut total, &block);
             Ok((Some(small), None))
         },
     )?;
+    if total.samples_out > total.samples_in {
+        let why = if exponential_volumes {
+            "its exponential volumes are stored as linear pieces (the model the output \
+             records), and an exponential rise needs several pieces to stay within the \
+             tolerance; a larger tolerance needs fewer"
+        } else {
+            "the linear pieces that stay within the tolerance outnumber the samples"
+        };
+        report.warning(&format!(
+            "{}: the compressed image has more samples than the input ({} from {}): {why}",
+            outputs.deep.as_deref().unwrap_or(Path::new("")).display(),
+            total.samples_out,
+            total.samples_in
+        ));
+    }
     Ok((summary, total))
 }
 

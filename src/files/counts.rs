@@ -5,10 +5,12 @@ use super::options::FileOptions;
 use super::parts::named;
 use super::pipeline::{self, Outputs, Summary, Targets};
 use crate::error::Result;
+use crate::flat::FlatImage;
 use std::path::Path;
 
 /// Writes the flat map of samples and volume samples per pixel of `input` (UINT channels
-/// `samples`, `volumes`) to `output`.
+/// `samples`, `volumes`) to `output`; with [`FileOptions::flat_type`], as channels of that
+/// type instead (viewers that show UINT channels black show these).
 pub fn counts(
     input: impl AsRef<Path>,
     output: impl AsRef<Path>,
@@ -27,6 +29,21 @@ pub fn counts(
         None,
         options,
         &mut report,
-        |images, _, _| Ok((None, Some(crate::ops::sample_counts(&images[0])))),
+        |images, _, _| {
+            let counts = crate::ops::sample_counts(&images[0]);
+            Ok((
+                None,
+                Some(match options.flat_type {
+                    Some(_) => as_floats(&counts),
+                    None => counts,
+                }),
+            ))
+        },
     )
+}
+
+/// The counts' UINT channels as float channels of the same names (exact up to 2^24).
+fn as_floats(counts: &FlatImage) -> FlatImage {
+    let data = counts.ids().iter().map(|&n| n as f32).collect();
+    FlatImage::from_parts(counts.window(), counts.id_names().to_vec(), data)
 }

@@ -2,9 +2,10 @@
 //! and how outputs are laid out, and the volume model each input is read under.
 
 use super::monitor::Reporter;
-use crate::exr::{Compression, FlatType, PartHeader, PartSelector};
+use crate::exr::{Compression, FlatCompression, FlatType, PartHeader, PartSelector};
 use crate::image::DeepImage;
 use crate::options::{Model, Options};
+use crate::png_out::PngDepth;
 use crate::validate::ValuePolicy;
 
 /// How deep outputs are stored: as the first input is (scanlines or its tile size), in
@@ -23,7 +24,8 @@ pub enum Layout {
 /// The settings of a file call. `FileOptions::default()` reads each input under the model it
 /// records, the first deep part of each file, refuses bad values, reads blocks of about
 /// [`DEFAULT_BLOCK_BYTES`](crate::exr::DEFAULT_BLOCK_BYTES), writes deep outputs as ZIPS in the
-/// first input's layout and flat channels in their inputs' types.
+/// first input's layout and flat channels in their inputs' types, ZIP-compressed (a flat
+/// output named `.png` is written as an 8-bit PNG: see [`FileOptions::png_depth`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FileOptions {
     /// The compositing options; `options.model` is replaced by the model the inputs call for
@@ -49,6 +51,12 @@ pub struct FileOptions {
     pub flat_type: Option<FlatType>,
     /// The flattened depth where nothing is seen (`None`: +inf).
     pub empty_depth: Option<f32>,
+    /// Compression of flat EXR outputs.
+    pub flat_compression: FlatCompression,
+    /// Bits per channel of a flat output whose name ends in `.png` (any case), which is
+    /// written as a PNG of the display window: colour un-premultiplied and sRGB-encoded,
+    /// alpha kept linear, pixels outside the data window transparent.
+    pub png_depth: PngDepth,
 }
 
 impl Default for FileOptions {
@@ -63,6 +71,8 @@ impl Default for FileOptions {
             layout: Layout::AsInput,
             flat_type: None,
             empty_depth: None,
+            flat_compression: FlatCompression::Zip,
+            png_depth: PngDepth::Eight,
         }
     }
 }
@@ -108,8 +118,10 @@ impl FileOptions {
                 .collect();
             report.note(&format!(
                 "inputs record different volume models ({}): each is read under its own; \
-                 deep results are stored exponential within --tolerance",
-                list.join(", ")
+                 deep results are stored exponential, each span within the tolerance {:e} \
+                 of the composite",
+                list.join(", "),
+                options.tolerance
             ));
         }
         options

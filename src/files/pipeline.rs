@@ -16,10 +16,12 @@ use crate::flat::FlatImage;
 use crate::image::DeepImage;
 use crate::options::{Model, Options};
 use crate::output_file::PendingFile;
+use crate::png_out::{is_png, PngWriter};
 use crate::validate::Report;
 use crate::window::Window;
 use crate::SampleType;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// The files a call writes: a deep file, a flat file, or both.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -71,6 +73,20 @@ pub struct Summary {
     pub parts: usize,
     /// Values repaired under [`ValuePolicy::Sanitise`](crate::ValuePolicy), per input.
     pub repaired: Vec<Report>,
+    /// The time spent reading, compositing and writing.
+    pub timings: Timings,
+}
+
+/// Where a file call's time went: reading and decoding the inputs, the operation itself,
+/// encoding and writing the outputs (the stages of a block overlap none of each other).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Timings {
+    /// Opening, reading and decoding the inputs.
+    pub read: Duration,
+    /// The operation.
+    pub composite: Duration,
+    /// Encoding, writing and renaming the outputs.
+    pub write: Duration,
 }
 
 /// What one block of inputs gives: a deep result, a flat result, or both.
@@ -82,6 +98,9 @@ pub(crate) struct Targets<'a> {
     pub deep: Option<&'a Path>,
     pub model: Option<Model>,
     pub flat: Option<&'a Path>,
+    /// Called once every block is done and before any output replaces its file: an error
+    /// leaves them all untouched (what the blocks showed refutes the call).
+    pub verify: Option<&'a dyn Fn() -> Result<()>>,
 }
 
 impl<'a> Targets<'a> {
@@ -90,6 +109,7 @@ impl<'a> Targets<'a> {
             deep: outputs.deep.as_deref(),
             model: None,
             flat: outputs.flat.as_deref(),
+            verify: None,
         }
     }
 }
@@ -109,6 +129,7 @@ pub(crate) fn run(
     mut op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results>,
 ) -> Result<Summary> {
     let result_window = |sources: &[Source]| window.unwrap_or_else(|| union(sources));
+    let started = Instant::now();
     let plan = parts::part_plan(inputs, &fo.part)?;
     let mut parts: Vec<Vec<Source>> = Vec::with_capacity(plan.len());
     for selectors in &plan {
@@ -150,6 +171,9 @@ pub(crate) fn run(
         }
         report.total += window.height() as u64;
     }
+    let mut read = started.elapsed();
+    let (mut composite, mut write) = (Duration::ZERO, Duration::ZERO);
+    let opened = Instant::now();
     let mut deep = match targets.deep {
         Some(path) if multipart => Some(DeepWriter::create_multipart(path, &deep_specs)),
         Some(path) => {
@@ -160,17 +184,12 @@ pub(crate) fn run(
     }
     .transpose()
     .map_err(in_file(deep_name))?;
-    let mut flat = match targets.flat {
-        Some(path) if multipart => Some(FlatWriter::create_multipart(path, &flat_specs)),
-        Some(path) => {
-            let s = &flat_specs[0];
-            let o = &s.options;
-            Some(FlatWriter::create(path, s.window, &s.names, &s.id_names, o))
-        }
-        None => None,
-    }
-    .transpose()
-    .map_err(in_file(flat_name))?;
+    let mut flat = targets
+        .flat
+        .map(|path| FlatSink::create(path, &flat_specs, fo))
+        .transpose()
+        .map_err(in_file(flat_name))?;
+    write += opened.elapsed();
     let mut output_samples = 0;
     let n_parts = parts.len();
     for (k, sources) in parts.iter_mut().enumerate() {
@@ -180,8 +199,11 @@ pub(crate) fn run(
             _ => what.to_string(),
         };
         let mut st = SampleStats::default();
-        each_block(sources, window, fo, report, &label, |images| {
+        each_block(sources, window, fo, report, &label, &mut read, |images| {
+            let t = Instant::now();
             let (d, f) = op(images, &o, false)?;
+            composite += t.elapsed();
+            let t = Instant::now();
             if let (Some(w), Some(d)) = (deep.as_mut(), d) {
                 st.add(&stats::sample_stats(&d));
                 output_samples += d.total_samples();
@@ -193,6 +215,7 @@ pub(crate) fn run(
                 }
                 w.write_part_rows(k, &f).map_err(in_file(flat_name))?;
             }
+            write += t.elapsed();
             Ok(())
         })?;
         if let Some(w) = deep.as_mut() {
@@ -200,6 +223,7 @@ pub(crate) fn run(
                 .map_err(in_file(deep_name))?;
         }
     }
+    let finishing = Instant::now();
     let mut staged = Vec::new();
     if let Some(w) = deep {
         staged.push(w.finish().map_err(in_file(deep_name))?);
@@ -208,7 +232,11 @@ pub(crate) fn run(
         staged.push(w.finish().map_err(in_file(flat_name))?);
     }
     report.check()?;
+    if let Some(verify) = targets.verify {
+        verify()?;
+    }
     commit_all(staged)?;
+    write += finishing.elapsed();
     let mut input_samples = vec![0; inputs.len()];
     let mut repaired = vec![Report::default(); inputs.len()];
     for sources in &parts {
@@ -222,6 +250,11 @@ pub(crate) fn run(
         output_samples,
         parts: n_parts,
         repaired,
+        timings: Timings {
+            read,
+            composite,
+            write,
+        },
     })
 }
 
@@ -296,7 +329,50 @@ fn flat_spec(
             display_window: Some(first.display_window),
             threads: fo.options.threads,
             carried: Carried::from_header(first),
+            compression: fo.flat_compression,
         },
+    }
+}
+
+/// Where a flat result goes: a flat EXR (one part or several), or a PNG when the name ends in
+/// `.png` (one part: see [`crate::png_out`]).
+enum FlatSink {
+    Exr(FlatWriter),
+    Png(PngWriter),
+}
+
+impl FlatSink {
+    fn create(path: &Path, specs: &[FlatPartSpec], fo: &FileOptions) -> Result<FlatSink> {
+        if is_png(path) {
+            let [s] = specs else {
+                return Err(crate::error::Error::invalid_argument(format!(
+                    "a PNG holds one image, not the {} parts of a multipart input (choose one \
+                     with --part)",
+                    specs.len()
+                )));
+            };
+            let display = s.options.display_window.unwrap_or(s.window);
+            let png = PngWriter::create(path, display, s.window, &s.names, fo.png_depth)?;
+            return Ok(FlatSink::Png(png));
+        }
+        Ok(FlatSink::Exr(match specs {
+            [s] => FlatWriter::create(path, s.window, &s.names, &s.id_names, &s.options)?,
+            many => FlatWriter::create_multipart(path, many)?,
+        }))
+    }
+
+    fn write_part_rows(&mut self, part: usize, rows: &FlatImage) -> Result<()> {
+        match self {
+            FlatSink::Exr(w) => w.write_part_rows(part, rows),
+            FlatSink::Png(w) => w.write_rows(rows),
+        }
+    }
+
+    fn finish(self) -> Result<PendingFile> {
+        match self {
+            FlatSink::Exr(w) => w.finish(),
+            FlatSink::Png(w) => w.finish(),
+        }
     }
 }
 
@@ -308,6 +384,7 @@ fn each_block(
     fo: &FileOptions,
     report: &mut Reporter,
     what: &str,
+    read: &mut Duration,
     mut f: impl FnMut(&[DeepImage]) -> Result<()>,
 ) -> Result<()> {
     let rows = match fo.block_rows {
@@ -332,6 +409,7 @@ fn each_block(
         } else {
             report.stage(what)?;
         }
+        let t = Instant::now();
         let images = std::thread::scope(|scope| {
             let reads: Vec<_> = sources
                 .iter_mut()
@@ -352,6 +430,7 @@ fn each_block(
                 .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
                 .collect::<Result<Vec<_>>>()
         })?;
+        *read += t.elapsed();
         f(&images)?;
         report.done += (ys.end - ys.start) as u64;
     }

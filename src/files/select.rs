@@ -32,7 +32,7 @@ pub struct SelectSummary {
     pub summary: Summary,
     /// The channel the ids were read from.
     pub channel: String,
-    /// How many ids the names matched.
+    /// How many distinct ids the names matched.
     pub named: usize,
 }
 
@@ -60,7 +60,7 @@ pub fn select<P: AsRef<Path>>(
     for r in &selection.ids {
         ids.add(r.clone());
     }
-    let mut named_ids = 0;
+    let mut named_ids = std::collections::BTreeSet::new();
     for pattern in &selection.names {
         let found = ids_named(&header, &input.name, &channel, pattern)?;
         if found.is_empty() {
@@ -71,16 +71,35 @@ pub fn select<P: AsRef<Path>>(
         }
         for id in found {
             ids.add(id..=id);
-            named_ids += 1;
+            named_ids.insert(id);
         }
     }
+    // Each range of --id must be some sample's, as each name must be some object's: a
+    // selection of nothing is a mistake, not a black matte.
+    let seen: Vec<std::cell::Cell<bool>> =
+        selection.ids.iter().map(|_| Default::default()).collect();
+    let verify = || match selection.ids.iter().zip(&seen).find(|(_, s)| !s.get()) {
+        Some((r, _)) => {
+            let which = if r.start() == r.end() {
+                format!("id {}", r.start())
+            } else {
+                format!("an id in {}-{}", r.start(), r.end())
+            };
+            Err(Error::invalid_argument(format!(
+                "{}: no sample has {which} (channel {channel})",
+                input.name
+            )))
+        }
+        None => Ok(()),
+    };
     let paths: Vec<PathBuf> = std::iter::once(input.path.clone())
         .chain(holdouts.iter().map(|h| h.as_ref().to_path_buf()))
         .collect();
     let names = named(&paths);
     let mut report = Reporter::new(monitor);
     let (with_deep, with_flat) = (outputs.deep.is_some(), outputs.flat.is_some());
-    let targets = Targets::of(outputs);
+    let mut targets = Targets::of(outputs);
+    targets.verify = Some(&verify);
     let summary = pipeline::run(
         &names,
         "selecting",
@@ -88,7 +107,18 @@ pub fn select<P: AsRef<Path>>(
         None,
         options,
         &mut report,
-        |images, o, _| {
+        |images, o, probe| {
+            if !probe {
+                if let Some(found) = images[0].channel(&channel).and_then(|c| c.data.as_uint()) {
+                    for &id in found {
+                        for (r, s) in selection.ids.iter().zip(&seen) {
+                            if r.contains(&id) {
+                                s.set(true);
+                            }
+                        }
+                    }
+                }
+            }
             let by: Vec<_> = images[1..].iter().collect();
             // The deep matte flattens to the flat one; both from one split.
             let (chosen, rest) = crate::ops::split_by_id(&images[0], &channel, &ids)?;
@@ -105,7 +135,7 @@ pub fn select<P: AsRef<Path>>(
     Ok(SelectSummary {
         summary,
         channel,
-        named: named_ids,
+        named: named_ids.len(),
     })
 }
 

@@ -4,6 +4,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{in_file, named};
+use super::pipeline::Timings;
 use super::stats::{sample_stats, state};
 use super::whole::read_all;
 use crate::error::{Error, Result};
@@ -13,6 +14,7 @@ use crate::output_file;
 use crate::reduction::Reduction;
 use crate::shadow::ShadowMap;
 use std::path::Path;
+use std::time::Instant;
 
 /// What making a shadow map did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -25,6 +27,8 @@ pub struct ShadowSummary {
     pub output_samples: usize,
     /// With a tolerance: what the compression removed and its largest error.
     pub compressed: Option<Reduction>,
+    /// The time spent reading, making (and compressing) the map and writing it.
+    pub timings: Timings,
 }
 
 /// Makes the deep shadow map of `inputs` (their visibility, seen from a light, merged into
@@ -45,8 +49,11 @@ pub fn shadow<P: AsRef<Path>>(
     let out_name = output.display().to_string();
     let mut report = Reporter::new(monitor);
     let names = named(inputs);
+    let started = Instant::now();
     report.stage(&format!("reading {} files", names.len()))?;
     let read = read_all(&names, options, &mut report)?;
+    let reading = started.elapsed();
+    let making = Instant::now();
     report.stage(&format!("making the shadow map of {} images", read.len()))?;
     let o = options.resolve(
         read.iter().map(|w| (&w.header, w.name.as_str())),
@@ -69,6 +76,8 @@ pub fn shadow<P: AsRef<Path>>(
         }
         None => (map, None, o.model),
     };
+    let composite = making.elapsed();
+    let writing = Instant::now();
     report.stage(&format!("writing {out_name}"))?;
     let image = map.image();
     let write = WriteOptions {
@@ -88,5 +97,10 @@ pub fn shadow<P: AsRef<Path>>(
         merged_samples,
         output_samples: image.total_samples(),
         compressed,
+        timings: Timings {
+            read: reading,
+            composite,
+            write: writing.elapsed(),
+        },
     })
 }

@@ -24,6 +24,9 @@ pub struct SampleStats {
     pub coincident: usize,
     /// False when the part has no Z channel: nothing about order is known.
     pub has_depth: bool,
+    /// The nearest front depth (Z) and the farthest back depth (ZBack, else Z) of any
+    /// sample; `None` without samples or without Z.
+    pub depth_range: Option<(f32, f32)>,
 }
 
 impl SampleStats {
@@ -51,6 +54,10 @@ impl SampleStats {
             o.has_depth
         } else {
             self.has_depth && o.has_depth
+        };
+        self.depth_range = match (self.depth_range, o.depth_range) {
+            (Some((a, b)), Some((c, d))) => Some((a.min(c), b.max(d))),
+            (x, None) | (None, x) => x,
         };
     }
 
@@ -82,6 +89,10 @@ pub(crate) fn compute(offsets: &[usize], z: Option<&[f32]>, zback: Option<&[f32]
             let front = z[i];
             (front, zback.map_or(front, |zb| zb[i]))
         }));
+        for &(front, back) in &scratch {
+            let (near, far) = st.depth_range.unwrap_or((front, back));
+            st.depth_range = Some((near.min(front), far.max(back).max(front)));
+        }
         st.volumes += scratch.iter().filter(|(f, b)| b > f).count();
         let key = |p: &(f32, f32), q: &(f32, f32)| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1));
         if scratch.windows(2).any(|p| key(&p[0], &p[1]).is_gt()) {
@@ -131,6 +142,7 @@ mod tests {
         let s = compute(&offsets, Some(&z), Some(&zb));
         assert_eq!((s.unsorted, s.overlapping, s.coincident), (1, 2, 1));
         assert_eq!((s.total, s.max, s.volumes), (8, 2, 1));
+        assert_eq!(s.depth_range, Some((1.0, 3.0)));
         assert!(!s.tidy());
         let touching = compute(&[0, 2], Some(&[1.0, 3.0]), Some(&[3.0, 4.0]));
         assert!(touching.tidy());

@@ -33,7 +33,9 @@ pub use drop::drop_transparent;
 pub use flatten::flatten;
 pub use merge::{merge, merge_flat};
 pub use recolour::{recolour, Recoloured};
-pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
+pub use resize::{
+    resize, resize_flat, resize_in_frame, resize_with_report, Axis, Filter, FrameResize, Resized,
+};
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 pub use tidy::tidy;

@@ -122,16 +122,113 @@ fn sinc(t: f64) -> f64 {
     }
 }
 
-/// For each of `out` output pixels along an axis of `len` input pixels: the input pixels it
-/// takes and their weights, summing to 1: the filter's own weights when `signed`, else with
-/// negative weights clamped at 0 (the same for a filter without negative lobes).
-fn axis_weights(len: usize, out: usize, filter: Filter, signed: bool) -> Vec<Vec<(usize, f64)>> {
-    let ratio = len as f64 / out as f64;
+/// How an axis of the output maps onto the input's: output pixel `o`'s centre lies at
+/// `offset + (o + 1/2) · ratio` input pixels from the input data window's first edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    /// Input pixels per output pixel.
+    pub ratio: f64,
+    /// Where the output's first pixel begins, in input pixels from the input's first edge.
+    pub offset: f64,
+}
+
+impl Axis {
+    /// `out` pixels over the `len` of the input, edge to edge.
+    pub fn fit(len: usize, out: usize) -> Axis {
+        Axis {
+            ratio: len as f64 / out as f64,
+            offset: 0.0,
+        }
+    }
+}
+
+/// A resize in the frame of a display window, as `oiiotool --resize` does it: the display
+/// window scaled to the new size (its origin kept), the data window's origin scaled with it
+/// (rounded down) and its size too (rounded up), and the pixels mapped through the display
+/// window's scale, so that the result lines up with plates of the new size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameResize {
+    /// The new display window.
+    pub display: Window,
+    /// The new data window.
+    pub data: Window,
+    /// How each axis (x, then y) maps onto the input.
+    pub axes: [Axis; 2],
+}
+
+impl FrameResize {
+    /// The resize of an image of data window `data` in `display` to a display window of
+    /// `width` × `height` pixels.
+    pub fn new(display: Window, data: Window, width: usize, height: usize) -> Result<FrameResize> {
+        if display.is_empty() || data.is_empty() {
+            return Err(Error::invalid_argument("an empty image cannot be resized"));
+        }
+        if width == 0 || height == 0 || width > i32::MAX as usize || height > i32::MAX as usize {
+            return Err(Error::invalid_argument(format!(
+                "a resize to {width} x {height} pixels"
+            )));
+        }
+        // Per axis: the frame's scale, the data's first pixel and its length in the output.
+        let axis = |full_min: i32, full: usize, min: i32, len: usize, out: usize| {
+            let scale = out as f64 / full as f64;
+            let first =
+                full_min as i64 + ((min as i64 - full_min as i64) as f64 * scale).floor() as i64;
+            let n = ((len as f64 * scale).ceil() as i64).max(1);
+            let map = Axis {
+                ratio: 1.0 / scale,
+                offset: (first - full_min as i64) as f64 / scale + full_min as f64 - min as f64,
+            };
+            (first, n, map)
+        };
+        let (x, w, ax) = axis(
+            display.x_min,
+            display.width(),
+            data.x_min,
+            data.width(),
+            width,
+        );
+        let (y, h, ay) = axis(
+            display.y_min,
+            display.height(),
+            data.y_min,
+            data.height(),
+            height,
+        );
+        let fits = |first: i64, n: i64| {
+            i32::try_from(first).is_ok() && i32::try_from(first + n - 1).is_ok()
+        };
+        let dx = display.x_min as i64 + width as i64 - 1;
+        let dy = display.y_min as i64 + height as i64 - 1;
+        if !fits(x, w) || !fits(y, h) || i32::try_from(dx).is_err() || i32::try_from(dy).is_err() {
+            return Err(Error::invalid_argument(format!(
+                "a resize to {width} x {height} pixels leaves 32-bit pixel coordinates"
+            )));
+        }
+        Ok(FrameResize {
+            display: Window::new(display.x_min, display.y_min, dx as i32, dy as i32),
+            data: Window::new(x as i32, y as i32, (x + w - 1) as i32, (y + h - 1) as i32),
+            axes: [ax, ay],
+        })
+    }
+}
+
+/// For each of `out` output pixels along an axis of `len` input pixels mapped by `map`: the
+/// input pixels it takes and their weights, summing to 1: the filter's own weights when
+/// `signed`, else with negative weights clamped at 0 (the same for a filter without negative
+/// lobes).
+fn axis_weights(
+    len: usize,
+    out: usize,
+    map: Axis,
+    filter: Filter,
+    signed: bool,
+) -> Vec<Vec<(usize, f64)>> {
+    let ratio = map.ratio;
     let scale = ratio.max(1.0);
     let reach = filter.radius() * scale;
     (0..out)
         .map(|o| {
-            let u = (o as f64 + 0.5) * ratio;
+            let u = map.offset + (o as f64 + 0.5) * ratio;
             let lo = (u - reach - 0.5).floor().max(0.0) as usize;
             let hi = ((u + reach - 0.5).ceil().max(0.0) as usize).min(len - 1);
             let mut taps: Vec<(usize, f64)> = (lo..=hi)
@@ -180,9 +277,22 @@ pub fn resize_flat(
 ) -> Result<FlatImage> {
     let w = flat.window();
     let out = check_size(w, width, height)?;
+    let axes = [Axis::fit(w.width(), width), Axis::fit(w.height(), height)];
+    resize_flat_mapped(flat, out, axes, filter)
+}
+
+/// [`resize_flat`] onto the data window `out`, each axis mapped by `axes`.
+fn resize_flat_mapped(
+    flat: &FlatImage,
+    out: Window,
+    axes: [Axis; 2],
+    filter: Filter,
+) -> Result<FlatImage> {
+    let w = flat.window();
+    let (width, height) = (out.width(), out.height());
     let (wx, wy) = (
-        axis_weights(w.width(), width, filter, true),
-        axis_weights(w.height(), height, filter, true),
+        axis_weights(w.width(), width, axes[0], filter, true),
+        axis_weights(w.height(), height, axes[1], filter, true),
     );
     let n = flat.channel_names().len();
     let mut data = crate::alloc::filled(width * height * n, 0f32)?;
@@ -230,15 +340,41 @@ pub fn resize_with_report(
     filter: Filter,
     options: &Options,
 ) -> Result<Resized> {
-    let resized = resize(image, width, height, filter, options)?;
     let w = image.window();
-    let negative = |len: usize, out: usize| {
-        axis_weights(len, out, filter, true)
+    let out = check_size(w, width, height)?;
+    let axes = [Axis::fit(w.width(), width), Axis::fit(w.height(), height)];
+    report_mapped(image, out, axes, filter, options)
+}
+
+/// [`resize_with_report`] in the frame of the display window `frame` (see [`FrameResize`]).
+pub fn resize_in_frame(
+    image: &DeepImage,
+    frame: &FrameResize,
+    filter: Filter,
+    options: &Options,
+) -> Result<Resized> {
+    report_mapped(image, frame.data, frame.axes, filter, options)
+}
+
+/// The resize onto `out` through `axes`, with the error of its clamped weights.
+fn report_mapped(
+    image: &DeepImage,
+    out: Window,
+    axes: [Axis; 2],
+    filter: Filter,
+    options: &Options,
+) -> Result<Resized> {
+    let resized = resize_mapped(image, out, axes, filter, options)?;
+    let w = image.window();
+    let negative = |len: usize, out: usize, map: Axis| {
+        axis_weights(len, out, map, filter, true)
             .iter()
             .flatten()
             .any(|t| t.1 < 0.0)
     };
-    if !filter.has_negative_lobes() || !(negative(w.width(), width) || negative(w.height(), height))
+    let (width, height) = (out.width(), out.height());
+    if !filter.has_negative_lobes()
+        || !(negative(w.width(), width, axes[0]) || negative(w.height(), height, axes[1]))
     {
         // No weight was clamped: the deep resize is exact.
         return Ok(Resized {
@@ -247,7 +383,7 @@ pub fn resize_with_report(
         });
     }
     let got = super::flatten(&resized, options)?;
-    let want = resize_flat(&super::flatten(image, options)?, width, height, filter)?;
+    let want = resize_flat_mapped(&super::flatten(image, options)?, out, axes, filter)?;
     let n = got.channel_names().len();
     let mut clamp_error = 0f64;
     for (c, name) in got.channel_names().iter().enumerate() {
@@ -278,7 +414,21 @@ pub fn resize(
     filter: Filter,
     options: &Options,
 ) -> Result<DeepImage> {
-    let out_window = check_size(image.window(), width, height)?;
+    let w = image.window();
+    let out = check_size(w, width, height)?;
+    let axes = [Axis::fit(w.width(), width), Axis::fit(w.height(), height)];
+    resize_mapped(image, out, axes, filter, options)
+}
+
+/// [`resize`] onto the data window `out_window`, each axis mapped by `axes`.
+fn resize_mapped(
+    image: &DeepImage,
+    out_window: Window,
+    axes: [Axis; 2],
+    filter: Filter,
+    options: &Options,
+) -> Result<DeepImage> {
+    let (width, height) = (out_window.width(), out_window.height());
     let t = tidy(image, options)?;
     let spans = t.has_volumes();
     if spans && t.model_under(options) != Model::Linear {
@@ -336,8 +486,8 @@ pub fn resize(
     }
     let iw = t.window();
     let (wx, wy) = (
-        axis_weights(iw.width(), width, filter, false),
-        axis_weights(iw.height(), height, filter, false),
+        axis_weights(iw.width(), width, axes[0], filter, false),
+        axis_weights(iw.height(), height, axes[1], filter, false),
     );
     // Output pixels one after the other: gather the footprint's samples, sort them by depth,
     // and walk them (`spans`): equal depths sum, spans become linear volumes.
