@@ -1,57 +1,27 @@
-//! How a command calls the library's file operations: its inputs and outputs checked, its
-//! options as [`FileOptions`], a monitor that shows each stage on the terminal and prints
-//! warnings always and notes unless `--quiet`, and the summary line it prints after.
+//! How a command calls the library's file operations: a monitor that shows each stage on the
+//! terminal (with its share done and the time left once the rows are counted), prints
+//! warnings always and notes unless `--quiet`; the summary line after, and with `--verbose`
+//! the time of each stage and the samples per second.
 
-use crate::args::{Common, Failure, Parsed};
+use crate::args::Failure;
+use crate::groups::Report;
 use crate::output::outln;
 use crate::progress::Progress;
-use deepcut::files::{Event, FileOptions, Flow, Layout, Outputs};
-use deepcut::ValuePolicy;
+use deepcut::files::{Event, Flow, Outputs, Timings};
 use std::time::Instant;
-
-/// The library's file options for this command line.
-pub fn file_options(p: &Parsed) -> FileOptions {
-    let mut fo = common_options(&p.common);
-    fo.block_rows = p.block_rows;
-    fo.layout = match p.tiles {
-        None => Layout::AsInput,
-        Some(None) => Layout::Scanlines,
-        Some(Some((w, h))) => Layout::Tiles(w, h),
-    };
-    fo.flat_type = p.flat_type;
-    fo.empty_depth = p.empty_depth;
-    fo
-}
-
-/// The file options of the options every command takes.
-pub fn common_options(c: &Common) -> FileOptions {
-    FileOptions {
-        options: c.options,
-        model: c.model,
-        part: c.part.clone(),
-        values: if c.sanitise {
-            ValuePolicy::Sanitise
-        } else {
-            ValuePolicy::Reject
-        },
-        compression: c.compression,
-        ..FileOptions::default()
-    }
-}
 
 /// Runs `call` with a monitor for this command line: the stage on the terminal (unless
 /// quiet), warnings on stderr, notes on stderr unless quiet. Library errors fail the run.
 pub fn with_monitor<T>(
-    common: &Common,
+    quiet: bool,
     call: impl FnOnce(&mut dyn FnMut(&Event<'_>) -> Flow) -> deepcut::Result<T>,
 ) -> Result<T, Failure> {
-    let progress = Progress::new(common.quiet);
-    let quiet = common.quiet;
+    let progress = Progress::new(quiet);
     let mut monitor = |e: &Event<'_>| {
         match e {
-            Event::Progress(p) => progress.stage(p.stage),
-            Event::Warning(w) => eprintln!("deepcut: warning: {w}"),
-            Event::Note(n) if !quiet => eprintln!("deepcut: {n}"),
+            Event::Progress(p) => progress.stage(p.stage, p.done, p.total),
+            Event::Warning(w) => progress.line(&format!("deepcut: warning: {w}")),
+            Event::Note(n) if !quiet => progress.line(&format!("deepcut: {n}")),
             Event::Note(_) => {}
         }
         Flow::Continue
@@ -61,36 +31,52 @@ pub fn with_monitor<T>(
     r.map_err(|e| Failure::Run(e.message().to_string()))
 }
 
-pub(crate) fn need_output(p: &Parsed, cmd: &str) -> Result<String, Failure> {
-    p.output.clone().ok_or_else(|| {
-        Failure::Usage(format!(
-            "{cmd}: -o OUT.exr is required (see deepcut {cmd} --help)"
-        ))
-    })
+/// The one-line summary of a finished command, unless `--quiet`.
+pub(crate) fn done(report: &Report, t: Instant, what: String) -> Result<(), Failure> {
+    if report.quiet {
+        return Ok(());
+    }
+    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
 }
 
-pub(crate) fn need_inputs(
-    p: &Parsed,
+/// With `--verbose`: each stage's time and the samples read per second over the whole run.
+pub(crate) fn stages(
+    report: &Report,
+    t: Instant,
+    timings: &Timings,
+    samples: usize,
+) -> Result<(), Failure> {
+    if !report.verbose {
+        return Ok(());
+    }
+    let total = t.elapsed().as_secs_f64();
+    let rate = if total > 0.0 {
+        samples as f64 / total
+    } else {
+        0.0
+    };
+    let s = |d: std::time::Duration| d.as_secs_f64();
+    outln!(
+        "stages: read {:.3} s, composite {:.3} s, write {:.3} s; {samples} samples in {total:.3} s, \
+         {rate:.0} samples per second",
+        s(timings.read),
+        s(timings.composite),
+        s(timings.write)
+    )
+}
+
+pub(crate) fn need_inputs<T>(
+    inputs: &[T],
     cmd: &str,
     min: usize,
     max: usize,
     what: &str,
 ) -> Result<(), Failure> {
-    let n = p.inputs.len();
+    let n = inputs.len();
     if n < min || n > max {
-        return Err(Failure::Usage(format!(
-            "{cmd}: expected {what}, got {n} (see deepcut {cmd} --help)"
-        )));
+        return Err(crate::args::usage(cmd, format!("expected {what}, got {n}")));
     }
     Ok(())
-}
-
-/// The one-line summary of a finished command, unless `--quiet`.
-pub(crate) fn done(common: &Common, t: Instant, what: String) -> Result<(), Failure> {
-    if common.quiet {
-        return Ok(());
-    }
-    outln!("{what} in {:.2} s", t.elapsed().as_secs_f64())
 }
 
 /// The share of samples an approximating operation kept, in percent (100 for an empty image).

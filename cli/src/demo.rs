@@ -2,10 +2,11 @@
 //! out by the others and the scene by the holdout, checks the ADD identity, and writes the
 //! passes, results and PNG previews to a folder with a short report.
 
-use crate::args::{Failure, Parsed};
+use crate::args::Failure;
 use crate::output::outln;
 use crate::preview::write_png;
 use crate::scene;
+use clap::{Args, ValueHint};
 use deepcut::exr::{write_deep, write_flat, DeepImageState, FlatType, WriteOptions};
 use deepcut::{cutout, merge, merge_flat, DeepImage, FlatImage, Options, Part};
 use std::path::{Path, PathBuf};
@@ -78,18 +79,38 @@ fn at(path: &Path, e: deepcut::Error) -> Failure {
     Failure::Run(format!("{}: {e}", path.display()))
 }
 
-pub fn demo(p: &Parsed) -> Result<(), Failure> {
-    if !p.inputs.is_empty() {
-        return Err(Failure::Usage(format!(
-            "demo: unexpected argument {} (see deepcut demo --help)",
-            p.inputs[0]
-        )));
+/// Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep passes,
+/// merges them, cuts each out by the others and the scene by the holdout, checks the ADD
+/// identity, and writes the passes, results and PNG previews.
+#[derive(Args, Clone, Debug)]
+pub struct Demo {
+    /// Where to write
+    #[arg(long, value_name = "DIR", default_value = "deepcut-demo", value_hint = ValueHint::DirPath)]
+    pub out: PathBuf,
+    /// Image size in pixels
+    #[arg(long, value_name = "N", default_value_t = 512, value_parser = size)]
+    pub size: u32,
+    /// Worker threads, 0 = every core
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = crate::groups::threads)]
+    pub threads: usize,
+}
+
+fn size(value: &str) -> Result<u32, Box<dyn std::error::Error + Send + Sync>> {
+    match value.parse::<u32>() {
+        Ok(n) if (1..=8192).contains(&n) => Ok(n),
+        Ok(_) => Err(Box::new(crate::args::Refused(
+            "--size must be between 1 and 8192".into(),
+        ))),
+        Err(_) => Err(Box::new(crate::args::Expected("a size in pixels"))),
     }
-    let size = p.size.unwrap_or(512);
-    let dir = PathBuf::from(p.out_dir.as_deref().unwrap_or("deepcut-demo"));
+}
+
+pub fn demo(a: &Demo) -> Result<(), Failure> {
+    let size = a.size;
+    let dir = a.out.clone();
     std::fs::create_dir_all(&dir).map_err(|e| Failure::Run(format!("{}: {e}", dir.display())))?;
     let options = Options {
-        threads: p.common.options.threads,
+        threads: a.threads,
         ..Options::default()
     };
     let threads = options.threads;

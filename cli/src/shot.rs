@@ -5,10 +5,15 @@
 //! folders and renames them when all are complete, so a final name only ever holds a whole
 //! file. One line per frame, a summary, and the exit status counts the failed frames.
 
-use crate::args::{Failure, Parsed};
+use crate::args::Failure;
+use crate::groups::Shot;
 use crate::output::{self, outln};
+use crate::paths::{Named, Role};
 use crate::progress;
+use clap::parser::ValueSource;
+use clap::{ArgAction, ArgMatches};
 use std::collections::HashSet;
+use std::ffi::OsString;
 use std::io::IsTerminal;
 use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -203,36 +208,104 @@ fn leading_number(text: &str) -> Option<(i64, &str)> {
     Some((n, &text[sign + digits..]))
 }
 
+/// A command line to run on a shot: the command's name, its definition and what was given,
+/// the files it names and its shot options.
+pub struct ShotLine<'a> {
+    pub name: &'a str,
+    pub def: &'a clap::Command,
+    pub matches: &'a ArgMatches,
+    pub files: &'a [Named],
+    pub shot: &'a Shot,
+    /// The command reads and writes by blocks (a frame's memory is bounded).
+    pub streamed: bool,
+    /// `--quiet`, `--force`.
+    pub quiet: bool,
+    pub force: bool,
+}
+
 /// Whether this command line is a shot: a shot option, an output name with a wildcard, or
 /// an input name with one that is not an existing file (without `--frames`, an error).
-pub fn applies(p: &Parsed) -> bool {
-    p.frames.is_some()
-        || p.skip_missing
-        || p.skip_existing
-        || p.frame_jobs.is_some()
-        || outputs(p).any(|f| Pattern::parse(f).is_some())
-        || inputs(p).any(|f| Pattern::parse(f).is_some() && !Path::new(f).is_file())
+pub fn applies(shot: &Shot, files: &[Named]) -> bool {
+    shot.given()
+        || files.iter().any(|f| {
+            Pattern::parse(&f.name).is_some()
+                && (f.role.is_output() || !Path::new(&f.name).is_file())
+        })
 }
 
-fn inputs(p: &Parsed) -> impl Iterator<Item = &String> {
-    p.inputs.iter().chain(&p.by)
+/// The name of `f` at `frame`: the pattern's, or `f` itself.
+fn name_at(f: &str, frame: i64) -> String {
+    Pattern::parse(f).map_or_else(|| f.to_string(), |pat| pat.at(frame))
 }
 
-fn outputs(p: &Parsed) -> impl Iterator<Item = &String> {
-    p.output.iter().chain(&p.flat).chain(&p.deep)
+/// The files of the command line at `frame`.
+fn files_at(files: &[Named], frame: i64) -> Vec<Named> {
+    files
+        .iter()
+        .map(|f| Named {
+            name: name_at(&f.name, frame),
+            ..f.clone()
+        })
+        .collect()
 }
 
-/// The command line of one frame: every pattern replaced by the frame's file name.
-fn at_frame(p: &Parsed, frame: i64) -> Parsed {
-    let name = |f: &String| Pattern::parse(f).map_or_else(|| f.clone(), |pat| pat.at(frame));
-    let mut one = p.clone();
-    one.inputs = p.inputs.iter().map(name).collect();
-    one.by = p.by.iter().map(name).collect();
-    one.output = p.output.as_ref().map(name);
-    one.flat = p.flat.as_ref().map(name);
-    one.deep = p.deep.as_ref().map(name);
-    one.frames = None;
-    one
+fn inputs(files: &[Named]) -> impl Iterator<Item = &String> {
+    files
+        .iter()
+        .filter(|f| f.role == Role::Input)
+        .map(|f| &f.name)
+}
+
+fn outputs(files: &[Named]) -> impl Iterator<Item = &String> {
+    files.iter().filter(|f| f.role.is_output()).map(|f| &f.name)
+}
+
+/// The command line of one frame, as arguments: every option given spelled out again, each
+/// value that names a file replaced by the frame's name (whatever the option: the files are
+/// known by their types, see `paths`), the options of the shot left out.
+pub fn frame_argv(line: &ShotLine, frame: i64) -> Vec<OsString> {
+    let (def, m) = (line.def, line.matches);
+    let shot_ids = ["frames", "frame_jobs", "skip_missing", "skip_existing"];
+    let mut argv: Vec<OsString> = vec![line.name.into()];
+    let mut positional: Vec<OsString> = Vec::new();
+    for arg in def.get_arguments() {
+        let id = arg.get_id().as_str();
+        if shot_ids.contains(&id) || m.value_source(id) != Some(ValueSource::CommandLine) {
+            continue;
+        }
+        let files = crate::paths::names_files(m, id);
+        let spelling = match (arg.get_long(), arg.get_short()) {
+            (Some(l), _) => format!("--{l}"),
+            (None, Some(c)) => format!("-{c}"),
+            (None, None) => String::new(),
+        };
+        if !arg.get_action().takes_values() {
+            let times = match arg.get_action() {
+                ArgAction::Count => usize::from(m.get_count(id)),
+                _ => 1,
+            };
+            argv.extend(std::iter::repeat_n(OsString::from(&spelling), times));
+            continue;
+        }
+        let Some(raw) = m.get_raw(id) else { continue };
+        for v in raw {
+            let v = match (files, v.to_str()) {
+                (true, Some(name)) => OsString::from(name_at(name, frame)),
+                _ => v.to_os_string(),
+            };
+            if arg.is_positional() {
+                positional.push(v);
+            } else {
+                argv.push(spelling.clone().into());
+                argv.push(v);
+            }
+        }
+    }
+    if !positional.is_empty() {
+        argv.push("--".into());
+        argv.extend(positional);
+    }
+    argv
 }
 
 /// A path to compare with others: absolute, `.` and `..` resolved, through the real folder
@@ -274,24 +347,47 @@ enum Outcome {
     Usage(String),
 }
 
+/// The hint for a missing input whose pattern has `##`: in oiiotool's reading (deepcut's),
+/// each `#` is four digits.
+fn hash_hint(pattern: &str) -> &'static str {
+    if pattern.contains("##") {
+        " (as in oiiotool, each # is four digits: #### is sixteen; for four digits write #, \
+         @@@@ or %04d)"
+    } else {
+        ""
+    }
+}
+
 /// Runs one frame: refuses or skips it when an input is missing, skips it with
-/// `--skip-existing` when its outputs are all there, else runs `run`, whose outputs appear
-/// together once every one is complete (the library's file operations stage them all).
-fn one_frame(run: fn(&Parsed) -> Result<(), Failure>, p: &Parsed, frame: i64) -> Outcome {
-    let one = at_frame(p, frame);
-    if let Some(missing) = inputs(&one).find(|f| !Path::new(f).exists()) {
-        let what = format!("input {missing} is missing");
-        return if p.skip_missing {
+/// `--skip-existing` when its outputs are all there, else runs its command line, whose
+/// outputs appear together once every one is complete (the library's file operations stage
+/// them all).
+fn one_frame(line: &ShotLine, frame: i64) -> Outcome {
+    let files = files_at(line.files, frame);
+    let missing = line
+        .files
+        .iter()
+        .zip(&files)
+        .find(|(_, f)| f.role == Role::Input && !Path::new(&f.name).exists());
+    if let Some((pattern, f)) = missing {
+        let what = format!("input {} is missing{}", f.name, hash_hint(&pattern.name));
+        return if line.shot.skip_missing {
             Outcome::Skipped(what)
         } else {
             Outcome::Failed(what)
         };
     }
-    if p.skip_existing && outputs(&one).all(|f| Path::new(f).is_file()) {
+    if line.shot.skip_existing && outputs(&files).all(|f| Path::new(f).is_file()) {
         return Outcome::Skipped("its outputs exist (--skip-existing)".into());
     }
+    let argv = frame_argv(line, frame);
+    let run = || {
+        let cmd = crate::parse_frame(&argv)?;
+        crate::paths::check_writable(&files, line.force)?;
+        cmd.run()
+    };
     let (result, printed) =
-        output::capture(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&one))));
+        output::capture(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)));
     match result {
         Ok(Ok(())) => {
             let report: Vec<&str> = printed.lines().filter(|l| !l.is_empty()).collect();
@@ -319,13 +415,12 @@ fn memory_budget() -> u64 {
 /// bytes on disk times [`BYTES_PER_INPUT_BYTE`], at most [`STREAMED_FRAME_BYTES`] for a
 /// command that streams its files) would not fit that many times in [`memory_budget`]; at
 /// least one.
-fn default_jobs(cmd: &str, p: &Parsed, frames: &[i64]) -> usize {
+fn default_jobs(line: &ShotLine, frames: &[i64]) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let largest = frames
         .iter()
         .map(|&f| {
-            let one = at_frame(p, f);
-            inputs(&one)
+            inputs(&files_at(line.files, f))
                 .filter_map(|i| std::fs::metadata(i).ok())
                 .map(|m| m.len())
                 .sum::<u64>()
@@ -333,8 +428,7 @@ fn default_jobs(cmd: &str, p: &Parsed, frames: &[i64]) -> usize {
         .max()
         .unwrap_or(0);
     let mut need = largest.saturating_mul(BYTES_PER_INPUT_BYTE).max(1);
-    let streamed = cmd != "shadow" && p.block_rows.is_none();
-    if streamed {
+    if line.streamed {
         need = need.min(STREAMED_FRAME_BYTES);
     }
     let fit = usize::try_from(memory_budget() / need).unwrap_or(usize::MAX);
@@ -342,16 +436,17 @@ fn default_jobs(cmd: &str, p: &Parsed, frames: &[i64]) -> usize {
 }
 
 /// Checks a shot's command line: patterns and `--frames` together, every output a pattern,
-/// no two outputs one file, no output one of the inputs.
-fn check(cmd: &str, p: &Parsed) -> Result<Vec<i64>, Failure> {
-    let usage = |m: String| Failure::Usage(format!("{cmd}: {m} (see deepcut {cmd} --help)"));
-    let any_pattern = inputs(p)
-        .chain(outputs(p))
-        .find(|f| Pattern::parse(f).is_some());
-    let Some(spec) = &p.frames else {
+/// no two outputs one file, no output one of the inputs, every output's folder there.
+fn check(line: &ShotLine) -> Result<Vec<i64>, Failure> {
+    let cmd = line.name;
+    let usage = |m: String| crate::args::usage(cmd, m);
+    let files = line.files;
+    let any_pattern = files.iter().find(|f| Pattern::parse(&f.name).is_some());
+    let Some(spec) = &line.shot.frames else {
         let m = match any_pattern {
             Some(f) => format!(
-                "{f} is a frame pattern: give the frames with --frames, e.g. --frames 1-240"
+                "{} is a frame pattern: give the frames with --frames, e.g. --frames 1-240",
+                f.name
             ),
             None => {
                 "--skip-missing, --skip-existing and --frame-jobs need frame patterns and --frames"
@@ -365,26 +460,27 @@ fn check(cmd: &str, p: &Parsed) -> Result<Vec<i64>, Failure> {
             "--frames {spec} needs frame patterns in the file names (shot.#.exr, shot.%04d.exr)"
         )));
     }
-    if let Some(fixed) = outputs(p).find(|f| Pattern::parse(f).is_none()) {
+    if let Some(fixed) = outputs(files).find(|f| Pattern::parse(f).is_none()) {
         return Err(usage(format!(
             "output {fixed} is not a frame pattern: every frame would write it"
         )));
     }
-    if !inputs(p).any(|f| Pattern::parse(f).is_some()) {
+    if !inputs(files).any(|f| Pattern::parse(f).is_some()) {
         return Err(usage(
             "no input is a frame pattern: every frame would make the same image".into(),
         ));
     }
+    crate::paths::check_formats(cmd, files)?;
     let frames = parse_frames(spec).map_err(usage)?;
     let mut inputs_seen = HashSet::new();
     for &f in &frames {
-        for i in inputs(&at_frame(p, f)) {
+        for i in inputs(&files_at(files, f)) {
             inputs_seen.insert(identity(i));
         }
     }
     let mut outputs_seen = HashSet::new();
     for &f in &frames {
-        for o in outputs(&at_frame(p, f)) {
+        for o in outputs(&files_at(files, f)) {
             let id = identity(o);
             if inputs_seen.contains(&id) {
                 return Err(usage(format!(
@@ -398,22 +494,32 @@ fn check(cmd: &str, p: &Parsed) -> Result<Vec<i64>, Failure> {
             }
         }
     }
+    // An output folder that is the same for every frame and missing would fail every frame
+    // the same way: said once, before any. (A folder named by frame fails its frame alone.)
+    for o in outputs(files) {
+        let (dir, name) = match Path::new(o).parent() {
+            Some(d) if !d.as_os_str().is_empty() => (d.to_path_buf(), d.display().to_string()),
+            _ => (PathBuf::from("."), ".".to_string()),
+        };
+        if Pattern::parse(&name).is_none() && !dir.is_dir() {
+            return Err(Failure::Run(format!(
+                "{cmd}: output {o}: the folder {name} does not exist (no frame was run)"
+            )));
+        }
+    }
     Ok(frames)
 }
 
-/// Runs `run` on every frame of a shot; the exit status (0 when every frame was done or
-/// skipped, [`FAILED_BASE`] + the failures otherwise).
-pub fn run_shot(
-    cmd: &'static str,
-    run: fn(&Parsed) -> Result<(), Failure>,
-    p: &Parsed,
-) -> Result<u8, Failure> {
-    let frames = check(cmd, p)?;
-    let jobs = p
+/// Runs the command on every frame of a shot; the exit status (0 when every frame was done
+/// or skipped, [`FAILED_BASE`] + the failures otherwise).
+pub fn run_shot(line: &ShotLine) -> Result<u8, Failure> {
+    let frames = check(line)?;
+    let jobs = line
+        .shot
         .frame_jobs
-        .unwrap_or_else(|| default_jobs(cmd, p, &frames));
+        .unwrap_or_else(|| default_jobs(line, &frames));
     let jobs = jobs.min(frames.len()).max(1);
-    let quiet = p.common.quiet;
+    let quiet = line.quiet;
     progress::switch_off();
     let bar = if quiet || !std::io::stderr().is_terminal() {
         indicatif::ProgressBar::hidden()
@@ -437,7 +543,7 @@ pub fn run_shot(
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&frame) = frames.get(i) else { break };
                 let started = Instant::now();
-                let outcome = one_frame(run, p, frame);
+                let outcome = one_frame(line, frame);
                 if let Outcome::Usage(m) = outcome {
                     next.store(frames.len(), Ordering::Relaxed);
                     *usage.lock().unwrap_or_else(|e| e.into_inner()) = Some(m);

@@ -294,7 +294,7 @@ fn options_are_honoured() {
 fn help_for_every_command() {
     let top = ok(&["--help"]);
     for cmd in ["info", "flatten", "merge", "cutout", "tidy", "demo"] {
-        assert!(top.contains(&format!("deepcut {cmd}")), "{top}");
+        assert!(top.contains(&format!("\n  {cmd} ")), "{top}");
         let h = ok(&[cmd, "--help"]);
         assert!(h.starts_with(&format!("usage: deepcut {cmd}")), "{h}");
     }

@@ -131,7 +131,7 @@ fn a_real_file_compresses() {
 #[test]
 fn help_names_the_tolerance_and_the_model_to_read_with() {
     let top = run(&["--help"]);
-    assert!(text(&top.stdout).contains("deepcut compress"));
+    assert!(text(&top.stdout).contains("\n  compress "));
     let h = text(&run(&["compress", "--help"]).stdout);
     assert!(h.starts_with("usage: deepcut compress"), "{h}");
     assert!(

@@ -323,10 +323,15 @@ fn culling_real_files_at_1_leaves_their_flat_image_unchanged() {
 
 #[test]
 fn help_names_the_steps_and_their_order() {
-    assert!(text(&run(&["--help"]).stdout).contains("deepcut reduce"));
+    assert!(text(&run(&["--help"]).stdout).contains("\n  reduce "));
     let h = text(&run(&["reduce", "--help"]).stdout);
     assert!(h.starts_with("usage: deepcut reduce"), "{h}");
-    for o in ["--cull", "--drop", "--consolidate DZ[:DA]", "in this order"] {
+    for o in [
+        "--cull",
+        "--drop",
+        "--consolidate <DZ[:DA]>",
+        "in this order",
+    ] {
         assert!(h.contains(o), "{h}");
     }
 }

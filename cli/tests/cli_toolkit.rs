@@ -121,7 +121,11 @@ fn select_is_the_file_call_and_info_lists_the_manifest() {
     assert_eq!(code, Some(1));
     assert!(err.contains("no object of the manifest"), "{err}");
     let info = ok(&["info", &input]);
-    assert!(info.contains("objects (objectID manifest): 100"), "{info}");
+    // The manifest lists 100 entries of 39 objects: each object once.
+    assert!(
+        info.contains("objects (objectID manifest): 39 (100 entries, 61 repeated)"),
+        "{info}"
+    );
 }
 
 #[test]
@@ -183,7 +187,18 @@ fn resize_is_the_file_call_and_reports_what_it_clamped_and_compressed() {
     let fo = FileOptions::default();
     let quiet = &mut files::quiet();
     let said = ok(&[
-        "resize", &balls, "-o", &cli, "--width", "382", "--height", "203", "--filter", "lanczos3",
+        "resize",
+        &balls,
+        "-o",
+        &cli,
+        "--width",
+        "382",
+        "--height",
+        "203",
+        "--filter",
+        "lanczos3",
+        "--tolerance",
+        "0",
     ]);
     let to = ResizeTo::Size(382, 203);
     let r = files::resize(&balls, to, Filter::Lanczos3, None, &lib, &fo, quiet).unwrap();
