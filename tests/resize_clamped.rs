@@ -18,7 +18,7 @@ mod common;
 use common::data::data_dir;
 use deepcut::exr::{read_deep_part, PartSelector};
 use deepcut::files::{self, FileOptions, ResizeTo};
-use deepcut::ops::{resize, resize_with_report, Filter};
+use deepcut::ops::{resize, resize_in_frame, resize_with_report, Filter, FrameResize};
 use deepcut::{Channel, DeepImage, Options, Window};
 
 /// The filters with their expanded textbook forms and radii.
@@ -233,6 +233,14 @@ fn clamped_filters_report_their_error_against_the_true_filter() {
 }
 
 /// Balls.exr's path and image, when the shared data is there.
+/// The display window of the first deep part of `path`.
+fn display_window(path: &std::path::Path) -> Window {
+    read_deep_part(path, PartSelector::FirstDeep)
+        .unwrap()
+        .header()
+        .display_window
+}
+
 fn balls() -> Option<(std::path::PathBuf, DeepImage)> {
     let path = data_dir()?.join("openexr-images/v2/LowResLeftView/Balls.exr");
     let img = read_deep_part(&path, PartSelector::FirstDeep)
@@ -270,7 +278,14 @@ fn lanczos3_on_balls_reports_its_error_and_the_file_call_too() {
     );
     let tmp = common::tmp::Tmp::new("resize-lanczos");
     let file = tmp.file("half.exr");
-    let to = ResizeTo::Size(out.0, out.1);
+    // The file call resizes in the display window's frame (as oiiotool): to a frame of half
+    // size, the data window scaled with it.
+    let frame = display_window(&path);
+    let to = ResizeTo::Size(frame.width() / 2, frame.height() / 2);
+    let plan =
+        FrameResize::new(frame, img.window(), frame.width() / 2, frame.height() / 2).unwrap();
+    let r = resize_in_frame(&img, &plan, Filter::Lanczos3, &o).unwrap();
+    let out = (plan.data.width(), plan.data.height());
     let fo = FileOptions::default();
     let done = files::resize(
         &path,
@@ -293,12 +308,16 @@ fn a_tolerance_compresses_what_a_wide_filter_multiplies() {
     // |C|)), so the flatten moves by at most that, plus f32 rounding of the values (2^-22).
     let Some((path, img)) = balls() else { return };
     let o = Options::default();
-    let out = (img.window().width() / 2, img.window().height() / 2);
-    let full = resize(&img, out.0, out.1, Filter::Lanczos3, &o).unwrap();
+    let frame = display_window(&path);
+    let size = (frame.width() / 2, frame.height() / 2);
+    let plan = FrameResize::new(frame, img.window(), size.0, size.1).unwrap();
+    let full = resize_in_frame(&img, &plan, Filter::Lanczos3, &o)
+        .unwrap()
+        .image;
     let tmp = common::tmp::Tmp::new("resize-tolerance");
     let file = tmp.file("small.exr");
     let tolerance = 1e-3;
-    let to = ResizeTo::Size(out.0, out.1);
+    let to = ResizeTo::Size(size.0, size.1);
     let fo = FileOptions::default();
     let quiet = &mut files::quiet();
     let done = files::resize(

@@ -17,7 +17,7 @@ use common::data::data_dir;
 use common::volumes::{v, volume_pixel};
 use deepcut::exr::{read_deep_part, PartSelector};
 use deepcut::files::{self, FileOptions, ResizeTo};
-use deepcut::ops::{resize, resize_flat, Filter};
+use deepcut::ops::{resize, resize_flat, resize_in_frame, Filter, FrameResize};
 use deepcut::{Channel, DeepImage, Options, Window};
 
 #[test]
@@ -121,20 +121,20 @@ fn the_file_call_resizes_as_the_library_does() {
     let fo = FileOptions::default();
     let to = ResizeTo::Scale(0.5);
     files::resize(&path, to, Filter::Box, None, &out, &fo, &mut files::quiet()).unwrap();
-    let img = read_deep_part(&path, PartSelector::FirstDeep)
-        .unwrap()
-        .to_image()
-        .unwrap();
-    let (w, h) = (img.window().width(), img.window().height());
+    let part = read_deep_part(&path, PartSelector::FirstDeep).unwrap();
+    let frame = part.header().display_window;
+    let img = part.to_image().unwrap();
+    let (w, h) = (frame.width(), frame.height());
     let o = Options::default();
-    let lib = resize(
-        &img,
+    // In the frame of the display window, as oiiotool --resize: half the frame's size.
+    let plan = FrameResize::new(
+        frame,
+        img.window(),
         (w as f64 * 0.5).round() as usize,
         (h as f64 * 0.5).round() as usize,
-        Filter::Box,
-        &o,
     )
     .unwrap();
+    let lib = resize_in_frame(&img, &plan, Filter::Box, &o).unwrap().image;
     // As the file stores it: each channel in its type.
     let bytes = deepcut::exr::write_deep_to_vec(&lib, &Default::default()).unwrap();
     let want = deepcut::exr::read_deep_bytes(&bytes, PartSelector::FirstDeep).unwrap();
@@ -143,6 +143,7 @@ fn the_file_call_resizes_as_the_library_does() {
         .to_image()
         .unwrap();
     assert_eq!(got.window(), want.window());
+    assert_eq!(got.window(), plan.data);
     assert_eq!(got.offsets(), want.offsets());
     assert!(got.channels() == want.channels());
     let bad = ResizeTo::Scale(-1.0);

@@ -169,7 +169,12 @@ fn the_file_call_writes_the_librarys_mattes_and_the_counts() {
     let done = files::select(&input, &by_name, &none, &outputs, &fo, quiet).unwrap();
     let blobs = set(manifest_ids(&manifest, "blob/*").into_iter().map(|e| e.1));
     assert_eq!(done.channel, "id");
-    assert_eq!(done.named, manifest_ids(&manifest, "blob/*").len());
+    // Distinct ids: the manifest lists some objects more than once.
+    let distinct: std::collections::BTreeSet<u32> = manifest_ids(&manifest, "blob/*")
+        .into_iter()
+        .map(|e| e.1)
+        .collect();
+    assert_eq!(done.named, distinct.len());
     let want = select(&img, "id", &blobs, &[], &Options::default()).unwrap();
     common::flat::assert_holds(&flat, &want);
     let kept = ids_of(

@@ -535,3 +535,217 @@ fn every_file_command_runs_on_a_shot() {
     }
     no_leftovers(&t.0);
 }
+
+/// Layer `layer` of `frame` with an `id` channel (pixel i has id i % 3), for select.
+fn write_frame_with_ids(path: &str, frame: i64, layer: u32) {
+    let img = frame_image(frame, layer);
+    let ids: Vec<u32> = (0..img.window().width() * img.window().height())
+        .flat_map(|p| {
+            let n = img.offsets()[p + 1] - img.offsets()[p];
+            std::iter::repeat_n((p % 3) as u32, n)
+        })
+        .collect();
+    let counts: Vec<u32> = img
+        .offsets()
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as u32)
+        .collect();
+    let mut channels: Vec<deepcut::Channel> = img.channels().to_vec();
+    channels.push(deepcut::Channel::uint("id", ids));
+    let with_ids = DeepImage::new(img.window(), &counts, channels).unwrap();
+    write_deep(path, &with_ids, &WriteOptions::default()).unwrap();
+}
+
+/// The options of `cmd` whose value is a file (`--flat <FLAT.exr>`, `-o <OUT.exr>`), from its
+/// help, so that a new one the walk below does not cover fails it.
+fn path_options(cmd: &str) -> Vec<String> {
+    let (_, help, _) = status(&strings(&[cmd, "--help"]));
+    let mut found: Vec<String> = help
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim_start();
+            let (flag, value) = l.split_once(' ')?;
+            let flag = flag.trim_end_matches(',');
+            (flag.starts_with('-')
+                && value.trim_start().starts_with('<')
+                && value.contains(".exr>"))
+            .then(|| flag.to_string())
+        })
+        .collect();
+    found.sort();
+    found.dedup();
+    found
+}
+
+/// Every option that names a file, of every command that runs on shots, takes a frame
+/// pattern: each frame reads and writes its own files (a pattern read as a literal name
+/// would be missing), and an output that is also an input, through any of these options, is
+/// refused before any frame runs.
+#[test]
+fn every_path_option_of_every_command_takes_frame_patterns() {
+    let t = Tmp::new("shot-path-options");
+    for f in [1i64, 2] {
+        write_frame_with_ids(&t.file(&format!("a.{f:04}.exr")), f, 0);
+        write_frame_with_ids(&t.file(&format!("b.{f:04}.exr")), f, 1);
+        let flat = t.file(&format!("g.{f:04}.exr"));
+        let (code, _, err) = status(&strings(&[
+            "flatten",
+            &t.file(&format!("b.{f:04}.exr")),
+            "-o",
+            &flat,
+            "-q",
+        ]));
+        assert_eq!(code, 0, "{err}");
+    }
+    // Each command with every option that names a file: `{}` a frame's part of a name.
+    let commands: &[(&str, &[&str])] = &[
+        ("flatten", &["a{}", "-o", "flat{}"]),
+        ("merge", &["a{}", "b{}", "-o", "m{}", "--flat", "mf{}"]),
+        (
+            "cutout",
+            &["a{}", "--by", "b{}", "-o", "c{}", "--deep", "cd{}"],
+        ),
+        ("tidy", &["a{}", "-o", "t{}"]),
+        ("shadow", &["a{}", "b{}", "-o", "sh{}"]),
+        ("compress", &["a{}", "-o", "co{}", "--tolerance", "0.01"]),
+        ("reduce", &["a{}", "-o", "re{}", "--cull", "1"]),
+        (
+            "slice",
+            &["a{}", "-o", "sl{}", "--flat", "slf{}", "--far", "2"],
+        ),
+        (
+            "resize",
+            &["a{}", "-o", "rs{}", "--scale", "2", "--model", "linear"],
+        ),
+        ("crop", &["a{}", "-o", "cr{}", "--window", "0,0,1,1"]),
+        ("recolour", &["a{}", "--from", "g{}", "-o", "rc{}"]),
+        (
+            "select",
+            &[
+                "a{}", "--id", "1", "--by", "b{}", "-o", "se{}", "--deep", "sd{}",
+            ],
+        ),
+    ];
+    for (cmd, args) in commands {
+        let given: Vec<String> = {
+            let mut v: Vec<String> = args
+                .windows(2)
+                .filter(|w| w[0].starts_with('-') && w[1].ends_with("{}"))
+                .map(|w| w[0].to_string())
+                .collect();
+            v.sort();
+            v.dedup();
+            v
+        };
+        assert_eq!(
+            given,
+            path_options(cmd),
+            "{cmd}: the walk misses a file option"
+        );
+        let with = |part: &str| -> Vec<String> {
+            let mut v = vec![cmd.to_string()];
+            v.extend(args.iter().map(|a| match a.strip_suffix("{}") {
+                Some(stem) => t.file(&format!("{stem}.{part}.exr")),
+                None => a.to_string(),
+            }));
+            v
+        };
+        let mut shot = with("#");
+        shot.extend(strings(&["--frames", "1-2", "-q"]));
+        let (code, _, err) = status(&shot);
+        assert_eq!(code, 0, "{cmd}: {err}");
+        for (i, a) in args.iter().enumerate() {
+            let Some(stem) = a.strip_suffix("{}") else {
+                continue;
+            };
+            let output = i > 0
+                && args[i - 1].starts_with('-')
+                && args[i - 1] != "--by"
+                && args[i - 1] != "--from";
+            if output {
+                for f in [1, 2] {
+                    let name = format!("{stem}.{f:04}.exr");
+                    assert!(t.0.join(&name).is_file(), "{cmd}: {name} not written");
+                }
+            }
+        }
+        // An input option naming what an output option writes: refused before any frame.
+        let mut clash = with("#");
+        let o = clash.iter().position(|a| a == "-o").unwrap();
+        let first_file_input = clash[1].clone();
+        clash[o + 1] = first_file_input;
+        clash.extend(strings(&["--frames", "1-2"]));
+        let err = usage_error(&clash);
+        assert!(err.contains("is also an input"), "{cmd}: {err}");
+    }
+    // recolour --from and cutout --by through the same file as an output.
+    let err = usage_error(&strings(&[
+        "recolour",
+        &t.file("a.#.exr"),
+        "--from",
+        &t.file("x.#.exr"),
+        "-o",
+        &t.file("x.%04d.exr"),
+        "--frames",
+        "1-2",
+    ]));
+    assert!(err.contains("is also an input"), "{err}");
+    no_leftovers(&t.0);
+}
+
+/// A shot whose output folder is missing for every frame says so once, before any frame.
+#[test]
+fn a_missing_output_folder_is_reported_once_before_any_frame() {
+    let t = Tmp::new("shot-no-folder");
+    for f in [1i64, 2, 3] {
+        write_frame(&t.file(&format!("a.{f:04}.exr")), f, 0);
+    }
+    let args = strings(&[
+        "flatten",
+        &t.file("a.#.exr"),
+        "-o",
+        &t.file("gone/f.#.exr"),
+        "--frames",
+        "1-3",
+    ]);
+    let (code, out, err) = status(&args);
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("the folder") && err.contains("gone") && err.contains("no frame was run"),
+        "{err}"
+    );
+    assert!(out.is_empty(), "{out}");
+}
+
+/// A missing input named with `####` (oiiotool's sixteen digits) gets a hint.
+#[test]
+fn a_missing_input_named_with_four_hashes_gets_a_hint() {
+    let t = Tmp::new("shot-hashes");
+    write_frame(&t.file("a.0001.exr"), 1, 0);
+    let args = strings(&[
+        "flatten",
+        &t.file("a.####.exr"),
+        "-o",
+        &t.file("f.#.exr"),
+        "--frames",
+        "1",
+    ]);
+    let (code, _, err) = status(&args);
+    assert_eq!(code, 11, "{err}");
+    assert!(err.contains("a.0000000000000001.exr is missing"), "{err}");
+    assert!(
+        err.contains("#### is sixteen") && err.contains("%04d"),
+        "{err}"
+    );
+    // With one #, the same frame is found.
+    let args = strings(&[
+        "flatten",
+        &t.file("a.#.exr"),
+        "-o",
+        &t.file("f.#.exr"),
+        "--frames",
+        "1",
+    ]);
+    assert_eq!(status(&args).0, 0);
+}
