@@ -934,11 +934,12 @@ enum DeepcutStatus deepcut_file_recolour(const char *input,
                                          struct DeepcutFileSummary *summary);
 
 /**
- * Resizes `input` to `width` × `height` pixels (both 0: the input's size times `scale`) with
- * `filter` (`DeepcutFilter`) into `output`; with `tolerance` > 0 the result is also
- * compressed to within it (recorded as the linear model). The whole image is held in
- * memory. `summary->clamp_error` is the error of clamping negative lobes,
- * `summary->reduction` the compression's.
+ * Resizes `input` to a display window of `width` × `height` pixels (both 0: the display
+ * window's size times `scale`) with `filter` (`DeepcutFilter`) into `output`, in the frame
+ * of the display window as `oiiotool --resize` does: the data window's origin and size
+ * scale with it. With `tolerance` > 0 the result is also compressed to within it (recorded
+ * as the linear model). The whole image is held in memory. `summary->clamp_error` is the
+ * error of clamping negative lobes, `summary->reduction` the compression's.
  *
  * # Safety
  * As [`deepcut_file_flatten`].
