@@ -47,6 +47,7 @@ mod stats;
 mod tidy;
 mod whole;
 
+pub use crate::png_out::PngDepth;
 pub use compress::compress;
 pub use counts::counts;
 pub use crop::crop;
@@ -55,7 +56,6 @@ pub use describe::{describe, FileDescription, PartDescription};
 pub use flatten::flatten;
 pub use merge::merge;
 pub use monitor::{quiet, Event, Flow, Monitor, Progress};
-pub use crate::png_out::PngDepth;
 pub use options::{FileOptions, Layout};
 pub use pipeline::{Outputs, Summary, Timings};
 pub use pixel::{pixel, PixelReport};
