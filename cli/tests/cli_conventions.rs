@@ -125,7 +125,14 @@ fn resize_lines_up_with_plates_as_oiiotool_does() {
     let Some(balls) = balls() else { return };
     let t = Tmp::new("conv-resize-frame");
     // (argument, deepcut's options, display size, data origin, data size)
-    let cases: [(&str, &[&str], (usize, usize), (i32, i32), (usize, usize)); 4] = [
+    type Case<'a> = (
+        &'a str,
+        &'a [&'a str],
+        (usize, usize),
+        (i32, i32),
+        (usize, usize),
+    );
+    let cases: [Case; 4] = [
         ("50%", &["--scale", "0.5"], (512, 288), (65, 85), (382, 203)),
         (
             "0.37",
