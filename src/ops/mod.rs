@@ -25,6 +25,7 @@ mod resize;
 mod select;
 mod slice;
 mod tidy;
+mod transform;
 
 pub use composite::{
     composite_deep, composite_deep_bounded, composite_flat, composite_pixel_f64, PixelValues,
@@ -48,3 +49,4 @@ pub use resize::{
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 pub use tidy::tidy;
+pub use transform::{depth_transform, translate, translate_filtered, translate_flat};

@@ -69,7 +69,7 @@ impl Filter {
         )
     }
 
-    fn weight(self, t: f64) -> f64 {
+    pub(crate) fn weight(self, t: f64) -> f64 {
         match self {
             Filter::Box => f64::from(u8::from((-0.5..0.5).contains(&t))),
             Filter::Triangle => (1.0 - t.abs()).max(0.0),
@@ -82,7 +82,7 @@ impl Filter {
         }
     }
 
-    fn radius(self) -> f64 {
+    pub(crate) fn radius(self) -> f64 {
         match self {
             Filter::Box => 0.5,
             Filter::Triangle => 1.0,
@@ -430,6 +430,28 @@ fn resize_mapped(
     options: &Options,
 ) -> Result<DeepImage> {
     let (width, height) = (out_window.width(), out_window.height());
+    let iw = image.window();
+    let taps = [
+        axis_weights(iw.width(), width, axes[0], filter, false),
+        axis_weights(iw.height(), height, axes[1], filter, false),
+    ];
+    resample(image, out_window, &taps, options)
+}
+
+/// For each output pixel along x and along y, the input pixels (indices from the input's data
+/// window's first edge) it takes and their weights, all non-negative.
+pub(crate) type Taps = [Vec<Vec<(usize, f64)>>; 2];
+
+/// `image` resampled over `out_window` with the weights `taps` (one list per output column,
+/// then per output row): each output pixel's accumulated functions are the weighted sum of its
+/// footprint's. The engine of resizes and of sub-pixel translations.
+pub(crate) fn resample(
+    image: &DeepImage,
+    out_window: Window,
+    taps: &Taps,
+    options: &Options,
+) -> Result<DeepImage> {
+    let (width, height) = (out_window.width(), out_window.height());
     let t = tidy(image, options)?;
     let spans = t.has_volumes();
     if spans && t.model_under(options) != Model::Linear {
@@ -486,10 +508,8 @@ fn resize_mapped(
         }
     }
     let iw = t.window();
-    let (wx, wy) = (
-        axis_weights(iw.width(), width, axes[0], filter, false),
-        axis_weights(iw.height(), height, axes[1], filter, false),
-    );
+    let [wx, wy] = taps;
+    debug_assert!(wx.len() == width && wy.len() == height);
     // Output pixels one after the other: gather the footprint's samples, sort them by depth,
     // and walk them (`spans`): equal depths sum, spans become linear volumes.
     let mut offsets = crate::alloc::with_capacity(width * height + 1)?;
@@ -509,8 +529,8 @@ fn resize_mapped(
     let mut out_c: Vec<Vec<f32>> = vec![Vec::new(); nc];
     let id_channels: Vec<usize> = l.ids.clone();
     let mut out_ids: Vec<Vec<u32>> = vec![Vec::new(); id_channels.len()];
-    for ty in &wy {
-        for tx in &wx {
+    for ty in wy {
+        for tx in wx {
             taps.clear();
             for &(iy, a) in ty {
                 for &(ix, b) in tx {
