@@ -150,7 +150,7 @@ pub fn translate_flat(flat: &FlatImage, dx: f64, dy: f64, filter: Filter) -> Res
 /// f32); alphas and colours as they were. `scale` must be above 0 (a mirror would reverse the
 /// samples' order), both finite.
 pub fn depth_transform(image: &DeepImage, scale: f64, offset: f64) -> Result<DeepImage> {
-    if !(scale.is_finite() && scale > 0.0) || !offset.is_finite() {
+    if !(scale.is_finite() && scale > 0.0 && offset.is_finite()) {
         return Err(Error::invalid_argument(format!(
             "a depth transform z * {scale} + {offset}: the scale must be a finite number above 0 \
              and the offset finite"
