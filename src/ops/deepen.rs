@@ -48,7 +48,9 @@ impl Default for Deepen {
 /// [`Deepen`]); `Z`/`ZBack` become the sample's depths, every other float channel keeps its
 /// name (alpha as alpha, the rest as colours premultiplied as they are), id channels are
 /// carried. Refused: no depth (no `Z` channel and no constant), a thickness that is negative
-/// or not finite, a pixel with something to show at a depth that is NaN or infinite.
+/// or not finite, a pixel with something to show at a depth that is NaN or infinite. An
+/// empty pixel kept by [`Deepen::keep_empty`] at a depth that is not finite (a flatten's
+/// +inf where nothing is seen) gets no sample.
 pub fn deepen(flat: &FlatImage, how: &Deepen) -> Result<DeepImage> {
     if !(how.thickness.is_finite() && how.thickness >= 0.0) {
         return Err(Error::invalid_argument(format!(
@@ -99,6 +101,10 @@ pub fn deepen(flat: &FlatImage, how: &Deepen) -> Result<DeepImage> {
             _ => front + how.thickness,
         };
         if !front.is_finite() || !back.is_finite() {
+            if !shows {
+                // An empty pixel kept at no finite depth: there is nowhere to put it.
+                continue;
+            }
             let (w, x, y) = (
                 flat.window(),
                 p % flat.window().width(),
@@ -234,5 +240,18 @@ mod tests {
             ..Deepen::default()
         };
         assert_eq!(deepen(&no_z, &constant).unwrap().total_samples(), 1);
+        // Kept empty pixels at a flatten's +inf get no sample; finite ones do.
+        let keep = Deepen {
+            keep_empty: true,
+            ..Deepen::default()
+        };
+        let f = flat(&[
+            [0.0, 0.0, 0.0, 0.0, f32::INFINITY],
+            [0.0, 0.0, 0.0, 0.0, 3.0],
+        ]);
+        assert_eq!(
+            deepen(&f, &keep).unwrap().counts().collect::<Vec<_>>(),
+            [0, 1]
+        );
     }
 }

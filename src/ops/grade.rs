@@ -16,6 +16,7 @@ use crate::flat::FlatImage;
 use crate::image::DeepImage;
 use crate::options::Options;
 use crate::validate::ValuePolicy;
+use crate::window::Window;
 
 /// A colour correction by depth (see the module docs). Per colour lane (R, G, B) gain, offset
 /// and gamma; other colour channels are left as they are.
@@ -66,7 +67,9 @@ impl Grade {
             && self.saturation == 1.0
     }
 
-    fn check(&self) -> Result<()> {
+    /// Refuses settings out of range: gains, offsets, saturation not finite; gammas not
+    /// above 0; a mix outside 0 to 1; ramps negative or not finite; no `near < far`.
+    pub(crate) fn check(&self) -> Result<()> {
         let bad = |what: &str, v: f32| Err(Error::invalid_argument(format!("grade: {what} = {v}")));
         for k in 0..3 {
             if !self.gain[k].is_finite() {
@@ -157,6 +160,49 @@ pub struct Mask<'a> {
     pub channel: &'a str,
 }
 
+impl Mask<'_> {
+    /// The mask's values over `window`, row by row: refused (`what` naming the call) when
+    /// the channel is missing, when the mask's window does not hold `window`, or when a value
+    /// is NaN or outside 0 to 1.
+    pub(crate) fn values_over(&self, window: Window, what: &str) -> Result<Vec<f32>> {
+        let c = self.image.channel_index(self.channel).ok_or_else(|| {
+            Error::invalid_argument(format!(
+                "{what}: the mask has no channel {} (it has {})",
+                self.channel,
+                self.image.channel_names().join(", ")
+            ))
+        })?;
+        let mw = self.image.window();
+        let holds = mw.x_min <= window.x_min
+            && mw.y_min <= window.y_min
+            && mw.x_max >= window.x_max
+            && mw.y_max >= window.y_max;
+        if !holds && !window.is_empty() {
+            return Err(Error::invalid_argument(format!(
+                "{what}: the mask's window {mw:?} does not hold the image's {window:?}"
+            )));
+        }
+        let mut out = crate::alloc::with_capacity(window.pixel_count()?)?;
+        let n = self.image.channel_names().len();
+        for y in window.y_min..=window.y_max {
+            if window.is_empty() {
+                break;
+            }
+            let row = (y - mw.y_min) as usize * mw.width();
+            for x in window.x_min..=window.x_max {
+                let m = self.image.data()[(row + (x - mw.x_min) as usize) * n + c];
+                if !(0.0..=1.0).contains(&m) {
+                    return Err(Error::invalid_value(format!(
+                        "{what}: the mask is {m} at pixel ({x}, {y}) (it must lie within 0 to 1)"
+                    )));
+                }
+                out.push(m);
+            }
+        }
+        Ok(out)
+    }
+}
+
 /// `image` graded by `grade` (see the module docs), weighted per pixel by `mask` when given.
 pub fn grade(
     image: &DeepImage,
@@ -165,25 +211,9 @@ pub fn grade(
     options: &Options,
 ) -> Result<DeepImage> {
     grade.check()?;
-    let mask = match mask {
-        None => None,
-        Some(m) => {
-            let c = m.image.channel_index(m.channel).ok_or_else(|| {
-                Error::invalid_argument(format!("grade: the mask has no channel {}", m.channel))
-            })?;
-            let (mw, w) = (m.image.window(), image.window());
-            let inside = mw.x_min <= w.x_min
-                && mw.y_min <= w.y_min
-                && mw.x_max >= w.x_max
-                && mw.y_max >= w.y_max;
-            if !inside && !w.is_empty() {
-                return Err(Error::invalid_argument(format!(
-                    "grade: the mask's window {mw:?} does not hold the image's {w:?}"
-                )));
-            }
-            Some((m.image, c))
-        }
-    };
+    let mask = mask
+        .map(|m| m.values_over(image.window(), "grade"))
+        .transpose()?;
     if grade.is_identity() || grade.mix == 0.0 {
         return Ok(image.clone());
     }
@@ -199,20 +229,12 @@ pub fn grade(
         })
         .collect();
     let edges = grade.edges();
-    let w = image.window();
     let mut offsets = crate::alloc::with_capacity(image.offsets().len())?;
     offsets.push(0usize);
     let mut out: Vec<Channel> = image.channels().iter().map(Channel::empty_like).collect();
     let mut n = 0usize;
     for (p, span) in image.offsets().windows(2).enumerate() {
-        let (x, y) = (
-            w.x_min + (p % w.width()) as i32,
-            w.y_min + (p / w.width()) as i32,
-        );
-        let weight = f64::from(grade.mix)
-            * mask.map_or(1.0, |(m, c)| {
-                f64::from(m.value(x, y, &m.channel_names()[c]).unwrap_or(0.0))
-            });
+        let weight = f64::from(grade.mix) * mask.as_ref().map_or(1.0, |m| f64::from(m[p]));
         for s in span[0]..span[1] {
             let (front, back) = pieces.depths(s);
             if weight == 0.0 {
@@ -308,7 +330,6 @@ fn apply(
 mod tests {
     use super::*;
     use crate::test_images::{varied, Channels};
-    use crate::window::Window;
 
     fn bits(img: &DeepImage) -> Vec<(String, Vec<u32>)> {
         img.channels()
@@ -519,5 +540,18 @@ mod tests {
             channel: "x",
         };
         assert!(grade(&img, &Grade::default(), Some(m), &o).is_err());
+        // A mask value that is NaN or outside 0 to 1 is refused, even for a grade that
+        // would change nothing.
+        for bad in [f32::NAN, -0.25, 1.5] {
+            let mut values = vec![0.5; window().pixel_count().unwrap()];
+            values[7] = bad;
+            let f = FlatImage::new(window(), vec!["m".into()], values).unwrap();
+            let m = Mask {
+                image: &f,
+                channel: "m",
+            };
+            let e = grade(&img, &Grade::default(), Some(m), &o).unwrap_err();
+            assert!(e.message().contains("must lie within 0 to 1"), "{e}");
+        }
     }
 }

@@ -29,20 +29,17 @@ pub fn keymix(a: &DeepImage, b: &DeepImage, mask: Mask) -> Result<DeepImage> {
             "keymix: A and B need the same channels (names and types)",
         ));
     }
-    let window = a.window().union(&b.window());
-    let m_at = mask.image.channel_index(mask.channel).ok_or_else(|| {
-        Error::invalid_argument(format!("keymix: the mask has no channel {}", mask.channel))
-    })?;
-    let mw = mask.image.window();
-    let holds = mw.x_min <= window.x_min
-        && mw.y_min <= window.y_min
-        && mw.x_max >= window.x_max
-        && mw.y_max >= window.y_max;
-    if !holds && !window.is_empty() {
-        return Err(Error::invalid_argument(format!(
-            "keymix: the mask's window {mw:?} does not hold the images' {window:?}"
-        )));
+    if let (Some(ma), Some(mb)) = (a.volume_model(), b.volume_model()) {
+        if ma != mb && a.has_volumes() && b.has_volumes() {
+            return Err(Error::invalid_argument(format!(
+                "keymix: A records the {} volume model and B the {}: read both under one",
+                ma.name(),
+                mb.name()
+            )));
+        }
     }
+    let window = a.window().union(&b.window());
+    let values = mask.values_over(window, "keymix")?;
     // B's channels in A's order.
     let order: Vec<usize> = a
         .channels()
@@ -67,16 +64,10 @@ pub fn keymix(a: &DeepImage, b: &DeepImage, mask: Mask) -> Result<DeepImage> {
     let samples = |img: &DeepImage, x: i32, y: i32| -> std::ops::Range<usize> {
         pixel_index(img.window(), x, y).map_or(0..0, |p| img.offsets()[p]..img.offsets()[p + 1])
     };
-    let nc = mask.image.channel_names().len();
+    let mut values = values.into_iter();
     for y in window.y_min..=window.y_max {
         for x in window.x_min..=window.x_max {
-            let p = pixel_index(mw, x, y).unwrap_or(0);
-            let m = mask.image.data()[p * nc + m_at];
-            if !(0.0..=1.0).contains(&m) {
-                return Err(Error::invalid_value(format!(
-                    "keymix: the mask is {m} at pixel ({x}, {y}) (it must lie within 0 to 1)"
-                )));
-            }
+            let m = values.next().unwrap_or(0.0);
             let m = f64::from(m);
             for (img, weight, map) in [(a, m, None), (b, 1.0 - m, Some(&order))] {
                 if weight == 0.0 {
