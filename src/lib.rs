@@ -9,13 +9,15 @@
 //! - [`options`]: volume model, coincidence policy, flattened depth, threads;
 //! - [`math`]: the formulas (coincident-group weights, pieces of volumes, sums);
 //! - [`ops`]: one file or folder per operation: flatten, merge, cutout, tidy and the general
-//!   composites; select, slice, crop, recolour, resize; cull, drop and consolidate
-//!   (approximating), each with its fast path;
+//!   composites; select, slice, crop, recolour, resize; deepen, translate, depth
+//!   transforms, grade, keymix, points; cull, drop and consolidate (approximating), each
+//!   with its fast path;
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
 //! - [`render`], [`shadow`]: cutouts during rendering; deep shadow maps;
 //! - [`exr`]: deep and flat OpenEXR files, the idManifest;
 //! - [`png_out`]: flat results as PNG (a flat output named `.png`);
+//! - [`ply_out`]: points as binary PLY (`files::points`);
 //! - [`output_file`]: files written whole through a temporary file and a rename;
 //! - `engine`: the engine behind every composite: the walk, the channel plan, the media sums,
 //!   the output stages, each fast path as a child of what it speeds up, and the one switch
@@ -42,6 +44,7 @@ pub mod ops;
 pub mod options;
 pub mod output_file;
 mod parallel;
+pub mod ply_out;
 pub mod png_out;
 pub mod profile;
 pub mod reduction;

@@ -28,7 +28,7 @@ pub fn is_png(path: &Path) -> bool {
 }
 
 /// The sRGB encoding of a linear value in `[0, 1]` (IEC 61966-2-1).
-fn srgb(linear: f64) -> f64 {
+pub(crate) fn srgb(linear: f64) -> f64 {
     if linear <= 0.003_130_8 {
         12.92 * linear
     } else {

@@ -56,6 +56,44 @@ pub fn read_flat(path: impl AsRef<Path>) -> Result<FlatImage> {
     Ok(flat.with_ids(id_names, id_data))
 }
 
+/// The header of the first flat part of the file at `path` (the part [`read_flat`] reads):
+/// its windows, and the attributes an image made from it carries (a single-part file has no
+/// part type; its header's `storage` is [`Storage::Flat`](super::Storage::Flat) all the same).
+pub fn read_flat_header(path: impl AsRef<Path>) -> Result<super::PartHeader> {
+    let path = path.as_ref();
+    let name = path.display();
+    let named = |e: Error| Error::new(e.kind(), format!("{name}: {}", e.message()));
+    let io = |e: std::io::Error| Error::new(ErrorKind::Io, format!("{name}: {e}"));
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    // A prefix of the file, longer until the headers end inside it.
+    let mut want = len.min(1 << 16);
+    let parsed = loop {
+        let mut bytes = crate::alloc::filled(want as usize, 0u8)?;
+        std::io::Read::read_exact(&mut file, &mut bytes).map_err(io)?;
+        let parsed = if is_flat_file(&bytes) {
+            super::header::read_flat_file_header(&bytes).map(|h| vec![h])
+        } else {
+            super::header::read_file_header(&bytes).map(|f| f.parts)
+        };
+        match parsed {
+            Err(e) if want < len && e.message().contains("ends inside") => {
+                let more = want.saturating_mul(4).min(len).min(crate::memory_limit());
+                if more == want {
+                    return Err(named(e));
+                }
+                want = more;
+                std::io::Seek::rewind(&mut file).map_err(io)?;
+            }
+            other => break other.map_err(named)?,
+        }
+    };
+    parsed
+        .into_iter()
+        .find(|p| p.storage == super::Storage::Flat)
+        .ok_or_else(|| Error::invalid_argument(format!("{name}: the file has no flat part")))
+}
+
 /// One part of a flat file, as its header describes it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct FlatHeader {

@@ -232,19 +232,41 @@ pub(crate) fn read_file_header(bytes: &[u8]) -> Result<FileHeader> {
                 c.take(1, "header list end")?;
                 break;
             }
-            parts.push(read_part_header(&mut c, true)?);
+            parts.push(read_part_header(&mut c, true, false)?);
         }
         if parts.is_empty() {
             return Err(format_error("multipart file without parts"));
         }
     } else {
-        parts.push(read_part_header(&mut c, false)?);
+        parts.push(read_part_header(&mut c, false, false)?);
     }
     Ok(FileHeader {
         multipart,
         parts,
         tables_start: c.pos(),
     })
+}
+
+/// The header of the single-part flat file (scanlines or tiles) that starts `bytes`: its
+/// windows and the attributes a deep file made from it carries.
+pub(crate) fn read_flat_file_header(bytes: &[u8]) -> Result<PartHeader> {
+    let mut c = Cursor::new(bytes, 0);
+    if c.take(4, "magic number")? != MAGIC {
+        return Err(format_error("not an OpenEXR file (bad magic number)"));
+    }
+    let version = c.u32("version")?;
+    if version & 0xff != 2 {
+        return Err(Error::unsupported(format!(
+            "OpenEXR file format version {}",
+            version & 0xff
+        )));
+    }
+    if version & (FLAG_DEEP | FLAG_MULTIPART) != 0 {
+        return Err(Error::invalid_argument(
+            "a deep or multipart file, not a single-part flat one",
+        ));
+    }
+    read_part_header(&mut c, false, true)
 }
 
 fn utf8(b: &[u8], what: &str) -> Result<String> {
@@ -303,7 +325,9 @@ fn read_channels(v: &[u8]) -> Result<Vec<ChannelInfo>> {
 }
 
 /// Reads one header (attributes up to the terminating 0 byte).
-fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
+/// One part's header; `flat_file`: the only part of a single-part flat file, which needs no
+/// `type` attribute.
+fn read_part_header(c: &mut Cursor, multipart: bool, flat_file: bool) -> Result<PartHeader> {
     let mut name = None;
     let mut kind = None;
     let mut tiles = None;
@@ -409,7 +433,8 @@ fn read_part_header(c: &mut Cursor, multipart: bool) -> Result<PartHeader> {
     let storage = match kind.as_deref() {
         Some(b"deepscanline") => Storage::DeepScanline,
         Some(b"deeptile") => Storage::DeepTiled(tiles.ok_or_else(|| missing("tiles"))?),
-        Some(b"scanlineimage") | Some(b"tiledimage") if multipart => Storage::Flat,
+        Some(b"scanlineimage") | Some(b"tiledimage") if multipart || flat_file => Storage::Flat,
+        None if flat_file => Storage::Flat,
         Some(other) => {
             return Err(format_error(format!(
                 "part type {:?} is not deepscanline or deeptile",

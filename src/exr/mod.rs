@@ -35,7 +35,7 @@ pub use flat::{
     write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatCompression,
     FlatType, FlatWriteOptions,
 };
-pub use flat_read::{is_flat_file, read_flat, read_flat_headers, FlatHeader};
+pub use flat_read::{is_flat_file, read_flat, read_flat_header, read_flat_headers, FlatHeader};
 pub use header::{
     Attribute, ChannelInfo, DeepImageState, LevelMode, LineOrder, PartHeader, Storage,
     TileDescription,

@@ -101,6 +101,9 @@ pub(crate) struct Targets<'a> {
     /// Called once every block is done and before any output replaces its file: an error
     /// leaves them all untouched (what the blocks showed refutes the call).
     pub verify: Option<&'a dyn Fn() -> Result<()>>,
+    /// The outputs' windows are the inputs' moved by this many pixels (a translation: each
+    /// block's results are its rows moved so).
+    pub shift: (i32, i32),
 }
 
 impl<'a> Targets<'a> {
@@ -110,6 +113,7 @@ impl<'a> Targets<'a> {
             model: None,
             flat: outputs.flat.as_deref(),
             verify: None,
+            shift: (0, 0),
         }
     }
 }
@@ -150,6 +154,7 @@ pub(crate) fn run(
     let mut flat_specs = Vec::new();
     for sources in parts.iter_mut() {
         let window = result_window(sources);
+        let out_window = moved(window, targets.shift)?;
         let first = sources[0].header().clone();
         // An empty block (below the window) gives the results' channels and nothing else.
         let below = window.y_max.saturating_add(1)..window.y_max.saturating_add(2);
@@ -163,11 +168,11 @@ pub(crate) fn run(
         let (deep, flat) = op(&probe, &o, true)?;
         if let (Some(_), Some(d)) = (targets.deep, &deep) {
             let model = targets.model.unwrap_or(o.model);
-            deep_specs.push(deep_spec(window, &first, d, model, fo));
+            deep_specs.push(deep_spec(out_window, &first, d, model, fo));
         }
         if let (Some(_), Some(f)) = (targets.flat, &flat) {
             let inputs: Vec<&DeepImage> = probe.iter().collect();
-            flat_specs.push(flat_spec(window, &first, f, &inputs, fo));
+            flat_specs.push(flat_spec(out_window, &first, f, &inputs, fo));
         }
         report.total += window.height() as u64;
     }
@@ -271,6 +276,21 @@ pub(crate) fn run(
             write,
         },
     })
+}
+
+/// `w` moved by `(dx, dy)`, refused where a bound would leave the 32-bit range.
+fn moved(w: Window, (dx, dy): (i32, i32)) -> Result<Window> {
+    let far = || {
+        crate::error::Error::invalid_argument(format!(
+            "a translation by ({dx}, {dy}) leaves the 32-bit pixel range"
+        ))
+    };
+    Ok(Window::new(
+        w.x_min.checked_add(dx).ok_or_else(far)?,
+        w.y_min.checked_add(dy).ok_or_else(far)?,
+        w.x_max.checked_add(dx).ok_or_else(far)?,
+        w.y_max.checked_add(dy).ok_or_else(far)?,
+    ))
 }
 
 /// The union of the inputs' data windows: the window of every result.
@@ -393,7 +413,7 @@ impl FlatSink {
 
 /// Calls `f` with every block of rows of `window`, each input's share of it read (all inputs
 /// at once) as a deep image over the block's rows; then notes repaired values per input.
-fn each_block(
+pub(crate) fn each_block(
     sources: &mut [Source],
     window: Window,
     fo: &FileOptions,

@@ -49,4 +49,5 @@ pub use resize::{
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};
 pub use slice::slice;
 pub use tidy::tidy;
+pub(crate) use transform::check_depth_transform;
 pub use transform::{depth_transform, translate, translate_filtered, translate_flat};

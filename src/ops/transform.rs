@@ -146,16 +146,23 @@ pub fn translate_flat(flat: &FlatImage, dx: f64, dy: f64, filter: Filter) -> Res
     FlatImage::new(window, flat.channel_names().to_vec(), data)
 }
 
-/// `image` with every depth `z` (and `ZBack`) made `z · scale + offset` (in f64, rounded to
-/// f32); alphas and colours as they were. `scale` must be above 0 (a mirror would reverse the
-/// samples' order), both finite.
-pub fn depth_transform(image: &DeepImage, scale: f64, offset: f64) -> Result<DeepImage> {
+/// Refuses a depth transform whose scale is not a finite number above 0 (0 would make every
+/// sample coincide, a negative scale reverse their order) or whose offset is not finite.
+pub(crate) fn check_depth_transform(scale: f64, offset: f64) -> Result<()> {
     if !(scale.is_finite() && scale > 0.0 && offset.is_finite()) {
         return Err(Error::invalid_argument(format!(
             "a depth transform z * {scale} + {offset}: the scale must be a finite number above 0 \
              and the offset finite"
         )));
     }
+    Ok(())
+}
+
+/// `image` with every depth `z` (and `ZBack`) made `z · scale + offset` (in f64, rounded to
+/// f32); alphas and colours as they were. `scale` must be above 0 (a mirror would reverse the
+/// samples' order), both finite.
+pub fn depth_transform(image: &DeepImage, scale: f64, offset: f64) -> Result<DeepImage> {
+    check_depth_transform(scale, offset)?;
     let l = image.layout();
     let mut channels: Vec<Channel> = image.channels().to_vec();
     for (i, c) in channels.iter_mut().enumerate() {

@@ -5,6 +5,7 @@ pub mod accumulate;
 pub mod data;
 pub mod flat;
 pub mod oracle;
+pub mod ply;
 #[path = "../../src/test_rng.rs"]
 pub mod rng;
 pub mod tmp;
