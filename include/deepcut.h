@@ -439,6 +439,31 @@ typedef uint32_t DeepcutEventKind;
 #endif // __cplusplus
 
 /**
+ * Where a deepened pixel's sample lies (`DeepcutDeepen::depth_from`).
+ */
+enum DeepcutDepthFrom
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The flat image's `Z` channel (and `ZBack`, when it has one and no thickness is given).
+   */
+  DEEPCUT_DEPTH_FROM_CHANNELS = 0,
+  /**
+   * `DeepcutDeepen::depth` for every pixel.
+   */
+  DEEPCUT_DEPTH_FROM_CONSTANT = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutDepthFrom DeepcutDepthFrom;
+#else
+typedef uint32_t DeepcutDepthFrom;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A streaming compositor. Unlike images it is mutable; it may still be shared between
  * threads: every call on it takes its lock, so calls on one compositor run one at a time.
  */
@@ -469,6 +494,11 @@ typedef struct DeepcutImage DeepcutImage;
  * more group (no channels, component `name`, hash scheme `none`, encoding `objectID`).
  */
 typedef struct DeepcutManifest DeepcutManifest;
+
+/**
+ * An immutable set of points (`deepcut_points`).
+ */
+typedef struct DeepcutPoints DeepcutPoints;
 
 /**
  * An open deep part of a file, read by rows.
@@ -527,6 +557,36 @@ typedef struct DeepcutReduction {
    */
   double max_error;
 } DeepcutReduction;
+
+/**
+ * How to deepen a flat image (`deepcut_deepen`, `deepcut_file_deepen`). Fill with
+ * `deepcut_deepen_default` and change fields.
+ */
+typedef struct DeepcutDeepen {
+  /**
+   * A `DeepcutDepthFrom` value (default: channels).
+   */
+  uint32_t depth_from;
+  /**
+   * The depth of every sample with `DEEPCUT_DEPTH_FROM_CONSTANT`.
+   */
+  float depth;
+  /**
+   * A volume of this extent behind the front (0, the default: points, or the `ZBack`
+   * channel's extent).
+   */
+  float thickness;
+  /**
+   * A `DeepcutModel` (exponential or linear): the model volumes are read with, recorded
+   * on the result.
+   */
+  uint32_t model;
+  /**
+   * Non-zero: pixels whose alpha and colours are all 0 get a sample too (at a finite
+   * depth; default 0: none).
+   */
+  uint32_t keep_empty;
+} DeepcutDeepen;
 
 /**
  * The settings of every `deepcut_file_*` call. Fill with `deepcut_file_options_default` and
@@ -728,6 +788,52 @@ typedef struct DeepcutWindow {
 } DeepcutWindow;
 
 /**
+ * A colour correction by depth (`deepcut_grade`): per sample, saturation, gain, offset and
+ * gamma on the colour unpremultiplied by the sample's alpha, premultiplied back, alpha
+ * untouched; limited to `[near, far)` with ramps of the given widths in front and behind
+ * (volumes across an edge cut there), weighted by a mask and `mix`. Fill with
+ * `deepcut_grade_default` (a grade that changes nothing, everywhere) and change fields.
+ */
+typedef struct DeepcutGrade {
+  /**
+   * R, G, B: multiplies the unpremultiplied colour (default 1).
+   */
+  float gain[3];
+  /**
+   * R, G, B: added after the gain (default 0).
+   */
+  float offset[3];
+  /**
+   * R, G, B: the result `v` becomes `v^(1/gamma)` where positive (default 1; above 0).
+   */
+  float gamma[3];
+  /**
+   * Around Rec. 709 luma, before the gain (default 1: unchanged; 0: grey).
+   */
+  float saturation;
+  /**
+   * The range graded in full, `[near, far)` (default -infinity to +infinity).
+   */
+  float near;
+  /**
+   * The far end of the range, not included.
+   */
+  float far;
+  /**
+   * The width of the ramp in front of `near`, over which the grade rises from 0 (default 0).
+   */
+  float near_ramp;
+  /**
+   * The width of the ramp behind `far`, over which it falls back to 0 (default 0).
+   */
+  float far_ramp;
+  /**
+   * How much of the grade to apply, 0 to 1 (default 1).
+   */
+  float mix;
+} DeepcutGrade;
+
+/**
  * One channel's samples in a caller's memory: read by `deepcut_image_new`, written by
  * `deepcut_image_read`. Strides are in bytes; 0 means tightly packed.
  */
@@ -832,6 +938,27 @@ typedef struct DeepcutManifestGroup {
   size_t entry_count;
 } DeepcutManifestGroup;
 
+/**
+ * A camera: where an image's samples lie in the world. Matrices act on row vectors, as
+ * Imath's `M44f` (translation in the last row), given row by row; camera space is
+ * left-handed, +z the viewing direction; NDC (0, 0) is the display window's upper left
+ * corner, (1, 1) its lower right.
+ */
+typedef struct DeepcutCamera {
+  /**
+   * World to camera space, 16 values row by row (`worldToCamera`).
+   */
+  double world_to_camera[16];
+  /**
+   * World to NDC, 16 values row by row (`worldToNDC`).
+   */
+  double world_to_ndc[16];
+  /**
+   * The display window NDC spans.
+   */
+  struct DeepcutWindow display;
+} DeepcutCamera;
+
 
 
 
@@ -879,6 +1006,43 @@ enum DeepcutStatus deepcut_compress(const struct DeepcutImage *image,
                                     double tolerance,
                                     struct DeepcutImage **out,
                                     struct DeepcutReduction *report);
+
+/**
+ * Writes the default deepen settings (depths from the `Z` channel, points, exponential,
+ * empty pixels left out) to `out`.
+ *
+ * # Safety
+ * `out` is NULL or points to writable memory for one `DeepcutDeepen`.
+ */
+enum DeepcutStatus deepcut_deepen_default(struct DeepcutDeepen *out);
+
+/**
+ * `flat` as a deep image, one sample per pixel that holds anything (see `DeepcutDeepen`):
+ * `Z`/`ZBack` become its depths, every other channel keeps its name and value (alpha as
+ * alpha, the rest as colours, premultiplied as they are), id channels are carried. A point
+ * image flattens back to `flat` bit for bit. `how` NULL: the defaults.
+ *
+ * # Safety
+ * `flat` is live; `how` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_deepen(const struct DeepcutFlat *flat,
+                                  const struct DeepcutDeepen *how,
+                                  struct DeepcutImage **out);
+
+/**
+ * Makes the flat file `input` deep into the deep file `output` (each channel in its stored
+ * type, the display window and attributes carried), written a block of rows at a time.
+ *
+ * # Safety
+ * Paths are NUL-terminated; `how` is NULL or valid; as `deepcut_file_flatten` otherwise.
+ */
+enum DeepcutStatus deepcut_file_deepen(const char *input,
+                                       const struct DeepcutDeepen *how,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
 
 /**
  * Flattens the deep file `input` into the flat file `output`.
@@ -1253,6 +1417,51 @@ enum DeepcutStatus deepcut_flat_read_ids(const struct DeepcutFlat *flat,
                                          ptrdiff_t y_stride);
 
 /**
+ * Writes the grade that changes nothing (gain 1, offset 0, gamma 1, saturation 1, every
+ * depth, mix 1) to `out`.
+ *
+ * # Safety
+ * `out` is NULL or points to writable memory for one `DeepcutGrade`.
+ */
+enum DeepcutStatus deepcut_grade_default(struct DeepcutGrade *out);
+
+/**
+ * `image` graded by `*grade` (see `DeepcutGrade`), weighted per pixel by channel
+ * `mask_channel` (NULL: `A`) of `mask` when it is not NULL: the mask's window must hold the
+ * image's, its values lie within 0 to 1. A grade that changes nothing, a mask of 0 and what
+ * lies outside the range leave every bit as it was.
+ *
+ * # Safety
+ * `image` is live; `grade` is readable; `mask` is NULL or live; `mask_channel` is NULL or
+ * NUL-terminated; `opts` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_grade(const struct DeepcutImage *image,
+                                 const struct DeepcutGrade *grade,
+                                 const struct DeepcutFlat *mask,
+                                 const char *mask_channel,
+                                 const struct DeepcutOptions *opts,
+                                 struct DeepcutImage **out);
+
+/**
+ * Grades the deep file `input` by `*grade` into `output`, a block of rows at a time; with
+ * `mask` (a flat file path, or NULL), weighted by its channel `mask_channel` (NULL: `A`),
+ * the mask of the input's frame (display window) and covering its data window.
+ *
+ * # Safety
+ * Paths are NULL (`mask` only) or NUL-terminated; `grade` is readable; as
+ * `deepcut_file_flatten` otherwise.
+ */
+enum DeepcutStatus deepcut_file_grade(const char *input,
+                                      const struct DeepcutGrade *grade,
+                                      const char *mask,
+                                      const char *mask_channel,
+                                      const char *output,
+                                      const struct DeepcutFileOptions *options,
+                                      DeepcutProgressCallback callback,
+                                      void *user_data,
+                                      struct DeepcutFileSummary *summary);
+
+/**
  * Creates a deep image from the caller's buffers, which are copied (borrowed for the call
  * only). Sample values are checked by `desc->value_policy`; under
  * `DEEPCUT_VALUES_SANITISE` the repairs are counted in `*report` (may be NULL).
@@ -1351,6 +1560,41 @@ enum DeepcutStatus deepcut_image_channel_info(const struct DeepcutImage *image,
 enum DeepcutStatus deepcut_image_read(const struct DeepcutImage *image,
                                       const struct DeepcutChannel *channels,
                                       size_t channel_count);
+
+/**
+ * `a` where channel `mask_channel` (NULL: `A`) of `mask` is 1, `b` where it is 0; in
+ * between, the pixel holds the samples of both, A's alphas and colours weighted by the mask
+ * `m` and B's by `1 - m`. Samples are copied bit for bit where the mask is 0 or 1. The images
+ * need the same channels; the result spans the union of their windows, which the mask's
+ * window must hold; mask values lie within 0 to 1.
+ *
+ * # Safety
+ * `a`, `b` and `mask` are live; `mask_channel` is NULL or NUL-terminated; `out` is writable.
+ */
+enum DeepcutStatus deepcut_keymix(const struct DeepcutImage *a,
+                                  const struct DeepcutImage *b,
+                                  const struct DeepcutFlat *mask,
+                                  const char *mask_channel,
+                                  struct DeepcutImage **out);
+
+/**
+ * Mixes the deep files `a` and `b` by channel `mask_channel` (NULL: `A`) of the flat file
+ * `mask` into `output`, both inputs a block of rows at a time; the mask of A's frame
+ * (display window), covering both data windows.
+ *
+ * # Safety
+ * Paths are NUL-terminated; `mask_channel` is NULL or NUL-terminated; as
+ * `deepcut_file_flatten` otherwise.
+ */
+enum DeepcutStatus deepcut_file_keymix(const char *a,
+                                       const char *b,
+                                       const char *mask,
+                                       const char *mask_channel,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
 
 /**
  * Reads the manifests of one part of the file at `path` (chosen as `deepcut_read_exr`
@@ -1547,6 +1791,118 @@ enum DeepcutStatus deepcut_composite_deep_bounded(const struct DeepcutImage *con
                                                   const struct DeepcutOptions *opts,
                                                   struct DeepcutImage **out,
                                                   double *bound);
+
+/**
+ * Reads the camera of a deep part's header (`worldToCamera` and `worldToNDC`, m44f or m44d)
+ * and its display window: the part called `part_name` when it is not NULL, else the one at
+ * `part_index` when it is ≥ 0, else the first deep part. A header without them is refused
+ * (`DEEPCUT_STATUS_INVALID_ARGUMENT`, the message naming the attributes it lacks).
+ *
+ * # Safety
+ * `path` is NUL-terminated; `part_name` is NULL or NUL-terminated; `out` is writable.
+ */
+enum DeepcutStatus deepcut_camera_read(const char *path,
+                                       const char *part_name,
+                                       int64_t part_index,
+                                       struct DeepcutCamera *out);
+
+/**
+ * The samples of `image` as points in the world `*camera` sees: the point of camera-space
+ * depth `Z` through the centre of the sample's pixel (a volume's front), in sample order;
+ * samples at an infinite depth, or where the projection is degenerate, are left out.
+ * Read them with `deepcut_points_count`, `deepcut_points_read` and
+ * `deepcut_points_read_ids`; free with `deepcut_points_free`.
+ *
+ * # Safety
+ * `image` is live; `camera` is readable; `out` is writable.
+ */
+enum DeepcutStatus deepcut_points(const struct DeepcutImage *image,
+                                  const struct DeepcutCamera *camera,
+                                  struct DeepcutPoints **out);
+
+/**
+ * Frees points; NULL is a no-op.
+ *
+ * # Safety
+ * `points` is NULL or came from deepcut and is not used again.
+ */
+void deepcut_points_free(struct DeepcutPoints *points);
+
+/**
+ * The number of points.
+ *
+ * # Safety
+ * `points` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_points_count(const struct DeepcutPoints *points, size_t *out);
+
+/**
+ * Copies the points into the caller's arrays, each NULL to skip it: `positions` and
+ * `colours` (R, G, B unpremultiplied by alpha) take 3 floats per point, `alphas` one.
+ *
+ * # Safety
+ * `points` is live; each array is NULL or has room for every point.
+ */
+enum DeepcutStatus deepcut_points_read(const struct DeepcutPoints *points,
+                                       float *positions,
+                                       float *colours,
+                                       float *alphas);
+
+/**
+ * The number of id (UINT) channels the points carry.
+ *
+ * # Safety
+ * `points` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_points_id_count(const struct DeepcutPoints *points, size_t *out);
+
+/**
+ * The name of id channel `index`, NUL-terminated, living as long as the points.
+ *
+ * # Safety
+ * `points` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_points_id_name(const struct DeepcutPoints *points,
+                                          size_t index,
+                                          const char **out);
+
+/**
+ * Copies the ids of channel `name` into `out`, one per point.
+ *
+ * # Safety
+ * `points` is live; `name` is NUL-terminated; `out` has room for every point.
+ */
+enum DeepcutStatus deepcut_points_read_ids(const struct DeepcutPoints *points,
+                                           const char *name,
+                                           uint32_t *out);
+
+/**
+ * Writes the points to `path` as binary little-endian PLY (position, colour, alpha, 8-bit
+ * sRGB colour, ids), through a temporary file and a rename.
+ *
+ * # Safety
+ * `points` is live; `path` is NUL-terminated.
+ */
+enum DeepcutStatus deepcut_points_write_ply(const struct DeepcutPoints *points, const char *path);
+
+/**
+ * Writes the samples of the deep file `input` (one part) as points to the PLY file `output`,
+ * a block of rows at a time, through `*camera`'s matrices over the file's display window
+ * (`camera->display` is not used), or the header's camera when `camera` is NULL (a header
+ * without one is refused, the message naming the attributes). `summary->count` is the points
+ * written.
+ *
+ * # Safety
+ * Paths are NUL-terminated; `camera` is NULL or readable; as `deepcut_file_flatten`
+ * otherwise.
+ */
+enum DeepcutStatus deepcut_file_points(const char *input,
+                                       const struct DeepcutCamera *camera,
+                                       const char *output,
+                                       const struct DeepcutFileOptions *options,
+                                       DeepcutProgressCallback callback,
+                                       void *user_data,
+                                       struct DeepcutFileSummary *summary);
 
 /**
  * Occlusion culling: drops every sample that lies entirely behind the depth at which the
@@ -2104,6 +2460,83 @@ enum DeepcutStatus deepcut_flat_writer_finish(const struct DeepcutFlatWriter *wr
  * `writer` is NULL or came from deepcut and is not used again.
  */
 void deepcut_flat_writer_free(struct DeepcutFlatWriter *writer);
+
+/**
+ * `image` moved by (`dx`, `dy`) whole pixels: every sample as it was, the data window
+ * shifted.
+ *
+ * # Safety
+ * `image` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_translate(const struct DeepcutImage *image,
+                                     int32_t dx,
+                                     int32_t dy,
+                                     struct DeepcutImage **out);
+
+/**
+ * `image` moved by (`dx`, `dy`) pixels, resampled with `filter` (`DeepcutFilter`: box,
+ * triangle or gaussian, whose weights are not negative): each output pixel's accumulated
+ * functions are the weighted sum of its footprint's, so the flatten of the result is the
+ * same move of the flatten, to float rounding; outside the input is empty. Whole amounts
+ * give `deepcut_translate`'s exact result. Volumes are resampled when read linear;
+ * exponential volumes are refused (`DEEPCUT_STATUS_UNSUPPORTED`).
+ *
+ * # Safety
+ * `image` is live; `opts` is NULL or valid; `out` is writable.
+ */
+enum DeepcutStatus deepcut_translate_filtered(const struct DeepcutImage *image,
+                                              double dx,
+                                              double dy,
+                                              uint32_t filter,
+                                              const struct DeepcutOptions *opts,
+                                              struct DeepcutImage **out);
+
+/**
+ * `image` with every depth `z` (and `ZBack`) made `z * scale + offset`, alphas and colours as
+ * they were: its flatten changes in depth only. `scale` must be a finite number above 0,
+ * `offset` finite (else `DEEPCUT_STATUS_INVALID_ARGUMENT`).
+ *
+ * # Safety
+ * `image` is live; `out` is writable.
+ */
+enum DeepcutStatus deepcut_depth_transform(const struct DeepcutImage *image,
+                                           double scale,
+                                           double offset,
+                                           struct DeepcutImage **out);
+
+/**
+ * Moves the deep file `input` by (`dx`, `dy`) pixels into `output`: by whole pixels a block
+ * of rows at a time, every sample bit for bit; by a fraction of a pixel resampled with
+ * `filter` (as `deepcut_translate_filtered`), the image held whole in memory.
+ *
+ * # Safety
+ * As `deepcut_file_flatten`.
+ */
+enum DeepcutStatus deepcut_file_translate(const char *input,
+                                          double dx,
+                                          double dy,
+                                          uint32_t filter,
+                                          const char *output,
+                                          const struct DeepcutFileOptions *options,
+                                          DeepcutProgressCallback callback,
+                                          void *user_data,
+                                          struct DeepcutFileSummary *summary);
+
+/**
+ * Makes every depth of the deep file `input` `z * scale + offset` into `output`, a block of
+ * rows at a time.
+ *
+ * # Safety
+ * As `deepcut_file_flatten`.
+ */
+enum DeepcutStatus deepcut_file_depth_transform(const char *input,
+                                                double scale,
+                                                double offset,
+                                                const char *output,
+                                                const struct DeepcutFileOptions *options,
+                                                DeepcutProgressCallback callback,
+                                                void *user_data,
+                                                struct DeepcutFileSummary *summary);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -32,7 +32,10 @@ unsafe fn optional(p: *const c_char, what: &'static str) -> CResult<Option<PathB
 }
 
 /// Writes `value` to `*summary` unless it is NULL.
-unsafe fn put(summary: *mut DeepcutFileSummary, value: DeepcutFileSummary) -> CResult<()> {
+pub(crate) unsafe fn put(
+    summary: *mut DeepcutFileSummary,
+    value: DeepcutFileSummary,
+) -> CResult<()> {
     if summary.is_null() {
         return Ok(());
     }

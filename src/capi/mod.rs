@@ -10,35 +10,45 @@
 #![allow(non_camel_case_types)]
 
 mod compress;
+mod deepen;
 mod file_ops;
 mod file_options;
 mod files;
 mod flat;
+mod grade;
 mod image;
+mod keymix;
 mod manifest;
 mod ops;
+mod points;
 mod reduce;
 mod render;
 mod select;
 mod shadow;
 mod status;
 mod stream;
+mod transform;
 mod types;
 
 pub use compress::*;
+pub use deepen::*;
 pub use file_ops::*;
 pub use file_options::*;
 pub use files::*;
 pub use flat::*;
+pub use grade::*;
 pub use image::*;
+pub use keymix::*;
 pub use manifest::*;
 pub use ops::*;
+pub use points::*;
 pub use reduce::*;
 pub use render::*;
 pub use select::*;
 pub use shadow::*;
 pub use status::*;
 pub use stream::*;
+pub use transform::*;
 pub use types::*;
 
 use std::ffi::{c_char, CStr};
