@@ -319,9 +319,138 @@ pub fn factor(value: &str) -> Result<f64, Expected> {
         .ok_or(Expected("a factor above 0"))
 }
 
+/// A finite number.
+pub fn finite(value: &str) -> Result<f64, Expected> {
+    value
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or(Expected("a finite number"))
+}
+
+/// A finite depth (a number, not inf or NaN), as f32.
+pub fn finite_depth(value: &str) -> Result<f32, Expected> {
+    value
+        .parse::<f32>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or(Expected("a finite depth"))
+}
+
+/// A length: a finite number of 0 or more, as f32.
+pub fn length(value: &str) -> Result<f32, Expected> {
+    value
+        .parse::<f32>()
+        .ok()
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .ok_or(Expected("a finite length of 0 or more"))
+}
+
+/// A mix: a number from 0 to 1 (NaN is not).
+pub fn mix(value: &str) -> Result<f32, Expected> {
+    value
+        .parse::<f32>()
+        .ok()
+        .filter(|v| (0.0..=1.0).contains(v))
+        .ok_or(Expected("a mix from 0 to 1"))
+}
+
+/// `DX,DY`: two finite numbers of pixels.
+pub fn offset_pair(value: &str) -> Result<(f64, f64), Expected> {
+    let bad = Expected("DX,DY, two finite numbers of pixels");
+    let (x, y) = value.split_once(',').ok_or(Expected(bad.0))?;
+    let n = |t: &str| finite(t.trim()).map_err(|_| Expected(bad.0));
+    Ok((n(x)?, n(y)?))
+}
+
+/// `R,G,B` or one value for all three: finite numbers.
+pub fn rgb(value: &str) -> Result<[f32; 3], Expected> {
+    let bad = Expected("R,G,B or one value for all three, finite numbers");
+    let v: Vec<f32> = value
+        .split(',')
+        .map(|t| t.trim().parse::<f32>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or(Expected(bad.0))?;
+    match v[..] {
+        [g] => Ok([g; 3]),
+        [r, g, b] => Ok([r, g, b]),
+        _ => Err(bad),
+    }
+}
+
+/// A gamma: `R,G,B` or one value, each above 0.
+pub fn gamma(value: &str) -> Result<[f32; 3], Expected> {
+    let bad = Expected("R,G,B or one value for all three, each above 0");
+    let v = rgb(value).map_err(|_| Expected(bad.0))?;
+    v.iter().all(|&g| g > 0.0).then_some(v).ok_or(bad)
+}
+
+/// A depth scale: a finite number above 0 (0 would make every sample coincide, a negative
+/// scale reverse their order).
+pub fn depth_scale(value: &str) -> Result<f64, Refused> {
+    match value.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 => Ok(s),
+        _ => Err(Refused(format!(
+            "--depth-scale {value}: the scale must be a finite number above 0 (0 makes every \
+             sample coincide, a negative scale reverses their order)"
+        ))),
+    }
+}
+
+/// A 4 x 4 matrix: 16 finite numbers row by row, separated by commas or spaces.
+pub fn matrix(value: &str) -> Result<[[f64; 4]; 4], Expected> {
+    let bad = Expected("16 finite numbers, row by row (commas or spaces between)");
+    let v: Vec<f64> = value
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or(Expected(bad.0))?;
+    if v.len() != 16 {
+        return Err(bad);
+    }
+    let mut m = [[0.0; 4]; 4];
+    for (k, x) in v.into_iter().enumerate() {
+        m[k / 4][k % 4] = x;
+    }
+    Ok(m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn transform_grade_and_camera_settings() {
+        assert_eq!(offset_pair("2,-3.5").ok(), Some((2.0, -3.5)));
+        assert_eq!(rgb("0.5").ok(), Some([0.5; 3]));
+        assert_eq!(rgb("1,2,3").ok(), Some([1.0, 2.0, 3.0]));
+        assert_eq!(gamma("2.2").ok(), Some([2.2; 3]));
+        assert_eq!(mix("0.25").ok(), Some(0.25));
+        assert_eq!(depth_scale("2").ok(), Some(2.0));
+        let m = matrix("1,0,0,0 0,1,0,0 0,0,1,0 1,2,3,1").unwrap();
+        assert_eq!(m[3], [1.0, 2.0, 3.0, 1.0]);
+        for bad in ["", "1", "1,2,3", "nan,1", "inf,0"] {
+            assert!(offset_pair(bad).is_err(), "{bad:?}");
+        }
+        for bad in ["1,2", "1,2,3,4", "nan", "1,inf,1", ""] {
+            assert!(rgb(bad).is_err(), "{bad:?}");
+        }
+        for bad in ["0", "-1", "1,0,1", "nan"] {
+            assert!(gamma(bad).is_err(), "{bad:?}");
+        }
+        for bad in ["-0.1", "1.5", "nan"] {
+            assert!(mix(bad).is_err(), "{bad:?}");
+        }
+        for bad in ["0", "-2", "nan", "inf", "x"] {
+            assert!(depth_scale(bad).is_err(), "{bad:?}");
+        }
+        for bad in ["1,2,3", "1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 nan"] {
+            assert!(matrix(bad).is_err(), "{bad:?}");
+        }
+        assert!(length("-1").is_err() && length("inf").is_err() && length("0").is_ok());
+        assert!(finite_depth("inf").is_err() && finite_depth("-3").is_ok());
+    }
 
     #[test]
     fn reduction_settings() {

@@ -7,7 +7,10 @@ use crate::output::outln;
 use crate::preview::write_png;
 use crate::scene;
 use clap::{Args, ValueHint};
-use deepcut::exr::{write_deep, write_flat, DeepImageState, FlatType, WriteOptions};
+use deepcut::exr::{
+    write_deep, write_flat, Attribute, Carried, DeepImageState, FlatType, WriteOptions,
+};
+use deepcut::ops::{m44f_bytes, CAMERA_ATTRIBUTES};
 use deepcut::{cutout, merge, merge_flat, DeepImage, FlatImage, Options, Part};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -59,9 +62,24 @@ impl Written {
         threads: usize,
     ) -> Result<(), Failure> {
         let path = self.path(name);
+        // The scene's camera, as OpenEXR's standard attributes record one.
+        let size = img.window().width() as u32;
+        let camera = scene::camera(size);
+        let matrix = |name: &str, m: &deepcut::ops::Matrix| Attribute {
+            name: name.into(),
+            type_name: "m44f".into(),
+            value: m44f_bytes(m),
+        };
         let options = WriteOptions {
             deep_image_state: tidy.then_some(DeepImageState::Tidy),
             threads,
+            carried: Carried {
+                attributes: vec![
+                    matrix(CAMERA_ATTRIBUTES[0], &camera.world_to_camera),
+                    matrix(CAMERA_ATTRIBUTES[1], &camera.world_to_ndc),
+                ],
+                ..Carried::default()
+            },
             ..WriteOptions::default()
         };
         write_deep(&path, img, &options).map_err(|e| at(&path, e))
@@ -82,6 +100,9 @@ fn at(path: &Path, e: deepcut::Error) -> Failure {
 /// Renders the built-in scene (spheres, particles, a fog volume, a holdout) as deep passes,
 /// merges them, cuts each out by the others and the scene by the holdout, checks the ADD
 /// identity, and writes the passes, results and PNG previews.
+///
+/// The deep files record the scene's camera (worldToCamera, worldToNDC: orthographic, in
+/// pixels, looking down +z), so `deepcut points` places their samples in the world.
 #[derive(Args, Clone, Debug)]
 pub struct Demo {
     /// Where to write

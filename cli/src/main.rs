@@ -7,7 +7,9 @@ mod args;
 mod calls;
 mod commands;
 mod crop;
+mod deepen;
 mod demo;
+mod grade;
 mod groups;
 mod info;
 mod json;
@@ -15,6 +17,7 @@ mod manifests;
 mod manual;
 mod output;
 mod paths;
+mod points;
 mod preview;
 mod progress;
 mod reduce;
@@ -23,6 +26,7 @@ mod select;
 mod shadow;
 mod shot;
 mod signals;
+mod transform;
 
 use args::Failure;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
@@ -56,6 +60,11 @@ enum Cmd {
     Crop(crop::Crop),
     Recolour(select::Recolour),
     Select(select::Select),
+    Deepen(deepen::Deepen),
+    Transform(transform::Transform),
+    Grade(grade::Grade),
+    Keymix(grade::Keymix),
+    Points(points::Points),
     Demo(demo::Demo),
     Completions(manual::Completions),
     Man(manual::Man),
@@ -78,6 +87,11 @@ impl Cmd {
             Cmd::Crop(a) => crop::crop(a),
             Cmd::Recolour(a) => select::recolour(a),
             Cmd::Select(a) => select::select(a),
+            Cmd::Deepen(a) => deepen::deepen(a),
+            Cmd::Transform(a) => transform::transform(a),
+            Cmd::Grade(a) => grade::grade(a),
+            Cmd::Keymix(a) => grade::keymix(a),
+            Cmd::Points(a) => points::points(a),
             Cmd::Demo(a) => demo::demo(a),
             Cmd::Completions(a) => manual::completions(a),
             Cmd::Man(a) => manual::man(a),
@@ -99,6 +113,11 @@ impl Cmd {
             Cmd::Crop(a) => Some((&a.shot, &a.report)),
             Cmd::Recolour(a) => Some((&a.shot, &a.report)),
             Cmd::Select(a) => Some((&a.shot, &a.report)),
+            Cmd::Deepen(a) => Some((&a.shot, &a.report)),
+            Cmd::Transform(a) => Some((&a.shot, &a.report)),
+            Cmd::Grade(a) => Some((&a.shot, &a.report)),
+            Cmd::Keymix(a) => Some((&a.shot, &a.report)),
+            Cmd::Points(a) => Some((&a.shot, &a.report)),
             _ => None,
         }
     }
@@ -131,6 +150,15 @@ impl Cmd {
             Cmd::Crop(a) => &a.blocks,
             Cmd::Recolour(a) => &a.blocks,
             Cmd::Select(a) => &a.blocks,
+            Cmd::Deepen(a) => &a.blocks,
+            Cmd::Grade(a) => &a.blocks,
+            Cmd::Keymix(a) => &a.blocks,
+            Cmd::Points(a) => &a.blocks,
+            // A sub-pixel move holds the whole image.
+            Cmd::Transform(a) => match a.translate {
+                Some((dx, dy)) if dx.fract() != 0.0 || dy.fract() != 0.0 => return false,
+                _ => &a.blocks,
+            },
             _ => return !matches!(self, Cmd::Shadow(_)),
         };
         blocks.block_rows.is_none()
@@ -330,7 +358,8 @@ mod tests {
                     .get_value_names()
                     .map(|v| v.join(" "))
                     .unwrap_or_default();
-                let looks_like_a_file = name.ends_with(".exr");
+                let looks_like_a_file =
+                    name.ends_with(".exr") || name.ends_with(".ply") || name.contains(".exr[");
                 assert!(
                     names_a_file || !looks_like_a_file,
                     "{} {:?}: a file without the file hint",
@@ -345,6 +374,13 @@ mod tests {
                 if sub.get_name() == "select" {
                     argv.extend(["--id".into(), "1".into()]);
                 }
+                // Positional values in their order, the pattern in its place.
+                let order = |a: &clap::Arg| {
+                    sub.get_positionals()
+                        .position(|p| p.get_id() == a.get_id())
+                        .unwrap_or(0)
+                };
+                let mut positional: Vec<(usize, OsString)> = Vec::new();
                 for required in sub.get_arguments().filter(|a| a.is_required_set()) {
                     if required.get_id() == arg.get_id() {
                         continue;
@@ -355,14 +391,19 @@ mod tests {
                         Some("X0,Y0,X1,Y1|WxH+X+Y") => "0,0,1,1".into(),
                         _ => "x".into(),
                     };
-                    if !required.is_positional() {
-                        argv.push(format!("--{}", required.get_long().unwrap_or("o")).into());
+                    if required.is_positional() {
+                        positional.push((order(required), value.into()));
+                        continue;
                     }
+                    argv.push(format!("--{}", required.get_long().unwrap_or("o")).into());
                     argv.push(value.into());
                 }
                 if arg.is_positional() {
-                    argv.push("p.#.exr".into());
-                } else {
+                    positional.push((order(arg), "p.#.exr".into()));
+                }
+                positional.sort();
+                argv.extend(positional.into_iter().map(|(_, v)| v));
+                if !arg.is_positional() {
                     let flag = match arg.get_long() {
                         Some(l) => format!("--{l}"),
                         None => format!("-{}", arg.get_short().unwrap_or('o')),

@@ -1,5 +1,6 @@
 //! The files a command line names. Every option or argument that names a file has one of
-//! three types, [`InFile`] (read), [`DeepFile`] and [`FlatFile`] (written): from those types
+//! these types, [`InFile`] and [`MaskFile`] (read), [`DeepFile`], [`FlatFile`] and
+//! [`PlyFile`] (written): from those types
 //! alone, whatever the option, [`files`] finds every file of a command line, so a shot gives
 //! each its frame and the checks below cover them all. The checks run before any work: an
 //! output that would replace one of the inputs, two outputs that are one file, an output
@@ -55,6 +56,50 @@ file_type!(
     /// A flat file a command writes (OpenEXR, or PNG by its name).
     FlatFile
 );
+file_type!(
+    /// A file of points a command writes (PLY).
+    PlyFile
+);
+
+/// A flat mask: a file a command reads and the channel it takes, `FLAT.exr[:CHANNEL]` (the
+/// channel `A` when none is given).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MaskFile {
+    /// The file.
+    pub path: String,
+    /// The channel.
+    pub channel: String,
+}
+
+impl MaskFile {
+    /// `FLAT.exr:CHANNEL` split at its last `:` when what comes before ends in `.exr` (any
+    /// case), else the whole name a file and the channel `A`.
+    pub fn parse(value: &str) -> Result<MaskFile, crate::args::Expected> {
+        let split = value.rsplit_once(':').filter(|(path, channel)| {
+            path.to_ascii_lowercase().ends_with(".exr") && !channel.is_empty()
+        });
+        let (path, channel) = split.unwrap_or((value, "A"));
+        if path.is_empty() {
+            return Err(crate::args::Expected("a flat file, FLAT.exr[:CHANNEL]"));
+        }
+        Ok(MaskFile {
+            path: path.to_string(),
+            channel: channel.to_string(),
+        })
+    }
+}
+
+impl AsRef<Path> for MaskFile {
+    fn as_ref(&self) -> &Path {
+        Path::new(&self.path)
+    }
+}
+
+impl std::fmt::Display for MaskFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}:{}", self.path, self.channel)
+    }
+}
 
 /// What a command does with a file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,6 +107,7 @@ pub enum Role {
     Input,
     Deep,
     Flat,
+    Points,
 }
 
 impl Role {
@@ -97,6 +143,10 @@ pub fn files(cmd: &clap::Command, m: &ArgMatches) -> Vec<Named> {
             take(Role::Deep, v.map(|f| f.0.clone()).collect());
         } else if let Ok(Some(v)) = m.try_get_many::<FlatFile>(id) {
             take(Role::Flat, v.map(|f| f.0.clone()).collect());
+        } else if let Ok(Some(v)) = m.try_get_many::<PlyFile>(id) {
+            take(Role::Points, v.map(|f| f.0.clone()).collect());
+        } else if let Ok(Some(v)) = m.try_get_many::<MaskFile>(id) {
+            take(Role::Input, v.map(|f| f.path.clone()).collect());
         }
     }
     out
@@ -107,6 +157,8 @@ pub fn names_files(m: &ArgMatches, id: &str) -> bool {
     m.try_get_many::<InFile>(id).is_ok_and(|v| v.is_some())
         || m.try_get_many::<DeepFile>(id).is_ok_and(|v| v.is_some())
         || m.try_get_many::<FlatFile>(id).is_ok_and(|v| v.is_some())
+        || m.try_get_many::<PlyFile>(id).is_ok_and(|v| v.is_some())
+        || m.try_get_many::<MaskFile>(id).is_ok_and(|v| v.is_some())
 }
 
 /// Refuses outputs that are inputs or one another (a usage error: see the module docs).
@@ -142,7 +194,8 @@ fn extension(name: &str) -> Option<String> {
 }
 
 /// Refuses an output named for a format it is not written in: deep outputs are OpenEXR
-/// (`.exr`), flat ones OpenEXR or PNG (`.exr`, `.png`), as oiiotool writes by extension.
+/// (`.exr`), flat ones OpenEXR or PNG (`.exr`, `.png`), as oiiotool writes by extension,
+/// points PLY (`.ply`).
 pub fn check_formats(cmd: &str, files: &[Named]) -> Result<(), Failure> {
     for f in files {
         let ext = extension(&f.name);
@@ -150,10 +203,12 @@ pub fn check_formats(cmd: &str, files: &[Named]) -> Result<(), Failure> {
             Role::Input => true,
             Role::Deep => ext.as_deref() == Some("exr"),
             Role::Flat => matches!(ext.as_deref(), Some("exr" | "png")),
+            Role::Points => ext.as_deref() == Some("ply"),
         };
         if !ok {
             let what = match f.role {
                 Role::Deep => "a deep output is written as OpenEXR: name it .exr",
+                Role::Points => "points are written as PLY: name the output .ply",
                 _ => "a flat output is written as OpenEXR (.exr) or PNG (.png)",
             };
             return Err(crate::args::usage(cmd, format!("{}: {what}", f.name)));

@@ -1,8 +1,58 @@
 //! The built-in demo scene, rendered as separate deep passes: opaque spheres, a cloud of
 //! semi-transparent particles, a slab of exponential fog (one volume sample per pixel), and a
-//! sphere that is only a holdout (a cutout object).
+//! sphere that is only a holdout (a cutout object). The world is in pixels: x to the right,
+//! y down the image, z the depth; the camera is orthographic, looking down +z (its
+//! [`camera`], recorded in the passes' headers).
 
+use deepcut::ops::Camera;
 use deepcut::{Channel, DeepImage, Result, Window};
+
+/// The scene's camera at `size`² pixels, as OpenEXR's `worldToCamera` and `worldToNDC` take
+/// it (row vectors, translation in the last row): camera space centred on the frame, x right,
+/// y up, z forward (left-handed, as OpenEXR's camera space is); NDC (0, 0) the frame's upper
+/// left corner, (1, 1) its lower right, so pixel (x, y)'s centre is world (x + 1/2, y + 1/2)
+/// at every depth. For a size that is a power of two every entry is exact in f32.
+pub fn camera(size: u32) -> Camera {
+    let s = f64::from(size);
+    Camera {
+        world_to_camera: [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, -1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [-s / 2.0, s / 2.0, 0.0, 1.0],
+        ],
+        world_to_ndc: [
+            [1.0 / s, 0.0, 0.0, 0.0],
+            [0.0, 1.0 / s, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ],
+        display: Window::new(0, 0, size as i32 - 1, size as i32 - 1),
+    }
+}
+
+/// The opaque spheres of the `surfaces` pass at `size`² pixels: centre and radius (for the
+/// tests, which take this file in through `#[path]`).
+#[allow(dead_code)]
+pub fn spheres(size: u32) -> Vec<([f32; 3], f32)> {
+    opaque(size).iter().map(|s| (s.centre, s.radius)).collect()
+}
+
+fn opaque(size: u32) -> [Sphere; 2] {
+    let s = size as f32;
+    [
+        Sphere {
+            centre: [0.35 * s, 0.45 * s, 10.0 * s],
+            radius: 0.22 * s,
+            colour: [0.9, 0.3, 0.2],
+        },
+        Sphere {
+            centre: [0.65 * s, 0.55 * s, 10.3 * s],
+            radius: 0.25 * s,
+            colour: [0.2, 0.5, 0.9],
+        },
+    ]
+}
 
 /// A sphere seen by an orthographic camera looking down +z.
 struct Sphere {
@@ -86,18 +136,7 @@ impl Rng {
 /// The passes of the scene at `size`² pixels: (name, image, is a holdout).
 pub fn render(size: u32) -> Result<Vec<(&'static str, DeepImage, bool)>> {
     let s = size as f32;
-    let spheres = [
-        Sphere {
-            centre: [0.35 * s, 0.45 * s, 10.0 * s],
-            radius: 0.22 * s,
-            colour: [0.9, 0.3, 0.2],
-        },
-        Sphere {
-            centre: [0.65 * s, 0.55 * s, 10.3 * s],
-            radius: 0.25 * s,
-            colour: [0.2, 0.5, 0.9],
-        },
-    ];
+    let spheres = opaque(size);
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let particles: Vec<Sphere> = (0..400)
         .map(|_| Sphere {

@@ -484,8 +484,20 @@ fn every_file_command_runs_on_a_shot() {
         write_frame(&t.file(&format!("b.{f:04}.exr")), f, 1);
     }
     // Each command with its options, inputs and outputs: `{}` is the frame's part of a name.
-    let commands: [(&str, &[&str]); 6] = [
+    let commands: [(&str, &[&str]); 7] = [
         ("flatten", &["a{}", "-o", "flat{}", "--float"]),
+        (
+            "transform",
+            &[
+                "a{}",
+                "-o",
+                "moved{}",
+                "--translate",
+                "2,1",
+                "--depth-scale",
+                "0.5",
+            ],
+        ),
         (
             "cutout",
             &["a{}", "--by", "b{}", "-o", "cut{}", "--deep", "cutdeep{}"],
@@ -566,10 +578,11 @@ fn path_options(cmd: &str) -> Vec<String> {
             let l = l.trim_start();
             let (flag, value) = l.split_once(' ')?;
             let flag = flag.trim_end_matches(',');
-            (flag.starts_with('-')
-                && value.trim_start().starts_with('<')
-                && value.contains(".exr>"))
-            .then(|| flag.to_string())
+            let file = [".exr>", ".exr[", ".ply>"]
+                .iter()
+                .any(|e| value.contains(e));
+            (flag.starts_with('-') && value.trim_start().starts_with('<') && file)
+                .then(|| flag.to_string())
         })
         .collect();
     found.sort();
@@ -625,7 +638,42 @@ fn every_path_option_of_every_command_takes_frame_patterns() {
                 "a{}", "--id", "1", "--by", "b{}", "-o", "se{}", "--deep", "sd{}",
             ],
         ),
+        ("deepen", &["g{}", "-o", "dp{}", "--thickness", "0.5"]),
+        (
+            "transform",
+            &[
+                "a{}",
+                "-o",
+                "tf{}",
+                "--translate",
+                "1,-1",
+                "--depth-scale",
+                "2",
+            ],
+        ),
+        (
+            "grade",
+            &["a{}", "-o", "gr{}", "--mask", "g{}", "--gain", "2"],
+        ),
+        ("keymix", &["a{}", "b{}", "--mask", "g{}", "-o", "km{}"]),
+        (
+            "points",
+            &[
+                "a{}",
+                "-o",
+                "pt.ply{}",
+                "--world-to-camera",
+                "1,0,0,0,0,-1,0,0,0,0,1,0,0,0,0,1",
+                "--world-to-ndc",
+                "0.25,0,0,0,0,0.25,0,0,0,0,1,0,0,0,0,1",
+            ],
+        ),
     ];
+    // A name's stem and extension: `pt.ply{}` is a PLY file, the others EXR.
+    let name = |stem: &str, part: &str| match stem.strip_suffix(".ply") {
+        Some(base) => t.file(&format!("{base}.{part}.ply")),
+        None => t.file(&format!("{stem}.{part}.exr")),
+    };
     for (cmd, args) in commands {
         let given: Vec<String> = {
             let mut v: Vec<String> = args
@@ -645,7 +693,7 @@ fn every_path_option_of_every_command_takes_frame_patterns() {
         let with = |part: &str| -> Vec<String> {
             let mut v = vec![cmd.to_string()];
             v.extend(args.iter().map(|a| match a.strip_suffix("{}") {
-                Some(stem) => t.file(&format!("{stem}.{part}.exr")),
+                Some(stem) => name(stem, part),
                 None => a.to_string(),
             }));
             v
@@ -660,20 +708,23 @@ fn every_path_option_of_every_command_takes_frame_patterns() {
             };
             let output = i > 0
                 && args[i - 1].starts_with('-')
-                && args[i - 1] != "--by"
-                && args[i - 1] != "--from";
+                && !["--by", "--from", "--mask"].contains(&args[i - 1]);
             if output {
                 for f in [1, 2] {
-                    let name = format!("{stem}.{f:04}.exr");
-                    assert!(t.0.join(&name).is_file(), "{cmd}: {name} not written");
+                    let file = name(stem, &format!("{f:04}"));
+                    assert!(Path::new(&file).is_file(), "{cmd}: {file} not written");
                 }
             }
         }
         // An input option naming what an output option writes: refused before any frame.
         let mut clash = with("#");
         let o = clash.iter().position(|a| a == "-o").unwrap();
-        let first_file_input = clash[1].clone();
-        clash[o + 1] = first_file_input;
+        if *cmd == "points" {
+            // An EXR name for a PLY output fails the name's check first: the other way round.
+            clash[1] = clash[o + 1].clone();
+        } else {
+            clash[o + 1] = clash[1].clone();
+        }
         clash.extend(strings(&["--frames", "1-2"]));
         let err = usage_error(&clash);
         assert!(err.contains("is also an input"), "{cmd}: {err}");

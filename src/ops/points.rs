@@ -51,8 +51,8 @@ impl Camera {
                 }
                 None => {
                     return Err(Error::invalid_argument(format!(
-                        "points: the header records no camera: it lacks {} (give the matrices \
-                         instead)",
+                        "points: the header records no camera: it lacks {} (give the camera's \
+                         matrices instead: deepcut points --world-to-camera M --world-to-ndc M)",
                         CAMERA_ATTRIBUTES
                             .iter()
                             .filter(|n| find(n).is_none())
