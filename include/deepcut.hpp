@@ -1,7 +1,8 @@
 /* deepcut: a thin header-only C++17 wrapper over deepcut.h.
  *
- * - deepcut::Image, deepcut::Flat, deepcut::ShadowMap, deepcut::Reader, deepcut::DeepWriter,
- *   deepcut::FlatWriter and deepcut::Manifest own a handle (move-only, freed on destruction);
+ * - deepcut::Image, deepcut::Flat, deepcut::Points, deepcut::ShadowMap, deepcut::Reader,
+ *   deepcut::DeepWriter, deepcut::FlatWriter and deepcut::Manifest own a handle (move-only,
+ *   freed on destruction);
  * - every failing call throws deepcut::Error, carrying the DeepcutStatus and the text of
  *   deepcut_last_error();
  * - the operations are free functions taking images by reference and DeepcutOptions by
@@ -439,6 +440,145 @@ inline Flat sample_counts(const Image& image) {
   DeepcutFlat* out = nullptr;
   check(deepcut_sample_counts(image.get(), &out));
   return Flat(out);
+}
+
+/// The default deepen settings: depths from the Z channel, points, exponential, empty pixels
+/// left out (deepcut_deepen_default).
+inline DeepcutDeepen default_deepen() {
+  DeepcutDeepen d{};
+  check(deepcut_deepen_default(&d));
+  return d;
+}
+
+/// `flat` as a deep image, one sample per pixel that holds anything (deepcut_deepen).
+inline Image deepen(const Flat& flat, const DeepcutDeepen& how = default_deepen()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_deepen(flat.get(), &how, &out));
+  return Image(out);
+}
+
+/// `image` moved by whole pixels, every sample as it was (deepcut_translate).
+inline Image translate(const Image& image, int32_t dx, int32_t dy) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_translate(image.get(), dx, dy, &out));
+  return Image(out);
+}
+
+/// `image` moved by (dx, dy) pixels, resampled with a DeepcutFilter of non-negative weights
+/// (deepcut_translate_filtered).
+inline Image translate_filtered(const Image& image, double dx, double dy,
+                                uint32_t filter = DEEPCUT_FILTER_TRIANGLE,
+                                const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_translate_filtered(image.get(), dx, dy, filter, &opts, &out));
+  return Image(out);
+}
+
+/// Every depth z made z * scale + offset, scale above 0 (deepcut_depth_transform).
+inline Image depth_transform(const Image& image, double scale, double offset) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_depth_transform(image.get(), scale, offset, &out));
+  return Image(out);
+}
+
+/// The grade that changes nothing, everywhere (deepcut_grade_default): change its fields.
+inline DeepcutGrade default_grade() {
+  DeepcutGrade g{};
+  check(deepcut_grade_default(&g));
+  return g;
+}
+
+/// `image` graded by depth (deepcut_grade).
+inline Image grade(const Image& image, const DeepcutGrade& how,
+                   const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_grade(image.get(), &how, nullptr, nullptr, &opts, &out));
+  return Image(out);
+}
+
+/// `image` graded by depth, weighted per pixel by channel `channel` of `mask` (deepcut_grade).
+inline Image grade(const Image& image, const DeepcutGrade& how, const Flat& mask,
+                   const std::string& channel = "A",
+                   const DeepcutOptions& opts = default_options()) {
+  DeepcutImage* out = nullptr;
+  check(deepcut_grade(image.get(), &how, mask.get(), channel.c_str(), &opts, &out));
+  return Image(out);
+}
+
+/// `a` where channel `channel` of `mask` is 1, `b` where it is 0, both weighted between
+/// (deepcut_keymix).
+inline Image keymix(const Image& a, const Image& b, const Flat& mask,
+                    const std::string& channel = "A") {
+  DeepcutImage* out = nullptr;
+  check(deepcut_keymix(a.get(), b.get(), mask.get(), channel.c_str(), &out));
+  return Image(out);
+}
+
+/// A deep image's samples as points in world space (deepcut_points).
+class Points : public detail::Handle<DeepcutPoints, deepcut_points_free> {
+ public:
+  using Handle::Handle;
+
+  std::size_t size() const {
+    std::size_t n = 0;
+    check(deepcut_points_count(get(), &n));
+    return n;
+  }
+
+  /// x, y, z of every point, one after the other.
+  std::vector<float> positions() const { return read(0); }
+  /// R, G, B of every point, unpremultiplied by its alpha.
+  std::vector<float> colours() const { return read(1); }
+  std::vector<float> alphas() const { return read(2); }
+
+  std::vector<std::string> id_names() const {
+    std::size_t n = 0;
+    check(deepcut_points_id_count(get(), &n));
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* name = nullptr;
+      check(deepcut_points_id_name(get(), i, &name));
+      names.emplace_back(name);
+    }
+    return names;
+  }
+
+  /// The ids of channel `name`, one per point.
+  std::vector<std::uint32_t> ids(const std::string& name) const {
+    std::vector<std::uint32_t> v(size());
+    check(deepcut_points_read_ids(get(), name.c_str(), v.data()));
+    return v;
+  }
+
+  /// Writes the points as binary PLY (deepcut_points_write_ply).
+  void write_ply(const std::string& path) const {
+    check(deepcut_points_write_ply(get(), path.c_str()));
+  }
+
+ private:
+  std::vector<float> read(int which) const {
+    const std::size_t n = size();
+    std::vector<float> v(which == 2 ? n : 3 * n);
+    float* p[3] = {nullptr, nullptr, nullptr};
+    p[which] = v.data();
+    check(deepcut_points_read(get(), p[0], p[1], p[2]));
+    return v;
+  }
+};
+
+/// The samples of `image` as points in the world `camera` sees (deepcut_points).
+inline Points points(const Image& image, const DeepcutCamera& camera) {
+  DeepcutPoints* out = nullptr;
+  check(deepcut_points(image.get(), &camera, &out));
+  return Points(out);
+}
+
+/// The camera a file's header records (worldToCamera, worldToNDC) and its display window:
+/// of the part named `part`, or the first deep part when empty (deepcut_camera_read).
+inline DeepcutCamera read_camera(const std::string& path, const std::string& part = "") {
+  DeepcutCamera c{};
+  check(deepcut_camera_read(path.c_str(), part.empty() ? nullptr : part.c_str(), -1, &c));
+  return c;
 }
 
 /// Error-bounded compression (deepcut_compress): the result is to be read with the LINEAR
@@ -1009,6 +1149,76 @@ inline DeepcutFileSummary shadow(const Paths& inputs, double tolerance, const st
   const std::vector<const char*> in = detail::c_strings(inputs);
   return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
     return deepcut_file_shadow(in.data(), in.size(), tolerance, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Makes the flat file `input` deep into the deep file `output`, written by blocks of rows.
+inline DeepcutFileSummary deepen(const std::string& input, const DeepcutDeepen& how,
+                                 const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_deepen(input.c_str(), &how, output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// Moves `input` by (dx, dy) pixels into `output`: whole pixels streamed, every sample bit for
+/// bit; a fraction of a pixel resampled with a DeepcutFilter, the image held in memory.
+inline DeepcutFileSummary translate(const std::string& input, double dx, double dy,
+                                    uint32_t filter, const std::string& output,
+                                    const DeepcutFileOptions& opts = default_options(),
+                                    const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_translate(input.c_str(), dx, dy, filter, output.c_str(), &opts, cb, ud,
+                                  s);
+  });
+}
+
+/// Every depth of `input` made z * scale + offset, into `output`.
+inline DeepcutFileSummary depth_transform(const std::string& input, double scale, double offset,
+                                          const std::string& output,
+                                          const DeepcutFileOptions& opts = default_options(),
+                                          const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_depth_transform(input.c_str(), scale, offset, output.c_str(), &opts, cb,
+                                        ud, s);
+  });
+}
+
+/// Grades `input` by `how` into `output`; with `mask` (a flat file, empty: none) weighted by its
+/// channel `mask_channel`.
+inline DeepcutFileSummary grade(const std::string& input, const DeepcutGrade& how,
+                                const std::string& mask, const std::string& mask_channel,
+                                const std::string& output,
+                                const DeepcutFileOptions& opts = default_options(),
+                                const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_grade(input.c_str(), &how, detail::optional(mask),
+                              detail::optional(mask_channel), output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// `a` where channel `mask_channel` of the flat file `mask` is 1, `b` where it is 0, into
+/// `output`.
+inline DeepcutFileSummary keymix(const std::string& a, const std::string& b,
+                                 const std::string& mask, const std::string& mask_channel,
+                                 const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_keymix(a.c_str(), b.c_str(), mask.c_str(), detail::optional(mask_channel),
+                               output.c_str(), &opts, cb, ud, s);
+  });
+}
+
+/// The samples of `input` as points into the PLY file `output`, through `camera`'s matrices, or
+/// the header's camera when `camera` is null; `count` is the points written.
+inline DeepcutFileSummary points(const std::string& input, const DeepcutCamera* camera,
+                                 const std::string& output,
+                                 const DeepcutFileOptions& opts = default_options(),
+                                 const Progress& progress = {}) {
+  return detail::run(progress, [&](DeepcutProgressCallback cb, void* ud, DeepcutFileSummary* s) {
+    return deepcut_file_points(input.c_str(), camera, output.c_str(), &opts, cb, ud, s);
   });
 }
 
