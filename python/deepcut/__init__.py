@@ -53,7 +53,9 @@ from .images import (
     version,
     write,
 )
+from .pointcloud import Camera, Points, points, read_camera
 from .render import Compositor, ShadowMap, merge_shadow_maps, shadow_map
+from .transforms import DEPTH_FROM, deepen, depth_transform, grade, keymix, translate
 from .stream import DeepWriter, FlatWriter, Reader
 from .manifest import Manifest, ManifestEntry, ManifestGroup
 from . import files
@@ -64,9 +66,11 @@ __all__ = [
     "COINCIDENCES",
     "COMPRESSIONS",
     "DEPTHS",
+    "DEPTH_FROM",
     "MODELS",
     "PARTS",
     "VALUE_POLICIES",
+    "Camera",
     "Compositor",
     "DeepWriter",
     "Error",
@@ -77,6 +81,7 @@ __all__ = [
     "ManifestEntry",
     "ManifestGroup",
     "Options",
+    "Points",
     "Reader",
     "Reduction",
     "Report",
@@ -91,15 +96,21 @@ __all__ = [
     "cull",
     "cutout",
     "cutout_deep",
+    "deepen",
+    "depth_transform",
     "drop_transparent",
     "files",
     "flat_image",
     "flatten",
+    "grade",
+    "keymix",
     "library_path",
     "merge",
     "merge_flat",
     "merge_shadow_maps",
+    "points",
     "read",
+    "read_camera",
     "read_flat",
     "recolour",
     "resize",
@@ -110,6 +121,7 @@ __all__ = [
     "shadow_map",
     "slice",
     "tidy",
+    "translate",
     "version",
     "write",
 ]

@@ -128,6 +128,38 @@ class DeepcutReduceSteps(Structure):
     ]
 
 
+class DeepcutDeepen(Structure):
+    _fields_ = [
+        ("depth_from", c_uint32),
+        ("depth", c_float),
+        ("thickness", c_float),
+        ("model", c_uint32),
+        ("keep_empty", c_uint32),
+    ]
+
+
+class DeepcutGrade(Structure):
+    _fields_ = [
+        ("gain", c_float * 3),
+        ("offset", c_float * 3),
+        ("gamma", c_float * 3),
+        ("saturation", c_float),
+        ("near", c_float),
+        ("far", c_float),
+        ("near_ramp", c_float),
+        ("far_ramp", c_float),
+        ("mix", c_float),
+    ]
+
+
+class DeepcutCamera(Structure):
+    _fields_ = [
+        ("world_to_camera", c_double * 16),
+        ("world_to_ndc", c_double * 16),
+        ("display", DeepcutWindow),
+    ]
+
+
 class DeepcutManifestGroup(Structure):
     _fields_ = [
         ("channels", c_char_p),
@@ -320,6 +352,56 @@ _SIGNATURES = {
     "deepcut_file_shadow": (
         Status,
         [P(c_char_p), c_size_t, c_double, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_deepen_default": (Status, [P(DeepcutDeepen)]),
+    "deepcut_deepen": (Status, [Handle, P(DeepcutDeepen), PHandle]),
+    "deepcut_file_deepen": (
+        Status,
+        [c_char_p, P(DeepcutDeepen), c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_translate": (Status, [Handle, c_int32, c_int32, PHandle]),
+    "deepcut_translate_filtered": (Status, [Handle, c_double, c_double, c_uint32, P(DeepcutOptions), PHandle]),
+    "deepcut_depth_transform": (Status, [Handle, c_double, c_double, PHandle]),
+    "deepcut_file_translate": (
+        Status,
+        [
+            c_char_p, c_double, c_double, c_uint32, c_char_p,
+            P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary),
+        ],
+    ),
+    "deepcut_file_depth_transform": (
+        Status,
+        [c_char_p, c_double, c_double, c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
+    ),
+    "deepcut_grade_default": (Status, [P(DeepcutGrade)]),
+    "deepcut_grade": (Status, [Handle, P(DeepcutGrade), Handle, c_char_p, P(DeepcutOptions), PHandle]),
+    "deepcut_file_grade": (
+        Status,
+        [
+            c_char_p, P(DeepcutGrade), c_char_p, c_char_p, c_char_p,
+            P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary),
+        ],
+    ),
+    "deepcut_keymix": (Status, [Handle, Handle, Handle, c_char_p, PHandle]),
+    "deepcut_file_keymix": (
+        Status,
+        [
+            c_char_p, c_char_p, c_char_p, c_char_p, c_char_p,
+            P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary),
+        ],
+    ),
+    "deepcut_camera_read": (Status, [c_char_p, c_char_p, c_int64, P(DeepcutCamera)]),
+    "deepcut_points": (Status, [Handle, P(DeepcutCamera), PHandle]),
+    "deepcut_points_free": (None, [Handle]),
+    "deepcut_points_count": (Status, [Handle, P(c_size_t)]),
+    "deepcut_points_read": (Status, [Handle, c_void_p, c_void_p, c_void_p]),
+    "deepcut_points_id_count": (Status, [Handle, P(c_size_t)]),
+    "deepcut_points_id_name": (Status, [Handle, c_size_t, P(c_char_p)]),
+    "deepcut_points_read_ids": (Status, [Handle, c_char_p, c_void_p]),
+    "deepcut_points_write_ply": (Status, [Handle, c_char_p]),
+    "deepcut_file_points": (
+        Status,
+        [c_char_p, P(DeepcutCamera), c_char_p, P(DeepcutFileOptions), DeepcutProgressCallback, c_void_p, P(DeepcutFileSummary)],
     ),
     "deepcut_manifest_read": (Status, [c_char_p, c_char_p, c_int64, PHandle]),
     "deepcut_manifest_free": (None, [Handle]),

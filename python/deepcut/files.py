@@ -45,6 +45,8 @@ from typing import Any, Callable, Iterable, Optional, Sequence, Tuple, Union
 
 from . import _capi
 from ._capi import DeepcutFileOptions, DeepcutFileSummary, DeepcutProgressCallback, DeepcutReduceSteps, check, lib
+from . import pointcloud as _points
+from . import transforms as _transforms
 from .images import (
     COMPRESSIONS,
     FILTERS,
@@ -72,8 +74,13 @@ __all__ = [
     "counts",
     "crop",
     "cutout",
+    "deepen",
+    "depth_transform",
     "flatten",
+    "grade",
+    "keymix",
     "merge",
+    "points",
     "recolour",
     "reduce",
     "resize",
@@ -81,6 +88,7 @@ __all__ = [
     "shadow",
     "slice",
     "tidy",
+    "translate",
 ]
 
 # DeepcutFileLayout, DeepcutFlatType, DeepcutEventKind.
@@ -446,3 +454,116 @@ def shadow(
     if compress is not None and not tolerance > 0.0:
         raise ValueError(f"compress must be a tolerance > 0, not {compress!r}")
     return _run("shadow", [paths, n, tolerance, _path(output)], progress, options)
+
+
+def deepen(
+    input: PathLike,
+    output: PathLike,
+    *,
+    z: Optional[float] = None,
+    thickness: float = 0.0,
+    model: Union[str, int] = "exponential",
+    keep_empty: bool = False,
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """Makes the flat file ``input`` deep into ``output`` (as :func:`deepcut.deepen`: ``model``
+    is the one its volumes are read with, recorded on the output), each channel in its stored
+    type, the display window and attributes carried, written a block of rows at a time."""
+    how = _transforms._deepen_settings(z, thickness, model, keep_empty)
+    return _run("deepen", [_path(input), ctypes.byref(how), _path(output)], progress, options)
+
+
+def translate(
+    input: PathLike,
+    output: PathLike,
+    dx: float,
+    dy: float,
+    *,
+    filter: str = "triangle",
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """Moves ``input`` by (``dx``, ``dy``) pixels into ``output``: by whole pixels a block of
+    rows at a time, every sample bit for bit; by a fraction resampled with ``filter`` (as
+    :func:`deepcut.translate`), the image held in memory."""
+    args = [_path(input), float(dx), float(dy), _enum(filter, FILTERS, "filter"), _path(output)]
+    return _run("translate", args, progress, options)
+
+
+def depth_transform(
+    input: PathLike,
+    output: PathLike,
+    scale: float = 1.0,
+    offset: float = 0.0,
+    *,
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """Makes every depth of ``input`` ``z * scale + offset`` (``scale`` above 0) into
+    ``output``, a block of rows at a time."""
+    return _run("depth_transform", [_path(input), float(scale), float(offset), _path(output)], progress, options)
+
+
+def grade(
+    input: PathLike,
+    output: PathLike,
+    *,
+    gain: Any = 1.0,
+    offset: Any = 0.0,
+    gamma: Any = 1.0,
+    saturation: float = 1.0,
+    near: float = -math.inf,
+    far: float = math.inf,
+    near_ramp: float = 0.0,
+    far_ramp: float = 0.0,
+    mix: float = 1.0,
+    mask: Optional[PathLike] = None,
+    mask_channel: str = "A",
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """Grades ``input`` by depth (as :func:`deepcut.grade`) into ``output``, a block of rows at
+    a time; with ``mask`` (a flat file of the input's frame, covering its data window) weighted
+    by its channel ``mask_channel``."""
+    g = _transforms._grade_settings(gain, offset, gamma, saturation, near, far, near_ramp, far_ramp, mix)
+    args = [_path(input), ctypes.byref(g), _optional(mask), mask_channel.encode("utf-8"), _path(output)]
+    return _run("grade", args, progress, options)
+
+
+def keymix(
+    a: PathLike,
+    b: PathLike,
+    output: PathLike,
+    *,
+    mask: PathLike,
+    mask_channel: str = "A",
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """``a`` where channel ``mask_channel`` of the flat file ``mask`` is 1, ``b`` where it is 0
+    (as :func:`deepcut.keymix`), into ``output``, both inputs a block of rows at a time; the
+    mask of A's frame, covering both data windows."""
+    args = [_path(a), _path(b), _path(mask), mask_channel.encode("utf-8"), _path(output)]
+    return _run("keymix", args, progress, options)
+
+
+def points(
+    input: PathLike,
+    output: PathLike,
+    *,
+    camera: Optional["_points.Camera"] = None,
+    progress: Optional[Progress] = None,
+    **options: Any,
+) -> Summary:
+    """The samples of ``input`` (one part) as points in world space into the PLY file
+    ``output``, a block of rows at a time: through ``camera``'s matrices over the file's
+    display window, or the camera its header records (``worldToCamera``, ``worldToNDC``;
+    without one :class:`deepcut.Error` names them). :attr:`Summary.count` is the points
+    written."""
+    c = None
+    if camera is not None:
+        if not isinstance(camera, _points.Camera):
+            raise TypeError(f"camera must be a deepcut.Camera, not {type(camera).__name__}")
+        c = ctypes.byref(camera._to_c())
+    return _run("points", [_path(input), c, _path(output)], progress, options)

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import deepcut
-from deepcut import _capi, files, images
+from deepcut import _capi, files, images, transforms
 
 ROOT = Path(__file__).resolve().parents[2]
 HEADER = ROOT / "include" / "deepcut.h"
@@ -188,6 +188,7 @@ TABLES = {
     "DeepcutFileLayout": ("DEEPCUT_FILE_LAYOUT_", files.LAYOUTS),
     "DeepcutFlatType": ("DEEPCUT_FLAT_TYPE_", files.FLAT_TYPES),
     "DeepcutEventKind": ("DEEPCUT_EVENT_", files.EVENT_KINDS),
+    "DeepcutDepthFrom": ("DEEPCUT_DEPTH_FROM_", transforms.DEPTH_FROM),
 }
 PARTIAL = {
     "DeepcutLayout",  # NumPy arrays are passed contiguous, never as per-pixel pointers
