@@ -674,7 +674,8 @@ typedef struct DeepcutFileSummary {
    */
   uint32_t step_count;
   /**
-   * recolour: pixels whose alpha could not be matched; select: ids the names gave.
+   * recolour: pixels whose alpha could not be matched; select: the distinct ids the names
+   * gave.
    */
   uint64_t count;
   /**

@@ -224,8 +224,8 @@ def test_select_by_names_from_the_objectid_manifest(objectid_file, tmp_path):
     m = deepcut.Manifest.read(objectid_file)
     blobs = m.lookup("blob/*")
     s = deepcut.files.select(objectid_file, tmp_path / "blobs.exr", names=["blob/*"], flat_type="float")
-    assert s.count == len(blobs) == 49  # entries matched: an id listed twice counts twice
-    assert len(set(blobs)) == 19
+    assert len(blobs) == 49  # entries matched: the manifest lists some ids twice
+    assert s.count == len(set(blobs)) == 19  # the select counts each id once
     by_ids = deepcut.files.select(objectid_file, tmp_path / "by-ids.exr", ids=sorted(set(blobs)), flat_type="float")
     assert by_ids.count == 0
     for ch in ("R", "A"):

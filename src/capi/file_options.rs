@@ -243,7 +243,8 @@ pub struct DeepcutFileSummary {
     pub steps: [DeepcutReduction; 3],
     /// reduce: how many of `steps` ran.
     pub step_count: u32,
-    /// recolour: pixels whose alpha could not be matched; select: ids the names gave.
+    /// recolour: pixels whose alpha could not be matched; select: the distinct ids the names
+    /// gave.
     pub count: u64,
     /// resize: the error of clamping the filter's negative lobes.
     pub clamp_error: f64,
