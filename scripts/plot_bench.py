@@ -4,6 +4,10 @@
   time_vs_spp_<W>x<H>.png  time per pixel against samples per pixel, log-log, one panel per
                            operation, one line per tool and scene kind (crops are comparable
                            because the time is per pixel);
+  peers_time_vs_difference.png
+                           whole processes: every oiiotool measured (Debian's and today's)
+                           beside deepcut, time against their flat output's distance from
+                           deepcut's;
   error_vs_time.png        the sweeps: max error of the flat result against the oracle
                            against the time of reduction + flatten (top) and of the
                            flatten of the reduced image alone (bottom), one column per
@@ -117,10 +121,39 @@ def error_vs_time(rows, out):
     return ["error_vs_time.png"]
 
 
+def peers_time_vs_difference(out):
+    """Whole processes of today's and Debian's oiiotool beside deepcut (whole_process.json):
+    per case, each tool's median time against how far its flat output is from deepcut's."""
+    path = out / "whole_process.json"
+    if not path.exists():
+        return []
+    j = json.loads(path.read_text())
+    cases = j["cases"]
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.6 * len(cases), 4.0))
+    for ax, case in zip(axes if len(cases) > 1 else [axes], cases):
+        for k, (tool, t) in enumerate(case["tools"].items()):
+            time_ms = sorted(t["wall_s"])[len(t["wall_s"]) // 2] * 1e3
+            difference = t.get("flat_difference", {}).get("max", 0.0) if tool != "deepcut" else 0.0
+            colour = TOOL_COLOURS["deepcut"] if tool == "deepcut" else ["tab:orange", "tab:red", "tab:brown"][k % 3]
+            ax.scatter([time_ms], [max(difference, ERROR_FLOOR)], s=90, color=colour, edgecolors="black",
+                       linewidths=0.5, label=tool, zorder=3)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(f"{case['op']} ({case['inputs']})", fontsize=9)
+        ax.set_xlabel("whole process (ms, median)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    (axes[0] if len(cases) > 1 else axes).set_ylabel(f"max |flat - deepcut's| (floor {ERROR_FLOOR:g})")
+    fig.tight_layout()
+    fig.savefig(out / "peers_time_vs_difference.png", dpi=110)
+    plt.close(fig)
+    return ["peers_time_vs_difference.png"]
+
+
 def main():
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "bench/results")
     rows = json.loads((out / "results.json").read_text())["rows"]
-    written = time_vs_spp(rows, out) + error_vs_time(rows, out)
+    written = time_vs_spp(rows, out) + error_vs_time(rows, out) + peers_time_vs_difference(out)
     print("plots: " + ", ".join(str(out / w) for w in written), file=sys.stderr)
 
 
