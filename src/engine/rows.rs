@@ -58,10 +58,26 @@ impl<'a> RowScan<'a> {
     /// when one of them is not layered there. One input alone on the row is followed by its
     /// offsets; several are looked up column by column.
     #[inline]
-    pub fn each_column(&mut self, mut f: impl FnMut(&mut Self, usize, Option<usize>)) {
+    pub fn each_column(&mut self, f: impl FnMut(&mut Self, usize, Option<usize>)) {
+        self.each_column_in(0..self.width, f);
+    }
+
+    /// [`RowScan::each_column`] over `columns` of the row only.
+    #[inline]
+    pub fn each_column_in(
+        &mut self,
+        columns: std::ops::Range<usize>,
+        mut f: impl FnMut(&mut Self, usize, Option<usize>),
+    ) {
         if let [r] = &self.inputs[..] {
             let (offsets, column) = (r.offsets, r.column);
-            for (i, o) in offsets.windows(2).enumerate() {
+            // The input's columns inside `columns`.
+            let from = columns.start.saturating_sub(column);
+            let to = columns.end.saturating_sub(column).min(offsets.len() - 1);
+            if from >= to {
+                return;
+            }
+            for (i, o) in (from..).zip(offsets[from..=to].windows(2)) {
                 if o[1] == o[0] {
                     continue;
                 }
@@ -78,7 +94,7 @@ impl<'a> RowScan<'a> {
             }
             return;
         }
-        for c in 0..self.width {
+        for c in columns {
             let n = self.gather(c);
             if n != Some(0) {
                 f(self, c, n);

@@ -1,16 +1,36 @@
-//! The general composites: any inputs, each an element or a holdout, to a flat image, a tidy
-//! deep image, or one pixel in f64. Flatten, merge, cutout and tidy are these with their
-//! inputs' parts fixed; the work is the engine's (`crate::engine`).
+//! The general composites: any inputs, each an element or a holdout, to a flat image, into a
+//! caller's flat buffer, to a tidy deep image, or one pixel in f64. Flatten, merge, cutout and
+//! tidy are these with their inputs' parts fixed; the work is the engine's (`crate::engine`).
 
 use crate::engine::{self, Part, Route};
 use crate::error::Result;
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
 use crate::options::Options;
+pub use engine::flat_out::{FlatData, FlatTarget, TargetChannel};
 
 /// Composites `inputs` to a flat image over the union of their windows.
 pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
     engine::flat_out::composite(inputs, options, Route::Auto)
+}
+
+/// Composites `inputs` into the caller's buffer `target` (see [`FlatTarget`]): every pixel of
+/// its window gets the values [`composite_flat`] gives there (f32 bit for bit; f16 their
+/// rounding to nearest even), written in parallel straight into the buffer, without a
+/// [`FlatImage`] of the whole window. Pixels outside the inputs are empty; with
+/// [`FlatTarget::keep_empty`], pixels no input has a sample in are not touched at all.
+pub fn composite_into(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+    target: &mut FlatTarget,
+) -> Result<()> {
+    engine::flat_out::composite_into(inputs, options, Route::Auto, target)
+}
+
+/// The flat channels of a composite of `inputs`, in [`composite_flat`]'s order: colours, `A`,
+/// the coloured alphas when some input has them, `Z` (the id channels are not among them).
+pub fn flat_channels(inputs: &[(&DeepImage, Part)]) -> Result<Vec<String>> {
+    engine::flat_out::channels(inputs)
 }
 
 /// Composites `inputs` to a tidy deep image over the union of their windows. Each output

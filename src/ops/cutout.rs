@@ -1,7 +1,7 @@
 //! Cutout (seed eq. 1): what of one image is seen when holdout images stand in the scene
 //! unseen, flat or as a deep image whose deep cutouts of a scene add up to its merge.
 
-use super::{composite_deep, composite_flat};
+use super::{composite_deep, composite_flat, composite_into, FlatTarget};
 use crate::engine::Part;
 use crate::error::Result;
 use crate::flat::FlatImage;
@@ -19,6 +19,17 @@ fn cut<'a>(image: &'a DeepImage, holdouts: &[&'a DeepImage]) -> Vec<(&'a DeepIma
 /// holdouts stand in the scene unseen.
 pub fn cutout(image: &DeepImage, holdouts: &[&DeepImage], options: &Options) -> Result<FlatImage> {
     composite_flat(&cut(image, holdouts), options)
+}
+
+/// The flat cutout of `image` by `holdouts` into the caller's buffer (see
+/// [`super::composite_into`]).
+pub fn cutout_into(
+    image: &DeepImage,
+    holdouts: &[&DeepImage],
+    options: &Options,
+    target: &mut FlatTarget,
+) -> Result<()> {
+    composite_into(&cut(image, holdouts), options, target)
 }
 
 /// The cutout as a deep image whose accumulated functions are `c_{1 cut 2}(z)` and

@@ -1,5 +1,5 @@
 //! The operations, one file (or folder) each: flatten, merge, cutout and tidy, to flat and to
-//! deep results, all of them one composite of inputs that are elements or holdouts
+//! deep results (and flat ones into a caller's buffer, [`FlatTarget`]), all of them one composite of inputs that are elements or holdouts
 //! (`composite`, through `crate::engine`); objects by id (`select`), depth slices, crops,
 //! recolouring, resizing and sample-count maps; and the approximating operations that keep
 //! only what a scene needs (cull, drop, consolidate, over the frame in `rebuild`), each
@@ -22,16 +22,17 @@ mod slice;
 mod tidy;
 
 pub use composite::{
-    composite_deep, composite_deep_bounded, composite_flat, composite_pixel_f64, PixelValues,
+    composite_deep, composite_deep_bounded, composite_flat, composite_into, composite_pixel_f64,
+    flat_channels, FlatData, FlatTarget, PixelValues, TargetChannel,
 };
 pub use consolidate::consolidate;
 pub use counts::sample_counts;
 pub use crop::{crop, crop_flat};
 pub use cull::cull;
-pub use cutout::{cutout, cutout_deep};
+pub use cutout::{cutout, cutout_deep, cutout_into};
 pub use drop::drop_transparent;
-pub use flatten::flatten;
-pub use merge::{merge, merge_flat};
+pub use flatten::{flatten, flatten_into};
+pub use merge::{merge, merge_flat, merge_flat_into};
 pub use recolour::{recolour, Recoloured};
 pub use resize::{resize, resize_flat, resize_with_report, Filter, Resized};
 pub use select::{manifest_ids, select, select_deep, split_by_id, IdSet};

@@ -7,7 +7,7 @@
 //! transmittance in front times alpha (lane 0) is positive, the same product the engine tests;
 //! without id channels nothing of that is done.
 
-use super::Depth;
+use super::{Depth, RowOut};
 use crate::engine::rows::RowScan;
 use crate::engine::source::{Lane, Source};
 use crate::engine::sweep::Sweep;
@@ -34,37 +34,29 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         FlatFast { sweep, mode }
     }
 
-    /// Composites row `y` of the output window into `out` (its pixels' flat channels:
-    /// colours, alpha lanes, depth) and `ids` (its pixels' id channels, none without them),
+    /// Composites `columns` of row `y` of the output window into `out` (each pixel's flat
+    /// channels: colours, alpha lanes, depth; and its id channels, when `out` takes them),
     /// handing the pixels it cannot take to `engine(x, pixel, pixel_ids)`.
     pub fn row(
         &self,
         y: i32,
-        out: &mut [f32],
-        ids: &mut [u32],
+        columns: std::ops::Range<usize>,
+        out: &mut impl RowOut,
         s: &mut Scratch<'a>,
         mut engine: impl FnMut(i32, &mut [f32], &mut [u32]),
     ) {
         let plan = &self.sweep.plan;
-        let nch = plan.colour_names.len() + plan.lanes + 1;
-        let nid = plan.id_names.len();
         if !s.scan.start(self.sweep, y) {
-            empty(out, nch);
-            ids.fill(NO_ID);
+            out.empty(columns.start, columns.end);
             return;
         }
         // Empty pixels are written a run at a time, when the run ends.
-        let mut run = 0;
+        let mut run = columns.start;
         let Scratch { scan, weights } = s;
-        scan.each_column(|scan, px, n| {
-            empty(&mut out[run * nch..px * nch], nch);
-            // (A fill of nothing still costs a call per pixel: skipped without ids.)
-            if nid > 0 {
-                ids[run * nid..px * nid].fill(NO_ID);
-            }
+        scan.each_column_in(columns.clone(), |scan, px, n| {
+            out.empty(run, px);
             run = px + 1;
-            let pixel = &mut out[px * nch..run * nch];
-            let pixel_ids = &mut ids[px * nid..run * nid];
+            let (pixel, pixel_ids) = out.pixel(px);
             let done = match n {
                 Some(1) if plan.lanes == 1 => self.one::<1>(scan, pixel, pixel_ids),
                 Some(1) => self.one::<4>(scan, pixel, pixel_ids),
@@ -80,9 +72,9 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             if !done {
                 engine(plan.window.x_min + px as i32, pixel, pixel_ids);
             }
+            out.done(px);
         });
-        empty(&mut out[run * nch..], nch);
-        ids[run * nid..].fill(NO_ID);
+        out.empty(run, columns.end);
     }
 
     /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
@@ -321,7 +313,7 @@ fn single_lanes<'a, const L: usize>(src: &Source<'a>) -> Option<[&'a [f32]; L]> 
 
 /// Empty pixels of `nch` channels: no colour, no alpha, depth `+inf`.
 #[inline]
-fn empty(pixels: &mut [f32], nch: usize) {
+pub(super) fn empty(pixels: &mut [f32], nch: usize) {
     if pixels.is_empty() {
         return;
     }
@@ -333,7 +325,7 @@ fn empty(pixels: &mut [f32], nch: usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::composite;
+    use super::super::{composite, ImageRow};
     use super::{FlatFast, Scratch};
     use crate::engine::plan::Part;
     use crate::engine::sweep::Sweep;
@@ -349,13 +341,19 @@ mod tests {
         let path = FlatFast::new(&sweep, options.depth);
         let w = sweep.plan.window;
         let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
-        let mut out = vec![0.0; w.width() * nch];
-        let mut ids = vec![0; w.width() * sweep.plan.id_names.len()];
+        let nid = sweep.plan.id_names.len();
+        let mut values = vec![0.0; w.width() * nch];
+        let mut ids = vec![0; w.width() * nid];
         let mut engine = 0;
         for y in w.y_min..=w.y_max {
-            path.row(y, &mut out, &mut ids, &mut Scratch::default(), |_, _, _| {
-                engine += 1
-            });
+            let mut out = ImageRow {
+                values: &mut values,
+                ids: &mut ids,
+                nch,
+                nid,
+            };
+            let each = |_: i32, _: &mut [f32], _: &mut [u32]| engine += 1;
+            path.row(y, 0..w.width(), &mut out, &mut Scratch::default(), each);
         }
         (w.width() * w.height() - engine, engine)
     }

@@ -2,6 +2,9 @@
 //! the front-most visible sample (see [`FlatImage`]).
 
 mod fast;
+mod target;
+
+pub use target::{FlatData, FlatTarget, TargetChannel};
 
 use super::plan::{check_inputs, Part, Plan};
 use super::route::Route;
@@ -166,6 +169,138 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     out[last] = f64::from(depth.value());
 }
 
+/// Where the flat stage puts one row: the fast path and the engine write each pixel they
+/// composite (columns of the composite's window) into the slots `pixel` gives, then say
+/// `done`; runs of empty pixels go to `empty`.
+trait RowOut {
+    /// Pixels `from..to` are empty.
+    fn empty(&mut self, from: usize, to: usize);
+    /// The slots of pixel `px`: one value per flat channel, and one per id channel (none when
+    /// the output takes no ids).
+    fn pixel(&mut self, px: usize) -> (&mut [f32], &mut [u32]);
+    /// Pixel `px` is written.
+    fn done(&mut self, px: usize);
+    /// True when empty pixels are left alone: the engine then skips them too.
+    fn keeps_empty(&self) -> bool {
+        false
+    }
+}
+
+/// A row of a [`FlatImage`]: `nch` values and `nid` ids per pixel, interleaved.
+struct ImageRow<'r> {
+    values: &'r mut [f32],
+    ids: &'r mut [u32],
+    nch: usize,
+    nid: usize,
+}
+
+impl RowOut for ImageRow<'_> {
+    #[inline]
+    fn empty(&mut self, from: usize, to: usize) {
+        fast::empty(&mut self.values[from * self.nch..to * self.nch], self.nch);
+        // (A fill of nothing still costs a call per pixel: skipped without ids.)
+        if self.nid > 0 {
+            self.ids[from * self.nid..to * self.nid].fill(NO_ID);
+        }
+    }
+
+    #[inline]
+    fn pixel(&mut self, px: usize) -> (&mut [f32], &mut [u32]) {
+        let (nch, nid) = (self.nch, self.nid);
+        (
+            &mut self.values[px * nch..(px + 1) * nch],
+            &mut self.ids[px * nid..(px + 1) * nid],
+        )
+    }
+
+    #[inline]
+    fn done(&mut self, _px: usize) {}
+}
+
+/// The rows of a flat composite: the sweep, its fast path, and which paths run.
+struct Rows<'s, 'a> {
+    sweep: &'s Sweep<'a>,
+    path: FlatFast<'s, 'a>,
+    fast: bool,
+    mode: DepthMode,
+}
+
+/// Per-thread memory of [`Rows::row`].
+type RowScratch<'a> = (fast::Scratch<'a>, Work);
+
+impl<'s, 'a> Rows<'s, 'a> {
+    fn new(sweep: &'s Sweep<'a>, mode: DepthMode, route: Route) -> Self {
+        Rows {
+            sweep,
+            path: FlatFast::new(sweep, mode),
+            fast: route.fast_paths(),
+            mode,
+        }
+    }
+
+    /// The composite's window.
+    pub fn window(&self) -> crate::window::Window {
+        self.sweep.plan.window
+    }
+
+    /// The number of flat channels.
+    pub fn channels(&self) -> usize {
+        self.sweep.plan.colour_names.len() + self.sweep.plan.lanes + 1
+    }
+
+    /// Memory for one thread's rows, with room for the ids when `ids`.
+    pub fn scratch(&self, ids: bool) -> RowScratch<'a> {
+        let nid = if ids {
+            self.sweep.plan.id_names.len()
+        } else {
+            0
+        };
+        let work = Work {
+            values: vec![0.0; self.channels()],
+            ids: vec![NO_ID; nid],
+            ..Work::default()
+        };
+        (fast::Scratch::default(), work)
+    }
+
+    /// Composites `columns` (of the composite's window) of row `y` into `out`: through the
+    /// fast path where it applies, else (and for every pixel when the route says so) the
+    /// engine.
+    pub fn row(
+        &self,
+        y: i32,
+        columns: std::ops::Range<usize>,
+        (scratch, w): &mut RowScratch<'a>,
+        out: &mut impl RowOut,
+    ) {
+        let (sweep, mode) = (self.sweep, self.mode);
+        let mut engine = |x: i32, pixel: &mut [f32], pixel_ids: &mut [u32]| {
+            engine_pixel(sweep, x, y, mode, w);
+            for (o, v) in pixel.iter_mut().zip(w.values.iter()) {
+                *o = *v as f32;
+            }
+            if !pixel_ids.is_empty() {
+                pixel_ids.copy_from_slice(&w.ids);
+            }
+        };
+        if self.fast {
+            self.path.row(y, columns, out, scratch, engine);
+            return;
+        }
+        let x_min = sweep.plan.window.x_min;
+        for px in columns {
+            let x = x_min + px as i32;
+            if out.keeps_empty() && sweep.sample_count(x, y) == 0 {
+                out.empty(px, px + 1);
+                continue;
+            }
+            let (pixel, pixel_ids) = out.pixel(px);
+            engine(x, pixel, pixel_ids);
+            out.done(px);
+        }
+    }
+}
+
 /// Composites `inputs` to a flat image over the union of their windows (see
 /// [`crate::ops::composite_flat`]), by the paths of `route`: through the fast path where it
 /// applies, or (from [`Route::EngineOnly`] on) the engine alone, the reference the fast path
@@ -177,7 +312,6 @@ pub(crate) fn composite(
 ) -> Result<FlatImage> {
     check_inputs(inputs)?;
     let sweep = Sweep::routed(inputs, options, route)?;
-    let fast = route.fast_paths();
     let window = sweep.plan.window;
     let names = flat_channels(&sweep.plan);
     let id_names = sweep.plan.id_names.clone();
@@ -185,43 +319,56 @@ pub(crate) fn composite(
     let mut data = crate::alloc::filled(window.pixel_count()? * nch, 0.0f32)?;
     let mut ids = crate::alloc::filled(window.pixel_count()? * nid, NO_ID)?;
     let width = window.width();
-    let path = FlatFast::new(&sweep, options.depth);
+    let rows = Rows::new(&sweep, options.depth, route);
     parallel::for_each_row2(
         options.threads,
         &mut data,
         width * nch,
         &mut ids,
         width * nid,
-        || {
-            let work = Work {
-                values: vec![0.0; nch],
-                ids: vec![NO_ID; nid],
-                ..Work::default()
+        || rows.scratch(true),
+        |scratch, row, values, ids| {
+            let mut out = ImageRow {
+                values,
+                ids,
+                nch,
+                nid,
             };
-            (fast::Scratch::default(), work)
-        },
-        |(scratch, w), row, out, out_ids| {
-            let y = window.y_min + row as i32;
-            let mut engine = |x: i32, pixel: &mut [f32], pixel_ids: &mut [u32]| {
-                engine_pixel(&sweep, x, y, options.depth, w);
-                for (o, v) in pixel.iter_mut().zip(w.values.iter()) {
-                    *o = *v as f32;
-                }
-                if !pixel_ids.is_empty() {
-                    pixel_ids.copy_from_slice(&w.ids);
-                }
-            };
-            if fast {
-                path.row(y, out, out_ids, scratch, engine);
-            } else {
-                for (px, pixel) in out.chunks_exact_mut(nch).enumerate() {
-                    let pixel_ids = &mut out_ids[px * nid..(px + 1) * nid];
-                    engine(window.x_min + px as i32, pixel, pixel_ids);
-                }
-            }
+            rows.row(window.y_min + row as i32, 0..width, scratch, &mut out);
         },
     );
     Ok(FlatImage::from_parts(window, names, data).with_ids(id_names, ids))
+}
+
+/// Composites `inputs` into the caller's buffer `target` (see
+/// [`crate::ops::composite_into`]), by the paths of `route`, as [`composite`] would for the
+/// same pixels.
+pub(crate) fn composite_into(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+    route: Route,
+    target: &mut FlatTarget,
+) -> Result<()> {
+    check_inputs(inputs)?;
+    let layout = target::check(target)?;
+    let sweep = Sweep::routed(inputs, options, route)?;
+    let Some(layout) = layout else {
+        return Ok(());
+    };
+    let channels = flat_channels(&sweep.plan);
+    let names: Vec<&str> = target.channels.iter().map(|c| c.name.as_str()).collect();
+    let rows = Rows::new(&sweep, options.depth, route);
+    let threads = options.threads;
+    match &mut target.data {
+        FlatData::F32(d) => target::write(&rows, &channels, &names, &layout, d, threads),
+        FlatData::F16(d) => target::write(&rows, &channels, &names, &layout, d, threads),
+    }
+}
+
+/// The flat channels a composite of `inputs` has, in order (see [`flat_channels`]).
+pub(crate) fn channels(inputs: &[(&DeepImage, Part)]) -> Result<Vec<String>> {
+    check_inputs(inputs)?;
+    Ok(flat_channels(&super::plan::Plan::new(inputs)?))
 }
 
 /// The engine's pixel of an f32 result: plain sums up to [`PLAIN_MAX`] samples, compensated
