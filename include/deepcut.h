@@ -728,6 +728,61 @@ typedef struct DeepcutWindow {
 } DeepcutWindow;
 
 /**
+ * A caller's flat buffer that `deepcut_flatten_into` and friends write the composite into,
+ * borrowed for the call. Channel `k` of pixel (x, y) of `window` is at byte
+ * `data + (x - x_min) * x_stride + (y - y_min) * y_stride + channel_offsets[k]`, as a float
+ * or a half. Every such place must lie in the caller's memory and no two may coincide.
+ */
+typedef struct DeepcutFlatTarget {
+  /**
+   * The pixels the buffer holds: any window, larger or smaller than the composite's (the
+   * union of its inputs' windows), or elsewhere. Pixels outside the inputs are empty.
+   */
+  struct DeepcutWindow window;
+  /**
+   * Where pixel (x_min, y_min) is placed, aligned to the value type; NULL only with an
+   * empty window.
+   */
+  void *data;
+  /**
+   * `DEEPCUT_TYPE_FLOAT` or `DEEPCUT_TYPE_HALF` (IEEE half bits: each float result
+   * rounded to nearest even).
+   */
+  uint32_t sample_type;
+  /**
+   * Bytes from one pixel to the next along a row, a multiple of the value size (0:
+   * `channel_count` values, packed).
+   */
+  ptrdiff_t x_stride;
+  /**
+   * Bytes from one row to the next, a multiple of the value size (0: width × x_stride).
+   */
+  ptrdiff_t y_stride;
+  /**
+   * `channel_count` NUL-terminated names of flat channels (a colour, `A`, `AR`, `AG`,
+   * `AB`, `Z`). A name the composite lacks (an id channel among them) is written 0; a name
+   * may appear twice (`Z` for both `Z` and `ZBack`). The composite's channels not named
+   * are not written.
+   */
+  const char *const *channel_names;
+  /**
+   * `channel_count` byte offsets from the pixel's place, multiples of the value size; NULL:
+   * the values side by side in the names' order.
+   */
+  const ptrdiff_t *channel_offsets;
+  /**
+   * Number of channels (at least 1).
+   */
+  size_t channel_count;
+  /**
+   * Non-zero: pixels no input has a sample in are left untouched (the caller cleared or
+   * filled them), so a sparse frame writes only its non-empty pixels. Zero: they are
+   * written empty (0, and +inf in `Z`).
+   */
+  uint32_t keep_empty;
+} DeepcutFlatTarget;
+
+/**
  * One channel's samples in a caller's memory: read by `deepcut_image_new`, written by
  * `deepcut_image_read`. Strides are in bytes; 0 means tightly packed.
  */
@@ -1250,6 +1305,69 @@ enum DeepcutStatus deepcut_flat_read_ids(const struct DeepcutFlat *flat,
                                          uint32_t *out,
                                          ptrdiff_t x_stride,
                                          ptrdiff_t y_stride);
+
+/**
+ * Flattens one deep image into the caller's buffer: each pixel of `target->window` gets
+ * the values `deepcut_flatten` gives there, written in parallel straight into the buffer.
+ *
+ * # Safety
+ * `image` is a live image; `opts` is NULL or valid; `target` is valid, its memory the
+ * caller's and not used by anything else during the call.
+ */
+enum DeepcutStatus deepcut_flatten_into(const struct DeepcutImage *image,
+                                        const struct DeepcutOptions *opts,
+                                        const struct DeepcutFlatTarget *target);
+
+/**
+ * Merges `count` deep images and flattens them into the caller's buffer (see
+ * `deepcut_flatten_into`).
+ *
+ * # Safety
+ * `images` holds `count` live images; otherwise as `deepcut_flatten_into`.
+ */
+enum DeepcutStatus deepcut_merge_flat_into(const struct DeepcutImage *const *images,
+                                           size_t count,
+                                           const struct DeepcutOptions *opts,
+                                           const struct DeepcutFlatTarget *target);
+
+/**
+ * The flat cutout of `image` by `holdout_count` holdouts into the caller's buffer (see
+ * `deepcut_flatten_into`).
+ *
+ * # Safety
+ * `image` and the holdouts are live images; otherwise as `deepcut_flatten_into`.
+ */
+enum DeepcutStatus deepcut_cutout_into(const struct DeepcutImage *image,
+                                       const struct DeepcutImage *const *holdouts,
+                                       size_t holdout_count,
+                                       const struct DeepcutOptions *opts,
+                                       const struct DeepcutFlatTarget *target);
+
+/**
+ * The general composite (see `deepcut_composite`) into the caller's buffer (see
+ * `deepcut_flatten_into`).
+ *
+ * # Safety
+ * `images` and `parts` hold `count` entries; otherwise as `deepcut_flatten_into`.
+ */
+enum DeepcutStatus deepcut_composite_into(const struct DeepcutImage *const *images,
+                                          const uint32_t *parts,
+                                          size_t count,
+                                          const struct DeepcutOptions *opts,
+                                          const struct DeepcutFlatTarget *target);
+
+/**
+ * The channels a flat composite of `images` (`parts` as `deepcut_composite`) has, without
+ * compositing: a flat image of no pixels whose channels (`deepcut_flat_channel_name`) are
+ * the composite's in order, to lay out a target with.
+ *
+ * # Safety
+ * `images` and `parts` hold `count` entries; `out` is writable.
+ */
+enum DeepcutStatus deepcut_composite_channels(const struct DeepcutImage *const *images,
+                                              const uint32_t *parts,
+                                              size_t count,
+                                              struct DeepcutFlat **out);
 
 /**
  * Creates a deep image from the caller's buffers, which are copied (borrowed for the call

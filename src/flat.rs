@@ -69,6 +69,11 @@ impl FlatImage {
         }
     }
 
+    /// A flat image of no pixels with `channels`: what a composite's channels are, without it.
+    pub(crate) fn no_pixels(channels: Vec<String>) -> Self {
+        Self::from_parts(Window::EMPTY, channels, Vec::new())
+    }
+
     /// Adds the id channels `names`, `ids` holding `names.len()` values per pixel.
     pub(crate) fn with_ids(mut self, names: Vec<String>, ids: Vec<u32>) -> Self {
         debug_assert_eq!(

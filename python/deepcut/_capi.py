@@ -142,6 +142,21 @@ class DeepcutManifestGroup(Structure):
 # The progress callback of the file calls: non-zero to stop.
 DeepcutProgressCallback = CFUNCTYPE(c_int32, POINTER(DeepcutEvent), c_void_p)
 
+
+class DeepcutFlatTarget(Structure):
+    _fields_ = [
+        ("window", DeepcutWindow),
+        ("data", c_void_p),
+        ("sample_type", c_uint32),
+        ("x_stride", c_ssize_t),
+        ("y_stride", c_ssize_t),
+        ("channel_names", POINTER(c_char_p)),
+        ("channel_offsets", POINTER(c_ssize_t)),
+        ("channel_count", c_size_t),
+        ("keep_empty", c_uint32),
+    ]
+
+
 # Opaque handles are plain addresses on the Python side.
 Handle = c_void_p
 PHandle = POINTER(c_void_p)
@@ -197,6 +212,11 @@ _SIGNATURES = {
         Status,
         [PHandle, P(c_uint32), c_size_t, P(DeepcutOptions), PHandle, P(c_double)],
     ),
+    "deepcut_flatten_into": (Status, [Handle, P(DeepcutOptions), P(DeepcutFlatTarget)]),
+    "deepcut_merge_flat_into": (Status, [PHandle, c_size_t, P(DeepcutOptions), P(DeepcutFlatTarget)]),
+    "deepcut_cutout_into": (Status, [Handle, PHandle, c_size_t, P(DeepcutOptions), P(DeepcutFlatTarget)]),
+    "deepcut_composite_into": (Status, [PHandle, P(c_uint32), c_size_t, P(DeepcutOptions), P(DeepcutFlatTarget)]),
+    "deepcut_composite_channels": (Status, [PHandle, P(c_uint32), c_size_t, PHandle]),
     "deepcut_cull": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
     "deepcut_drop_transparent": (Status, [Handle, P(DeepcutOptions), c_double, PHandle, P(DeepcutReduction)]),
     "deepcut_consolidate": (

@@ -22,7 +22,7 @@ pub(crate) unsafe fn images<'a>(
 }
 
 /// Inputs with their parts (`DeepcutPart` values).
-unsafe fn parts<'a>(
+pub(crate) unsafe fn parts<'a>(
     p: *const *const DeepcutImage,
     roles: *const u32,
     n: usize,
