@@ -35,7 +35,8 @@ add_executable(deepcut_cpp_tests
   select_test.cpp
   threads_test.cpp
   file_calls_test.cpp
-  file_merge_c.c)
+  file_merge_c.c
+  flat_into_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data; the program that
@@ -63,6 +64,7 @@ add_executable(deepcut_adapter_tests
   peers.cpp
   vectors.cpp
   oiio_dropins_test.cpp
+  oiio_flat_into_test.cpp
   openexr_adapters_test.cpp)
 target_compile_options(deepcut_adapter_tests PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(deepcut_adapter_tests PRIVATE

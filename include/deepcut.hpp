@@ -6,7 +6,8 @@
  *   deepcut_last_error();
  * - the operations are free functions taking images by reference and DeepcutOptions by
  *   value (deepcut::default_options());
- * - channels read back into std::vector;
+ * - channels read back into std::vector, or flat results go straight into the caller's own
+ *   pixels (flatten_into and friends, over a FlatTarget);
  * - deepcut::files holds the file calls (paths in, paths out, by blocks of rows), each taking
  *   DeepcutFileOptions (deepcut::files::default_options()) and an optional progress callback.
  * Everything else (descriptors, enums, options) is the C API itself. */
@@ -479,6 +480,94 @@ inline Image composite_deep(const std::vector<Input>& inputs,
   DeepcutImage* out = nullptr;
   check(deepcut_composite_deep(h.data(), parts.data(), h.size(), &opts, &out));
   return Image(out);
+}
+
+/// The caller's own flat buffer for flatten_into and friends (a DeepcutFlatTarget whose
+/// channel names and offsets it holds): channel k of pixel (x, y) of `window` is the float or
+/// half at byte `data + (x - x_min) * x_stride + (y - y_min) * y_stride + offsets[k]`. 0
+/// strides: `channels.size()` values per pixel, packed; no offsets: side by side in the
+/// channels' order. A channel the composite lacks is written 0; with `keep_empty`, pixels no
+/// input has a sample in are left as they are.
+struct FlatTarget {
+  DeepcutWindow window{};
+  void* data = nullptr;
+  DeepcutSampleType type = DEEPCUT_TYPE_FLOAT;
+  std::vector<std::string> channels;
+  std::ptrdiff_t x_stride = 0;
+  std::ptrdiff_t y_stride = 0;
+  std::vector<std::ptrdiff_t> offsets;
+  bool keep_empty = false;
+};
+
+/// Every channel of the general composite of `inputs`, in its order, without compositing.
+inline std::vector<std::string> composite_channels(const std::vector<Input>& inputs) {
+  std::vector<const DeepcutImage*> h;
+  std::vector<uint32_t> parts;
+  detail::split(inputs, h, parts);
+  DeepcutFlat* out = nullptr;
+  check(deepcut_composite_channels(h.data(), parts.data(), h.size(), &out));
+  return Flat(out).channel_names();
+}
+
+namespace detail {
+/// Calls `into(const DeepcutFlatTarget*)` with `t` as the C ABI takes it.
+template <class Into>
+void with_target(const FlatTarget& t, Into&& into) {
+  if (!t.offsets.empty() && t.offsets.size() != t.channels.size())
+    throw Error(DEEPCUT_STATUS_INVALID_ARGUMENT, "one offset per channel, or none");
+  std::vector<const char*> names;
+  names.reserve(t.channels.size());
+  for (const std::string& n : t.channels) names.push_back(n.c_str());
+  DeepcutFlatTarget c{};
+  c.window = t.window;
+  c.data = t.data;
+  c.sample_type = static_cast<uint32_t>(t.type);
+  c.x_stride = t.x_stride;
+  c.y_stride = t.y_stride;
+  c.channel_names = names.data();
+  c.channel_offsets = t.offsets.empty() ? nullptr : t.offsets.data();
+  c.channel_count = names.size();
+  c.keep_empty = t.keep_empty ? 1 : 0;
+  check(into(&c));
+}
+}  // namespace detail
+
+/// Flattens `image` into the caller's buffer: every pixel of the target's window gets the
+/// values flatten() gives there (deepcut_flatten_into).
+inline void flatten_into(const Image& image, const FlatTarget& target,
+                         const DeepcutOptions& opts = default_options()) {
+  detail::with_target(target, [&](const DeepcutFlatTarget* t) {
+    return deepcut_flatten_into(image.get(), &opts, t);
+  });
+}
+
+/// merge_flat() into the caller's buffer (deepcut_merge_flat_into).
+inline void merge_flat_into(const Images& images, const FlatTarget& target,
+                            const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(images);
+  detail::with_target(target, [&](const DeepcutFlatTarget* t) {
+    return deepcut_merge_flat_into(h.data(), h.size(), &opts, t);
+  });
+}
+
+/// cutout() into the caller's buffer (deepcut_cutout_into).
+inline void cutout_into(const Image& image, const Images& holdouts, const FlatTarget& target,
+                        const DeepcutOptions& opts = default_options()) {
+  auto h = detail::handles(holdouts);
+  detail::with_target(target, [&](const DeepcutFlatTarget* t) {
+    return deepcut_cutout_into(image.get(), h.data(), h.size(), &opts, t);
+  });
+}
+
+/// composite() into the caller's buffer (deepcut_composite_into).
+inline void composite_into(const std::vector<Input>& inputs, const FlatTarget& target,
+                           const DeepcutOptions& opts = default_options()) {
+  std::vector<const DeepcutImage*> h;
+  std::vector<uint32_t> parts;
+  detail::split(inputs, h, parts);
+  detail::with_target(target, [&](const DeepcutFlatTarget* t) {
+    return deepcut_composite_into(h.data(), parts.data(), h.size(), &opts, t);
+  });
 }
 
 /// An approximated image beside what it saved and the error it introduced.

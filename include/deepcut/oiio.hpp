@@ -6,6 +6,10 @@
  *   (its sample counts and each channel's samples at DeepData's own strides, no staging
  *   copy); deepcut_image_new then copies them once into deepcut's storage.
  * - deepcut::oiio::to_imagebuf puts a deepcut result (deep or flat) into an ImageBuf.
+ * - flatten_into, merge_flat_into and cutout_into write the flat result straight into the
+ *   pixels of the caller's ImageBuf (float or half, at its strides, by channel name), as
+ *   ImageBufAlgo::flatten(dst, src) with dst already made: no intermediate image, and with
+ *   keep_empty nothing written where the inputs have no samples.
  * - The drop-ins flatten, deep_merge and deep_holdout take ImageBufAlgo's arguments and follow
  *   its conventions: they return false and leave the message in dst (dst.geterror()) rather
  *   than throw, take an optional ROI (default: every pixel of the inputs) and a thread count
@@ -514,6 +518,132 @@ inline bool cutout_deep(OIIO::ImageBuf& dst, const OIIO::ImageBuf& src,
     if (!holdouts.empty()) h = detail::images(holdouts, r, true);
     const DeepcutOptions o = detail::options(opts, nthreads);
     to_imagebuf(dst, deepcut::cutout_deep(element, detail::refs(h), o), src.spec());
+  });
+}
+
+namespace detail {
+
+/// `dst`'s own pixels as a deepcut target: its data window, FLOAT or HALF values at its
+/// strides, its channels by name (ZBack takes Z, as flatten() writes it).
+inline FlatTarget target_of(OIIO::ImageBuf& dst, bool keep_empty) {
+  const OIIO::ImageSpec& spec = dst.spec();
+  if (dst.deep()) fail("dst is deep: a flat result goes into a flat ImageBuf");
+  if (spec.depth > 1) fail("dst is a volume image (spec.depth > 1)");
+  const OIIO::TypeDesc format = dst.pixeltype();
+  for (const OIIO::TypeDesc& f : spec.channelformats) {
+    if (f != format) fail("dst's channels differ in type; deepcut writes one of float or half");
+  }
+  FlatTarget t;
+  if (format == OIIO::TypeDesc::FLOAT) {
+    t.type = DEEPCUT_TYPE_FLOAT;
+  } else if (format == OIIO::TypeDesc::HALF) {
+    t.type = DEEPCUT_TYPE_HALF;
+  } else {
+    fail(std::string("dst holds ") + format.c_str() + " pixels; deepcut writes float or half");
+  }
+  t.data = dst.localpixels();
+  if (!t.data) fail("dst holds no pixels in memory (backed by an ImageCache?)");
+  t.window = window_of(dst.roi());
+  t.x_stride = std::ptrdiff_t(dst.pixel_stride());
+  t.y_stride = std::ptrdiff_t(dst.scanline_stride());
+  for (int c = 0; c < spec.nchannels; ++c) {
+    const std::string& name = spec.channelnames[std::size_t(c)];
+    t.channels.push_back(name == "ZBack" ? "Z" : name);
+    t.offsets.push_back(std::ptrdiff_t(c) * std::ptrdiff_t(format.size()));
+  }
+  t.keep_empty = keep_empty;
+  return t;
+}
+
+/// Makes `dst` a flat image over `roi` like `like` (its metadata and display window) with
+/// `channels` of `format` (FLOAT unless HALF), its pixels allocated in memory.
+inline void allocate(OIIO::ImageBuf& dst, OIIO::ImageSpec like, const OIIO::ROI& roi,
+                     const std::vector<std::string>& channels, OIIO::TypeDesc format) {
+  like.deep = false;
+  like.x = roi.xbegin;
+  like.y = roi.ybegin;
+  like.z = 0;
+  like.width = roi.width();
+  like.height = roi.height();
+  like.depth = 1;
+  if (like.full_width <= 0 || like.full_height <= 0) {
+    like.full_x = like.x;
+    like.full_y = like.y;
+    like.full_width = like.width;
+    like.full_height = like.height;
+  }
+  like.channelnames = channels;
+  like.nchannels = int(channels.size());
+  like.channelformats.clear();
+  like.format = format == OIIO::TypeDesc::HALF ? OIIO::TypeDesc(OIIO::TypeDesc::HALF)
+                                               : OIIO::TypeDesc(OIIO::TypeDesc::FLOAT);
+  mark_roles(like);
+  dst.reset(like);
+  if (!dst.localpixels()) fail("OpenImageIO allocated no pixels: " + dst.geterror());
+}
+
+}  // namespace detail
+
+/// ImageBufAlgo::flatten(dst, src) writing straight into `dst`'s own pixels: every pixel of
+/// dst's data window gets the values flatten() gives there, by channel name (ZBack takes Z; a
+/// channel the result lacks, an id among them, is 0), as float or half (rounded to nearest
+/// even) at dst's strides, with no intermediate image. An uninitialized dst is first made like
+/// src (its channels and format, flat) over src's data window. With `keep_empty`, pixels where
+/// src has no sample are left as dst had them (a cleared or reused frame), so a sparse image
+/// writes only where it has samples. dst may be larger than src, smaller or elsewhere; it must
+/// hold FLOAT or HALF pixels in memory. Returns false with the message in dst.geterror().
+inline bool flatten_into(OIIO::ImageBuf& dst, const OIIO::ImageBuf& src, bool keep_empty = false,
+                         const DeepcutOptions* opts = nullptr, int nthreads = 0) noexcept {
+  return detail::guarded(dst, "flatten_into", [&] {
+    const Image deep = image(src);
+    if (!dst.initialized()) {
+      detail::allocate(dst, src.spec(), src.roi(), src.spec().channelnames, src.spec().format);
+      keep_empty = false;
+    }
+    deepcut::flatten_into(deep, detail::target_of(dst, keep_empty),
+                          detail::options(opts, nthreads));
+  });
+}
+
+/// merge_flat() into `dst`'s own pixels, as flatten_into() writes them; an uninitialized dst
+/// is made over the inputs' data windows with the composite's channels as FLOAT.
+inline bool merge_flat_into(OIIO::ImageBuf& dst, OIIO::cspan<const OIIO::ImageBuf*> images,
+                            bool keep_empty = false, const DeepcutOptions* opts = nullptr,
+                            int nthreads = 0) noexcept {
+  return detail::guarded(dst, "merge_flat_into", [&] {
+    const OIIO::ROI r = detail::region({}, images);
+    const std::vector<Image> in = detail::images(images, r, true);
+    const Images refs = detail::refs(in);
+    if (!dst.initialized()) {
+      std::vector<Input> parts;
+      for (const Image& i : in) parts.push_back(Input{i, DEEPCUT_PART_ELEMENT});
+      detail::allocate(dst, detail::like(images.empty() ? nullptr : images[0]), r,
+                       composite_channels(parts), OIIO::TypeDesc::FLOAT);
+      keep_empty = false;
+    }
+    deepcut::merge_flat_into(refs, detail::target_of(dst, keep_empty),
+                             detail::options(opts, nthreads));
+  });
+}
+
+/// cutout() into `dst`'s own pixels, as flatten_into() writes them; an uninitialized dst is
+/// made over the inputs' data windows with the composite's channels as FLOAT.
+inline bool cutout_into(OIIO::ImageBuf& dst, const OIIO::ImageBuf& src,
+                        OIIO::cspan<const OIIO::ImageBuf*> holdouts, bool keep_empty = false,
+                        const DeepcutOptions* opts = nullptr, int nthreads = 0) noexcept {
+  return detail::guarded(dst, "cutout_into", [&] {
+    const OIIO::ROI r = detail::region({}, detail::with(src, holdouts));
+    const Image element = image(src, r);
+    std::vector<Image> h;
+    if (!holdouts.empty()) h = detail::images(holdouts, r, true);
+    if (!dst.initialized()) {
+      std::vector<Input> parts{Input{element, DEEPCUT_PART_ELEMENT}};
+      for (const Image& i : h) parts.push_back(Input{i, DEEPCUT_PART_HOLDOUT});
+      detail::allocate(dst, src.spec(), r, composite_channels(parts), OIIO::TypeDesc::FLOAT);
+      keep_empty = false;
+    }
+    deepcut::cutout_into(element, detail::refs(h), detail::target_of(dst, keep_empty),
+                         detail::options(opts, nthreads));
   });
 }
 
