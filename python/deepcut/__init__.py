@@ -1,7 +1,8 @@
 """deepcut: exact compositing of deep images, from Python.
 
 A thin layer over deepcut's C ABI (``libdeepcut``, loaded with ctypes): every operation runs
-in the library, with the GIL released during the call. NumPy arrays go in and come out;
+in the library, with the GIL released during the call. NumPy arrays go in and come out, and
+flat results go straight into the caller's own arrays (:mod:`deepcut.flat_into`);
 OpenImageIO is optional (:mod:`deepcut.oiio`).
 
 >>> import deepcut, numpy as np
@@ -53,6 +54,7 @@ from .images import (
     version,
     write,
 )
+from .flat_into import composite_channels, composite_into, cutout_into, flatten_into, merge_flat_into
 from .render import Compositor, ShadowMap, merge_shadow_maps, shadow_map
 from .stream import DeepWriter, FlatWriter, Reader
 from .manifest import Manifest, ManifestEntry, ManifestGroup
@@ -83,7 +85,9 @@ __all__ = [
     "ShadowMap",
     "Window",
     "composite",
+    "composite_channels",
     "composite_deep",
+    "composite_into",
     "composite_pixel",
     "compress",
     "consolidate",
@@ -91,13 +95,16 @@ __all__ = [
     "cull",
     "cutout",
     "cutout_deep",
+    "cutout_into",
     "drop_transparent",
     "files",
     "flat_image",
     "flatten",
+    "flatten_into",
     "library_path",
     "merge",
     "merge_flat",
+    "merge_flat_into",
     "merge_shadow_maps",
     "read",
     "read_flat",
