@@ -363,9 +363,31 @@ struct Rowing<'l, T> {
     /// The composite writes each pixel in place, its channels from this offset on (f32
     /// targets holding the composite's channels in its order, side by side).
     direct: Option<isize>,
+    /// An empty pixel, when the slots fill a pixel's span (see [`TargetRow`]).
+    pattern: Option<Vec<T>>,
 }
 
-impl<T: Elem> Rowing<'_, T> {
+impl<'l, T: Elem> Rowing<'l, T> {
+    fn new(
+        layout: &Layout,
+        composite: Window,
+        slots: &'l [Slot<T>],
+        base: isize,
+        x_stride: isize,
+        direct: Option<isize>,
+    ) -> Self {
+        Rowing {
+            window: layout.window,
+            composite,
+            slots,
+            base,
+            x_stride,
+            keep_empty: layout.keep_empty,
+            direct,
+            pattern: pattern(slots, x_stride),
+        }
+    }
+
     /// Composites row `r` of the target into `pieces` (its slices of the buffer).
     fn row<'a>(
         &self,
@@ -383,6 +405,7 @@ impl<T: Elem> Rowing<'_, T> {
             x_stride: self.x_stride,
             shift,
             slots: self.slots,
+            pattern: self.pattern.as_deref(),
             values,
             keep_empty: self.keep_empty,
             direct: self.direct,
@@ -436,14 +459,8 @@ pub(super) fn write<T: Elem>(
         && offsets.windows(2).all(|o| o[1] == o[0] + 1);
     let direct = (in_order && T::as_f32(&mut []).is_some()).then_some(offsets[0]);
     let x_lo = reach(layout.x_stride, layout.window.width()).min(0);
-    let rowing = |slots, base, x_stride, direct| Rowing {
-        window: layout.window,
-        composite: rows.window(),
-        slots,
-        base,
-        x_stride,
-        keep_empty: layout.keep_empty,
-        direct,
+    let rowing = |slots, base, x_stride, direct| {
+        Rowing::new(layout, rows.window(), slots, base, x_stride, direct)
     };
     if separable(layout) {
         let slots: Vec<Slot<T>> = (0..names.len())
@@ -469,6 +486,21 @@ pub(super) fn write<T: Elem>(
     let packed: Vec<Slot<T>> = (0..names.len()).map(|k| slot(k, 0, k as isize)).collect();
     let n = names.len() as isize;
     write_bands(rows, layout, &rowing(&packed, 0, n, None), data, threads)
+}
+
+/// An empty pixel as a whole when `slots` (in one piece) fill every value of a pixel's span,
+/// `x_stride` values: each slot's empty value at its offset.
+fn pattern<T: Elem>(slots: &[Slot<T>], x_stride: isize) -> Option<Vec<T>> {
+    let n = slots.len();
+    let mut pattern = vec![None; n];
+    for s in slots {
+        let at = usize::try_from(s.offset)
+            .ok()
+            .filter(|&o| o < n && s.piece == 0)?;
+        pattern[at] = Some(s.empty);
+    }
+    (x_stride.unsigned_abs() == n).then_some(())?;
+    pattern.into_iter().collect()
 }
 
 /// True when every row's places lie apart from every other row's, in a band of
@@ -576,7 +608,11 @@ fn write_bands<T: Elem>(
             span: bh * w * n,
             keep_empty: l.keep_empty,
         };
-        let band_rowing = Rowing { window, ..*packed };
+        let band_rowing = Rowing {
+            window,
+            pattern: packed.pattern.clone(),
+            ..*packed
+        };
         write_rows(rows, &band_layout, &band_rowing, buf, threads);
         for (v, i) in buf.iter().zip(places(r0, bh)) {
             data[i] = *v;
@@ -594,6 +630,9 @@ struct TargetRow<'r, 'p, T> {
     x_stride: isize,
     shift: isize,
     slots: &'r [Slot<T>],
+    /// An empty pixel as a whole, when the slots fill every value of a pixel's span, side by
+    /// side, in one piece.
+    pattern: Option<&'r [T]>,
     /// The composited pixel, in the composite's channels, and a 0 after them.
     values: &'r mut [f32],
     keep_empty: bool,
@@ -608,7 +647,18 @@ impl<T: Elem> TargetRow<'_, '_, T> {
 
     /// Target columns `from..to` are empty.
     fn empty_columns(&mut self, from: isize, to: isize) {
-        if self.keep_empty {
+        if self.keep_empty || from >= to {
+            return;
+        }
+        if let (Some(pattern), [piece]) = (self.pattern, &mut *self.pieces) {
+            // The run's pixels lie side by side: copied a pixel at a time.
+            let (a, b) = (
+                self.base + from * self.x_stride,
+                self.base + (to - 1) * self.x_stride,
+            );
+            let start = a.min(b) as usize;
+            let run = &mut piece[start..start + (to - from) as usize * pattern.len()];
+            fill(run, pattern);
             return;
         }
         for c in from..to {
@@ -617,6 +667,34 @@ impl<T: Elem> TargetRow<'_, '_, T> {
                 self.pieces[s.piece][(p + s.offset) as usize] = s.empty;
             }
         }
+    }
+}
+
+/// Fills `run` with copies of `pattern`: element by element for a few, then by doubling the
+/// part already filled (a handful of block copies for a long run).
+#[inline]
+fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
+    let n = pattern.len();
+    if run.len() <= 4 * n {
+        for (v, p) in run.iter_mut().zip(pattern.iter().cycle()) {
+            *v = *p;
+        }
+        return;
+    }
+    run[..n].copy_from_slice(pattern);
+    let mut filled = n;
+    while filled < run.len() {
+        let k = filled.min(run.len() - filled);
+        run.copy_within(..k, filled);
+        filled += k;
+    }
+}
+
+/// Writes `values` (a composited pixel) to the slots of the pixel at `p` of `piece`.
+#[inline]
+fn put<T: Elem>(piece: &mut [T], p: isize, slots: &[Slot<T>], values: &[f32]) {
+    for s in slots {
+        piece[(p + s.offset) as usize] = T::of(values[s.from]);
     }
 }
 
@@ -644,6 +722,9 @@ impl<T: Elem> RowOut for TargetRow<'_, '_, T> {
             return;
         }
         let p = self.place(px as isize + self.shift);
+        if let [piece] = &mut *self.pieces {
+            return put(piece, p, self.slots, self.values);
+        }
         for s in self.slots {
             self.pieces[s.piece][(p + s.offset) as usize] = T::of(self.values[s.from]);
         }
@@ -680,6 +761,8 @@ mod tests {
         Flipped,
         /// One plane per channel, column-major.
         ColumnMajor,
+        /// Interleaved and packed, columns right to left.
+        Mirrored,
     }
 
     /// A target layout: buffer length, origin, strides and channel offsets.
@@ -696,6 +779,7 @@ mod tests {
                 (ys * ht, origin, -(n + 1), -ys, plane(1))
             }
             Kind::ColumnMajor => (n * wd * ht, 0, ht, 1, plane(wd * ht)),
+            Kind::Mirrored => (n * wd * ht, n * (wd - 1), -n, n * wd, plane(1)),
         };
         (len as usize, origin as usize, xs, ys, offsets)
     }
@@ -882,6 +966,7 @@ mod tests {
                 Kind::Planar,
                 Kind::Flipped,
                 Kind::ColumnMajor,
+                Kind::Mirrored,
             ] {
                 for route in [Route::Auto, Route::EngineOnly] {
                     let options = Options::default();
@@ -1014,5 +1099,6 @@ mod tests {
         assert_eq!(paths(Kind::Flipped), (true, false));
         assert_eq!(paths(Kind::Planar), (false, true));
         assert_eq!(paths(Kind::ColumnMajor), (false, false));
+        assert_eq!(paths(Kind::Mirrored), (true, false));
     }
 }
