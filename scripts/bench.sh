@@ -3,10 +3,11 @@
 # bench_composite and the deepcut command, times the command against oiiotool (Debian's 2.4 and
 # the `openimageio` wheel's 3.x, in a venv made once by scripts/peers_venv.sh) as whole
 # processes (scripts/whole_process.py), runs bench_composite once (every in-process case in one
-# process), the stages bench (each stage of the file commands beside its floor) and the readers
-# bench (OpenEXR 3.5 and OpenImageIO 3.x reading the same deep files in Python), writes
+# process), the stages bench (each stage of the file commands beside its floor), the readers
+# bench (OpenEXR 3.5 and OpenImageIO 3.x reading the same deep files in Python) and the
+# in-process bench into the caller's own array (scripts/bench_inprocess.py), writes
 # bench/results/ (results.md, results.csv, results.json, whole_process.json, stages.md,
-# readers.md, PNG plots) and prints the tables.
+# readers.md, inprocess.md, PNG plots) and prints the tables.
 #
 #   bash scripts/bench.sh [build-dir]      (default: build/, or $DEEPCUT_BUILD_DIR)
 #
@@ -90,4 +91,8 @@ CARGO_TARGET_DIR="$CARGO_DIR" cargo bench --locked -p deepcut-cli --bench stages
 CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked -p deepcut --manifest-path "$ROOT/Cargo.toml"
 "$PEERS/bin/python" "$ROOT/scripts/bench_readers.py" --library "$CARGO_DIR/release/libdeepcut.so" \
   --data "$DATA" --threads "$THREADS" --out "$OUT/readers.md" > /dev/null
-cat "$OUT/results.md" "$OUT/stages.md" "$OUT/readers.md"
+# Into the output the caller already has: OpenImageIO 3.x against deepcut's *_into calls
+# writing into a preallocated NumPy array, in the same venv (deepcut installed into it).
+/usr/bin/python3 "$ROOT/scripts/bench_inprocess.py" --venv "$PEERS" --library "$CARGO_DIR/release/libdeepcut.so" \
+  --data "$DATA" --threads "$THREADS" --out "$OUT/inprocess.md" > /dev/null
+cat "$OUT/results.md" "$OUT/stages.md" "$OUT/readers.md" "$OUT/inprocess.md"
