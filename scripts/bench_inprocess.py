@@ -109,6 +109,7 @@ def measure(a):
         reused = best(a.runs, lambda: algo.flatten(dst, src, nthreads=a.threads))
         return min(fresh, reused), ("new" if fresh <= reused else "reused"), dst
 
+    load_before = os.getloadavg()
     data = Path(a.data)
     paths = [data / LOWRES / f"{n}.exr" for n in ("Balls", "Leaves", "Trunks")]
     missing = [p for p in paths if not p.exists()]
@@ -174,7 +175,8 @@ def measure(a):
         f"In process, OpenImageIO {oiio.VERSION_STRING} (wheel) against deepcut {deepcut.version()} "
         f"(revision {revision.stdout.strip() or 'unknown'}) "
         f"into a preallocated float32 NumPy array; {a.threads} threads each, best of {a.runs} after one "
-        f"untimed call; load average {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} on {os.cpu_count()} cores. "
+        f"untimed call; load average (1 min) {load_before[0]:.2f} before, {load[0]:.2f} after, on "
+        f"{os.cpu_count()} cores. "
         "Max |diff|: the largest difference between the two flat results over R, G, B, A.",
         "",
         "| case | OpenImageIO | ms | deepcut into | × | deepcut allocating | × | max \\|diff\\| | target | |",
