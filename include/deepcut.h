@@ -586,6 +586,11 @@ typedef struct DeepcutFileOptions {
    * The flattened depth where nothing is seen (default +infinity).
    */
   float empty_depth;
+  /**
+   * Nonzero: record in every deep output the `deepImageState` its data have; 0 (default):
+   * write none, as OpenImageIO does (some readers refuse the attribute).
+   */
+  uint32_t record_state;
 } DeepcutFileOptions;
 
 /**

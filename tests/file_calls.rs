@@ -303,3 +303,54 @@ fn bad_calls_are_refused_before_any_file_is_made() {
     assert!(e.message().starts_with(&tmp.file("nothing.exr")), "{e}");
     only(&tmp, &["a.exr"]);
 }
+
+/// True when the raw header bytes of `path` name the `deepImageState` attribute.
+fn names_state(path: &str) -> bool {
+    let b = bytes(path);
+    b.windows(15).any(|w| w == b"deepImageState\0")
+}
+
+#[test]
+fn deep_outputs_record_no_state_unless_asked() {
+    // OpenEXR 3.5's Python module refuses any file with a deepImageState; OpenImageIO never
+    // writes one. The file calls write none by default, and the measured one when asked.
+    let tmp = Tmp::new("calls-state");
+    let (a, b) = (
+        file(&tmp, "a.exr", &scene(1)),
+        file(&tmp, "b.exr", &scene(2)),
+    );
+    let (deep, flat) = (tmp.file("d.exr"), tmp.file("f.exr"));
+    let (tidied, shadow, resized) = (tmp.file("t.exr"), tmp.file("s.exr"), tmp.file("r.exr"));
+    let run = |fo: &FileOptions| {
+        let outputs = Outputs::deep(&deep).with_flat(&flat);
+        files::merge(&[&a, &b], &outputs, fo, &mut files::quiet()).unwrap();
+        files::tidy(&a, &tidied, fo, &mut files::quiet()).unwrap();
+        files::shadow(&[&a, &b], None, &shadow, fo, &mut files::quiet()).unwrap();
+        let to = files::ResizeTo::Size(3, 11);
+        let filter = deepcut::ops::Filter::Triangle;
+        files::resize(&a, to, filter, None, &resized, fo, &mut files::quiet()).unwrap();
+    };
+    run(&FileOptions::default());
+    for p in [&deep, &flat, &tidied, &shadow, &resized] {
+        assert!(!names_state(p), "{p} has a deepImageState");
+    }
+    let states = |p: &str| -> Vec<_> {
+        read_part_headers(p)
+            .unwrap()
+            .into_iter()
+            .map(|h| h.deep_image_state)
+            .collect()
+    };
+    assert_eq!(states(&deep), vec![None]);
+    let fo = FileOptions {
+        record_state: true,
+        ..FileOptions::default()
+    };
+    run(&fo);
+    use deepcut::exr::DeepImageState::Tidy;
+    for p in [&deep, &tidied, &resized] {
+        assert_eq!(states(p), vec![Some(Tidy)], "{p}");
+    }
+    assert!(states(&shadow)[0].is_some());
+    assert!(!names_state(&flat));
+}

@@ -6,7 +6,7 @@ use crate::args::{Failure, Parsed};
 use crate::output::outln;
 use crate::preview::write_png;
 use crate::scene;
-use deepcut::exr::{write_deep, write_flat, DeepImageState, FlatType, WriteOptions};
+use deepcut::exr::{write_deep, write_flat, FlatType, WriteOptions};
 use deepcut::{cutout, merge, merge_flat, DeepImage, FlatImage, Options, Part};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -50,16 +50,10 @@ impl Written {
         self.dir.join(name)
     }
 
-    fn deep(
-        &mut self,
-        name: &str,
-        img: &DeepImage,
-        tidy: bool,
-        threads: usize,
-    ) -> Result<(), Failure> {
+    /// Writes `img` without a `deepImageState`, as every file call does by default.
+    fn deep(&mut self, name: &str, img: &DeepImage, threads: usize) -> Result<(), Failure> {
         let path = self.path(name);
         let options = WriteOptions {
-            deep_image_state: tidy.then_some(DeepImageState::Tidy),
             threads,
             ..WriteOptions::default()
         };
@@ -161,9 +155,9 @@ pub fn demo(p: &Parsed) -> Result<(), Failure> {
 
     let t = Instant::now();
     for (name, img, _) in &passes {
-        out.deep(&format!("{name}.exr"), img, false, threads)?;
+        out.deep(&format!("{name}.exr"), img, threads)?;
     }
-    out.deep("merge.exr", &deep, true, threads)?;
+    out.deep("merge.exr", &deep, threads)?;
     out.flat("merge-flat", &flat)?;
     for (name, c) in &cutouts {
         out.flat(&format!("cutout-{name}"), c)?;

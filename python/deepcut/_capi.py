@@ -98,6 +98,7 @@ class DeepcutFileOptions(Structure):
         ("tile_height", c_uint32),
         ("flat_type", c_uint32),
         ("empty_depth", c_float),
+        ("record_state", c_uint32),
     ]
 
 

@@ -20,6 +20,8 @@ Every call takes these keyword arguments (the fields of ``DeepcutFileOptions``):
 - ``flat_type``: ``None`` (default: each flat channel in its inputs' type), ``"half"`` or
   ``"float"``;
 - ``empty_depth``: the flattened depth where nothing is seen (default ``None``: +inf);
+- ``record_state``: ``True`` records in deep outputs the ``deepImageState`` their data have
+  (default ``False``: none, as OpenImageIO writes; some readers refuse the attribute);
 - the compositing options ``coincidence``, ``depth``, ``threads``, ``tolerance``, as
   :class:`deepcut.Options` takes them;
 - ``progress``: a callable given each :class:`Event` (stages, blocks, warnings, notes) on the
@@ -152,6 +154,7 @@ def _file_options(
     tiles: Union[None, str, int, Tuple[int, int]] = None,
     flat_type: Union[None, str, int] = None,
     empty_depth: Optional[float] = None,
+    record_state: bool = False,
     **compositing: Any,
 ) -> DeepcutFileOptions:
     """The C file options from the keyword arguments (the compositing ones through
@@ -180,6 +183,7 @@ def _file_options(
         o.tile_width, o.tile_height = _tile_size(tiles)
     o.flat_type = FLAT_TYPES["as-input"] if flat_type is None else _enum(flat_type, FLAT_TYPES, "flat type")
     o.empty_depth = math.inf if empty_depth is None else float(empty_depth)
+    o.record_state = 1 if record_state else 0
     return o
 
 

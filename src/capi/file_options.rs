@@ -69,6 +69,9 @@ pub struct DeepcutFileOptions {
     pub flat_type: u32,
     /// The flattened depth where nothing is seen (default +infinity).
     pub empty_depth: f32,
+    /// Nonzero: record in every deep output the `deepImageState` its data have; 0 (default):
+    /// write none, as OpenImageIO does (some readers refuse the attribute).
+    pub record_state: u32,
 }
 
 impl Default for DeepcutFileOptions {
@@ -86,6 +89,7 @@ impl Default for DeepcutFileOptions {
             tile_height: 0,
             flat_type: 0,
             empty_depth: f32::INFINITY,
+            record_state: 0,
         }
     }
 }
@@ -146,6 +150,7 @@ impl DeepcutFileOptions {
             layout,
             flat_type,
             empty_depth: (self.empty_depth != f32::INFINITY).then_some(self.empty_depth),
+            record_state: self.record_state != 0,
         })
     }
 }

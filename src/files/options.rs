@@ -23,7 +23,7 @@ pub enum Layout {
 /// The settings of a file call. `FileOptions::default()` reads each input under the model it
 /// records, the first deep part of each file, refuses bad values, reads blocks of about
 /// [`DEFAULT_BLOCK_BYTES`](crate::exr::DEFAULT_BLOCK_BYTES), writes deep outputs as ZIPS in the
-/// first input's layout and flat channels in their inputs' types.
+/// first input's layout and flat channels in their inputs' types, without a `deepImageState`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FileOptions {
     /// The compositing options; `options.model` is replaced by the model the inputs call for
@@ -49,6 +49,13 @@ pub struct FileOptions {
     pub flat_type: Option<FlatType>,
     /// The flattened depth where nothing is seen (`None`: +inf).
     pub empty_depth: Option<f32>,
+    /// Records in every deep output the `deepImageState` its data have (`tidy`, `sorted` or
+    /// `messy`, measured over every block). Off by default: OpenEXR's own readers ignore the
+    /// attribute, it is optional (absent means messy), and some readers refuse a file that
+    /// has it (OpenEXR 3.5's Python module: "unsupported attribute type: deepImageState"),
+    /// as they would not a file OpenImageIO wrote, which never has it. Reading honours it
+    /// either way.
+    pub record_state: bool,
 }
 
 impl Default for FileOptions {
@@ -63,6 +70,7 @@ impl Default for FileOptions {
             layout: Layout::AsInput,
             flat_type: None,
             empty_depth: None,
+            record_state: false,
         }
     }
 }

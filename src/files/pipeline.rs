@@ -195,7 +195,7 @@ pub(crate) fn run(
             }
             Ok(())
         })?;
-        if let Some(w) = deep.as_mut() {
+        if let (Some(w), true) = (deep.as_mut(), fo.record_state) {
             w.set_part_state(k, stats::state(&st))
                 .map_err(in_file(deep_name))?;
         }
@@ -269,7 +269,7 @@ fn deep_spec(
             compression: fo.compression,
             display_window: Some(first.display_window),
             // Decided at the end; the slot is written now.
-            deep_image_state: Some(DeepImageState::Messy),
+            deep_image_state: fo.record_state.then_some(DeepImageState::Messy),
             volume_model: (model == Model::Linear).then_some(model),
             threads: fo.options.threads,
             tile_size: tile_size(fo.layout, first),

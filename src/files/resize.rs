@@ -82,7 +82,7 @@ pub fn resize(
     let write = WriteOptions {
         compression: options.compression,
         display_window: None,
-        deep_image_state: Some(DeepImageState::Tidy),
+        deep_image_state: options.record_state.then_some(DeepImageState::Tidy),
         volume_model: (out.model_under(&o) == Model::Linear).then_some(Model::Linear),
         threads: o.threads,
         tile_size: tile_size(options.layout, &header),

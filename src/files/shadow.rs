@@ -74,7 +74,7 @@ pub fn shadow<P: AsRef<Path>>(
     let write = WriteOptions {
         compression: options.compression,
         display_window: Some(read[0].header.display_window),
-        deep_image_state: Some(state(&sample_stats(image))),
+        deep_image_state: options.record_state.then(|| state(&sample_stats(image))),
         volume_model: (model == Model::Linear).then_some(model),
         threads: options.options.threads,
         ..WriteOptions::default()
