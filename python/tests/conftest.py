@@ -36,7 +36,7 @@ def objectid_file():
     return path
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def cli():
     """The deepcut command: $DEEPCUT_CLI, the checkout's release build, or PATH."""
     for candidate in (
