@@ -315,10 +315,28 @@ fn deep_outputs_record_no_state_unless_asked() {
     // OpenEXR 3.5's Python module refuses any file with a deepImageState; OpenImageIO never
     // writes one. The file calls write none by default, and the measured one when asked.
     let tmp = Tmp::new("calls-state");
-    let (a, b) = (
-        file(&tmp, "a.exr", &scene(1)),
-        file(&tmp, "b.exr", &scene(2)),
-    );
+    // The first input carries a comment and a claim of its order under another name, as
+    // OpenImageIO writes the state it read (`openexr:deepImageState`): the comment is carried,
+    // the claim is not.
+    let a = tmp.file("a.exr");
+    let attribute = |name: &str, type_name: &str, value: &[u8]| deepcut::exr::Attribute {
+        name: name.into(),
+        type_name: type_name.into(),
+        value: value.to_vec(),
+    };
+    let carried = Carried {
+        attributes: vec![
+            attribute("comments", "string", b"kept"),
+            attribute("openexr:deepImageState", "deepImageState", &[3]),
+        ],
+        ..Carried::default()
+    };
+    let with = WriteOptions {
+        carried,
+        ..WriteOptions::default()
+    };
+    write_deep(&a, &scene(1), &with).unwrap();
+    let b = file(&tmp, "b.exr", &scene(2));
     let (deep, flat) = (tmp.file("d.exr"), tmp.file("f.exr"));
     let (tidied, shadow, resized) = (tmp.file("t.exr"), tmp.file("s.exr"), tmp.file("r.exr"));
     let run = |fo: &FileOptions| {
@@ -342,6 +360,12 @@ fn deep_outputs_record_no_state_unless_asked() {
             .collect()
     };
     assert_eq!(states(&deep), vec![None]);
+    let names: Vec<String> = read_part_headers(&deep).unwrap()[0]
+        .attributes
+        .iter()
+        .map(|a| a.name.clone())
+        .collect();
+    assert_eq!(names, vec!["comments".to_string()]);
     let fo = FileOptions {
         record_state: true,
         ..FileOptions::default()

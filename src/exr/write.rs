@@ -54,7 +54,9 @@ impl Default for WriteOptions {
 
 /// What an output takes from an input's header besides the display window: the part name,
 /// the screen attributes and every attribute deepcut does not compute itself (custom ones,
-/// `idManifest`, any type), as stored.
+/// `idManifest`, any type), as stored, but for claims about the input's sample order (any
+/// attribute of type `deepImageState`, such as OpenImageIO's `openexr:deepImageState`): an
+/// output need not keep that order, and OpenEXR 3.5's Python module refuses the type.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Carried {
     /// The part's `name`; none written when `None` (a multipart file needs one per part).
@@ -68,6 +70,9 @@ pub struct Carried {
     /// Every other attribute to write as it was stored; reserved names are not carried.
     pub attributes: Vec<Attribute>,
 }
+
+/// The type of sample-order claims, not carried under any name.
+const STATE_TYPE: &str = "deepImageState";
 
 impl Default for Carried {
     fn default() -> Self {
@@ -89,7 +94,12 @@ impl Carried {
             pixel_aspect_ratio: h.pixel_aspect_ratio,
             screen_window_center: h.screen_window_center,
             screen_window_width: h.screen_window_width,
-            attributes: h.attributes.clone(),
+            attributes: h
+                .attributes
+                .iter()
+                .filter(|a| a.type_name != STATE_TYPE)
+                .cloned()
+                .collect(),
         }
     }
 }
