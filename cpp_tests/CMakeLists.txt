@@ -88,6 +88,13 @@ target_compile_features(deepcut_capi_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_capi_tests PRIVATE -Wall -Wextra)
 target_link_libraries(deepcut_capi_tests PRIVATE deepcut::deepcut GTest::gtest GTest::gtest_main)
 
+# OpenEXR's own validator (checkOpenEXRFile with its core checks, libOpenEXRUtil) over the
+# files given; python/tests/test_readers.py runs it over every kind of file deepcut writes.
+add_executable(deepcut_exr_check exr_check.cpp)
+target_compile_features(deepcut_exr_check PRIVATE cxx_std_17)
+target_compile_options(deepcut_exr_check PRIVATE -Wall -Wextra)
+target_link_libraries(deepcut_exr_check PRIVATE OpenEXR::OpenEXRUtil OpenEXR::OpenEXR)
+
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)
 target_compile_features(bench_io PRIVATE cxx_std_17)

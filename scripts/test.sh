@@ -93,6 +93,7 @@ export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
 # The venvs of the tools some tests run from PyPI (the farm engines', today's OpenImageIO and
 # OpenEXR wheels), made once and kept here; without pip or network those tests are skipped.
 export DEEPCUT_TOOL_VENVS="$BUILD_DIR"
+export DEEPCUT_EXR_CHECK="$BUILD_DIR/cpp_tests/deepcut_exr_check"
 # From outside the checkout, so that the installed package is the one imported.
 (cd "$BUILD_DIR" && "$VENV/bin/python" -c 'import deepcut; print("deepcut", deepcut.__version__, "from", deepcut.library_path)')
 (cd "$BUILD_DIR" && "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/python/tests")
