@@ -53,3 +53,88 @@ pub(crate) fn filled<T: Clone>(len: usize, value: T) -> Result<Vec<T>> {
     v.resize(len, value);
     Ok(v)
 }
+
+/// What one more thread may take of the address space: glibc reserves a thread's malloc arena
+/// (64 MiB) and its stack (2 MiB) up front, and both count under `ulimit -v`.
+const THREAD_ADDRESS_SPACE: u64 = 66 << 20;
+
+/// The memory this process may still take, as far as the system tells: the least of the
+/// address space left under its limit (`ulimit -v`: the soft `RLIMIT_AS` less the process'
+/// `VmSize`, less what one more thread reserves), the memory left to its cgroup
+/// (`memory.max` less `memory.current`) and the machine's `MemAvailable`. `None` where none of
+/// them is known (not Linux) or none is set.
+pub fn memory_available() -> Option<u64> {
+    memory_available_to(1)
+}
+
+/// [`memory_available`] to a task that may start `threads` more threads.
+pub(crate) fn memory_available_to(threads: usize) -> Option<u64> {
+    let mut least: Option<u64> = None;
+    let mut bound = |v: Option<u64>| {
+        if let Some(v) = v {
+            least = Some(least.map_or(v, |l| l.min(v)));
+        }
+    };
+    let reserve = THREAD_ADDRESS_SPACE.saturating_mul(threads as u64);
+    bound(address_space_left().map(|a| a.saturating_sub(reserve)));
+    bound(cgroup_left());
+    bound(meminfo_available());
+    least
+}
+
+/// A field of `/proc/self/status` or `/proc/meminfo` in bytes (`Name:   123 kB`).
+#[cfg(target_os = "linux")]
+fn kib_field(file: &str, name: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let line = text.lines().find(|l| l.starts_with(name))?;
+    let kib: u64 = line[name.len()..].split_whitespace().next()?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+#[cfg(target_os = "linux")]
+fn address_space_left() -> Option<u64> {
+    // The soft limit, from "Max address space   LIMIT   HARD   bytes" ("unlimited": none).
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    let soft: u64 = line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    let used = kib_field("/proc/self/status", "VmSize:")?;
+    Some(soft.saturating_sub(used))
+}
+
+#[cfg(target_os = "linux")]
+fn cgroup_left() -> Option<u64> {
+    // cgroup v2: "0::/the/path" in /proc/self/cgroup.
+    let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let path = own.lines().find_map(|l| l.strip_prefix("0::"))?;
+    let dir = std::path::Path::new("/sys/fs/cgroup").join(path.trim_start_matches('/'));
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).ok();
+    let max: u64 = read("memory.max")?.trim().parse().ok()?; // "max": no limit
+    let current: u64 = read("memory.current")?.trim().parse().ok()?;
+    Some(max.saturating_sub(current))
+}
+
+#[cfg(target_os = "linux")]
+fn meminfo_available() -> Option<u64> {
+    kib_field("/proc/meminfo", "MemAvailable:")
+}
+
+#[cfg(not(target_os = "linux"))]
+fn address_space_left() -> Option<u64> {
+    None
+}
+
+#[cfg(not(target_os = "linux"))]
+fn cgroup_left() -> Option<u64> {
+    None
+}
+
+#[cfg(not(target_os = "linux"))]
+fn meminfo_available() -> Option<u64> {
+    None
+}

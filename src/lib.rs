@@ -51,7 +51,7 @@ mod test_rng;
 pub mod validate;
 pub mod window;
 
-pub use alloc::{memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
+pub use alloc::{memory_available, memory_limit, set_memory_limit, DEFAULT_MEMORY_LIMIT};
 pub use channel::{Channel, ChannelData, SampleType};
 pub use compress::compress;
 pub use engine::Part;

@@ -152,3 +152,57 @@ mod tests {
         assert_eq!(super::install(3, rayon::current_num_threads), 3);
     }
 }
+
+/// Runs each job on a (scoped) thread of its own, or on this thread when the system starts no
+/// more threads (an address-space or process limit): the same results in the same order
+/// either way, where `std::thread::scope`'s `spawn` would panic.
+pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
+    let slots: Vec<Mutex<Option<F>>> = jobs.into_iter().map(|j| Mutex::new(Some(j))).collect();
+    fn take<F>(slot: &Mutex<Option<F>>) -> Option<F> {
+        slot.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = slots
+            .iter()
+            .map(|slot| {
+                std::thread::Builder::new()
+                    .spawn_scoped(s, move || take(slot).map(|job| job()))
+                    .ok()
+            })
+            .collect();
+        slots
+            .iter()
+            .zip(handles)
+            .map(|(slot, handle)| {
+                let ran = handle.and_then(|h| {
+                    h.join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+                });
+                // A job no thread took runs here.
+                ran.unwrap_or_else(|| take(slot).expect("every job runs once")())
+            })
+            .collect()
+    })
+}
+
+/// Runs `a` and `b` at once when a thread can be started for `b`, else one after the other.
+pub(crate) fn both<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    let slot = Mutex::new(Some(b));
+    let take = || slot.lock().unwrap_or_else(|e| e.into_inner()).take();
+    std::thread::scope(|s| {
+        let other = std::thread::Builder::new()
+            .spawn_scoped(s, || take().map(|b| b()))
+            .ok();
+        let first = a();
+        let second = other
+            .and_then(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .unwrap_or_else(|| take().expect("b runs once")());
+        (first, second)
+    })
+}

@@ -29,18 +29,26 @@ pub fn plan_blocks(
     rows: Option<usize>,
     budget: u64,
 ) -> Result<Vec<Range<i32>>> {
+    Ok(plan_costed_blocks(readers, window, rows, budget)?
+        .into_iter()
+        .map(|(ys, _)| ys)
+        .collect())
+}
+
+/// [`plan_blocks`], with what each block holds of the inputs: their unpacked sample data and
+/// per-pixel bookkeeping, in bytes.
+pub fn plan_costed_blocks(
+    readers: &mut [&mut DeepReader],
+    window: Window,
+    rows: Option<usize>,
+    budget: u64,
+) -> Result<Vec<(Range<i32>, u64)>> {
     let height = window.height();
     if height == 0 {
         return Ok(Vec::new());
     }
-    if let Some(n) = rows {
-        if n == 0 {
-            return Err(Error::invalid_argument("a block needs at least one row"));
-        }
-        return Ok((0..height)
-            .step_by(n)
-            .map(|r| row_range(window, r, (r + n).min(height)))
-            .collect());
+    if rows == Some(0) {
+        return Err(Error::invalid_argument("a block needs at least one row"));
     }
     // Each row's cost: every input's bands spread over their rows, plus its pixels.
     let mut cost = crate::alloc::filled(height, 0u64)?;
@@ -65,6 +73,16 @@ pub fn plan_blocks(
             }
         }
     }
+    let sum = |range: std::ops::Range<usize>| cost[range].iter().sum::<u64>();
+    if let Some(n) = rows {
+        return Ok((0..height)
+            .step_by(n)
+            .map(|r| {
+                let end = (r + n).min(height);
+                (row_range(window, r, end), sum(r..end))
+            })
+            .collect());
+    }
     let starts_band = |r: usize| match align {
         Some((top, band)) => {
             (window.y_min as i64 + r as i64 - top as i64).rem_euclid(band as i64) == 0
@@ -72,18 +90,18 @@ pub fn plan_blocks(
         None => true,
     };
     let mut blocks = Vec::new();
-    let (mut start, mut sum) = (0usize, 0u64);
+    let (mut start, mut total) = (0usize, 0u64);
     for (r, &c) in cost.iter().enumerate() {
-        if r > start && sum + c > budget {
+        if r > start && total + c > budget {
             // Back to the last band start inside the block, when there is one.
             let cut = (start + 1..=r).rev().find(|&k| starts_band(k)).unwrap_or(r);
-            blocks.push(row_range(window, start, cut));
-            sum = cost[cut..r].iter().sum();
+            blocks.push((row_range(window, start, cut), sum(start..cut)));
+            total = sum(cut..r);
             start = cut;
         }
-        sum += c;
+        total += c;
     }
-    blocks.push(row_range(window, start, height));
+    blocks.push((row_range(window, start, height), sum(start..height)));
     Ok(blocks)
 }
 

@@ -27,7 +27,7 @@ mod values;
 mod write;
 mod zlib;
 
-pub use blocks::{plan_blocks, read_block, DEFAULT_BLOCK_BYTES};
+pub use blocks::{plan_blocks, plan_costed_blocks, read_block, DEFAULT_BLOCK_BYTES};
 pub use compression::Compression;
 pub use flat::{
     write_flat, write_flat_to_vec, write_flat_to_vec_with, write_flat_with, FlatType,

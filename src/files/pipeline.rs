@@ -6,9 +6,9 @@ use super::monitor::Reporter;
 use super::options::{FileOptions, Layout};
 use super::parts::{self, in_file, Named, Source};
 use super::stats::{self, SampleStats};
-use crate::error::Result;
+use crate::error::{Error, ErrorKind, Result};
 use crate::exr::{
-    plan_blocks, read_block, Carried, ChannelInfo, DeepImageState, DeepPartSpec, DeepReader,
+    plan_costed_blocks, read_block, Carried, ChannelInfo, DeepImageState, DeepPartSpec, DeepReader,
     DeepWriter, FlatPartSpec, FlatType, FlatWriteOptions, FlatWriter, PartHeader, Storage,
     WriteOptions, DEFAULT_BLOCK_BYTES,
 };
@@ -19,6 +19,7 @@ use crate::output_file::PendingFile;
 use crate::validate::Report;
 use crate::window::Window;
 use crate::SampleType;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// The files a call writes: a deep file, a flat file, or both.
@@ -303,6 +304,58 @@ fn flat_spec(
     }
 }
 
+/// What a block of rows takes in memory for each byte of its inputs' unpacked samples (and
+/// per-pixel bookkeeping): the samples decoded, the results, their encoded chunks and the
+/// compressed chunks read, with room to spare.
+const BYTES_PER_BLOCK_BYTE: u64 = 4;
+
+/// The blocks of rows of `window` (`rows` each, else about [`DEFAULT_BLOCK_BYTES`] of input
+/// samples), planned within the memory the process may still take
+/// ([`memory_available`](crate::alloc::memory_available): `ulimit -v`, the cgroup's limit, the
+/// machine's free memory): automatic blocks are made smaller to fit, and blocks of a given
+/// size (the whole image included) that cannot fit are an `OutOfMemory` error before anything
+/// is read, where an allocation failing halfway would abort the process.
+fn within_memory(
+    readers: &mut [&mut DeepReader],
+    window: Window,
+    rows: Option<usize>,
+) -> Result<Vec<Range<i32>>> {
+    // A thread per input reads its share of a block, and one more writes a flat output.
+    let available = crate::alloc::memory_available_to(readers.len() + 1);
+    let budget = available.map_or(DEFAULT_BLOCK_BYTES, |a| {
+        DEFAULT_BLOCK_BYTES.min(a / BYTES_PER_BLOCK_BYTE)
+    });
+    let blocks = plan_costed_blocks(readers, window, rows, budget)?;
+    if let Some(a) = available {
+        let (ys, largest) = blocks
+            .iter()
+            .max_by_key(|b| b.1)
+            .cloned()
+            .unwrap_or((0..0, 0));
+        let need = largest.saturating_mul(BYTES_PER_BLOCK_BYTE);
+        if need > a {
+            let mib = |b: u64| b.div_ceil(1 << 20);
+            return Err(Error::new(
+                ErrorKind::OutOfMemory,
+                format!(
+                    "a block of {} rows needs about {} MiB, and this process may take about {} \
+                     MiB more (its address-space limit, its cgroup's or the free memory): \
+                     {}",
+                    ys.end - ys.start,
+                    mib(need),
+                    mib(a),
+                    if rows.is_some() {
+                        "give fewer rows a block, or the default blocks"
+                    } else {
+                        "one band of the inputs' rows holds that much"
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(blocks.into_iter().map(|(ys, _)| ys).collect())
+}
+
 /// Calls `f` with every block of rows of `window`, each input's share of it read (all inputs
 /// at once) as a deep image over the block's rows; then notes repaired values per input.
 fn each_block(
@@ -319,7 +372,7 @@ fn each_block(
     };
     let blocks = {
         let mut readers: Vec<&mut DeepReader> = sources.iter_mut().map(|s| &mut s.reader).collect();
-        plan_blocks(&mut readers, window, rows, DEFAULT_BLOCK_BYTES)?
+        within_memory(&mut readers, window, rows)?
     };
     let (policy, threads) = (fo.values, fo.options.threads);
     let n = blocks.len();
@@ -335,26 +388,23 @@ fn each_block(
         } else {
             report.stage(what)?;
         }
-        let images = std::thread::scope(|scope| {
-            let reads: Vec<_> = sources
-                .iter_mut()
-                .map(|s| {
-                    let ys = ys.clone();
-                    scope.spawn(move || -> Result<DeepImage> {
-                        let (image, repaired) = read_block(&mut s.reader, ys, policy, threads)
-                            .map_err(in_file(&s.name))?;
-                        let image = fo.under_model(image);
-                        add_report(&mut s.report, &repaired);
-                        s.samples += image.total_samples();
-                        Ok(image)
-                    })
-                })
-                .collect();
-            reads
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                .collect::<Result<Vec<_>>>()
-        })?;
+        let reads: Vec<_> = sources
+            .iter_mut()
+            .map(|s| {
+                let ys = ys.clone();
+                move || -> Result<DeepImage> {
+                    let (image, repaired) =
+                        read_block(&mut s.reader, ys, policy, threads).map_err(in_file(&s.name))?;
+                    let image = fo.under_model(image);
+                    add_report(&mut s.report, &repaired);
+                    s.samples += image.total_samples();
+                    Ok(image)
+                }
+            })
+            .collect();
+        let images = crate::parallel::spread(reads)
+            .into_iter()
+            .collect::<Result<Vec<_>>>()?;
         f(&images)?;
         report.done += (ys.end - ys.start) as u64;
     }
@@ -426,17 +476,11 @@ pub(crate) fn commit_all(staged: Vec<PendingFile>) -> Result<()> {
 }
 
 /// Runs `a` and `b` at once (each may be parallel inside), returning both results: outputs
-/// that do not depend on each other are computed side by side.
+/// that do not depend on each other are computed side by side (one after the other when no
+/// thread can be started).
 pub(crate) fn concurrently<A: Send, B: Send>(
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
-    std::thread::scope(|s| {
-        let other = s.spawn(b);
-        let first = a();
-        let second = other
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        (first, second)
-    })
+    crate::parallel::both(a, b)
 }

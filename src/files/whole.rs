@@ -41,16 +41,10 @@ pub(crate) fn read_all(
     fo: &FileOptions,
     report: &mut Reporter,
 ) -> Result<Vec<Whole>> {
-    let read = std::thread::scope(|s| {
-        let reads: Vec<_> = inputs
-            .iter()
-            .map(|i| s.spawn(move || read_whole(i, fo)))
-            .collect();
-        reads
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect::<Result<Vec<_>>>()
-    })?;
+    let reads: Vec<_> = inputs.iter().map(|i| move || read_whole(i, fo)).collect();
+    let read = crate::parallel::spread(reads)
+        .into_iter()
+        .collect::<Result<Vec<_>>>()?;
     let mut out = Vec::with_capacity(read.len());
     for (whole, note) in read {
         if let Some(n) = note {
