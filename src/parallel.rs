@@ -142,17 +142,6 @@ where
     results.into_iter().collect()
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn a_huge_thread_count_gets_a_bounded_pool() {
-        let cap = super::max_threads();
-        assert!(cap >= 16);
-        assert_eq!(super::install(usize::MAX, rayon::current_num_threads), cap);
-        assert_eq!(super::install(3, rayon::current_num_threads), 3);
-    }
-}
-
 /// Runs each job on a (scoped) thread of its own, or on this thread when the system starts no
 /// more threads (an address-space or process limit): the same results in the same order
 /// either way, where `std::thread::scope`'s `spawn` would panic.
@@ -205,4 +194,33 @@ pub(crate) fn both<A: Send, B: Send>(
             .unwrap_or_else(|| take().expect("b runs once")());
         (first, second)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_huge_thread_count_gets_a_bounded_pool() {
+        let cap = super::max_threads();
+        assert!(cap >= 16);
+        assert_eq!(super::install(usize::MAX, rayon::current_num_threads), cap);
+        assert_eq!(super::install(3, rayon::current_num_threads), 3);
+    }
+
+    #[test]
+    fn spread_jobs_give_their_results_in_order_each_run_once() {
+        let runs = std::sync::atomic::AtomicUsize::new(0);
+        let jobs: Vec<_> = (0..9)
+            .map(|k| {
+                let runs = &runs;
+                move || {
+                    runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    k * k
+                }
+            })
+            .collect();
+        let got = super::spread(jobs);
+        assert_eq!(got, (0..9).map(|k| k * k).collect::<Vec<_>>());
+        assert_eq!(runs.into_inner(), 9);
+        assert_eq!(super::both(|| 1, || "two"), (1, "two"));
+    }
 }
