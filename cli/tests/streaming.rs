@@ -461,7 +461,8 @@ fn a_streamed_merge_is_the_in_memory_merge() {
         &merged,
         &WriteOptions {
             display_window: Some(display),
-            deep_image_state: Some(DeepImageState::Tidy),
+            // The command records no deepImageState (FileOptions::record_state).
+            deep_image_state: None,
             carried: Carried::from_header(
                 read_deep_part(&paths[0], PartSelector::FirstDeep)
                     .unwrap()
