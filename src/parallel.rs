@@ -142,6 +142,60 @@ where
     results.into_iter().collect()
 }
 
+/// Runs each job on a (scoped) thread of its own, or on this thread when the system starts no
+/// more threads (an address-space or process limit): the same results in the same order
+/// either way, where `std::thread::scope`'s `spawn` would panic.
+pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
+    let slots: Vec<Mutex<Option<F>>> = jobs.into_iter().map(|j| Mutex::new(Some(j))).collect();
+    fn take<F>(slot: &Mutex<Option<F>>) -> Option<F> {
+        slot.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = slots
+            .iter()
+            .map(|slot| {
+                std::thread::Builder::new()
+                    .spawn_scoped(s, move || take(slot).map(|job| job()))
+                    .ok()
+            })
+            .collect();
+        slots
+            .iter()
+            .zip(handles)
+            .map(|(slot, handle)| {
+                let ran = handle.and_then(|h| {
+                    h.join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+                });
+                // A job no thread took runs here.
+                ran.unwrap_or_else(|| take(slot).expect("every job runs once")())
+            })
+            .collect()
+    })
+}
+
+/// Runs `a` and `b` at once when a thread can be started for `b`, else one after the other.
+pub(crate) fn both<A: Send, B: Send>(
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    let slot = Mutex::new(Some(b));
+    let take = || slot.lock().unwrap_or_else(|e| e.into_inner()).take();
+    std::thread::scope(|s| {
+        let other = std::thread::Builder::new()
+            .spawn_scoped(s, || take().map(|b| b()))
+            .ok();
+        let first = a();
+        let second = other
+            .and_then(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .unwrap_or_else(|| take().expect("b runs once")());
+        (first, second)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -150,5 +204,23 @@ mod tests {
         assert!(cap >= 16);
         assert_eq!(super::install(usize::MAX, rayon::current_num_threads), cap);
         assert_eq!(super::install(3, rayon::current_num_threads), 3);
+    }
+
+    #[test]
+    fn spread_jobs_give_their_results_in_order_each_run_once() {
+        let runs = std::sync::atomic::AtomicUsize::new(0);
+        let jobs: Vec<_> = (0..9)
+            .map(|k| {
+                let runs = &runs;
+                move || {
+                    runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    k * k
+                }
+            })
+            .collect();
+        let got = super::spread(jobs);
+        assert_eq!(got, (0..9).map(|k| k * k).collect::<Vec<_>>());
+        assert_eq!(runs.into_inner(), 9);
+        assert_eq!(super::both(|| 1, || "two"), (1, "two"));
     }
 }
