@@ -36,7 +36,8 @@ add_executable(deepcut_cpp_tests
   threads_test.cpp
   file_calls_test.cpp
   deep_ops_test.cpp
-  file_merge_c.c)
+  file_merge_c.c
+  flat_into_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)
 # The data folder: $DEEPCUT_DATA at run time, else <source>/../shared/data; the program that
@@ -64,6 +65,7 @@ add_executable(deepcut_adapter_tests
   peers.cpp
   vectors.cpp
   oiio_dropins_test.cpp
+  oiio_flat_into_test.cpp
   openexr_adapters_test.cpp)
 target_compile_options(deepcut_adapter_tests PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(deepcut_adapter_tests PRIVATE
@@ -88,6 +90,13 @@ add_executable(deepcut_capi_tests bad_calls_test.cpp wrapper_test.cpp threads_te
 target_compile_features(deepcut_capi_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_capi_tests PRIVATE -Wall -Wextra)
 target_link_libraries(deepcut_capi_tests PRIVATE deepcut::deepcut GTest::gtest GTest::gtest_main)
+
+# OpenEXR's own validator (checkOpenEXRFile with its core checks, libOpenEXRUtil) over the
+# files given; python/tests/test_readers.py runs it over every kind of file deepcut writes.
+add_executable(deepcut_exr_check exr_check.cpp)
+target_compile_features(deepcut_exr_check PRIVATE cxx_std_17)
+target_compile_options(deepcut_exr_check PRIVATE -Wall -Wextra)
+target_link_libraries(deepcut_exr_check PRIVATE OpenEXR::OpenEXRUtil OpenEXR::OpenEXR)
 
 # Deep EXR I/O speed against OpenEXR (scripts/bench_io.sh); built, not run by ctest.
 add_executable(bench_io bench_io.cpp)

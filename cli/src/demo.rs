@@ -7,9 +7,7 @@ use crate::output::outln;
 use crate::preview::write_png;
 use crate::scene;
 use clap::{Args, ValueHint};
-use deepcut::exr::{
-    write_deep, write_flat, Attribute, Carried, DeepImageState, FlatType, WriteOptions,
-};
+use deepcut::exr::{write_deep, write_flat, Attribute, Carried, FlatType, WriteOptions};
 use deepcut::ops::{m44f_bytes, CAMERA_ATTRIBUTES};
 use deepcut::{cutout, merge, merge_flat, DeepImage, FlatImage, Options, Part};
 use std::path::{Path, PathBuf};
@@ -54,13 +52,8 @@ impl Written {
         self.dir.join(name)
     }
 
-    fn deep(
-        &mut self,
-        name: &str,
-        img: &DeepImage,
-        tidy: bool,
-        threads: usize,
-    ) -> Result<(), Failure> {
+    /// Writes `img` without a `deepImageState`, as every file call does by default.
+    fn deep(&mut self, name: &str, img: &DeepImage, threads: usize) -> Result<(), Failure> {
         let path = self.path(name);
         // The scene's camera, as OpenEXR's standard attributes record one.
         let size = img.window().width() as u32;
@@ -71,7 +64,6 @@ impl Written {
             value: m44f_bytes(m),
         };
         let options = WriteOptions {
-            deep_image_state: tidy.then_some(DeepImageState::Tidy),
             threads,
             carried: Carried {
                 attributes: vec![
@@ -203,9 +195,9 @@ pub fn demo(a: &Demo) -> Result<(), Failure> {
 
     let t = Instant::now();
     for (name, img, _) in &passes {
-        out.deep(&format!("{name}.exr"), img, false, threads)?;
+        out.deep(&format!("{name}.exr"), img, threads)?;
     }
-    out.deep("merge.exr", &deep, true, threads)?;
+    out.deep("merge.exr", &deep, threads)?;
     out.flat("merge-flat", &flat)?;
     for (name, c) in &cutouts {
         out.flat(&format!("cutout-{name}"), c)?;

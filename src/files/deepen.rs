@@ -73,7 +73,8 @@ pub fn deepen(
     let write = WriteOptions {
         compression: options.compression,
         display_window: Some(header.display_window),
-        deep_image_state: Some(DeepImageState::Messy),
+        // A placeholder, filled in once every block is written, when asked for.
+        deep_image_state: options.record_state.then_some(DeepImageState::Messy),
         volume_model: (volumes && how.model == Model::Linear).then_some(Model::Linear),
         threads: options.options.threads,
         tile_size: match options.layout {
@@ -124,9 +125,11 @@ pub fn deepen(
     report.done = report.total;
     report.stage(&format!("{what}: finishing the output"))?;
     let t = Instant::now();
-    writer
-        .set_deep_image_state(state)
-        .map_err(in_file(&out_name))?;
+    if options.record_state {
+        writer
+            .set_deep_image_state(state)
+            .map_err(in_file(&out_name))?;
+    }
     let pending = writer.finish().map_err(in_file(&out_name))?;
     report.check()?;
     pending.commit()?;

@@ -25,7 +25,8 @@ pub enum Layout {
 /// records, the first deep part of each file, refuses bad values, reads blocks of about
 /// [`DEFAULT_BLOCK_BYTES`](crate::exr::DEFAULT_BLOCK_BYTES), writes deep outputs as ZIPS in the
 /// first input's layout and flat channels in their inputs' types, ZIP-compressed (a flat
-/// output named `.png` is written as an 8-bit PNG: see [`FileOptions::png_depth`]).
+/// output named `.png` is written as an 8-bit PNG: see [`FileOptions::png_depth`]), and deep
+/// outputs without a `deepImageState`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FileOptions {
     /// The compositing options; `options.model` is replaced by the model the inputs call for
@@ -57,6 +58,13 @@ pub struct FileOptions {
     /// written as a PNG of the display window: colour un-premultiplied and sRGB-encoded,
     /// alpha kept linear, pixels outside the data window transparent.
     pub png_depth: PngDepth,
+    /// Records in every deep output the `deepImageState` its data have (`tidy`, `sorted` or
+    /// `messy`, measured over every block). Off by default: OpenEXR's own readers ignore the
+    /// attribute, it is optional (absent means messy), and some readers refuse a file that
+    /// has it (OpenEXR 3.5's Python module: "unsupported attribute type: deepImageState"),
+    /// as they would not a file OpenImageIO wrote, which never has it. Reading honours it
+    /// either way.
+    pub record_state: bool,
 }
 
 impl Default for FileOptions {
@@ -73,6 +81,7 @@ impl Default for FileOptions {
             empty_depth: None,
             flat_compression: FlatCompression::Zip,
             png_depth: PngDepth::Eight,
+            record_state: false,
         }
     }
 }

@@ -172,7 +172,7 @@ fn resampled(
     let write = WriteOptions {
         compression: options.compression,
         display_window: Some(header.display_window),
-        deep_image_state: Some(DeepImageState::Tidy),
+        deep_image_state: options.record_state.then_some(DeepImageState::Tidy),
         volume_model: (out.model_under(&o) == Model::Linear).then_some(Model::Linear),
         threads: o.threads,
         tile_size: tile_size(options.layout, &header),

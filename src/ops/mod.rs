@@ -1,9 +1,11 @@
 //! The operations, one file (or folder) each: flatten, merge, cutout and tidy, to flat and to
-//! deep results, and deepen (flat to deep), all of them one composite of inputs that are elements or holdouts
-//! (`composite`, through `crate::engine`); objects by id (`select`), depth slices, crops,
-//! recolouring, resizing and sample-count maps; and the approximating operations that keep
-//! only what a scene needs (cull, drop, consolidate, over the frame in `rebuild`), each
-//! reporting the error it introduces.
+//! deep results (and flat ones into a caller's buffer, [`FlatTarget`]), all of them one
+//! composite of inputs that are elements or holdouts (`composite`, through `crate::engine`);
+//! objects by id (`select`), depth slices, crops, recolouring, resizing and sample-count maps;
+//! the operations that remake samples one by one: deepen (flat to deep), transforms across the
+//! frame and in depth, grades by depth, keymix and points (samples in world space); and the
+//! approximating operations that keep only what a scene needs (cull, drop, consolidate, over
+//! the frame in `rebuild`), each reporting the error it introduces.
 
 mod composite;
 mod consolidate;
@@ -28,19 +30,20 @@ mod tidy;
 mod transform;
 
 pub use composite::{
-    composite_deep, composite_deep_bounded, composite_flat, composite_pixel_f64, PixelValues,
+    composite_deep, composite_deep_bounded, composite_flat, composite_into, composite_pixel_f64,
+    flat_channels, FlatData, FlatTarget, PixelValues, TargetChannel,
 };
 pub use consolidate::consolidate;
 pub use counts::sample_counts;
 pub use crop::{crop, crop_flat};
 pub use cull::cull;
-pub use cutout::{cutout, cutout_deep};
+pub use cutout::{cutout, cutout_deep, cutout_into};
 pub use deepen::{deepen, Deepen, DepthFrom};
 pub use drop::drop_transparent;
-pub use flatten::flatten;
+pub use flatten::{flatten, flatten_into};
 pub use grade::{grade, Grade, Mask};
 pub use keymix::keymix;
-pub use merge::{merge, merge_flat};
+pub use merge::{merge, merge_flat, merge_flat_into};
 pub use points::{m44f_bytes, points, Camera, Matrix, Points, CAMERA_ATTRIBUTES};
 pub use recolour::{recolour, Recoloured};
 pub use resize::{
