@@ -126,6 +126,16 @@ pub struct Points {
 /// The samples of `image` as points in the world `camera` sees (see the module docs). Samples
 /// at an infinite depth, or where the camera's projection is degenerate, are left out.
 pub fn points(image: &DeepImage, camera: &Camera) -> Result<Points> {
+    for (name, m) in CAMERA_ATTRIBUTES
+        .iter()
+        .zip([&camera.world_to_camera, &camera.world_to_ndc])
+    {
+        if let Some(v) = m.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(Error::invalid_argument(format!(
+                "points: {name} holds {v}, not a finite number"
+            )));
+        }
+    }
     let to_world = invert(&camera.world_to_camera)
         .ok_or_else(|| Error::invalid_argument("points: worldToCamera is not invertible"))?;
     let c = product(&to_world, &camera.world_to_ndc);
@@ -332,6 +342,17 @@ mod tests {
         let cam = perspective(2, [0.0; 3]);
         let pts = points(&img, &cam).unwrap();
         assert_eq!(pts.positions.len(), 2, "the point at infinity is left out");
+        // Matrices that are not finite, or not invertible, are refused by name.
+        for (k, v) in [(0, f64::NAN), (1, f64::INFINITY)] {
+            let mut bad = cam;
+            [&mut bad.world_to_camera, &mut bad.world_to_ndc][k][2][1] = v;
+            let e = points(&img, &bad).unwrap_err();
+            assert!(e.message().contains(CAMERA_ATTRIBUTES[k]), "{e}");
+        }
+        let mut flat = cam;
+        flat.world_to_camera = [[0.0; 4]; 4];
+        let e = points(&img, &flat).unwrap_err();
+        assert!(e.message().contains("not invertible"), "{e}");
         assert_eq!(pts.colours[0], [0.5, 0.0, 0.0]);
         assert_eq!(pts.ids, vec![("id".to_string(), vec![7, 8])]);
         // Through a file's header: written as m44f attributes, read back.
