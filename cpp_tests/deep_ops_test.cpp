@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -165,6 +166,150 @@ TEST(DeepOps, PointsAreThePixelsCentresAtTheirDepths) {
   std::string head(3, '\0');
   in.read(&head[0], 3);
   EXPECT_EQ(head, "ply");
+}
+
+// The status is `expected`, deepcut_last_error() explains it, and `*out` is left alone.
+#define EXPECT_REFUSED(call, expected, out, sentinel)                                  \
+  do {                                                                                 \
+    const DeepcutStatus status_ = (call);                                              \
+    EXPECT_EQ(status_, (expected)) << #call << ": " << deepcut_status_name(status_)     \
+                                   << " (" << deepcut_last_error() << ")";             \
+    EXPECT_STRNE(deepcut_last_error(), "") << #call;                                   \
+    EXPECT_EQ((out), (sentinel)) << #call << " wrote its out-parameter";               \
+  } while (0)
+
+TEST(DeepOps, BadCallsThroughTheCAbiAreRefusedWithAMessage) {
+  TinyImage tiny;
+  const deepcut::Image image = tiny.image();
+  const deepcut::Flat flat = small_flat();
+  DeepcutImage* const sentinel = reinterpret_cast<DeepcutImage*>(uintptr_t(0x1234));
+  DeepcutImage* out = sentinel;
+  constexpr auto NUL = DEEPCUT_STATUS_NULL_ARGUMENT;
+  constexpr auto BAD = DEEPCUT_STATUS_INVALID_ARGUMENT;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+
+  // Deepen: null handles, NaN or negative settings, unknown enum values.
+  EXPECT_REFUSED(deepcut_deepen(nullptr, nullptr, &out), NUL, out, sentinel);
+  EXPECT_EQ(deepcut_deepen(flat.get(), nullptr, nullptr), NUL);
+  for (const auto& change : std::vector<void (*)(DeepcutDeepen&)>{
+           [](DeepcutDeepen& d) { d.thickness = -1.0f; },
+           [](DeepcutDeepen& d) { d.thickness = std::numeric_limits<float>::quiet_NaN(); },
+           [](DeepcutDeepen& d) {
+             d.depth_from = DEEPCUT_DEPTH_FROM_CONSTANT;
+             d.depth = std::numeric_limits<float>::infinity();
+           },
+           [](DeepcutDeepen& d) { d.depth_from = 7; },
+           [](DeepcutDeepen& d) { d.model = 99; },
+       }) {
+    DeepcutDeepen how = deepcut::default_deepen();
+    change(how);
+    const DeepcutStatus s = deepcut_deepen(flat.get(), &how, &out);
+    EXPECT_NE(s, DEEPCUT_STATUS_OK) << deepcut_last_error();
+    EXPECT_STRNE(deepcut_last_error(), "");
+    EXPECT_EQ(out, sentinel);
+  }
+  const deepcut::Flat no_z =
+      deepcut::flat_image(DeepcutWindow{0, 0, 0, 0}, {"R", "A"}, {0.5f, 0.5f});
+  EXPECT_REFUSED(deepcut_deepen(no_z.get(), nullptr, &out), BAD, out, sentinel);
+  EXPECT_NE(std::string(deepcut_last_error()).find("Z"), std::string::npos) << deepcut_last_error();
+
+  // Transforms: scales of 0, below 0 and NaN, infinite offsets, filters of negative weights.
+  EXPECT_REFUSED(deepcut_translate(nullptr, 1, 1, &out), NUL, out, sentinel);
+  for (double scale : {0.0, -1.0, static_cast<double>(nan)}) {
+    EXPECT_REFUSED(deepcut_depth_transform(image.get(), scale, 0.0, &out), BAD, out, sentinel);
+    EXPECT_NE(std::string(deepcut_last_error()).find("above 0"), std::string::npos);
+  }
+  EXPECT_REFUSED(deepcut_depth_transform(image.get(), 1.0, INFINITY, &out), BAD, out, sentinel);
+  EXPECT_REFUSED(deepcut_translate_filtered(image.get(), nan, 0.0, DEEPCUT_FILTER_BOX, nullptr,
+                                            &out),
+                 BAD, out, sentinel);
+  EXPECT_NE(deepcut_translate_filtered(image.get(), 0.5, 0.0, DEEPCUT_FILTER_LANCZOS3, nullptr,
+                                       &out),
+            DEEPCUT_STATUS_OK);
+  EXPECT_EQ(out, sentinel);
+  EXPECT_NE(deepcut_translate_filtered(image.get(), 0.5, 0.0, 1000, nullptr, &out),
+            DEEPCUT_STATUS_OK);
+  EXPECT_EQ(out, sentinel);
+
+  // Grade: settings out of range, masks of another size, missing channels, NaN values.
+  EXPECT_REFUSED(deepcut_grade(image.get(), nullptr, nullptr, nullptr, nullptr, &out), NUL, out,
+                 sentinel);
+  for (const auto& change : std::vector<void (*)(DeepcutGrade&)>{
+           [](DeepcutGrade& g) { g.gamma[1] = 0.0f; },
+           [](DeepcutGrade& g) { g.gain[0] = std::numeric_limits<float>::quiet_NaN(); },
+           [](DeepcutGrade& g) { g.mix = 1.5f; },
+           [](DeepcutGrade& g) { g.mix = -0.5f; },
+           [](DeepcutGrade& g) { g.near = g.far = 2.0f; },
+           [](DeepcutGrade& g) { g.near_ramp = -1.0f; },
+           [](DeepcutGrade& g) { g.saturation = std::numeric_limits<float>::infinity(); },
+       }) {
+    DeepcutGrade g = deepcut::default_grade();
+    change(g);
+    EXPECT_REFUSED(deepcut_grade(image.get(), &g, nullptr, nullptr, nullptr, &out), BAD, out,
+                   sentinel);
+  }
+  const DeepcutGrade g = deepcut::default_grade();
+  const deepcut::Flat one_pixel = deepcut::flat_image(DeepcutWindow{0, 0, 0, 0}, {"A"}, {1.0f});
+  const deepcut::Flat nan_mask = deepcut::flat_image(DeepcutWindow{0, 0, 1, 0}, {"A"}, {nan, 0});
+  EXPECT_REFUSED(deepcut_grade(image.get(), &g, one_pixel.get(), "A", nullptr, &out), BAD, out,
+                 sentinel);
+  EXPECT_REFUSED(deepcut_grade(image.get(), &g, nan_mask.get(), "nope", nullptr, &out), BAD, out,
+                 sentinel);
+  EXPECT_NE(std::string(deepcut_last_error()).find("nope"), std::string::npos);
+  constexpr auto VALUE = DEEPCUT_STATUS_INVALID_VALUE;
+  EXPECT_REFUSED(deepcut_grade(image.get(), &g, nan_mask.get(), "A", nullptr, &out), VALUE, out,
+                 sentinel);
+
+  // Keymix: null inputs, a mask too small, values outside 0 to 1, other channels.
+  const deepcut::Flat ones = deepcut::flat_image(DeepcutWindow{0, 0, 1, 0}, {"A"}, {1.0f, 1.0f});
+  EXPECT_REFUSED(deepcut_keymix(image.get(), nullptr, ones.get(), nullptr, &out), NUL, out,
+                 sentinel);
+  EXPECT_REFUSED(deepcut_keymix(image.get(), image.get(), one_pixel.get(), nullptr, &out), BAD,
+                 out, sentinel);
+  EXPECT_REFUSED(deepcut_keymix(image.get(), image.get(), nan_mask.get(), nullptr, &out), VALUE,
+                 out, sentinel);
+  TinyImage without_blue;
+  without_blue.channels.erase(without_blue.channels.begin() + 2);
+  const deepcut::Image no_blue = without_blue.image();
+  EXPECT_REFUSED(deepcut_keymix(image.get(), no_blue.get(), ones.get(), nullptr, &out), BAD, out,
+                 sentinel);
+
+  // Points: no camera, matrices that cannot be inverted or are not finite, a file without one.
+  DeepcutPoints* const psentinel = reinterpret_cast<DeepcutPoints*>(uintptr_t(0x5678));
+  DeepcutPoints* points = psentinel;
+  EXPECT_REFUSED(deepcut_points(image.get(), nullptr, &points), NUL, points, psentinel);
+  DeepcutCamera flat_camera = ortho(4);
+  std::memset(flat_camera.world_to_camera, 0, sizeof flat_camera.world_to_camera);
+  EXPECT_REFUSED(deepcut_points(image.get(), &flat_camera, &points), BAD, points, psentinel);
+  DeepcutCamera nan_camera = ortho(4);
+  nan_camera.world_to_ndc[5] = static_cast<double>(nan);
+  EXPECT_REFUSED(deepcut_points(image.get(), &nan_camera, &points), BAD, points, psentinel);
+
+  // File calls: each refusal leaves no output behind.
+  TempDir dir;
+  const std::string in = dir / "tiny.exr", never = dir / "never.exr", ply = dir / "never.ply";
+  deepcut::check(deepcut_write_exr(image.get(), in.c_str(), DEEPCUT_COMPRESSION_ZIPS, 1));
+  DeepcutGrade bad = deepcut::default_grade();
+  bad.gamma[0] = -1.0f;
+  EXPECT_NE(deepcut_file_grade(in.c_str(), &bad, nullptr, nullptr, never.c_str(), nullptr,
+                               nullptr, nullptr, nullptr),
+            DEEPCUT_STATUS_OK);
+  EXPECT_NE(deepcut_file_depth_transform(in.c_str(), 0.0, 0.0, never.c_str(), nullptr, nullptr,
+                                         nullptr, nullptr),
+            DEEPCUT_STATUS_OK);
+  EXPECT_NE(deepcut_file_deepen(in.c_str(), nullptr, never.c_str(), nullptr, nullptr, nullptr,
+                                nullptr),
+            DEEPCUT_STATUS_OK);  // a deep file is no flat input
+  EXPECT_NE(deepcut_file_points(in.c_str(), nullptr, ply.c_str(), nullptr, nullptr, nullptr,
+                                nullptr),
+            DEEPCUT_STATUS_OK);
+  EXPECT_NE(std::string(deepcut_last_error()).find("worldToCamera"), std::string::npos)
+      << deepcut_last_error();
+  EXPECT_FALSE(fs::exists(never));
+  EXPECT_FALSE(fs::exists(ply));
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u) << "a temporary file was left behind";
 }
 
 /// A flat file as OpenEXR reads it: per channel its bits (read as FLOAT).
