@@ -5,12 +5,17 @@ LowRes scene, bad settings refused, and deepen compared with OpenImageIO's
 per pixel that holds anything, at its Z or at a constant depth)."""
 
 import math
+import subprocess
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import deepcut
+from tool_venvs import tool_venv
+
+PEER_DEEPEN = Path(__file__).resolve().parent / "peer_deepen.py"
 
 
 def bits(a):
@@ -138,6 +143,43 @@ def test_deepen_matches_openimageio_on_the_flatten_of_balls(low_res_left_view, t
         f"{n} samples in {len(ours['Z'])} pixels, every value equal bit for bit "
         f"(deepcut {ours_time * 1e3:.1f} ms, OpenImageIO {theirs_time * 1e3:.1f} ms, in memory)"
     )
+
+
+def test_deepen_matches_todays_openimageio_sample_for_sample(low_res_left_view, tmp_path):
+    # OpenImageIO 3.2's deepen (the wheel, run in its own venv) on the same flat files: the
+    # hand-made image with Z and without (at a constant depth), and the flatten of Balls.
+    python = tool_venv("peers") / "python"
+    cases = []
+    with_z = tmp_path / "small-z.exr"
+    deepcut.flat_image(small_flat(), origin=(-2, 5)).write(with_z, half=False)
+    cases.append((with_z, None))
+    no_z = tmp_path / "small.exr"
+    deepcut.flat_image(small_flat(with_z=False)).write(no_z, half=False)
+    cases.append((no_z, 3.5))
+    balls = tmp_path / "balls-flat.exr"
+    deepcut.files.flatten(low_res_left_view[0], balls, flat_type="float")
+    cases.append((balls, None))
+    for path, z in cases:
+        target = tmp_path / f"{path.stem}.npz"
+        args = [str(python), str(PEER_DEEPEN), str(path), str(target)] + ([] if z is None else [str(z)])
+        r = subprocess.run(args, capture_output=True, text=True)
+        assert r.returncode == 0, f"{args}: {r.stderr}"
+        theirs = np.load(target)
+        start = time.perf_counter()
+        ours = deepcut.deepen(deepcut.read_flat(path), z=z)
+        seconds = time.perf_counter() - start
+        np.testing.assert_array_equal(ours.sample_counts(), theirs["counts"], err_msg=f"{path.name}: counts")
+        names = sorted(k[len("channel|") :] for k in theirs.files if k.startswith("channel|"))
+        assert names == sorted(ours.channel_names), path.name
+        for n in names:
+            a, b = bits(ours.channel(n)), bits(theirs[f"channel|{n}"])
+            assert np.array_equal(a, b), f"{path.name}: channel {n}: {int((a != b).sum())} samples differ"
+        print(
+            f"[figures] deepen of {path.name} against OpenImageIO {theirs['version']} (ImageBufAlgo.deepen): "
+            f"{int(theirs['counts'].sum())} samples in {theirs['counts'].size} pixels, "
+            f"{len(names)} channels, every value equal bit for bit "
+            f"(deepcut {seconds * 1e3:.1f} ms, OpenImageIO {float(theirs['seconds']) * 1e3:.1f} ms, in memory)"
+        )
 
 
 def test_deepen_file_to_file_flattens_back(low_res_left_view, tmp_path):
