@@ -91,6 +91,18 @@ def write_every_kind(cli, folder, peers_python):
     run([cli, "shadow", *scene, "-o", w.add("shadow-compressed.exr", "deep"), "--tolerance", "0.01"])
     if "ids" in inputs:
         run([cli, "flatten", inputs["ids"][0], "-o", w.add("ids-flat.exr", "flat")])
+    # The deep operations' outputs: deepened points and volumes, moves across the frame (whole
+    # and sub-pixel) and in depth, a grade by depth under a mask, a keymix.
+    flat = folder / "merge-float.exr"
+    run([cli, "flatten", folder / "merge.exr", "-o", flat, "--float"])
+    run([cli, "deepen", flat, "-o", w.add("deepen.exr", "deep")])
+    run([cli, "deepen", flat, "-o", w.add("deepen-volumes.exr", "deep"), "--thickness", "2", "--model", "linear"])
+    run([cli, "transform", scene[0], "-o", w.add("translate.exr", "deep"), "--translate", "3,-2"])
+    run([cli, "transform", scene[0], "-o", w.add("translate-half.exr", "deep"), "--translate", "0.5,0.25"])
+    run([cli, "transform", scene[2], "-o", w.add("depth.exr", "deep"), "--depth-scale", "2", "--depth-offset", "1"])
+    run([cli, "grade", folder / "merge.exr", "-o", w.add("grade.exr", "deep"), "--gain", "2,1,0.5", "--near", "400",
+         "--near-ramp", "50", "--mask", w.path("merge-flat.exr")])
+    run([cli, "keymix", scene[0], scene[1], "--mask", w.path("merge-flat.exr"), "-o", w.add("keymix.exr", "deep")])
     # A multipart input (a stereo pair of one deep part, written by OpenImageIO 3) gives
     # multipart outputs, deep (scanline and tiled) and flat.
     source = inputs.get("ids", scene)[0]
