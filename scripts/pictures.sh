@@ -2,14 +2,15 @@
 # The README's pictures, from the shared data with the deepcut command and oiiotool:
 #   docs/images/select_mattes.png  objectid.deep.exr flattened | matte of circle/* | of blob/*
 #   docs/images/slice_balls.png    Balls.exr flattened | slice [0, 160) | slice [160, 1000)
-# Each over a dark grey background, sRGB, 8 bits.
+# Each over a dark grey background, sRGB, 8 bits. Then the pictures of docs/operations.md
+# (deepen, transform, grade, keymix, points), made by scripts/pictures_ops.py with NumPy.
 #
 #   bash scripts/pictures.sh        (DEEPCUT_DATA: the data folder, default ../shared/data)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 DATA="${DEEPCUT_DATA:-../shared/data}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-build/cargo}"
-cargo build --release --locked --bin deepcut
+cargo build --release --locked -p deepcut -p deepcut-cli   # the command, and the library Python loads
 DC="$CARGO_TARGET_DIR/release/deepcut"
 T="$(mktemp -d)"
 trap 'rm -rf "$T"' EXIT
@@ -36,3 +37,6 @@ done
 oiiotool --nosoftwareattrib "$T/balls_bg.exr" "$T/near_bg.exr" "$T/far_bg.exr" --mosaic:pad=4 3x1 \
   --colorconvert linear sRGB -d uint8 -o docs/images/slice_balls.png
 echo "wrote docs/images/select_mattes.png docs/images/slice_balls.png"
+# Debian's python3, where apt put NumPy, unless DEEPCUT_PYTHON says otherwise.
+PYTHON="${DEEPCUT_PYTHON:-$(command -v /usr/bin/python3 || command -v python3)}"
+DEEPCUT_LIBRARY="$CARGO_TARGET_DIR/release/libdeepcut.so" "$PYTHON" scripts/pictures_ops.py --cli "$DC" --data "$DATA"
