@@ -326,3 +326,33 @@ def test_file_calls_on_the_lowres_scene(low_res_left_view, tmp_path):
         deepcut.read_camera(balls)
     s = deepcut.files.points(balls, tmp_path / "balls.ply", camera=ortho(1024))
     assert s.count == a.total_samples
+
+
+def test_bad_settings_are_refused_in_memory():
+    """Each bad setting is one deepcut.Error (or a ValueError before the call), naming it."""
+    img, flat = tiny(), deepcut.flat_image(small_flat())
+    for kwargs, says in (
+        ({"thickness": math.nan}, "thickness"),
+        ({"thickness": math.inf}, "thickness"),
+        ({"z": math.inf}, "depth"),
+        ({"model": "cubic"}, "model"),
+    ):
+        with pytest.raises((deepcut.Error, ValueError), match=says):
+            deepcut.deepen(flat, **kwargs)
+    with pytest.raises(deepcut.Error):
+        deepcut.translate(img, math.nan, 0.0)
+    with pytest.raises(deepcut.Error, match="finite"):
+        deepcut.depth_transform(img, 1.0, math.inf)
+    small = deepcut.flat_image({"A": np.ones((1, 1), np.float32)})
+    with pytest.raises(deepcut.Error):
+        deepcut.grade(img, gain=2.0, mask=small)
+    with pytest.raises(deepcut.Error):
+        deepcut.keymix(img, img, small)
+    with pytest.raises(deepcut.Error, match="no channel"):
+        deepcut.grade(img, gain=2.0, mask=deepcut.flat_image({"A": np.ones((1, 2), np.float32)}), mask_channel="Q")
+    cam = ortho(4)
+    bad = deepcut.Camera(cam.world_to_camera, np.full((4, 4), np.nan), cam.display)
+    with pytest.raises(deepcut.Error, match="worldToNDC"):
+        deepcut.points(img, bad)
+    with pytest.raises(ValueError, match="4 x 4"):
+        deepcut.points(img, deepcut.Camera(np.eye(3), cam.world_to_ndc, cam.display))
