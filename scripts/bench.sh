@@ -7,7 +7,9 @@
 # bench (OpenEXR 3.5 and OpenImageIO 3.x reading the same deep files in Python) and the
 # in-process bench into the caller's own array (scripts/bench_inprocess.py), writes
 # bench/results/ (results.md, results.csv, results.json, whole_process.json, stages.md,
-# readers.md, inprocess.md, PNG plots) and prints the tables.
+# readers.md, inprocess.md, PNG plots) and prints the tables. With OPENEXR_SOURCE (an OpenEXR
+# source tree, 3.2 or later) it also times Debian's OpenEXR and that one's C++ reads, writes
+# and CompositeDeepScanLine against deepcut (scripts/bench_openexr_newer.sh: openexr_io.md).
 #
 #   bash scripts/bench.sh [build-dir]      (default: build/, or $DEEPCUT_BUILD_DIR)
 #
@@ -95,4 +97,9 @@ CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked -p deepcut --manife
 # writing into a preallocated NumPy array, in the same venv (deepcut installed into it).
 /usr/bin/python3 "$ROOT/scripts/bench_inprocess.py" --venv "$PEERS" --library "$CARGO_DIR/release/libdeepcut.so" \
   --data "$DATA" --threads "$THREADS" --out "$OUT/inprocess.md" > /dev/null
-cat "$OUT/results.md" "$OUT/stages.md" "$OUT/readers.md" "$OUT/inprocess.md"
+TABLES=("$OUT/results.md" "$OUT/stages.md" "$OUT/readers.md" "$OUT/inprocess.md")
+if [ -n "${OPENEXR_SOURCE:-}" ]; then
+  bash "$ROOT/scripts/bench_openexr_newer.sh" "$OPENEXR_SOURCE" "$BUILD_DIR" > "$OUT/openexr_io.md"
+  TABLES+=("$OUT/openexr_io.md")
+fi
+cat "${TABLES[@]}"
