@@ -74,7 +74,19 @@ pub(crate) fn put_samples(
                 c.sample_type == SampleType::Half,
                 bits,
             ),
+            ChannelData::Uint(v) if super::subpixel::writes_values(&c.name) => {
+                put_flag_values(raw, &v[range.clone()])
+            }
             ChannelData::Uint(v) => put_uints(raw, &v[range.clone()]),
         }
+    }
+}
+
+/// OpenDCX's flags as FLOAT values: each integer as the float of that value (exact below
+/// 2^24, which reading checks).
+fn put_flag_values(raw: &mut Vec<u8>, values: &[u32]) {
+    raw.reserve(values.len() * 4);
+    for &v in values {
+        raw.extend_from_slice(&(v as f32).to_le_bytes());
     }
 }

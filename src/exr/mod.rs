@@ -22,6 +22,7 @@ mod manifests;
 mod read;
 mod stream_read;
 mod stream_write;
+mod subpixel;
 mod tiles;
 mod transform;
 mod values;

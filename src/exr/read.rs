@@ -170,8 +170,9 @@ impl DeepPart {
         let w = header.data_window;
         header.data_window = Window::new(w.x_min, ys.start, w.x_max, ys.end - 1);
         let pixels = header.data_window.pixel_count()?;
-        let channels = header
-            .channels
+        super::subpixel::check(&header.channels)?;
+        let file_types = header.channels.clone();
+        let mut channels: Vec<Channel> = super::subpixel::decode_types(&file_types)
             .iter()
             .map(|c| Channel {
                 name: c.name.clone(),
@@ -182,10 +183,12 @@ impl DeepPart {
                 },
             })
             .collect();
+        let offsets = filled(pixels + 1, 0usize)?;
+        super::subpixel::as_read(&mut header, &mut channels, &offsets, &file_types)?;
         Ok(DeepPart {
             index,
             header,
-            offsets: filled(pixels + 1, 0usize)?,
+            offsets,
             channels,
         })
     }
@@ -435,15 +438,14 @@ pub(crate) fn decode_bands(
     let w = header.data_window;
     let width = w.width();
     let pixels = w.pixel_count()?;
+    super::subpixel::check(&header.channels)?;
+    let file_types = header.channels.clone();
+    let types = super::subpixel::decode_types(&file_types);
     let ctx = PartData {
         bytes,
         compression: header.compression,
-        channels: &header.channels,
-        bytes_per_sample: header
-            .channels
-            .iter()
-            .map(|c| type_size(c.sample_type))
-            .sum(),
+        channels: &types,
+        bytes_per_sample: types.iter().map(|c| type_size(c.sample_type)).sum(),
     };
 
     // Pass 1: count tables, band by band, into one row-major count array.
@@ -467,8 +469,8 @@ pub(crate) fn decode_bands(
     drop(counts);
 
     // Pass 2: sample data, each band writing its own slice of every channel.
-    let mut data: Vec<ChannelData> = Vec::with_capacity(header.channels.len());
-    for c in &header.channels {
+    let mut data: Vec<ChannelData> = Vec::with_capacity(types.len());
+    for c in &types {
         data.push(match c.sample_type {
             SampleType::Uint => ChannelData::Uint(filled(total, 0u32)?),
             _ => ChannelData::Float(filled(total, 0f32)?),
@@ -498,8 +500,7 @@ pub(crate) fn decode_bands(
             Ok::<(), Error>(())
         },
     )?;
-    let channels = header
-        .channels
+    let mut channels: Vec<Channel> = types
         .iter()
         .zip(data)
         .map(|(info, data)| Channel {
@@ -508,6 +509,7 @@ pub(crate) fn decode_bands(
             data,
         })
         .collect();
+    super::subpixel::as_read(&mut header, &mut channels, &offsets, &file_types)?;
     Ok(DeepPart {
         index,
         header,

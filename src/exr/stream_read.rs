@@ -62,6 +62,7 @@ impl DeepReader {
         let index = select_part(&file_header.parts, selector).map_err(|e| named(&path, e))?;
         let header = file_header.parts[index].clone();
         let bands = Bands::of(&header).map_err(|e| named(&path, e))?;
+        super::subpixel::check(&header.channels).map_err(|e| named(&path, e))?;
         // The tables follow the headers, one per part, in part order.
         let mut table = file_header.tables_start as u64;
         for h in &file_header.parts[..index] {

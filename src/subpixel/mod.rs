@@ -1,0 +1,115 @@
+//! OpenDCX's per-sample subpixel masks and surface flags: the masks ([`SpMask`]), the flags
+//! ([`Flags`]), the channels that hold them and a view of them in an image ([`Meta`]).
+//!
+//! Files hold them in FLOAT channels: `deepabuf.sp1` and `deepabuf.sp2`, the mask's bits as
+//! the floats' bit patterns, and `deepmeta.flags`, the flags as the float's value (OpenDCX
+//! 2.2.2; 2.2.1 called them `spmask.1`, `spmask.2` and `spmask.3`). Mask bit patterns are
+//! often NaNs as floats, which the value policy would refuse or repair as colour, so the
+//! reader (`crate::exr`) gives them as UINT channels of the 2.2.2 names, masks bit for bit
+//! and flags as their integer, and the writer stores UINT channels of these names back as
+//! FLOAT channels. In between they are ids to every operation: carried, never blended.
+//! Where a pixel's samples have partial masks or flags, flatten, merge and cutouts composite
+//! each subpixel (`crate::ops`, [`crate::options::Subpixel`]).
+
+mod flags;
+mod mask;
+
+pub use flags::Flags;
+pub use mask::{centre, SpMask, COUNT, SIDE};
+
+use crate::channel::ChannelData;
+use crate::image::DeepImage;
+
+/// The channel of mask bits 0–31.
+pub const SP1: &str = "deepabuf.sp1";
+/// The channel of mask bits 32–63.
+pub const SP2: &str = "deepabuf.sp2";
+/// The channel of the flags.
+pub const FLAGS: &str = "deepmeta.flags";
+
+/// The names OpenDCX 2.2.1 used, each with the 2.2.2 name it is read as.
+pub const OLD_NAMES: [(&str, &str); 4] = [
+    ("spmask.1", SP1),
+    ("spmask.2", SP2),
+    ("spmask.3", FLAGS),
+    ("spmask.flags", FLAGS),
+];
+
+/// The 2.2.2 name of a mask or flags channel called `name` (either naming), if it is one.
+pub fn canonical(name: &str) -> Option<&'static str> {
+    [SP1, SP2, FLAGS]
+        .into_iter()
+        .find(|n| *n == name)
+        .or_else(|| OLD_NAMES.iter().find(|(o, _)| *o == name).map(|(_, n)| *n))
+}
+
+/// True for the three channels of this module (2.2.2 names): ids to the engine, but never
+/// ids of a flat result.
+pub fn is_meta_channel(name: &str) -> bool {
+    name == SP1 || name == SP2 || name == FLAGS
+}
+
+/// The masks and flags of an image's samples, where it has them.
+#[derive(Clone, Copy, Debug)]
+pub struct Meta<'a> {
+    sp1: Option<&'a [u32]>,
+    sp2: Option<&'a [u32]>,
+    flags: Option<&'a [u32]>,
+}
+
+impl<'a> Meta<'a> {
+    /// The masks and flags of `image`: its UINT channels of the three names (none: every
+    /// sample covers its pixel, with no flags).
+    pub fn of(image: &'a DeepImage) -> Meta<'a> {
+        let get = |name: &str| match image.channel(name).map(|c| &c.data) {
+            Some(ChannelData::Uint(v)) => Some(v.as_slice()),
+            _ => None,
+        };
+        Meta {
+            sp1: get(SP1),
+            sp2: get(SP2),
+            flags: get(FLAGS),
+        }
+    }
+
+    /// True when the image has a mask or flags channel.
+    pub fn present(&self) -> bool {
+        self.sp1.is_some() || self.sp2.is_some() || self.flags.is_some()
+    }
+
+    /// The mask of sample `i` (full without mask channels; a missing half reads 0).
+    #[inline]
+    pub fn mask(&self, i: usize) -> SpMask {
+        let half = |c: Option<&[u32]>| c.map_or(0, |v| v[i]);
+        SpMask::from_halves(half(self.sp1), half(self.sp2))
+    }
+
+    /// The flags of sample `i` (none without a flags channel).
+    #[inline]
+    pub fn flags(&self, i: usize) -> Flags {
+        Flags(self.flags.map_or(0, |v| v[i]))
+    }
+
+    /// True when every sample in `range` covers its whole pixel and has no flags: the pixel
+    /// composites as it would without masks.
+    pub fn plain(&self, range: std::ops::Range<usize>) -> bool {
+        range
+            .into_iter()
+            .all(|i| self.mask(i).is_full() && self.flags(i).is_plain())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_namings_map_to_the_new_names() {
+        assert_eq!(canonical("spmask.1"), Some(SP1));
+        assert_eq!(canonical("spmask.3"), Some(FLAGS));
+        assert_eq!(canonical("spmask.flags"), Some(FLAGS));
+        assert_eq!(canonical(SP2), Some(SP2));
+        assert_eq!(canonical("R"), None);
+        assert!(is_meta_channel(FLAGS) && !is_meta_channel("spmask.1"));
+    }
+}
