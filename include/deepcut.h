@@ -439,6 +439,67 @@ typedef uint32_t DeepcutEventKind;
 #endif // __cplusplus
 
 /**
+ * Whether OpenDCX subpixel masks and flags are composited per subpixel
+ * (`DeepcutOptions::subpixel`).
+ */
+enum DeepcutSubpixel
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * Per subpixel where a pixel's samples have partial masks or flags, filtered to the
+   * pixel by `DeepcutOptions::subpixel_filter`; other pixels as without masks (default).
+   */
+  DEEPCUT_SUBPIXEL_ON = 0,
+  /**
+   * Masks and flags are ids like any UINT channel: every sample covers its pixel.
+   */
+  DEEPCUT_SUBPIXEL_OFF = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutSubpixel DeepcutSubpixel;
+#else
+typedef uint32_t DeepcutSubpixel;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * The bits of OpenDCX's per-sample flags (the `deepmeta.flags` channel, an image's UINT
+ * channel of that name); bits 0xff00 hold a partial-coverage count out of 256.
+ */
+enum DeepcutSampleFlag
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * A hard surface: the sample's volume rises linearly; without it, exponentially.
+   */
+  DEEPCUT_SAMPLE_LINEAR = 1,
+  /**
+   * A matte: the sample hides what is behind it and shows nothing.
+   */
+  DEEPCUT_SAMPLE_MATTE = 2,
+  /**
+   * Additive: the sample adds to the additive samples beside it.
+   */
+  DEEPCUT_SAMPLE_ADDITIVE = 4,
+  /**
+   * The partial-coverage count's bits.
+   */
+  DEEPCUT_SAMPLE_PARTIAL_COVERAGE = 65280,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum DeepcutSampleFlag DeepcutSampleFlag;
+#else
+typedef uint32_t DeepcutSampleFlag;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A streaming compositor. Unlike images it is mutable; it may still be shared between
  * threads: every call on it takes its lock, so calls on one compositor run one at a time.
  */
@@ -507,6 +568,16 @@ typedef struct DeepcutOptions {
    * subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
    */
   double tolerance;
+  /**
+   * A `DeepcutSubpixel` value: subpixel masks composited per subpixel (default) or not.
+   */
+  uint32_t subpixel;
+  /**
+   * A `DeepcutFilter` value: how subpixels are weighted into their pixel (default
+   * `DEEPCUT_FILTER_BOX`, their mean; others: the filter's weights at the subpixels'
+   * centres, normalised).
+   */
+  uint32_t subpixel_filter;
 } DeepcutOptions;
 
 /**
@@ -831,6 +902,8 @@ typedef struct DeepcutManifestGroup {
    */
   size_t entry_count;
 } DeepcutManifestGroup;
+
+
 
 
 

@@ -69,6 +69,15 @@ impl FlatImage {
         }
     }
 
+    /// The values and the ids of pixel index `p` (row-major), to write.
+    pub(crate) fn pixel_mut(&mut self, p: usize) -> (&mut [f32], &mut [u32]) {
+        let (nc, ni) = (self.channels.len(), self.id_names.len());
+        (
+            &mut self.data[p * nc..(p + 1) * nc],
+            &mut self.ids[p * ni..(p + 1) * ni],
+        )
+    }
+
     /// Adds the id channels `names`, `ids` holding `names.len()` values per pixel.
     pub(crate) fn with_ids(mut self, names: Vec<String>, ids: Vec<u32>) -> Self {
         debug_assert_eq!(

@@ -14,14 +14,16 @@
 //! - [`reduction`]: what an approximating operation saved and what error it introduced;
 //! - [`compress()`]: error-bounded piecewise-linear compression of deep pixels;
 //! - [`render`], [`shadow`]: cutouts during rendering; deep shadow maps;
+//! - [`subpixel`]: OpenDCX's per-sample subpixel masks and surface flags, which flatten,
+//!   merge and cutouts composite subpixel by subpixel;
 //! - [`exr`]: deep and flat OpenEXR files, the idManifest;
 //! - [`png_out`]: flat results as PNG (a flat output named `.png`);
 //! - [`output_file`]: files written whole through a temporary file and a rename;
 //! - `engine`: the engine behind every composite: the walk, the channel plan, the media sums,
 //!   the output stages, each fast path as a child of what it speeds up, and the one switch
 //!   of routes that the tests hold the fast paths to the engine with;
-//! - `parallel`, `alloc`, `glob`: the one module naming rayon; fallible allocation; name
-//!   patterns;
+//! - `parallel`, `alloc`, `glob`, `filter`: the one module naming rayon; fallible allocation;
+//!   name patterns; the resampling filters' kernels;
 //! - `capi`: the C ABI (`include/deepcut.h`).
 
 #![warn(missing_docs)]
@@ -34,6 +36,7 @@ mod engine;
 pub mod error;
 pub mod exr;
 pub mod files;
+mod filter;
 pub mod flat;
 mod glob;
 pub mod image;
@@ -47,6 +50,7 @@ pub mod profile;
 pub mod reduction;
 pub mod render;
 pub mod shadow;
+pub mod subpixel;
 #[cfg(test)]
 mod test_images;
 #[cfg(test)]
@@ -64,7 +68,7 @@ pub use image::DeepImage;
 pub use ops::{
     consolidate, cull, cutout, cutout_deep, drop_transparent, flatten, merge, merge_flat, tidy,
 };
-pub use options::{Coincidence, DepthMode, Model, Options};
+pub use options::{Coincidence, DepthMode, Model, Options, Subpixel};
 pub use reduction::Reduction;
 pub use validate::{Report, ValuePolicy};
 pub use window::Window;

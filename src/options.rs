@@ -1,4 +1,7 @@
-//! Options every operation takes: volume model, coincidence policy, flattened depth, threads.
+//! Options every operation takes: volume model, coincidence policy, flattened depth, threads,
+//! the tolerance of deep outputs, and whether subpixel masks are composited per subpixel.
+
+use crate::filter::Filter;
 
 /// How the accumulated functions rise inside a volume sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -65,6 +68,27 @@ pub enum DepthMode {
     Weighted,
 }
 
+/// Whether samples carrying OpenDCX subpixel masks and flags (see [`crate::subpixel`]) are
+/// composited per subpixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Subpixel {
+    /// Where a pixel's samples have a partial mask or flags, flatten, merge and cutouts
+    /// composite each of its 64 subpixels from the samples that cover it, then filter the
+    /// subpixels to the pixel with this filter (weights at the subpixels' centres,
+    /// normalised; [`Filter::Box`] averages them); deep merges keep each sample's mask. A
+    /// pixel without such samples composites as it would without masks, bit for bit. The
+    /// default, with the box filter, as OpenDCX's flattener does whenever masks are present.
+    On(Filter),
+    /// Masks and flags are ids like any UINT channel: every sample covers its pixel.
+    Off,
+}
+
+impl Default for Subpixel {
+    fn default() -> Self {
+        Subpixel::On(Filter::Box)
+    }
+}
+
 /// Options of every operation; `Options::default()` is what the documentation calls default.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Options {
@@ -83,6 +107,8 @@ pub struct Options {
     /// is subdivided until a proven bound is below this. 0 disables subdivision (the bound is
     /// still reported). Values at stored breakpoints and flat results are exact regardless.
     pub tolerance: f64,
+    /// Subpixel masks and flags: composited per subpixel (the default) or ignored.
+    pub subpixel: Subpixel,
 }
 
 impl Default for Options {
@@ -93,6 +119,7 @@ impl Default for Options {
             depth: DepthMode::default(),
             threads: 0,
             tolerance: 1e-4,
+            subpixel: Subpixel::default(),
         }
     }
 }

@@ -5,7 +5,7 @@
 use super::status::CResult;
 use crate::engine::Part;
 use crate::error::Error;
-use crate::options::{Coincidence, DepthMode, Model, Options};
+use crate::options::{Coincidence, DepthMode, Model, Options, Subpixel};
 use crate::validate::{Report, ValuePolicy};
 use crate::window::Window;
 use std::ffi::{c_char, c_void};
@@ -46,6 +46,33 @@ pub enum DeepcutDepth {
     DEEPCUT_DEPTH_OPAQUE = 1,
     /// Visible-alpha-weighted mean depth.
     DEEPCUT_DEPTH_WEIGHTED = 2,
+}
+
+/// Whether OpenDCX subpixel masks and flags are composited per subpixel
+/// (`DeepcutOptions::subpixel`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug)]
+pub enum DeepcutSubpixel {
+    /// Per subpixel where a pixel's samples have partial masks or flags, filtered to the
+    /// pixel by `DeepcutOptions::subpixel_filter`; other pixels as without masks (default).
+    DEEPCUT_SUBPIXEL_ON = 0,
+    /// Masks and flags are ids like any UINT channel: every sample covers its pixel.
+    DEEPCUT_SUBPIXEL_OFF = 1,
+}
+
+/// The bits of OpenDCX's per-sample flags (the `deepmeta.flags` channel, an image's UINT
+/// channel of that name); bits 0xff00 hold a partial-coverage count out of 256.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug)]
+pub enum DeepcutSampleFlag {
+    /// A hard surface: the sample's volume rises linearly; without it, exponentially.
+    DEEPCUT_SAMPLE_LINEAR = 0x1,
+    /// A matte: the sample hides what is behind it and shows nothing.
+    DEEPCUT_SAMPLE_MATTE = 0x2,
+    /// Additive: the sample adds to the additive samples beside it.
+    DEEPCUT_SAMPLE_ADDITIVE = 0x4,
+    /// The partial-coverage count's bits.
+    DEEPCUT_SAMPLE_PARTIAL_COVERAGE = 0xff00,
 }
 
 /// What to do with bad sample values when an image is created.
@@ -140,6 +167,12 @@ pub struct DeepcutOptions {
     /// Deep outputs: the largest error allowed inside a stored volume sample; spans are
     /// subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
     pub tolerance: f64,
+    /// A `DeepcutSubpixel` value: subpixel masks composited per subpixel (default) or not.
+    pub subpixel: u32,
+    /// A `DeepcutFilter` value: how subpixels are weighted into their pixel (default
+    /// `DEEPCUT_FILTER_BOX`, their mean; others: the filter's weights at the subpixels'
+    /// centres, normalised).
+    pub subpixel_filter: u32,
 }
 
 impl Default for DeepcutOptions {
@@ -150,6 +183,8 @@ impl Default for DeepcutOptions {
             depth: 0,
             threads: 0,
             tolerance: crate::Options::default().tolerance,
+            subpixel: 0,
+            subpixel_filter: 0,
         }
     }
 }
@@ -190,6 +225,11 @@ impl DeepcutOptions {
                 self.tolerance
             } else {
                 return Err(bad_tolerance(self.tolerance).into());
+            },
+            subpixel: match self.subpixel {
+                0 => Subpixel::On(super::select::filter_of(self.subpixel_filter)?),
+                1 => Subpixel::Off,
+                v => return Err(bad("options.subpixel", v).into()),
             },
         })
     }

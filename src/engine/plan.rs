@@ -147,6 +147,23 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Leaves the id channels `drop` names out of the output.
+    pub fn drop_ids(&mut self, drop: impl Fn(&str) -> bool) {
+        let keep: Vec<bool> = self.id_names.iter().map(|n| !drop(n)).collect();
+        if keep.iter().all(|&k| k) {
+            return;
+        }
+        let mut k = keep.iter();
+        self.id_names
+            .retain(|_| *k.next().expect("one flag per id"));
+        for ip in &mut self.inputs {
+            let mut k = keep.iter();
+            ip.ids.retain(|_| *k.next().expect("one flag per id"));
+        }
+    }
+}
+
 fn input_plan(img: &DeepImage, colours: &[String], ids: &[String]) -> InputPlan {
     let l = img.layout();
     let mono = match (l.alpha, l.coloured_alpha) {

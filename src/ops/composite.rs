@@ -9,8 +9,11 @@ use crate::image::DeepImage;
 use crate::options::Options;
 
 /// Composites `inputs` to a flat image over the union of their windows.
+/// Pixels whose samples carry partial subpixel masks or flags are composited per subpixel
+/// (see [`Options::subpixel`]).
 pub fn composite_flat(inputs: &[(&DeepImage, Part)], options: &Options) -> Result<FlatImage> {
-    engine::flat_out::composite(inputs, options, Route::Auto)
+    let flat = engine::flat_out::composite(inputs, options, Route::Auto)?;
+    super::subpixel::refine_flat(inputs, options, flat)
 }
 
 /// Composites `inputs` to a tidy deep image over the union of their windows. Each output
@@ -24,11 +27,17 @@ pub fn composite_deep(inputs: &[(&DeepImage, Part)], options: &Options) -> Resul
 /// As [`composite_deep`], also returning the largest interior-error bound of the stored
 /// volume samples (0 where the output is exact: points, and exponential merges), which
 /// [`Options::tolerance`] keeps below the tolerance where f32 depths allow.
+///
+/// Where samples carry partial subpixel masks or flags (see [`Options::subpixel`]), a merge
+/// keeps each sample's mask (samples are combined only with samples of the same mask and
+/// flags) and a cutout is re-expressed per class of subpixels, each of its samples covering
+/// its class.
 pub fn composite_deep_bounded(
     inputs: &[(&DeepImage, Part)],
     options: &Options,
 ) -> Result<(DeepImage, f64)> {
-    engine::deep_out::composite(inputs, options, Route::Auto)
+    let deep = engine::deep_out::composite(inputs, options, Route::Auto)?;
+    super::subpixel::refine_deep(inputs, options, deep)
 }
 
 /// One composited pixel in f64, before the rounding to f32 of a [`FlatImage`]: for
@@ -49,7 +58,8 @@ impl PixelValues {
     }
 }
 
-/// Composites one pixel of `inputs` in f64 (see [`PixelValues`]).
+/// Composites one pixel of `inputs` in f64 (see [`PixelValues`]), per subpixel where its
+/// samples carry partial masks or flags.
 pub fn composite_pixel_f64(
     inputs: &[(&DeepImage, Part)],
     x: i32,
@@ -57,5 +67,6 @@ pub fn composite_pixel_f64(
     options: &Options,
 ) -> Result<PixelValues> {
     let (channels, values) = engine::flat_out::pixel_f64(inputs, x, y, options)?;
+    let values = super::subpixel::refine_pixel(inputs, options, x, y, &channels)?.unwrap_or(values);
     Ok(PixelValues { channels, values })
 }

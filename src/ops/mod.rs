@@ -19,6 +19,7 @@ mod recolour;
 mod resize;
 mod select;
 mod slice;
+mod subpixel;
 mod tidy;
 
 pub use composite::{

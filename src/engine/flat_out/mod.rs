@@ -102,16 +102,17 @@ fn composite_pixel<A: Accumulate>(
     colour: &mut Vec<A>,
     out: &mut [f64],
     ids: &mut [u32],
-) {
+) -> f32 {
     if sweep.plan.lanes == 1 {
-        composite_lanes::<A, 1>(sweep, x, y, mode, scratch, colour, out, ids);
+        composite_lanes::<A, 1>(sweep, x, y, mode, scratch, colour, out, ids)
     } else {
-        composite_lanes::<A, LANES>(sweep, x, y, mode, scratch, colour, out, ids);
+        composite_lanes::<A, LANES>(sweep, x, y, mode, scratch, colour, out, ids)
     }
 }
 
 /// [`composite_pixel`] with the plan's `L` alpha lanes known when compiling. The ids are
-/// those of the first group whose chosen element is seen (`front[0] * id_weight > 0`).
+/// those of the first group whose chosen element is seen (`front[0] * id_weight > 0`), and
+/// the depth returned is that group's (`+inf` when none is, or without id channels).
 #[allow(clippy::too_many_arguments)]
 fn composite_lanes<A: Accumulate, const L: usize>(
     sweep: &Sweep,
@@ -122,7 +123,7 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     colour: &mut Vec<A>,
     out: &mut [f64],
     ids: &mut [u32],
-) {
+) -> f32 {
     let plan = &sweep.plan;
     let ncol = plan.colour_names.len();
     colour.clear();
@@ -130,6 +131,7 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     let mut alpha = [A::default(); L];
     let mut depth = Depth::new(mode);
     let mut id_found = ids.is_empty();
+    let mut id_z = f32::INFINITY;
     if !id_found {
         ids.fill(NO_ID);
     }
@@ -139,6 +141,7 @@ fn composite_lanes<A: Accumulate, const L: usize>(
         }
         if !id_found && front[0] * g.id_weight > 0.0 {
             ids.copy_from_slice(g.ids);
+            id_z = g.z;
             id_found = true;
         }
         for l in 0..L {
@@ -164,6 +167,7 @@ fn composite_lanes<A: Accumulate, const L: usize>(
     }
     let last = out.len() - 1;
     out[last] = f64::from(depth.value());
+    id_z
 }
 
 /// Composites `inputs` to a flat image over the union of their windows (see
@@ -176,7 +180,7 @@ pub(crate) fn composite(
     route: Route,
 ) -> Result<FlatImage> {
     check_inputs(inputs)?;
-    let sweep = Sweep::routed(inputs, options, route)?;
+    let sweep = Sweep::routed_flat(inputs, options, route)?;
     let fast = route.fast_paths();
     let window = sweep.plan.window;
     let names = flat_channels(&sweep.plan);
@@ -238,7 +242,7 @@ fn engine_pixel(sweep: &Sweep, x: i32, y: i32, mode: DepthMode, w: &mut Work) {
         composite_pixel(sweep, x, y, mode, scratch, plain, values, ids);
     } else {
         composite_pixel(sweep, x, y, mode, scratch, compensated, values, ids);
-    }
+    };
 }
 
 /// Composites one pixel of `inputs` in f64, before the rounding to f32 of a [`FlatImage`]:
@@ -264,4 +268,46 @@ pub(crate) fn pixel_f64(
         &mut [],
     );
     Ok((channels, values))
+}
+
+/// One composited pixel in f64 with what per-subpixel compositing needs besides the values:
+/// the flat channels' names and values (as [`pixel_f64`]), the ids of the front-most seen
+/// sample (one per id channel of a flat result), and that sample's depth (`+inf`: none).
+pub(crate) struct PixelDetail {
+    pub channels: Vec<String>,
+    pub values: Vec<f64>,
+    pub id_names: Vec<String>,
+    pub ids: Vec<u32>,
+    pub id_depth: f32,
+}
+
+/// Composites one pixel of `inputs` in f64 with its ids (see [`PixelDetail`]).
+pub(crate) fn pixel_detail(
+    inputs: &[(&DeepImage, Part)],
+    x: i32,
+    y: i32,
+    options: &Options,
+) -> Result<PixelDetail> {
+    check_inputs(inputs)?;
+    let sweep = Sweep::routed_flat(inputs, options, Route::Auto)?;
+    let channels = flat_channels(&sweep.plan);
+    let mut values = vec![0.0; channels.len()];
+    let mut ids = vec![NO_ID; sweep.plan.id_names.len()];
+    let id_depth = composite_pixel::<Sum>(
+        &sweep,
+        x,
+        y,
+        options.depth,
+        &mut Scratch::default(),
+        &mut Vec::new(),
+        &mut values,
+        &mut ids,
+    );
+    Ok(PixelDetail {
+        channels,
+        values,
+        id_names: sweep.plan.id_names.clone(),
+        ids,
+        id_depth,
+    })
 }

@@ -136,7 +136,27 @@ impl<'a> Sweep<'a> {
         options: &Options,
         route: Route,
     ) -> Result<Self> {
-        let plan = Plan::new(inputs)?;
+        Self::planned(Plan::new(inputs)?, inputs, options, route)
+    }
+
+    /// As [`Sweep::routed`] for a flat result, whose ids leave out the subpixel masks and
+    /// flags (they qualify samples, not what a flat pixel shows).
+    pub fn routed_flat(
+        inputs: &[(&'a DeepImage, Part)],
+        options: &Options,
+        route: Route,
+    ) -> Result<Self> {
+        let mut plan = Plan::new(inputs)?;
+        plan.drop_ids(crate::subpixel::is_meta_channel);
+        Self::planned(plan, inputs, options, route)
+    }
+
+    fn planned(
+        plan: Plan,
+        inputs: &[(&'a DeepImage, Part)],
+        options: &Options,
+        route: Route,
+    ) -> Result<Self> {
         let models: Vec<Model> = inputs.iter().map(|(i, _)| i.model_under(options)).collect();
         let mixed = models.windows(2).any(|w| w[0] != w[1]);
         let model = match models.first() {
