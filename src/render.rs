@@ -5,13 +5,16 @@
 //! through all of them, `weight = Π (1 - α)` over the fragments in front —
 //! not the seed's literal loop, which is wrong for three or more layers. Subpixels are box
 //! filtered to pixels. The result agrees with the deep path: the fragments, recorded as
-//! deep images of elements and holdouts, cut out by [`crate::cutout`], give the same pixels.
+//! deep images of elements and holdouts, cut out by [`crate::cutout`], give the same pixels:
+//! at subpixel resolution ([`Compositor::finish_deep`]), or at pixel resolution with OpenDCX
+//! subpixel masks ([`Compositor::finish_deep_masked`]), composited per subpixel.
 
 use crate::channel::{Channel, LANES};
 use crate::error::{Error, Result};
 use crate::flat::FlatImage;
 use crate::image::DeepImage;
 use crate::math::sum::Sum;
+use crate::subpixel::{SpMask, SIDE, SP1, SP2};
 use crate::window::Window;
 
 /// The alpha of a fragment: mono, or one per colour channel R, G, B.
@@ -311,5 +314,114 @@ impl Compositor {
             DeepImage::new(window, &counts, channels)
         };
         Ok((build(false)?, build(true)?))
+    }
+
+    /// The recorded fragments as deep images at pixel resolution with OpenDCX subpixel masks
+    /// (`deepabuf.sp1`, `deepabuf.sp2`): (elements, holdouts). Each fragment is a sample
+    /// covering its subpixel's share of the 8×8 mask (the compositor's subpixels per side must
+    /// divide 8), and the same fragment (depth, alpha, colour) in several subpixels of a pixel
+    /// is one sample covering them all. Cut out per subpixel ([`crate::cutout`] with the
+    /// default options) they give [`Compositor::finish`]'s pixels: each subpixel the same
+    /// fragments in the same order, weighted as the box filter weighs them.
+    pub fn finish_deep_masked(&self) -> Result<(DeepImage, DeepImage)> {
+        if !self.record {
+            return Err(Error::invalid_argument(
+                "the compositor was made without recording fragments",
+            ));
+        }
+        let s = self.subpixels;
+        if s > SIDE || SIDE % s != 0 {
+            return Err(Error::invalid_argument(format!(
+                "{s} subpixels per side do not divide OpenDCX's 8x8 mask"
+            )));
+        }
+        let k = SIDE / s;
+        // The mask bits of compositor subpixel (sx, sy), sy counted down from the top.
+        let bits = |sx: usize, sy: usize| -> u64 {
+            let mut m = 0u64;
+            for row in SIDE - (sy + 1) * k..SIDE - sy * k {
+                for col in sx * k..(sx + 1) * k {
+                    m |= SpMask::subpixel(col, row).0;
+                }
+            }
+            m
+        };
+        let ncol = self.colours.len();
+        let window = Window::from_origin(0, 0, self.width as u32, self.height as u32)?;
+        let build = |holdout: bool| -> Result<DeepImage> {
+            let mut counts = Vec::with_capacity(self.width * self.height);
+            let mut cols: Vec<Vec<f32>> = vec![Vec::new(); 5 + ncol];
+            let (mut sp1, mut sp2) = (Vec::new(), Vec::new());
+            // Per pixel: each distinct fragment (its bits, and which repeat of it within its
+            // subpixel it is) with the mask of the subpixels holding it, in first-seen order.
+            let mut found: Vec<(Vec<u32>, usize, u64)> = Vec::new();
+            for y in 0..self.height {
+                for x in 0..self.width {
+                    found.clear();
+                    for sy in 0..s {
+                        for sx in 0..s {
+                            let i = ((y * s + sy) * self.width * s) + x * s + sx;
+                            let mut here: Vec<Vec<u32>> = Vec::new();
+                            for f in self.kept[i].iter().filter(|f| f.cutout == holdout) {
+                                let key = self.fragment_bits(f, holdout);
+                                let repeat = here.iter().filter(|k| **k == key).count();
+                                here.push(key.clone());
+                                match found.iter_mut().find(|(k, r, _)| *k == key && *r == repeat) {
+                                    Some((_, _, m)) => *m |= bits(sx, sy),
+                                    None => found.push((key, repeat, bits(sx, sy))),
+                                }
+                            }
+                        }
+                    }
+                    counts.push(found.len() as u32);
+                    for (key, _, mask) in &found {
+                        for (c, v) in cols.iter_mut().zip(key) {
+                            c.push(f32::from_bits(*v));
+                        }
+                        let (lo, hi) = SpMask(*mask).halves();
+                        sp1.push(lo);
+                        sp2.push(hi);
+                    }
+                }
+            }
+            let mut names = vec![
+                "Z".to_string(),
+                "A".into(),
+                "AR".into(),
+                "AG".into(),
+                "AB".into(),
+            ];
+            names.extend(self.colours.iter().cloned());
+            let mut channels: Vec<Channel> = names
+                .into_iter()
+                .zip(cols)
+                .map(|(n, d)| Channel::float(n, d))
+                .collect();
+            channels.push(Channel::uint(SP1, sp1));
+            channels.push(Channel::uint(SP2, sp2));
+            DeepImage::new(window, &counts, channels)
+        };
+        Ok((build(false)?, build(true)?))
+    }
+
+    /// A fragment's values as bits: Z, A, AR, AG, AB, then its colours (0 for a holdout).
+    fn fragment_bits(&self, f: &Stored, holdout: bool) -> Vec<u32> {
+        let [a, r, g, b] = f.alpha.lanes();
+        let mut v = vec![
+            f.z.to_bits(),
+            (a as f32).to_bits(),
+            (r as f32).to_bits(),
+            (g as f32).to_bits(),
+            (b as f32).to_bits(),
+        ];
+        for ch in 0..self.colours.len() {
+            let c = if holdout {
+                0.0
+            } else {
+                self.pool[f.colour + ch]
+            };
+            v.push(c.to_bits());
+        }
+        v
     }
 }

@@ -133,6 +133,30 @@ pub unsafe extern "C" fn deepcut_compositor_finish_deep(
     })
 }
 
+/// The recorded fragments as deep images at pixel resolution with OpenDCX subpixel masks
+/// (UINT channels `deepabuf.sp1`, `deepabuf.sp2`): the elements and the holdouts, each
+/// fragment a sample covering its subpixel (the same fragment in several subpixels of a pixel
+/// one sample). `deepcut_cutout` composites them per subpixel into
+/// `deepcut_compositor_finish`'s pixels (needs `record`, and subpixels per side dividing 8).
+///
+/// # Safety
+/// `compositor` is live; `elements` and `holdouts` are writable.
+#[no_mangle]
+pub unsafe extern "C" fn deepcut_compositor_finish_deep_masked(
+    compositor: *const DeepcutCompositor,
+    elements: *mut *mut DeepcutImage,
+    holdouts: *mut *mut DeepcutImage,
+) -> DeepcutStatus {
+    guard(|| {
+        need(elements, "elements")?;
+        need(holdouts, "holdouts")?;
+        let c = unsafe { reference(compositor, "compositor") }?;
+        let (e, h) = c.lock().finish_deep_masked()?;
+        unsafe { write(elements, DeepcutImage::boxed(e), "elements") }?;
+        unsafe { write(holdouts, DeepcutImage::boxed(h), "holdouts") }
+    })
+}
+
 /// Frees a compositor; NULL is a no-op.
 ///
 /// # Safety

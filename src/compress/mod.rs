@@ -83,6 +83,7 @@ pub fn compress(
     tolerance: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    crate::subpixel::refuse_masks(image, options, "compress")?;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(Error::invalid_argument(format!(
             "compression tolerance must be finite and positive, not {tolerance}"

@@ -532,10 +532,18 @@ fn split<'a, T>(
     }
 }
 
+/// `e` with the file's path in front.
+pub(crate) fn named(path: &Path, e: Error) -> Error {
+    Error::new(e.kind(), format!("{}: {}", path.display(), e.message()))
+}
+
 /// Reads the selected part of the file at `path` as a deep image.
 pub fn read_deep(path: impl AsRef<Path>, selector: PartSelector) -> Result<DeepImage> {
-    let bytes = read_bytes(path.as_ref())?;
-    read_deep_part_bytes(&bytes, &selector, 0)?.to_image()
+    let path = path.as_ref();
+    let bytes = read_bytes(path)?;
+    read_deep_part_bytes(&bytes, &selector, 0)
+        .and_then(DeepPart::to_image)
+        .map_err(|e| named(path, e))
 }
 
 /// Reads the selected part of an in-memory file as a deep image.
@@ -545,10 +553,12 @@ pub fn read_deep_bytes(bytes: &[u8], selector: PartSelector) -> Result<DeepImage
 
 /// Reads the selected deep part of the file at `path`, whatever its channels.
 pub fn read_deep_part(path: impl AsRef<Path>, selector: PartSelector) -> Result<DeepPart> {
-    read_deep_part_bytes(&read_bytes(path.as_ref())?, &selector, 0)
+    let path = path.as_ref();
+    read_deep_part_bytes(&read_bytes(path)?, &selector, 0).map_err(|e| named(path, e))
 }
 
 /// Reads every deep part of the file at `path`.
 pub fn read_deep_file(path: impl AsRef<Path>) -> Result<DeepFile> {
-    read_deep_file_bytes(&read_bytes(path.as_ref())?, 0)
+    let path = path.as_ref();
+    read_deep_file_bytes(&read_bytes(path)?, 0).map_err(|e| named(path, e))
 }

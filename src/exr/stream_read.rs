@@ -4,7 +4,7 @@
 
 use super::bytes::{format_error, Cursor};
 use super::header::{read_file_header, FileHeader, PartHeader, Storage};
-use super::read::{decode_bands, select_part, Bands, DeepPart, PartSelector};
+use super::read::{decode_bands, named, select_part, Bands, DeepPart, PartSelector};
 use crate::alloc::{filled, with_capacity};
 use crate::error::{Error, ErrorKind, Result};
 use crate::window::Window;
@@ -294,11 +294,6 @@ pub fn read_part_headers(path: impl AsRef<Path>) -> Result<Vec<PartHeader>> {
     let len = file.metadata().map_err(io)?.len();
     let (h, _) = read_header(&mut file, len).map_err(|e| named(path, e))?;
     Ok(h.parts)
-}
-
-/// `e` with the file's path in front.
-fn named(path: &Path, e: Error) -> Error {
-    Error::new(e.kind(), format!("{}: {}", path.display(), e.message()))
 }
 
 /// Parses the file's headers from a prefix of it, reading more while the headers run past

@@ -45,6 +45,7 @@ pub fn recolour(
     match_alpha: bool,
     options: &Options,
 ) -> Result<Recoloured> {
+    crate::subpixel::refuse_masks(deep, options, "recolour")?;
     if flat.channel_index("A").is_none() && match_alpha {
         return Err(Error::invalid_argument(
             "matching alpha needs an A channel in the flat image",

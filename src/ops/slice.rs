@@ -3,7 +3,8 @@
 //! at `near` and `far` under the volume model and the piece inside kept, with the alpha of
 //! that piece relative to what of the sample lies in front of it and its colour scaled with
 //! its alpha (the splits the merge engine makes, [`crate::math::split`]), so the slices of a
-//! partition of depth composite back to the image.
+//! partition of depth composite back to the image. A sample flagged a hard surface (OpenDCX's
+//! `LINEAR_INTERP`) is cut under the linear model; masks and flags are kept as they are.
 
 use crate::channel::{Channel, ChannelData};
 use crate::error::{Error, Result};
@@ -55,6 +56,9 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
         }
     };
     let model: Model = image.model_under(options);
+    // A hard-surface sample (OpenDCX's flag) is cut under the linear model.
+    let meta = crate::subpixel::Meta::of(image);
+    let per_sample = options.subpixel != crate::options::Subpixel::Off;
     let (near64, far64) = (f64::from(near), f64::from(far));
     let mut offsets = crate::alloc::with_capacity(image.offsets().len())?;
     offsets.push(0usize);
@@ -96,6 +100,10 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
                     *last = hi;
                 } else if let Some(lane) = lane_of[i] {
                     let a = lane_alpha(lane, s);
+                    let model = match per_sample && meta.flags(s).linear() {
+                        true => Model::Linear,
+                        false => model,
+                    };
                     let piece = piece_alpha(model, a, len, offset, width);
                     let is_alpha =
                         Some(i) == l.alpha || l.coloured_alpha.is_some_and(|c| c.contains(&i));

@@ -18,7 +18,9 @@ pub use flags::Flags;
 pub use mask::{centre, SpMask, COUNT, SIDE};
 
 use crate::channel::ChannelData;
+use crate::error::{Error, Result};
 use crate::image::DeepImage;
+use crate::options::{Options, Subpixel};
 
 /// The channel of mask bits 0–31.
 pub const SP1: &str = "deepabuf.sp1";
@@ -97,6 +99,24 @@ impl<'a> Meta<'a> {
             .into_iter()
             .all(|i| self.mask(i).is_full() && self.flags(i).is_plain())
     }
+}
+
+/// Refuses `image` for `operation`, which takes every sample to cover its pixel, when a
+/// sample has a partial mask or flags and `options` composite them per subpixel: its result
+/// would silently lose them.
+pub(crate) fn refuse_masks(image: &DeepImage, options: &Options, operation: &str) -> Result<()> {
+    if options.subpixel == Subpixel::Off {
+        return Ok(());
+    }
+    let meta = Meta::of(image);
+    if meta.present() && !meta.plain(0..image.total_samples()) {
+        return Err(Error::unsupported(format!(
+            "{operation} takes every sample to cover its whole pixel, and this image's samples \
+             have subpixel masks or flags (deepabuf.sp1, deepabuf.sp2, deepmeta.flags) it would \
+             lose; with subpixel compositing off every sample is taken to cover its pixel"
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

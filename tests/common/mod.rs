@@ -4,6 +4,7 @@
 pub mod accumulate;
 pub mod data;
 pub mod flat;
+pub mod masks;
 pub mod oracle;
 #[path = "../../src/test_rng.rs"]
 pub mod rng;

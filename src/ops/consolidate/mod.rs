@@ -337,6 +337,7 @@ pub fn consolidate(
     alpha_tolerance: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    crate::subpixel::refuse_masks(image, options, "consolidate")?;
     consolidate_with(
         image,
         depth_tolerance,

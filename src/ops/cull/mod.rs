@@ -180,6 +180,7 @@ pub fn cull(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    crate::subpixel::refuse_masks(image, options, "cull")?;
     cull_with(image, alpha_threshold, options, Route::Auto)
 }
 

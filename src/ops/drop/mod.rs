@@ -123,6 +123,7 @@ pub fn drop_transparent(
     alpha_threshold: f64,
     options: &Options,
 ) -> Result<(DeepImage, Reduction)> {
+    crate::subpixel::refuse_masks(image, options, "drop")?;
     drop_with(image, alpha_threshold, options, Route::Auto)
 }
 

@@ -272,6 +272,7 @@ fn report_mapped(
     filter: Filter,
     options: &Options,
 ) -> Result<Resized> {
+    crate::subpixel::refuse_masks(image, options, "resize")?;
     let resized = resize_mapped(image, out, axes, filter, options)?;
     let w = image.window();
     let negative = |len: usize, out: usize, map: Axis| {
@@ -325,6 +326,7 @@ pub fn resize(
     let w = image.window();
     let out = check_size(w, width, height)?;
     let axes = [Axis::fit(w.width(), width), Axis::fit(w.height(), height)];
+    crate::subpixel::refuse_masks(image, options, "resize")?;
     resize_mapped(image, out, axes, filter, options)
 }
 
