@@ -2,6 +2,9 @@
 # The README's pictures, from the shared data with the deepcut command and oiiotool:
 #   docs/images/select_mattes.png  objectid.deep.exr flattened | matte of circle/* | of blob/*
 #   docs/images/slice_balls.png    Balls.exr flattened | slice [0, 160) | slice [160, 1000)
+#   docs/images/subpixel_edges.png the edge scene of tests/subpixel_edges.rs (no data needed):
+#                                  reference | zoom on the edge: plain deep merge, its error x8,
+#                                  merge per subpixel, its error x8
 # Each over a dark grey background, sRGB, 8 bits.
 #
 #   bash scripts/pictures.sh        (DEEPCUT_DATA: the data folder, default ../shared/data)
@@ -35,4 +38,15 @@ for f in balls near far; do
 done
 oiiotool --nosoftwareattrib "$T/balls_bg.exr" "$T/near_bg.exr" "$T/far_bg.exr" --mosaic:pad=4 3x1 \
   --colorconvert linear sRGB -d uint8 -o docs/images/slice_balls.png
-echo "wrote docs/images/select_mattes.png docs/images/slice_balls.png"
+cargo run --release --locked --example subpixel_edges -- "$T/edges"
+E="$T/edges"
+for f in reference plain plain_error subpixel subpixel_error; do
+  oiiotool "$E/$f.exr" --ch R,G,B,A --pattern constant:color=0.12,0.12,0.12,1 128x96 4 --over \
+    --ch R,G,B -o "$E/${f}_bg.exr"
+  oiiotool "$E/${f}_bg.exr" --cut 32x24+62+18 --resize:filter=box 256x192 -o "$E/${f}_zoom.exr"
+done
+oiiotool "$E/reference_bg.exr" --resize:filter=box 256x192 -o "$E/reference_full.exr"
+oiiotool --nosoftwareattrib "$E/reference_full.exr" "$E/plain_zoom.exr" "$E/plain_error_zoom.exr" \
+  "$E/subpixel_zoom.exr" "$E/subpixel_error_zoom.exr" --mosaic:pad=4 5x1 \
+  --colorconvert linear sRGB -d uint8 -o docs/images/subpixel_edges.png
+echo "wrote docs/images/select_mattes.png docs/images/slice_balls.png docs/images/subpixel_edges.png"

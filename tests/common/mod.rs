@@ -3,6 +3,7 @@
 
 pub mod accumulate;
 pub mod data;
+pub mod edges;
 pub mod flat;
 pub mod masks;
 pub mod oracle;
