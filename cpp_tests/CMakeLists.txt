@@ -35,6 +35,7 @@ add_executable(deepcut_cpp_tests
   select_test.cpp
   threads_test.cpp
   file_calls_test.cpp
+  subpixel_test.cpp
   file_merge_c.c)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)
 target_compile_options(deepcut_cpp_tests PRIVATE -Wall -Wextra)

@@ -5,7 +5,7 @@ use crate::args::{self, Failure};
 use crate::calls::{done, kept_percent, need_inputs, outputs, stages, with_monitor};
 use crate::groups::{
     file_options, Blocks, DeepOut, DeepOutput, Depth, FlatCompressionArg, FlatCompressionName,
-    FlatOut, FlatOutput, Interior, Reading, Report, Shot, Volumes,
+    FlatOut, FlatOutput, Interior, Reading, Report, Shot, Subpixels, Volumes,
 };
 use crate::paths::{DeepFile, FlatFile, InFile};
 use clap::{Args, ValueHint};
@@ -48,6 +48,8 @@ pub struct Flatten {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub depth: Depth,
     #[command(flatten)]
     pub reading: Reading,
@@ -72,7 +74,14 @@ fn flat_only(groups: FileOptions, compression: Option<FlatCompressionName>) -> F
 pub fn flatten(a: &Flatten) -> Result<(), Failure> {
     let out = &a.out.output;
     let t = Instant::now();
-    let fo = file_options(&[&a.flat, &a.volumes, &a.depth, &a.reading, &a.blocks]);
+    let fo = file_options(&[
+        &a.flat,
+        &a.volumes,
+        &a.subpixels,
+        &a.depth,
+        &a.reading,
+        &a.blocks,
+    ]);
     let fo = flat_only(fo, a.compression);
     let ran = with_monitor(a.report.quiet, |m| files::flatten(&a.input, out, &fo, m))?;
     let what = format!(
@@ -107,6 +116,8 @@ pub struct Merge {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub depth: Depth,
     #[command(flatten)]
     pub reading: Reading,
@@ -134,6 +145,7 @@ pub fn merge(a: &Merge) -> Result<(), Failure> {
         &a.flat_compression,
         &a.flat_out,
         &a.volumes,
+        &a.subpixels,
         &a.depth,
         &a.reading,
         &a.blocks,
@@ -183,6 +195,8 @@ pub struct Cutout {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub depth: Depth,
     #[command(flatten)]
     pub reading: Reading,
@@ -203,6 +217,7 @@ pub fn cutout(a: &Cutout) -> Result<(), Failure> {
         &a.flat_compression,
         &a.flat_out,
         &a.volumes,
+        &a.subpixels,
         &a.depth,
         &a.reading,
         &a.blocks,
@@ -237,6 +252,8 @@ pub struct Tidy {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub blocks: Blocks,
@@ -249,7 +266,14 @@ pub struct Tidy {
 pub fn tidy(a: &Tidy) -> Result<(), Failure> {
     let out = &a.out.output;
     let t = Instant::now();
-    let fo = file_options(&[&a.interior, &a.deep, &a.volumes, &a.reading, &a.blocks]);
+    let fo = file_options(&[
+        &a.interior,
+        &a.deep,
+        &a.volumes,
+        &a.subpixels,
+        &a.reading,
+        &a.blocks,
+    ]);
     let ran = with_monitor(a.report.quiet, |m| files::tidy(&a.input, out, &fo, m))?;
     let what = format!(
         "tidied {} samples into {out} ({} samples){}",
@@ -284,6 +308,8 @@ pub struct Compress {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub blocks: Blocks,
@@ -297,7 +323,7 @@ pub fn compress(a: &Compress) -> Result<(), Failure> {
     let out = &a.out.output;
     let tolerance = a.tolerance;
     let t = Instant::now();
-    let fo = file_options(&[&a.deep, &a.volumes, &a.reading, &a.blocks]);
+    let fo = file_options(&[&a.deep, &a.volumes, &a.subpixels, &a.reading, &a.blocks]);
     let (ran, r) = with_monitor(a.report.quiet, |m| {
         files::compress(&a.input, tolerance, out, &fo, m)
     })?;

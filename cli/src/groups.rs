@@ -6,7 +6,8 @@ use crate::paths::{DeepFile, FlatFile};
 use clap::{Args, ValueEnum};
 use deepcut::exr::{Compression, FlatCompression, FlatType, PartSelector};
 use deepcut::files::{FileOptions, Layout, PngDepth};
-use deepcut::{Coincidence, DepthMode, Model, ValuePolicy};
+use deepcut::ops::Filter;
+use deepcut::{Coincidence, DepthMode, Model, Subpixel, ValuePolicy};
 
 /// What a group sets in the file options of a command.
 pub trait Apply {
@@ -80,6 +81,62 @@ impl Apply for Volumes {
                 CoincidentName::Symmetric => Coincidence::Symmetric,
             };
         }
+    }
+}
+
+/// `--filter`, `--subpixel-filter`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FilterName {
+    /// The input pixels whose centres fall in the output pixel.
+    Box,
+    /// Tent, radius 1.
+    #[value(alias = "tent")]
+    Triangle,
+    /// Gaussian, exact.
+    Gaussian,
+    /// Catmull-Rom cubic: negative lobes (clamped when resizing).
+    #[value(name = "catmull-rom", alias = "catrom")]
+    CatmullRom,
+    /// Mitchell-Netravali cubic: negative lobes (clamped when resizing).
+    Mitchell,
+    /// Lanczos, radius 3: negative lobes (clamped when resizing).
+    Lanczos3,
+}
+
+impl From<FilterName> for Filter {
+    fn from(f: FilterName) -> Filter {
+        match f {
+            FilterName::Box => Filter::Box,
+            FilterName::Triangle => Filter::Triangle,
+            FilterName::Gaussian => Filter::Gaussian,
+            FilterName::CatmullRom => Filter::CatmullRom,
+            FilterName::Mitchell => Filter::Mitchell,
+            FilterName::Lanczos3 => Filter::Lanczos3,
+        }
+    }
+}
+
+/// OpenDCX's subpixel masks and flags (deepabuf.sp1, deepabuf.sp2, deepmeta.flags).
+#[derive(Args, Clone, Debug, Default)]
+pub struct Subpixels {
+    /// Take every sample to cover its whole pixel, ignoring OpenDCX subpixel masks and flags
+    /// [default: where a pixel's samples carry partial masks or flags, each of its 64
+    /// subpixels is composited from the samples covering it]
+    #[arg(long)]
+    pub no_subpixel: bool,
+    /// How subpixels weigh into their flat pixel: the filter's weights at their centres
+    /// [default: box, their mean]
+    #[arg(long, value_enum, value_name = "NAME", conflicts_with = "no_subpixel")]
+    pub subpixel_filter: Option<FilterName>,
+}
+
+impl Apply for Subpixels {
+    fn apply(&self, fo: &mut FileOptions) {
+        fo.options.subpixel = if self.no_subpixel {
+            Subpixel::Off
+        } else {
+            Subpixel::On(self.subpixel_filter.map_or(Filter::Box, Filter::from))
+        };
     }
 }
 

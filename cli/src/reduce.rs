@@ -4,7 +4,9 @@
 
 use crate::args::{self, Consolidation, Failure};
 use crate::calls::{done, kept_percent, stages, with_monitor};
-use crate::groups::{file_options, Blocks, DeepOut, DeepOutput, Reading, Report, Shot, Volumes};
+use crate::groups::{
+    file_options, Blocks, DeepOut, DeepOutput, Reading, Report, Shot, Subpixels, Volumes,
+};
 use crate::output::outln;
 use crate::paths::InFile;
 use clap::{Args, ValueHint};
@@ -44,6 +46,8 @@ pub struct Reduce {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub blocks: Blocks,
@@ -78,7 +82,7 @@ pub fn reduce(a: &Reduce) -> Result<(), Failure> {
         drop: a.drop,
         consolidate: a.consolidate.map(|c| (c.depth, c.alpha)),
     };
-    let fo = file_options(&[&a.deep, &a.volumes, &a.reading, &a.blocks]);
+    let fo = file_options(&[&a.deep, &a.volumes, &a.subpixels, &a.reading, &a.blocks]);
     let ran = with_monitor(a.report.quiet, |m| {
         files::reduce(&a.input, &steps, out, &fo, m)
     })?;

@@ -5,12 +5,12 @@ use crate::args::{self, Failure};
 use crate::calls::{done, outputs, stages, with_monitor};
 use crate::commands::and;
 use crate::groups::{
-    file_options, Blocks, DeepOut, DeepOutput, Depth, FlatCompressionArg, FlatOut, FlatOutput,
-    Interior, Reading, Report, Shot, Volumes,
+    file_options, Blocks, DeepOut, DeepOutput, Depth, FilterName, FlatCompressionArg, FlatOut,
+    FlatOutput, Interior, Reading, Report, Shot, Subpixels, Volumes,
 };
 use crate::output::outln;
 use crate::paths::{DeepFile, FlatFile, InFile};
-use clap::{Args, ValueEnum, ValueHint};
+use clap::{Args, ValueHint};
 use deepcut::files::{self, ResizeTo, Selection};
 use deepcut::ops::Filter;
 use std::time::Instant;
@@ -58,6 +58,8 @@ pub struct Select {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub depth: Depth,
     #[command(flatten)]
     pub reading: Reading,
@@ -84,6 +86,7 @@ pub fn select(a: &Select) -> Result<(), Failure> {
         &a.flat_compression,
         &a.flat_out,
         &a.volumes,
+        &a.subpixels,
         &a.depth,
         &a.reading,
         &a.blocks,
@@ -133,6 +136,8 @@ pub struct Slice {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub depth: Depth,
     #[command(flatten)]
     pub reading: Reading,
@@ -162,6 +167,7 @@ pub fn slice(a: &Slice) -> Result<(), Failure> {
         &a.flat_compression,
         &a.flat_out,
         &a.volumes,
+        &a.subpixels,
         &a.depth,
         &a.reading,
         &a.blocks,
@@ -206,6 +212,8 @@ pub struct Recolour {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub blocks: Blocks,
@@ -219,7 +227,7 @@ pub fn recolour(a: &Recolour) -> Result<(), Failure> {
     let out = &a.out.output;
     let from = &a.from;
     let t = Instant::now();
-    let fo = file_options(&[&a.deep, &a.volumes, &a.reading, &a.blocks]);
+    let fo = file_options(&[&a.deep, &a.volumes, &a.subpixels, &a.reading, &a.blocks]);
     let ran = with_monitor(a.report.quiet, |m| {
         files::recolour(&a.input, from, a.match_alpha, out, &fo, m)
     })?;
@@ -232,38 +240,6 @@ pub fn recolour(a: &Recolour) -> Result<(), Failure> {
     done(&a.report, t, what)?;
     let samples = ran.summary.input_samples[0];
     stages(&a.report, t, &ran.summary.timings, samples)
-}
-
-/// `--filter`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FilterName {
-    /// The input pixels whose centres fall in the output pixel.
-    Box,
-    /// Tent, radius 1 (the default).
-    #[value(alias = "tent")]
-    Triangle,
-    /// Gaussian, exact.
-    Gaussian,
-    /// Catmull-Rom cubic: negative lobes, clamped.
-    #[value(name = "catmull-rom", alias = "catrom")]
-    CatmullRom,
-    /// Mitchell-Netravali cubic: negative lobes, clamped.
-    Mitchell,
-    /// Lanczos, radius 3: negative lobes, clamped.
-    Lanczos3,
-}
-
-impl From<FilterName> for Filter {
-    fn from(f: FilterName) -> Filter {
-        match f {
-            FilterName::Box => Filter::Box,
-            FilterName::Triangle => Filter::Triangle,
-            FilterName::Gaussian => Filter::Gaussian,
-            FilterName::CatmullRom => Filter::CatmullRom,
-            FilterName::Mitchell => Filter::Mitchell,
-            FilterName::Lanczos3 => Filter::Lanczos3,
-        }
-    }
 }
 
 /// The compression of what a resize's filter spreads, when --tolerance is not given.
@@ -313,6 +289,8 @@ pub struct Resize {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub report: Report,
@@ -335,7 +313,7 @@ pub fn resize(a: &Resize) -> Result<(), Failure> {
         }
     };
     let filter = Filter::from(a.filter);
-    let fo = file_options(&[&a.deep, &a.volumes, &a.reading]);
+    let fo = file_options(&[&a.deep, &a.volumes, &a.subpixels, &a.reading]);
     let tolerance = (a.tolerance > 0.0).then_some(a.tolerance);
     let r = with_monitor(a.report.quiet, |m| {
         files::resize(input, to, filter, tolerance, out, &fo, m)

@@ -39,6 +39,8 @@ class DeepcutOptions(Structure):
         ("depth", c_uint32),
         ("threads", c_uint32),
         ("tolerance", c_double),
+        ("subpixel", c_uint32),
+        ("subpixel_filter", c_uint32),
     ]
 
 
@@ -213,6 +215,7 @@ _SIGNATURES = {
     ),
     "deepcut_compositor_finish": (Status, [Handle, PHandle]),
     "deepcut_compositor_finish_deep": (Status, [Handle, PHandle, PHandle]),
+    "deepcut_compositor_finish_deep_masked": (Status, [Handle, PHandle, PHandle]),
     "deepcut_compositor_free": (None, [Handle]),
     "deepcut_shadow_from_image": (Status, [Handle, P(DeepcutOptions), PHandle]),
     "deepcut_shadow_from_visibility": (Status, [Handle, P(DeepcutOptions), PHandle]),

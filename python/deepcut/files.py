@@ -20,8 +20,8 @@ Every call takes these keyword arguments (the fields of ``DeepcutFileOptions``):
 - ``flat_type``: ``None`` (default: each flat channel in its inputs' type), ``"half"`` or
   ``"float"``;
 - ``empty_depth``: the flattened depth where nothing is seen (default ``None``: +inf);
-- the compositing options ``coincidence``, ``depth``, ``threads``, ``tolerance``, as
-  :class:`deepcut.Options` takes them;
+- the compositing options ``coincidence``, ``depth``, ``threads``, ``tolerance``,
+  ``subpixel``, ``subpixel_filter``, as :class:`deepcut.Options` takes them;
 - ``progress``: a callable given each :class:`Event` (stages, blocks, warnings, notes) on the
   calling thread. Returning ``False`` stops the call, which then raises :class:`deepcut.Error`
   with ``status_name == "DEEPCUT_STATUS_CANCELLED"``; returning anything else (``None``

@@ -25,6 +25,14 @@ DEPTHS = {"front": 0, "opaque": 1, "weighted": 2}
 VALUE_POLICIES = {"reject": 0, "sanitise": 1}
 COMPRESSIONS = {"none": 0, "rle": 1, "zips": 2}
 PARTS = {"element": 0, "holdout": 1}
+SUBPIXEL = {"on": 0, "off": 1}
+
+# OpenDCX's per-sample subpixel masks and flags: UINT channels of an image (FLOAT in files).
+MASK_CHANNELS = ("deepabuf.sp1", "deepabuf.sp2")
+"""The mask's bits 0-31 and 32-63; bit ``sy * 8 + sx``, ``sy`` counted from the pixel's bottom."""
+FLAGS_CHANNEL = "deepmeta.flags"
+"""The flags: the bits of :data:`SAMPLE_FLAGS`, and a partial-coverage count out of 256."""
+SAMPLE_FLAGS = {"linear": 0x1, "matte": 0x2, "additive": 0x4, "partial-coverage": 0xFF00}
 
 _TYPE_UINT, _TYPE_HALF, _TYPE_FLOAT = 0, 1, 2
 _DTYPES = {_TYPE_UINT: np.dtype(np.uint32), _TYPE_HALF: np.dtype(np.float16), _TYPE_FLOAT: np.dtype(np.float32)}
@@ -52,8 +60,11 @@ class Options:
     ``coincidence``: ``"symmetric"`` (default), ``"midpoint"``, ``"log"`` or ``"ordered"``;
     ``depth``: ``"front"`` (default), ``"opaque"`` or ``"weighted"``; ``threads``: worker
     threads, 0 for every core (results do not depend on it); ``tolerance``: the largest error
-    allowed inside a stored volume sample of a deep output (default 1e-4). Names or the C
-    integer values are accepted.
+    allowed inside a stored volume sample of a deep output (default 1e-4); ``subpixel``:
+    composite samples with OpenDCX subpixel masks or flags per subpixel (default ``True``;
+    ``False`` takes every sample to cover its pixel); ``subpixel_filter``: how subpixels are
+    weighted into their pixel, a resize filter's name (default ``"box"``, their mean). Names
+    or the C integer values are accepted.
     """
 
     model: Union[str, int] = "exponential"
@@ -61,6 +72,8 @@ class Options:
     depth: Union[str, int] = "front"
     threads: int = 0
     tolerance: Optional[float] = None
+    subpixel: Union[bool, str, int] = True
+    subpixel_filter: Union[str, int] = "box"
 
     def to_c(self) -> DeepcutOptions:
         out = DeepcutOptions()
@@ -73,6 +86,11 @@ class Options:
         out.threads = int(self.threads)
         if self.tolerance is not None:
             out.tolerance = float(self.tolerance)
+        if isinstance(self.subpixel, bool):
+            out.subpixel = SUBPIXEL["on" if self.subpixel else "off"]
+        else:
+            out.subpixel = _enum(self.subpixel, SUBPIXEL, "subpixel mode")
+        out.subpixel_filter = _enum(self.subpixel_filter, FILTERS, "filter")
         return out
 
 

@@ -93,6 +93,15 @@ class Compositor(_Handle):
         check(lib.deepcut_compositor_finish_deep(self._live, ctypes.byref(elements), ctypes.byref(holdouts)))
         return Image._wrap(elements.value), Image._wrap(holdouts.value)
 
+    def finish_deep_masked(self) -> Tuple[Image, Image]:
+        """The recorded fragments as deep ``(elements, holdouts)`` at pixel resolution with
+        OpenDCX subpixel masks (``deepabuf.sp1``, ``deepabuf.sp2``): each fragment a sample
+        covering its subpixel. :func:`deepcut.cutout` composites them per subpixel into
+        :meth:`finish`'s pixels (needs ``record`` and subpixels per side dividing 8)."""
+        elements, holdouts = _out(), _out()
+        check(lib.deepcut_compositor_finish_deep_masked(self._live, ctypes.byref(elements), ctypes.byref(holdouts)))
+        return Image._wrap(elements.value), Image._wrap(holdouts.value)
+
     def shadow_map(self, options: Optional[Options] = None, **opts: Any) -> "ShadowMap":
         """The shadow map of every recorded fragment (needs ``record``)."""
         c = _options(options, opts)

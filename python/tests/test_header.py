@@ -188,6 +188,8 @@ TABLES = {
     "DeepcutFileLayout": ("DEEPCUT_FILE_LAYOUT_", files.LAYOUTS),
     "DeepcutFlatType": ("DEEPCUT_FLAT_TYPE_", files.FLAT_TYPES),
     "DeepcutEventKind": ("DEEPCUT_EVENT_", files.EVENT_KINDS),
+    "DeepcutSubpixel": ("DEEPCUT_SUBPIXEL_", images.SUBPIXEL),
+    "DeepcutSampleFlag": ("DEEPCUT_SAMPLE_", images.SAMPLE_FLAGS),
 }
 PARTIAL = {
     "DeepcutLayout",  # NumPy arrays are passed contiguous, never as per-pixel pointers

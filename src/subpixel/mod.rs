@@ -113,7 +113,8 @@ pub(crate) fn refuse_masks(image: &DeepImage, options: &Options, operation: &str
         return Err(Error::unsupported(format!(
             "{operation} takes every sample to cover its whole pixel, and this image's samples \
              have subpixel masks or flags (deepabuf.sp1, deepabuf.sp2, deepmeta.flags) it would \
-             lose; with subpixel compositing off every sample is taken to cover its pixel"
+             lose; with subpixel compositing off (--no-subpixel, Subpixel::Off) every sample \
+             is taken to cover its pixel"
         )));
     }
     Ok(())
