@@ -1,16 +1,17 @@
 //! Flat results per subpixel: each class of subpixels covered by the same samples is
 //! composited once through the engine (in f64), the classes weighted into the pixel, and the
-//! pixel's depth and ids taken over its subpixels.
+//! pixel's depth and ids taken over its subpixels; into a flat image or a caller's buffer.
 
 use super::gather::{class_images, classes, Masked, Sample};
 use super::weights::{weight_of, weights};
-use crate::engine::flat_out::{pixel_detail, PixelDetail};
+use crate::engine::flat_out::{self, pixel_detail, FlatTarget, PixelDetail};
 use crate::engine::Part;
 use crate::error::Result;
 use crate::filter::Filter;
 use crate::flat::{FlatImage, NO_ID};
 use crate::image::DeepImage;
 use crate::options::{DepthMode, Options, Subpixel};
+use crate::window::Window;
 
 /// The flat channels of a result: names, where `A` is (alpha lanes follow it up to `Z`, the
 /// last), and the id channels' names.
@@ -108,6 +109,31 @@ pub(super) fn pixel(
     Ok(PixelOut { values, ids })
 }
 
+/// The pixels of `window` whose samples have partial masks or flags, each with what it
+/// composites to per subpixel in `layout`'s channels (rows in parallel).
+fn special_pixels(
+    masked: &Masked,
+    window: Window,
+    filter: Filter,
+    options: &Options,
+    layout: &Layout,
+) -> Result<Vec<(i32, i32, PixelOut)>> {
+    if window.is_empty() {
+        return Ok(Vec::new());
+    }
+    let rows: Vec<i32> = (window.y_min..=window.y_max).collect();
+    let found = crate::parallel::try_map(options.threads, rows, Vec::new, |samples, y| {
+        let mut out = Vec::new();
+        for x in window.x_min..=window.x_max {
+            if masked.special(x, y) {
+                out.push((x, y, pixel(masked, x, y, filter, options, layout, samples)?));
+            }
+        }
+        Ok::<_, crate::Error>(out)
+    })?;
+    Ok(found.into_iter().flatten().collect())
+}
+
 /// `flat`, the composite of `inputs` (through the engine, without regard to masks), with
 /// every pixel whose samples have partial masks or flags composited per subpixel instead.
 pub(crate) fn refine(
@@ -126,25 +152,48 @@ pub(crate) fn refine(
         names: flat.channel_names(),
         ids: flat.id_names(),
     };
-    let rows: Vec<i32> = (window.y_min..=window.y_max).collect();
-    let found = crate::parallel::try_map(options.threads, rows, Vec::new, |samples, y| {
-        let mut out = Vec::new();
-        for x in window.x_min..=window.x_max {
-            if masked.special(x, y) {
-                let p = pixel(&masked, x, y, filter, options, &layout, samples)?;
-                out.push((window.index(x, y).expect("inside"), p));
-            }
-        }
-        Ok::<_, crate::Error>(out)
-    })?;
-    for (p, out) in found.into_iter().flatten() {
-        let (values, ids) = flat.pixel_mut(p);
+    let found = special_pixels(&masked, window, filter, options, &layout)?;
+    for (x, y, out) in found {
+        let (values, ids) = flat.pixel_mut(window.index(x, y).expect("inside"));
         for (o, v) in values.iter_mut().zip(&out.values) {
             *o = *v as f32;
         }
         ids.copy_from_slice(&out.ids);
     }
     Ok(flat)
+}
+
+/// `target`, holding the composite of `inputs` by the engine (without regard to masks), with
+/// every pixel of its window whose samples have partial masks or flags composited per
+/// subpixel instead: the values [`refine`] gives there.
+pub(crate) fn refine_into(
+    inputs: &[(&DeepImage, Part)],
+    options: &Options,
+    target: &mut FlatTarget,
+) -> Result<()> {
+    let Subpixel::On(filter) = options.subpixel else {
+        return Ok(());
+    };
+    let Some(masked) = Masked::new(inputs, options) else {
+        return Ok(());
+    };
+    let names = flat_out::channels(inputs)?;
+    let layout = Layout {
+        names: &names,
+        ids: &[],
+    };
+    let (a, b) = (masked.window(), target.window);
+    let window = Window::new(
+        a.x_min.max(b.x_min),
+        a.y_min.max(b.y_min),
+        a.x_max.min(b.x_max),
+        a.y_max.min(b.y_max),
+    );
+    for (x, y, out) in special_pixels(&masked, window, filter, options, &layout)? {
+        let values: Vec<f32> = out.values.iter().map(|v| *v as f32).collect();
+        flat_out::put_pixel(target, x, y, &names, &values);
+    }
+    Ok(())
 }
 
 /// Pixel (`x`, `y`) of `inputs` per subpixel in the flat channels `names`, when its samples

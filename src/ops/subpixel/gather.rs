@@ -56,6 +56,13 @@ impl<'a> Masked<'a> {
             .any(|((img, _), m)| m.present() && !m.plain(img.samples_at(x, y)))
     }
 
+    /// The union of the inputs' windows: where special pixels can be.
+    pub fn window(&self) -> Window {
+        self.inputs
+            .iter()
+            .fold(Window::EMPTY, |w, (img, _)| w.union(&img.window()))
+    }
+
     /// True when some input is a holdout.
     pub fn holdouts(&self) -> bool {
         self.inputs.iter().any(|(_, p)| *p == Part::Holdout)

@@ -13,7 +13,7 @@ mod gather;
 mod weights;
 
 pub(crate) use deep::refine as refine_deep;
-pub(crate) use flat::{refine as refine_flat, refine_pixel};
+pub(crate) use flat::{refine as refine_flat, refine_into, refine_pixel};
 
 #[cfg(test)]
 mod tests;
