@@ -7,7 +7,9 @@
 mod common;
 
 use common::tmp::Tmp;
-use deepcut::exr::{read_deep, read_flat, read_part_headers, write_deep, PartSelector, WriteOptions};
+use deepcut::exr::{
+    read_deep, read_flat, read_part_headers, write_deep, PartSelector, WriteOptions,
+};
 use deepcut::subpixel::{FLAGS, SP1, SP2};
 use deepcut::{Channel, DeepImage, SampleType, Window};
 use std::process::{Command, Output};
@@ -20,7 +22,11 @@ fn run(args: &[&str]) -> Output {
 
 fn ok(args: &[&str]) {
     let o = run(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// An opaque surface of one pixel at depth `z`, colour `rgb`, covering `mask`.
@@ -47,7 +53,10 @@ fn surface(t: &Tmp, name: &str, z: f32, rgb: [f32; 3], mask: u64) -> String {
 
 fn rgba(path: &str) -> Vec<f32> {
     let f = read_flat(path).unwrap();
-    ["R", "G", "B", "A"].iter().map(|c| f.value(0, 0, c).unwrap()).collect()
+    ["R", "G", "B", "A"]
+        .iter()
+        .map(|c| f.value(0, 0, c).unwrap())
+        .collect()
 }
 
 const LEFT: u64 = 0x0f0f_0f0f_0f0f_0f0f;
@@ -66,20 +75,54 @@ fn merge_flatten_and_cutout_composite_per_subpixel() {
         let c = header.channels.iter().find(|c| c.name == name).unwrap();
         assert_eq!(c.sample_type, SampleType::Float, "{name}");
     }
-    assert_eq!(read_deep(&m, PartSelector::FirstDeep).unwrap().total_samples(), 2);
+    assert_eq!(
+        read_deep(&m, PartSelector::FirstDeep)
+            .unwrap()
+            .total_samples(),
+        2
+    );
     let g = t.file("g.exr");
     ok(&["flatten", &m, "-o", &g, "-q"]);
     assert_eq!(rgba(&g), [0.5, 0.5, 0.0, 1.0]);
     // As before without subpixels: the front surface over the whole pixel.
-    ok(&["merge", &a, &b, "-o", &m, "--flat", &f, "-q", "--no-subpixel"]);
+    ok(&[
+        "merge",
+        &a,
+        &b,
+        "-o",
+        &m,
+        "--flat",
+        &f,
+        "-q",
+        "--no-subpixel",
+    ]);
     assert_eq!(rgba(&f), [1.0, 0.0, 0.0, 1.0]);
     let c = t.file("c.exr");
     ok(&["cutout", &b, "--by", &a, "-o", &c, "-q"]);
     assert_eq!(rgba(&c), [0.0, 0.5, 0.0, 0.5]);
     // Left and right halves weigh the same under any symmetric filter.
-    ok(&["merge", &a, &b, "-o", &m, "--flat", &f, "-q", "--subpixel-filter", "gaussian"]);
+    ok(&[
+        "merge",
+        &a,
+        &b,
+        "-o",
+        &m,
+        "--flat",
+        &f,
+        "-q",
+        "--subpixel-filter",
+        "gaussian",
+    ]);
     assert_eq!(rgba(&f), [0.5, 0.5, 0.0, 1.0]);
-    let conflict = run(&["flatten", &m, "-o", &g, "--no-subpixel", "--subpixel-filter", "box"]);
+    let conflict = run(&[
+        "flatten",
+        &m,
+        "-o",
+        &g,
+        "--no-subpixel",
+        "--subpixel-filter",
+        "box",
+    ]);
     assert!(!conflict.status.success());
 }
 
@@ -90,6 +133,18 @@ fn commands_that_would_lose_masks_refuse_them() {
     let out = t.file("c.exr");
     let o = run(&["compress", &a, "--tolerance", "0.01", "-o", &out]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("subpixel masks") && err.contains("--no-subpixel"), "{err}");
-    ok(&["compress", &a, "--tolerance", "0.01", "-o", &out, "-q", "--no-subpixel"]);
+    assert!(
+        !o.status.success() && err.contains("subpixel masks") && err.contains("--no-subpixel"),
+        "{err}"
+    );
+    ok(&[
+        "compress",
+        &a,
+        "--tolerance",
+        "0.01",
+        "-o",
+        &out,
+        "-q",
+        "--no-subpixel",
+    ]);
 }

@@ -143,7 +143,7 @@ fn flags_of(
 ) -> Result<Vec<u32>> {
     let mut out = Vec::new();
     for (i, v) in values.enumerate() {
-        if !(v >= 0.0 && v < EXACT && v.fract() == 0.0) {
+        if !((0.0..EXACT).contains(&v) && v.fract() == 0.0) {
             return Err(bad(
                 stored,
                 header,

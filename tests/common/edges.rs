@@ -23,14 +23,11 @@ const FOG: [f32; 3] = [0.5, 0.55, 0.7];
 /// Alpha of each of the fog's four slices.
 const FOG_ALPHA: f32 = 0.12;
 
-/// The scene's objects, each a list of fragments (depth, alpha, colour, cutout) at a point.
-fn fragments(
-    width: f32,
-    height: f32,
-    x: f32,
-    y: f32,
-    holdout: bool,
-) -> Vec<Vec<(f32, f32, [f32; 3], bool)>> {
+/// A fragment: depth, alpha, colour, cutout.
+type Fragment = (f32, f32, [f32; 3], bool);
+
+/// The scene's objects, each a list of fragments at a point.
+fn fragments(width: f32, height: f32, x: f32, y: f32, holdout: bool) -> Vec<Vec<Fragment>> {
     let (cx, cy, r) = (0.42 * width, 0.5 * height, 0.3 * height);
     let in_disc = (x - cx).powi(2) + (y - cy).powi(2) < r * r;
     let in_rect = x > 0.42 * width && x < 0.9 * width && y > 0.15 * height && y < 0.85 * height;
@@ -88,7 +85,7 @@ pub fn render(width: u32, height: u32, holdout: bool) -> Result<Scene> {
                     let px = x as f32 + (sx as f32 + 0.5) / SUB as f32;
                     let py = y as f32 + (sy as f32 + 0.5) / SUB as f32;
                     let objects = fragments(width as f32, height as f32, px, py, holdout);
-                    let mut every: Vec<(f32, f32, [f32; 3], bool)> = Vec::new();
+                    let mut every: Vec<Fragment> = Vec::new();
                     for (pass, frags) in passes.iter_mut().zip(&objects) {
                         for &(z, a, c, cut) in frags {
                             pass.add(x, y, sx, sy, z, &c, Alpha::Mono(a), cut)?;
