@@ -31,10 +31,9 @@ fn ulp(v: f32) -> f64 {
 #[test]
 fn the_plain_merge_seams_the_edge_and_the_subpixel_merge_does_not() {
     let scene = render(W, H, false).unwrap();
-    let reference = {
-        let mut all = scene.all;
-        all.finish().unwrap()
-    };
+    let mut all = scene.all;
+    let (recorded, _) = all.finish_deep_masked().unwrap();
+    let reference = all.finish().unwrap();
     let masked: Vec<DeepImage> = scene
         .passes
         .iter()
@@ -68,6 +67,29 @@ fn the_plain_merge_seams_the_edge_and_the_subpixel_merge_does_not() {
             }
         }
     }
+    // The compositor's masked recording, flattened per subpixel, is its flat output.
+    let back = flatten(&recorded, &o).unwrap();
+    let (mut exact, mut total) = (0usize, 0usize);
+    for y in 0..H as i32 {
+        for x in 0..W as i32 {
+            for ch in ["R", "G", "B", "A"] {
+                let (a, b) = (
+                    back.value(x, y, ch).unwrap(),
+                    reference.value(x, y, ch).unwrap(),
+                );
+                assert!(
+                    f64::from((a - b).abs()) <= ulp(a.max(b)),
+                    "({x}, {y}) {ch}: {a} vs {b}"
+                );
+                exact += usize::from(a == b);
+                total += 1;
+            }
+        }
+    }
+    println!(
+        "[figures] edges: the compositor's masked recording flattened per subpixel: {exact} of \
+         {total} values bit-exact"
+    );
     // The deep merge keeps each sample's mask: flattened, it is the flat merge.
     let deep = merge(&refs(&masked), &o).unwrap();
     assert_eq!(flatten(&deep, &o).unwrap().data(), sub_merge.data());

@@ -4,7 +4,10 @@
 //!   ordinary flatten, the 64 flattens averaged in f64) flattens as the subpixel flatten does;
 //! - the ADD identity: the cutouts of a scene's masked images by each other add up to their
 //!   merge, per subpixel and so per pixel;
+//! - the ADD identity per subpixel: the deep cutouts of a scene's masked images by each
+//!   other, split by subpixel, add up to the ordinary merge of the images split so;
 //! - deep merges and cutouts flatten to the flat ones;
+//! - flattening, merging and cutting out into a caller's buffer gives the flat results;
 //! - results do not depend on the thread count.
 //!
 //! Tolerances. Every flat value is an f64 composite rounded once to f32: within half an ulp,
@@ -15,7 +18,8 @@
 //! `u·(Σ|cₖ| + |F|)`, doubled for the f64 sums' own roundings. A deep result stores f32
 //! samples (each α and colour within `u` relative); flattening N stored points of alpha at
 //! most 0.9 (so `α/(1-α) <= 9`) moves by at most `u·Σ|cᵢ|·(1 + 9N)`, plus the two flats'
-//! roundings.
+//! roundings; the ADD identity per subpixel adds those of each cutout's stored samples to the
+//! ADD identity's.
 
 mod common;
 
@@ -26,6 +30,7 @@ use deepcut::{
     cutout, cutout_deep, flatten, merge, merge_flat, ops, Channel, DeepImage, DepthMode, FlatImage,
     Options, Subpixel, Window,
 };
+use half::f16;
 
 const U: f64 = 5.960_464_477_539_063e-8; // 2^-24
 
@@ -229,6 +234,116 @@ fn deep_merges_and_cutouts_flatten_to_the_flat_ones() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn the_deep_cutouts_add_up_to_the_merge_subpixel_by_subpixel() {
+    let o = Options::default();
+    for seed in [41u64, 42] {
+        // No flags: a split image is then an ordinary image, composited by the ordinary
+        // engine, independently of the per-subpixel code.
+        let imgs = [
+            scene(seed, false),
+            scene(seed + 100, false),
+            scene(seed + 200, false),
+        ];
+        let refs: Vec<&DeepImage> = imgs.iter().collect();
+        let cuts: Vec<DeepImage> = (0..3)
+            .map(|k| {
+                let others: Vec<&DeepImage> = (0..3).filter(|&j| j != k).map(|j| refs[j]).collect();
+                cutout_deep(refs[k], &others, &o).unwrap()
+            })
+            .collect();
+        let mut worst = 0.0f64;
+        for s in 0..COUNT {
+            let split: Vec<DeepImage> = imgs.iter().map(|i| subpixel_image(i, s)).collect();
+            let whole = merge_flat(&split.iter().collect::<Vec<_>>(), &o).unwrap();
+            let pieces: Vec<DeepImage> = cuts.iter().map(|c| subpixel_image(c, s)).collect();
+            let flats: Vec<FlatImage> = pieces.iter().map(|p| flatten(p, &o).unwrap()).collect();
+            for y in 0..H {
+                for x in 0..W {
+                    for ch in ["R", "G", "B", "A"] {
+                        let vs: Vec<f64> = flats
+                            .iter()
+                            .map(|f| f64::from(f.value(x, y, ch).unwrap_or(0.0)))
+                            .collect();
+                        let sum: f64 = vs.iter().sum();
+                        let want = f64::from(whole.value(x, y, ch).unwrap());
+                        let mag: f64 = vs.iter().map(|v| v.abs()).sum();
+                        let stored: f64 = pieces
+                            .iter()
+                            .filter(|p| p.window().contains(x, y))
+                            .map(|p| stored_bound(p, x, y, ch))
+                            .sum();
+                        let bound = stored + 2.0 * U * (mag + want.abs()) + 1e-30;
+                        worst = worst.max((sum - want).abs() / bound);
+                        assert!(
+                            (sum - want).abs() <= bound,
+                            "seed {seed} subpixel {s} ({x}, {y}) {ch}: {sum} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+        println!(
+            "[figures] ADD per subpixel, seed {seed}: worst difference {worst:.3} of its bound"
+        );
+    }
+}
+
+#[test]
+fn into_a_buffer_gives_the_flat_results() {
+    let (a, b) = (scene(51, true), scene(52, true));
+    let o = Options {
+        depth: DepthMode::Weighted,
+        ..Options::default()
+    };
+    let names = ["R", "G", "B", "A", "Z"];
+    // A window larger than the images' on every side, so that empty pixels are written too.
+    let window = Window::new(-2, -1, W + 1, H + 2);
+    let n = window.pixel_count().unwrap() * names.len();
+    let wanted = |f: &FlatImage| -> Vec<f32> {
+        let mut v = Vec::with_capacity(n);
+        for y in window.y_min..=window.y_max {
+            for x in window.x_min..=window.x_max {
+                for ch in names {
+                    let empty = if ch == "Z" { f32::INFINITY } else { 0.0 };
+                    let c = f.channel_index(ch).unwrap();
+                    v.push(f.get(x, y, c).unwrap_or(empty));
+                }
+            }
+        }
+        v
+    };
+    type IntoFn<'a> = dyn Fn(&mut ops::FlatTarget) -> deepcut::Result<()> + 'a;
+    let cases: [(&str, FlatImage, Box<IntoFn>); 3] = [
+        (
+            "flatten",
+            flatten(&a, &o).unwrap(),
+            Box::new(|t| ops::flatten_into(&a, &o, t)),
+        ),
+        (
+            "merge",
+            merge_flat(&[&a, &b], &o).unwrap(),
+            Box::new(|t| ops::merge_flat_into(&[&a, &b], &o, t)),
+        ),
+        (
+            "cutout",
+            cutout(&b, &[&a], &o).unwrap(),
+            Box::new(|t| ops::cutout_into(&b, &[&a], &o, t)),
+        ),
+    ];
+    for (what, flat, into) in cases {
+        let want = wanted(&flat);
+        let mut f32s = vec![-1.0f32; n];
+        into(&mut ops::FlatTarget::interleaved(window, &mut f32s, &names)).unwrap();
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&f32s), bits(&want), "{what}, f32");
+        let mut f16s = vec![f16::from_f32(-1.0); n];
+        into(&mut ops::FlatTarget::interleaved(window, &mut f16s, &names)).unwrap();
+        let halves: Vec<f16> = want.iter().map(|v| f16::from_f32(*v)).collect();
+        assert_eq!(f16s, halves, "{what}, f16");
     }
 }
 
