@@ -161,10 +161,13 @@ fn id_channel(header: &PartHeader, input: &str, selection: &Selection) -> Result
         (Some(c), _) => c.clone(),
         (None, Some(c)) => c,
         (None, None) if header.channels.iter().any(|c| c.name == "id") => "id".into(),
+        // Never a subpixel mask or flags channel stored as UINT: those qualify samples.
         (None, None) => header
             .channels
             .iter()
-            .find(|c| c.sample_type == SampleType::Uint)
+            .find(|c| {
+                c.sample_type == SampleType::Uint && crate::subpixel::canonical(&c.name).is_none()
+            })
             .map(|c| c.name.clone())
             .ok_or_else(|| Error::invalid_argument(format!("{input}: no UINT (id) channel")))?,
     })

@@ -292,8 +292,9 @@ fn build(img: &DeepImage, rows: &[Row], model: Model) -> Result<DeepImage> {
 }
 
 /// Channel `c` of the sum of `members`: the front depth, the furthest back, and otherwise the
-/// sum, scaled so that no alpha of the sum passes 1 (OpenDCX weighs an overshooting additive
-/// contribution down the same way).
+/// sum, scaled so that no alpha of the sum passes 1. OpenDCX instead scales down the one
+/// sample whose contribution overshoots, so that its result depends on the samples' order;
+/// scaling the sum keeps the run's members symmetric.
 fn run_value(
     img: &DeepImage,
     members: &[usize],
