@@ -1,7 +1,8 @@
 //! The identities of compositing per subpixel, on random masked scenes with points and
 //! exponential volumes, hard-surface (linear) and matte samples:
 //! - a mask-split image (each subpixel's samples as an ordinary image, flattened by the
-//!   ordinary flatten, the 64 flattens averaged in f64) flattens as the subpixel flatten does;
+//!   ordinary flatten, the 64 flattens averaged in f64) flattens as the subpixel flatten does,
+//!   and with the split pixels composited in f64 the subpixel flatten is their mean's rounding;
 //! - the ADD identity: the cutouts of a scene's masked images by each other add up to their
 //!   merge, per subpixel and so per pixel;
 //! - the ADD identity per subpixel: the deep cutouts of a scene's masked images by each
@@ -89,7 +90,7 @@ fn a_mask_split_image_flattens_as_the_subpixel_flatten() {
             .collect();
         let n = sub.channel_names().len();
         let z = sub.channel_index("Z").unwrap();
-        let mut worst = 0.0f64;
+        let (mut worst, mut differ, mut values) = (0.0f64, 0usize, 0usize);
         for (i, &r) in sub.data().iter().enumerate() {
             let vs: Vec<f64> = flats.iter().map(|f| f64::from(f.data()[i])).collect();
             if i % n == z {
@@ -102,12 +103,17 @@ fn a_mask_split_image_flattens_as_the_subpixel_flatten() {
             let max = vs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let bound = U * (f64::from(r).abs() + max) + 64.0 * f64::EPSILON * max;
             worst = worst.max((f64::from(r) - mean).abs() / bound.max(f64::MIN_POSITIVE));
+            differ += usize::from(r != mean as f32);
+            values += 1;
             assert!(
                 (f64::from(r) - mean).abs() <= bound,
                 "seed {seed} value {i}: {r} vs {mean}"
             );
         }
-        println!("[figures] mask split, seed {seed}: worst difference {worst:.3} of its bound");
+        println!(
+            "[figures] mask split, seed {seed}: {differ} of {values} values differ from the \
+             split flattens' mean rounded to f32, the worst by {worst:.3} of its bound"
+        );
         // The triangle filter: the mask-split flattens weighted by the filter's normalised
         // weights at the subpixel centres.
         let tri = Options {
@@ -133,6 +139,49 @@ fn a_mask_split_image_flattens_as_the_subpixel_flatten() {
             assert!((f64::from(r) - mean).abs() <= bound, "triangle, value {i}");
         }
     }
+}
+
+#[test]
+fn the_subpixel_flatten_is_the_rounding_of_the_split_flattens_mean_in_f64() {
+    // Each split image's pixel composited in f64 (before any rounding), the 64 averaged in
+    // f64 and rounded once to f32: the subpixel flatten's value, but for the f64 roundings of
+    // the two sums (64·ε₆₄·max apart at most), which change the f32 only where the mean lies
+    // that close to a rounding boundary.
+    let o = Options::default();
+    let (mut differ, mut values) = (0usize, 0usize);
+    for seed in [1u64, 2, 3] {
+        let img = scene(seed, false);
+        let sub = flatten(&img, &o).unwrap();
+        let split: Vec<DeepImage> = (0..COUNT).map(|s| subpixel_image(&img, s)).collect();
+        for (x, y) in (0..H).flat_map(|y| (0..W).map(move |x| (x, y))) {
+            let px: Vec<ops::PixelValues> = split
+                .iter()
+                .map(|s| {
+                    ops::composite_pixel_f64(&[(s, deepcut::Part::Element)], x, y, &o).unwrap()
+                })
+                .collect();
+            for ch in ["R", "G", "B", "A"] {
+                let vs: Vec<f64> = px.iter().map(|p| p.get(ch).unwrap()).collect();
+                let mean = vs.iter().sum::<f64>() / COUNT as f64;
+                let max = vs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let r = sub.value(x, y, ch).unwrap();
+                if r != mean as f32 {
+                    differ += 1;
+                    // Then the mean lies within the f64 error of a midpoint between f32s.
+                    let err = 64.0 * f64::EPSILON * max;
+                    assert!(
+                        (mean - err) as f32 != (mean + err) as f32,
+                        "seed {seed} ({x}, {y}) {ch}: {r} is not a rounding of {mean}"
+                    );
+                }
+                values += 1;
+            }
+        }
+    }
+    println!(
+        "[figures] mask split in f64: {differ} of {values} values differ from the rounding of \
+         the split pixels' mean"
+    );
 }
 
 /// The largest excess over its bound of |Σ parts − whole| over colour and alpha.
