@@ -288,3 +288,55 @@ fn partial_masks_travel_through_the_operations_that_keep_samples() {
     // Flat results carry ids but not the masks or flags.
     assert_eq!(flatten(&with_ids, &o).unwrap().id_names(), ["id"]);
 }
+
+#[test]
+fn operations_that_would_lose_masks_refuse_them_by_name() {
+    // One pixel, a hard surface over the left half in front of a volume over the whole.
+    let img = masked_pixel(&[0x0f0f_0f0f_0f0f_0f0f, 0], &[0x1, 0]);
+    let full = masked_pixel(&[u64::MAX, 0], &[0, 0]);
+    let on = Options::default();
+    let off = Options {
+        subpixel: deepcut::Subpixel::Off,
+        ..on
+    };
+    let flat = flatten(&img, &off).unwrap();
+    type Op<'a> = dyn Fn(&DeepImage, &Options) -> deepcut::Result<()> + 'a;
+    let ops: [(&str, Box<Op>); 7] = [
+        ("cull", Box::new(|i, o| deepcut::cull(i, 0.99, o).map(drop))),
+        (
+            "drop",
+            Box::new(|i, o| deepcut::drop_transparent(i, 0.01, o).map(drop)),
+        ),
+        (
+            "consolidate",
+            Box::new(|i, o| deepcut::consolidate(i, 0.1, 0.01, o).map(drop)),
+        ),
+        (
+            "compress",
+            Box::new(|i, o| deepcut::compress(i, 0.01, o).map(drop)),
+        ),
+        (
+            "resize",
+            Box::new(|i, o| ops::resize(i, 2, 2, ops::Filter::Box, o).map(drop)),
+        ),
+        (
+            "recolour",
+            Box::new(|i, o| ops::recolour(i, &flat, false, o).map(drop)),
+        ),
+        (
+            "a shadow map",
+            Box::new(|i, o| deepcut::shadow::ShadowMap::from_image(i, o).map(drop)),
+        ),
+    ];
+    for (name, op) in &ops {
+        let e = op(&img, &on).expect_err(name);
+        assert_eq!(e.kind(), deepcut::ErrorKind::Unsupported, "{name}: {e}");
+        assert!(
+            e.message().starts_with(name) && e.message().contains("deepabuf.sp1"),
+            "{name}: {e}"
+        );
+        // Full masks lose nothing; with subpixels off every sample covers its pixel.
+        op(&full, &on).unwrap_or_else(|e| panic!("{name}, full masks: {e}"));
+        op(&img, &off).unwrap_or_else(|e| panic!("{name}, subpixels off: {e}"));
+    }
+}

@@ -4,7 +4,7 @@
 use crate::args::{self, Failure};
 use crate::calls::{done, need_inputs, stages, with_monitor};
 use crate::groups::{
-    file_options, DeepCompression, DeepOutput, ModelOnly, Reading, Report, Shot, Volumes,
+    file_options, DeepCompression, DeepOutput, ModelOnly, Reading, Report, Shot, Subpixels, Volumes,
 };
 use crate::output::outln;
 use crate::paths::InFile;
@@ -36,6 +36,8 @@ pub struct Shadow {
     #[command(flatten)]
     pub volumes: Volumes,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     #[command(flatten)]
     pub report: Report,
@@ -46,7 +48,7 @@ pub struct Shadow {
 pub fn shadow(a: &Shadow) -> Result<(), Failure> {
     let out = &a.out.output;
     let t = Instant::now();
-    let mut fo = file_options(&[&a.volumes, &a.reading]);
+    let mut fo = file_options(&[&a.volumes, &a.subpixels, &a.reading]);
     if let Some(c) = a.compression {
         fo.compression = c.into();
     }
@@ -80,6 +82,8 @@ pub struct Lookup {
     #[command(flatten)]
     pub model: ModelOnly,
     #[command(flatten)]
+    pub subpixels: Subpixels,
+    #[command(flatten)]
     pub reading: Reading,
     /// No progress
     #[arg(short, long)]
@@ -98,7 +102,7 @@ pub fn lookup(a: &Lookup) -> Result<(), Failure> {
     let z: f32 = a.inputs[3]
         .parse()
         .map_err(|_| usage(format!("Z {:?} is not a depth", a.inputs[3])))?;
-    let fo = file_options(&[&a.model, &a.reading]);
+    let fo = file_options(&[&a.model, &a.subpixels, &a.reading]);
     let input = a.inputs[0].as_str();
     let (image, header) = with_monitor(a.quiet, |m| files::read_image(input, &fo, m))?;
     let o = with_monitor(a.quiet, |m| Ok(fo.options_for([(&header, input)], m)))?;

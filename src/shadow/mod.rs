@@ -50,7 +50,10 @@ fn visibility_only(image: &DeepImage) -> Result<DeepImage> {
 
 impl ShadowMap {
     /// The shadow map of a deep image (what a light sees): its visibility, tidied.
+    /// Refused for samples with partial subpixel masks or flags (a map's lookups take every
+    /// sample to cover its pixel), unless subpixel compositing is off.
     pub fn from_image(image: &DeepImage, options: &Options) -> Result<ShadowMap> {
+        crate::subpixel::refuse_masks(image, options, "a shadow map")?;
         let vis = visibility_only(image)?.with_volume_model(image.volume_model());
         ShadowMap::indexed(ops::tidy(&vis, options)?, options)
     }
@@ -69,6 +72,7 @@ impl ShadowMap {
 
     /// A map from a deep image that already holds visibility (read back from a file).
     pub fn from_visibility(image: DeepImage, options: &Options) -> Result<ShadowMap> {
+        crate::subpixel::refuse_masks(&image, options, "a shadow map")?;
         ShadowMap::indexed(visibility_only(&image)?, options)
     }
 
