@@ -96,7 +96,9 @@ fn main() {
         threads,
         ..Options::default()
     };
-    let variants: [(&str, Box<dyn Fn(usize) -> bool>); 3] = [
+    /// Which pixels get partial masks.
+    type Picks = Box<dyn Fn(usize) -> bool>;
+    let variants: [(&str, Picks); 3] = [
         ("every mask full", Box::new(|_| false)),
         ("partial masks, 1 pixel in 10", Box::new(|p| p % 10 == 0)),
         ("partial masks, every sample", Box::new(|_| true)),
