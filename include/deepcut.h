@@ -311,7 +311,8 @@ typedef uint32_t DeepcutCompression;
 #endif // __cplusplus
 
 /**
- * A resize filter (`deepcut_resize`).
+ * A resize filter (`deepcut_resize`), and how subpixels weigh into their pixel
+ * (`DeepcutOptions::subpixel_filter`).
  */
 enum DeepcutFilter
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L

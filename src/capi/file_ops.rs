@@ -6,8 +6,8 @@
 use super::file_options::{
     file_options, monitor, DeepcutFileOptions, DeepcutFileSummary, DeepcutProgressCallback,
 };
-use super::select::filter_of;
 use super::status::{guard, CResult, DeepcutStatus};
+use super::types::filter_of;
 use super::types::{DeepcutReduction, DeepcutWindow};
 use super::{slice, text, write};
 use crate::error::Error;

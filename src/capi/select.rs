@@ -5,7 +5,7 @@ use super::flat::DeepcutFlat;
 use super::image::DeepcutImage;
 use super::ops::{images, put_deep, put_flat};
 use super::status::{guard, CResult, DeepcutStatus};
-use super::types::{DeepcutOptions, DeepcutWindow};
+use super::types::{filter_of, DeepcutOptions, DeepcutWindow};
 use super::{need, options, reference, slice, text};
 use crate::ops::{self, IdSet};
 
@@ -229,42 +229,6 @@ pub unsafe extern "C" fn deepcut_recolour(
             unsafe { super::write(unmatched, r.unmatched as u64, "unmatched") }?;
         }
         unsafe { put_deep(out, Ok(r.image)) }
-    })
-}
-
-/// A resize filter (`deepcut_resize`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug)]
-pub enum DeepcutFilter {
-    /// The input pixels whose centres fall in the output pixel.
-    DEEPCUT_FILTER_BOX = 0,
-    /// Tent of radius 1 (widened when shrinking).
-    DEEPCUT_FILTER_TRIANGLE = 1,
-    /// Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
-    DEEPCUT_FILTER_GAUSSIAN = 2,
-    /// Catmull-Rom cubic, radius 2: negative lobes, clamped (`deepcut_resize_with_error`).
-    DEEPCUT_FILTER_CATMULL_ROM = 3,
-    /// Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes, clamped.
-    DEEPCUT_FILTER_MITCHELL = 4,
-    /// Lanczos, radius 3: negative lobes, clamped.
-    DEEPCUT_FILTER_LANCZOS3 = 5,
-}
-
-/// The filter a `DeepcutFilter` value names.
-pub(crate) fn filter_of(value: u32) -> CResult<ops::Filter> {
-    Ok(match value {
-        0 => ops::Filter::Box,
-        1 => ops::Filter::Triangle,
-        2 => ops::Filter::Gaussian,
-        3 => ops::Filter::CatmullRom,
-        4 => ops::Filter::Mitchell,
-        5 => ops::Filter::Lanczos3,
-        v => {
-            return Err(crate::Error::invalid_argument(format!(
-                "filter = {v} is not a known value"
-            ))
-            .into())
-        }
     })
 }
 

@@ -48,6 +48,25 @@ pub enum DeepcutDepth {
     DEEPCUT_DEPTH_WEIGHTED = 2,
 }
 
+/// A resize filter (`deepcut_resize`), and how subpixels weigh into their pixel
+/// (`DeepcutOptions::subpixel_filter`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug)]
+pub enum DeepcutFilter {
+    /// The input pixels whose centres fall in the output pixel.
+    DEEPCUT_FILTER_BOX = 0,
+    /// Tent of radius 1 (widened when shrinking).
+    DEEPCUT_FILTER_TRIANGLE = 1,
+    /// Gaussian of standard deviation 1/2, cut at 3/2 (widened when shrinking).
+    DEEPCUT_FILTER_GAUSSIAN = 2,
+    /// Catmull-Rom cubic, radius 2: negative lobes, clamped (`deepcut_resize_with_error`).
+    DEEPCUT_FILTER_CATMULL_ROM = 3,
+    /// Mitchell-Netravali cubic, B = C = 1/3, radius 2: negative lobes, clamped.
+    DEEPCUT_FILTER_MITCHELL = 4,
+    /// Lanczos, radius 3: negative lobes, clamped.
+    DEEPCUT_FILTER_LANCZOS3 = 5,
+}
+
 /// Whether OpenDCX subpixel masks and flags are composited per subpixel
 /// (`DeepcutOptions::subpixel`).
 #[repr(u32)]
@@ -227,7 +246,7 @@ impl DeepcutOptions {
                 return Err(bad_tolerance(self.tolerance).into());
             },
             subpixel: match self.subpixel {
-                0 => Subpixel::On(super::select::filter_of(self.subpixel_filter)?),
+                0 => Subpixel::On(filter_of(self.subpixel_filter)?),
                 1 => Subpixel::Off,
                 v => return Err(bad("options.subpixel", v).into()),
             },
@@ -359,4 +378,22 @@ impl From<crate::reduction::Reduction> for DeepcutReduction {
             max_error: r.max_error,
         }
     }
+}
+
+/// The filter a `DeepcutFilter` value names.
+pub(crate) fn filter_of(value: u32) -> CResult<crate::ops::Filter> {
+    Ok(match value {
+        0 => crate::ops::Filter::Box,
+        1 => crate::ops::Filter::Triangle,
+        2 => crate::ops::Filter::Gaussian,
+        3 => crate::ops::Filter::CatmullRom,
+        4 => crate::ops::Filter::Mitchell,
+        5 => crate::ops::Filter::Lanczos3,
+        v => {
+            return Err(crate::Error::invalid_argument(format!(
+                "filter = {v} is not a known value"
+            ))
+            .into())
+        }
+    })
 }

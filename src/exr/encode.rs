@@ -74,7 +74,7 @@ pub(crate) fn put_samples(
                 c.sample_type == SampleType::Half,
                 bits,
             ),
-            ChannelData::Uint(v) if super::subpixel::writes_values(&c.name) => {
+            ChannelData::Uint(v) if crate::subpixel::writes_values(&c.name) => {
                 put_flag_values(raw, &v[range.clone()])
             }
             ChannelData::Uint(v) => put_uints(raw, &v[range.clone()]),

@@ -566,7 +566,7 @@ fn channel_list(channels: &[ChannelInfo]) -> Result<Vec<u8>> {
         chlist.push(0);
         put_i32(
             &mut chlist,
-            match super::subpixel::file_type(&ch.name, ch.sample_type) {
+            match crate::subpixel::file_type(&ch.name, ch.sample_type) {
                 SampleType::Uint => 0,
                 SampleType::Half => 1,
                 SampleType::Float => 2,

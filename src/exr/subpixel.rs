@@ -3,7 +3,9 @@
 //! flags as the float's value; images hold them as UINT channels of the 2.2.2 names. Reading
 //! decodes the FLOAT masks as the 32-bit patterns they are (never through a float), renames
 //! 2.2.1's channels and turns the flags' values into integers; writing stores UINT channels of
-//! these names as FLOAT, the mask's bits as they are and the flags as their value.
+//! these names as FLOAT, the mask's bits as they are and the flags as their value (the header
+//! and the encoder ask `crate::subpixel::file_type` and `writes_values`, which need no file
+//! types, so that this module and the header's do not use each other).
 
 use super::header::{ChannelInfo, PartHeader};
 use crate::channel::{role_of, Channel, ChannelData, Role, SampleType};
@@ -202,20 +204,6 @@ fn bad(
     ))
 }
 
-/// The type a channel is stored as in a file: FLOAT for UINT mask and flags channels.
-pub(crate) fn file_type(name: &str, sample_type: SampleType) -> SampleType {
-    match sample_type {
-        SampleType::Uint if canonical(name).is_some() => SampleType::Float,
-        t => t,
-    }
-}
-
-/// True when a UINT channel of this name is written as the float values of its integers
-/// (the flags), not as its bits (the masks, and every other UINT channel).
-pub(crate) fn writes_values(name: &str) -> bool {
-    canonical(name) == Some(FLAGS)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -246,13 +234,5 @@ mod tests {
         let no_alpha = check(&[info("Z", SampleType::Float), sp1, sp2]).unwrap_err();
         assert!(no_alpha.message().contains("without alpha"), "{no_alpha}");
         assert!(check(&[a, info("spmask.3", SampleType::Half)]).is_ok());
-    }
-
-    #[test]
-    fn writing_types() {
-        assert_eq!(file_type(FLAGS, SampleType::Uint), SampleType::Float);
-        assert_eq!(file_type(SP1, SampleType::Uint), SampleType::Float);
-        assert_eq!(file_type("id", SampleType::Uint), SampleType::Uint);
-        assert!(writes_values(FLAGS) && !writes_values(SP2));
     }
 }

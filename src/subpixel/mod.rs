@@ -17,7 +17,7 @@ mod mask;
 pub use flags::Flags;
 pub use mask::{centre, SpMask, COUNT, SIDE};
 
-use crate::channel::ChannelData;
+use crate::channel::{ChannelData, SampleType};
 use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use crate::options::{Options, Subpixel};
@@ -101,6 +101,21 @@ impl<'a> Meta<'a> {
     }
 }
 
+/// The type a channel is stored as in a file: FLOAT for UINT mask and flags channels (the
+/// writer in `crate::exr` stores them so).
+pub(crate) fn file_type(name: &str, sample_type: SampleType) -> SampleType {
+    match sample_type {
+        SampleType::Uint if canonical(name).is_some() => SampleType::Float,
+        t => t,
+    }
+}
+
+/// True when a UINT channel of this name is written as the float values of its integers
+/// (the flags), not as its bits (the masks, and every other UINT channel).
+pub(crate) fn writes_values(name: &str) -> bool {
+    canonical(name) == Some(FLAGS)
+}
+
 /// Refuses `image` for `operation`, which takes every sample to cover its pixel, when a
 /// sample has a partial mask or flags and `options` composite them per subpixel: its result
 /// would silently lose them.
@@ -132,5 +147,13 @@ mod tests {
         assert_eq!(canonical(SP2), Some(SP2));
         assert_eq!(canonical("R"), None);
         assert!(is_meta_channel(FLAGS) && !is_meta_channel("spmask.1"));
+    }
+
+    #[test]
+    fn writing_types() {
+        assert_eq!(file_type(FLAGS, SampleType::Uint), SampleType::Float);
+        assert_eq!(file_type(SP1, SampleType::Uint), SampleType::Float);
+        assert_eq!(file_type("id", SampleType::Uint), SampleType::Uint);
+        assert!(writes_values(FLAGS) && !writes_values(SP2));
     }
 }
