@@ -76,12 +76,13 @@ def test_the_compositors_masked_recording_cuts_out_to_its_flat_result():
         for x in range(4):
             for sy in range(8):
                 for sx in range(8):
+                    # Front to back, as the compositor takes them by default.
                     u = x + (sx + 0.5) / 8
+                    if u > 2.3:
+                        c.add(x, y, 0.5, (0, 0, 0), 1.0, sx, sy, cutout=True)
                     if u < 1.7:
                         c.add(x, y, 1.0, (0.8, 0.1, 0.1), 1.0, sx, sy)
                     c.add(x, y, 3.0, (0.1, 0.1, 0.3), 0.4, sx, sy)
-                    if u > 2.3:
-                        c.add(x, y, 0.5, (0, 0, 0), 1.0, sx, sy, cutout=True)
     flat = c.finish()
     elements, holdouts = c.finish_deep_masked()
     cut = deepcut.cutout(elements, [holdouts])
