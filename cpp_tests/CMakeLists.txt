@@ -36,6 +36,7 @@ add_executable(deepcut_cpp_tests
   threads_test.cpp
   file_calls_test.cpp
   deep_ops_test.cpp
+  subpixel_test.cpp
   file_merge_c.c
   flat_into_test.cpp)
 target_compile_features(deepcut_cpp_tests PRIVATE cxx_std_17)

@@ -69,6 +69,15 @@ impl FlatImage {
         }
     }
 
+    /// The values and the ids of pixel index `p` (row-major), to write.
+    pub(crate) fn pixel_mut(&mut self, p: usize) -> (&mut [f32], &mut [u32]) {
+        let (nc, ni) = (self.channels.len(), self.id_names.len());
+        (
+            &mut self.data[p * nc..(p + 1) * nc],
+            &mut self.ids[p * ni..(p + 1) * ni],
+        )
+    }
+
     /// A flat image of no pixels with `channels`: what a composite's channels are, without it.
     pub(crate) fn no_pixels(channels: Vec<String>) -> Self {
         Self::from_parts(Window::EMPTY, channels, Vec::new())

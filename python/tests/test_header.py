@@ -189,6 +189,8 @@ TABLES = {
     "DeepcutFlatType": ("DEEPCUT_FLAT_TYPE_", files.FLAT_TYPES),
     "DeepcutEventKind": ("DEEPCUT_EVENT_", files.EVENT_KINDS),
     "DeepcutDepthFrom": ("DEEPCUT_DEPTH_FROM_", transforms.DEPTH_FROM),
+    "DeepcutSubpixel": ("DEEPCUT_SUBPIXEL_", images.SUBPIXEL),
+    "DeepcutSampleFlag": ("DEEPCUT_SAMPLE_", images.SAMPLE_FLAGS),
 }
 PARTIAL = {
     "DeepcutLayout",  # NumPy arrays are passed contiguous, never as per-pixel pointers

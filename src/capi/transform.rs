@@ -7,8 +7,8 @@ use super::file_options::{
 };
 use super::image::DeepcutImage;
 use super::ops::put_deep;
-use super::select::filter_of;
 use super::status::{guard, DeepcutStatus};
+use super::types::filter_of;
 use super::types::DeepcutOptions;
 use super::{need, options, reference, text};
 use std::ffi::{c_char, c_void};

@@ -430,8 +430,17 @@ fn within_memory(
 ) -> Result<Vec<Range<i32>>> {
     // A thread per input reads its share of a block, and one more writes a flat output.
     let available = crate::alloc::memory_available_to(readers.len() + 1);
+    // Inputs with subpixel masks or flags: a deep result's pixels composited per subpixel are
+    // assembled into a second copy of it.
+    let masked = readers.iter().any(|r| {
+        r.header()
+            .channels
+            .iter()
+            .any(|c| crate::subpixel::canonical(&c.name).is_some())
+    });
+    let per_byte = BYTES_PER_BLOCK_BYTE + u64::from(masked);
     let budget = available.map_or(DEFAULT_BLOCK_BYTES, |a| {
-        DEFAULT_BLOCK_BYTES.min(a / BYTES_PER_BLOCK_BYTE)
+        DEFAULT_BLOCK_BYTES.min(a / per_byte)
     });
     let blocks = plan_costed_blocks(readers, window, rows, budget)?;
     if let Some(a) = available {
@@ -440,7 +449,7 @@ fn within_memory(
             .max_by_key(|b| b.1)
             .cloned()
             .unwrap_or((0..0, 0));
-        let need = largest.saturating_mul(BYTES_PER_BLOCK_BYTE);
+        let need = largest.saturating_mul(per_byte);
         if need > a {
             let mib = |b: u64| b.div_ceil(1 << 20);
             return Err(Error::new(

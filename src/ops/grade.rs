@@ -217,7 +217,7 @@ pub fn grade(
     if grade.is_identity() || grade.mix == 0.0 {
         return Ok(image.clone());
     }
-    let pieces = Pieces::new(image, image.model_under(options));
+    let pieces = Pieces::new(image, image.model_under(options), options);
     let l = image.layout();
     // The colour channels graded, and which of R, G, B each is; the lanes of R, G, B.
     let graded: Vec<(usize, usize)> = l

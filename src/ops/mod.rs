@@ -26,6 +26,7 @@ mod recolour;
 mod resize;
 mod select;
 mod slice;
+mod subpixel;
 mod tidy;
 mod transform;
 

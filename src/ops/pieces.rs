@@ -1,24 +1,31 @@
 //! Pieces of samples: a sample copied, or the part of a volume between two depths cut out of
 //! it under the volume model (its alphas relative to what of the sample lies in front of it,
 //! its colours scaled with its alpha: the splits the merge engine makes,
-//! [`crate::math::split`]). What `slice` keeps and what `grade` cuts at its range's edges.
+//! [`crate::math::split`]). What `slice` keeps and what `grade` cuts at its range's edges. A
+//! sample flagged a hard surface (OpenDCX's `LINEAR_INTERP`) is cut under the linear model
+//! unless subpixel compositing is off.
 
 use crate::channel::{colour_lane, Channel, ChannelData};
 use crate::image::DeepImage;
 use crate::math::split::{colour_scale, piece_alpha};
-use crate::options::Model;
+use crate::options::{Model, Options, Subpixel};
+use crate::subpixel::Meta;
 
 /// An image's samples, ready to be copied or cut.
 pub(crate) struct Pieces<'a> {
     image: &'a DeepImage,
     model: Model,
+    /// The samples' masks and flags, and whether their hard-surface flags choose the model.
+    meta: Meta<'a>,
+    per_sample: bool,
     /// Each channel's alpha lane (0: A, 1..3: AR, AG, AB), for alphas and colours.
     lane_of: Vec<Option<usize>>,
 }
 
 impl<'a> Pieces<'a> {
-    /// The samples of `image`, volumes read under `model`.
-    pub fn new(image: &'a DeepImage, model: Model) -> Self {
+    /// The samples of `image`, volumes read under `model` (hard-surface samples linear, when
+    /// `options` composite per subpixel).
+    pub fn new(image: &'a DeepImage, model: Model, options: &Options) -> Self {
         let l = image.layout();
         let lane_of = (0..image.channels().len())
             .map(|i| {
@@ -40,6 +47,8 @@ impl<'a> Pieces<'a> {
         Pieces {
             image,
             model,
+            meta: Meta::of(image),
+            per_sample: options.subpixel != Subpixel::Off,
             lane_of,
         }
     }
@@ -99,6 +108,10 @@ impl<'a> Pieces<'a> {
         let len = f64::from(back) - f64::from(front);
         let offset = f64::from(lo) - f64::from(front);
         let width = f64::from(hi) - f64::from(lo);
+        let model = match self.per_sample && self.meta.flags(s).linear() {
+            true => Model::Linear,
+            false => self.model,
+        };
         for (i, c) in out.iter_mut().enumerate() {
             let ChannelData::Float(v) = &mut c.data else {
                 continue;
@@ -110,7 +123,7 @@ impl<'a> Pieces<'a> {
                 *last = hi;
             } else if let Some(lane) = self.lane_of[i] {
                 let a = self.lane_alpha(lane, s);
-                let piece = piece_alpha(self.model, a, len, offset, width);
+                let piece = piece_alpha(model, a, len, offset, width);
                 let is_alpha =
                     Some(i) == l.alpha || l.coloured_alpha.is_some_and(|c| c.contains(&i));
                 *last = if is_alpha {

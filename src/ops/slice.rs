@@ -3,7 +3,8 @@
 //! at `near` and `far` under the volume model and the piece inside kept, with the alpha of
 //! that piece relative to what of the sample lies in front of it and its colour scaled with
 //! its alpha (the splits the merge engine makes, [`crate::math::split`]), so the slices of a
-//! partition of depth composite back to the image.
+//! partition of depth composite back to the image. A sample flagged a hard surface (OpenDCX's
+//! `LINEAR_INTERP`) is cut under the linear model; masks and flags are kept as they are.
 
 use super::pieces::Pieces;
 use crate::channel::Channel;
@@ -19,7 +20,7 @@ pub fn slice(image: &DeepImage, near: f32, far: f32, options: &Options) -> Resul
             "a slice needs near < far (got [{near}, {far}))"
         )));
     }
-    let pieces = Pieces::new(image, image.model_under(options));
+    let pieces = Pieces::new(image, image.model_under(options), options);
     let mut offsets = crate::alloc::with_capacity(image.offsets().len())?;
     offsets.push(0usize);
     let mut out: Vec<Channel> = image.channels().iter().map(Channel::empty_like).collect();

@@ -114,6 +114,7 @@ pub fn translate_filtered(
     if dx.fract() == 0.0 && dy.fract() == 0.0 && dx.abs() < 2e9 && dy.abs() < 2e9 {
         return translate(image, dx as i32, dy as i32);
     }
+    crate::subpixel::refuse_masks(image, options, "a sub-pixel translate")?;
     let (window, taps) = plan(image.window(), dx, dy, filter)?;
     resample(image, window, &taps, options)
 }

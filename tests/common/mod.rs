@@ -3,7 +3,9 @@
 
 pub mod accumulate;
 pub mod data;
+pub mod edges;
 pub mod flat;
+pub mod masks;
 pub mod oracle;
 pub mod ply;
 #[path = "../../src/test_rng.rs"]

@@ -136,6 +136,37 @@ impl<'a> FlatTarget<'a> {
     }
 }
 
+/// Writes pixel (`x`, `y`) of `target` (checked by [`check`]), when inside its window: each
+/// target channel the value of the composite's channel of that name (`values`, one per name
+/// of `channels`), 0 for a name the composite lacks, as a composite into the target writes a
+/// pixel. For pixels composited again after the engine: those composited per subpixel.
+pub(crate) fn put_pixel(
+    target: &mut FlatTarget,
+    x: i32,
+    y: i32,
+    channels: &[String],
+    values: &[f32],
+) {
+    let w = target.window;
+    if !w.contains(x, y) {
+        return;
+    }
+    let at = target.origin as isize
+        + (i64::from(x) - i64::from(w.x_min)) as isize * target.x_stride
+        + (i64::from(y) - i64::from(w.y_min)) as isize * target.y_stride;
+    for c in &target.channels {
+        let v = channels
+            .iter()
+            .position(|n| *n == c.name)
+            .map_or(0.0, |k| values[k]);
+        let i = (at + c.offset) as usize;
+        match &mut target.data {
+            FlatData::F32(d) => d[i] = v,
+            FlatData::F16(d) => d[i] = f16::from_f32(v),
+        }
+    }
+}
+
 /// `channels` at offsets 0, `step`, 2 `step`, ….
 fn named(channels: &[&str], step: isize) -> Vec<TargetChannel> {
     channels
