@@ -311,6 +311,27 @@ pub(crate) fn tile_size(layout: Layout, first: &PartHeader) -> Option<(u32, u32)
     }
 }
 
+/// How a whole-image operation writes its tidy deep result `out` (read under `o`): the options'
+/// compression and layout, `display` as its display window, the attributes of `header` (its
+/// input's part) carried.
+pub(crate) fn tidy_write(
+    options: &FileOptions,
+    o: &crate::options::Options,
+    out: &DeepImage,
+    header: &PartHeader,
+    display: Window,
+) -> WriteOptions {
+    WriteOptions {
+        compression: options.compression,
+        display_window: Some(display),
+        deep_image_state: options.record_state.then_some(DeepImageState::Tidy),
+        volume_model: (out.model_under(o) == Model::Linear).then_some(Model::Linear),
+        threads: o.threads,
+        tile_size: tile_size(options.layout, header),
+        carried: Carried::from_header(header),
+    }
+}
+
 /// The deep output part over `window` with `like`'s channels, the display window, layout and
 /// carried attributes of `first` (the first input's part) unless the layout says otherwise.
 fn deep_spec(

@@ -4,13 +4,12 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{in_file, Named};
-use super::pipeline::tile_size;
+use super::pipeline::tidy_write;
 use super::pipeline::Timings;
 use super::whole::read_whole;
 use crate::error::{Error, Result};
-use crate::exr::{write_deep, Carried, DeepImageState, WriteOptions};
+use crate::exr::write_deep;
 use crate::ops::{Filter, FrameResize};
-use crate::options::Model;
 use crate::window::Window;
 use std::path::Path;
 use std::time::Instant;
@@ -102,15 +101,7 @@ pub fn resize(
     }
     let composite = resizing.elapsed();
     let writing = Instant::now();
-    let write = WriteOptions {
-        compression: options.compression,
-        display_window: Some(plan.display),
-        deep_image_state: options.record_state.then_some(DeepImageState::Tidy),
-        volume_model: (out.model_under(&o) == Model::Linear).then_some(Model::Linear),
-        threads: o.threads,
-        tile_size: tile_size(options.layout, &header),
-        carried: Carried::from_header(&header),
-    };
+    let write = tidy_write(options, &o, &out, &header, plan.display);
     report.stage(&format!("writing {}", output.display()))?;
     write_deep(output, &out, &write).map_err(in_file(&output.display().to_string()))?;
     Ok(ResizeSummary {

@@ -6,12 +6,11 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{in_file, named, Named};
-use super::pipeline::{self, tile_size, Outputs, Summary, Targets, Timings};
+use super::pipeline::{self, tidy_write, Outputs, Summary, Targets, Timings};
 use super::whole::read_whole;
 use crate::error::{Error, Result};
-use crate::exr::{write_deep, Carried, DeepImageState, WriteOptions};
+use crate::exr::write_deep;
 use crate::ops::Filter;
-use crate::options::Model;
 use std::path::Path;
 use std::time::Instant;
 
@@ -169,15 +168,7 @@ fn resampled(
         crate::ops::translate_filtered(&image, dx, dy, filter, &o).map_err(in_file(&input.name))?;
     let composite = t.elapsed();
     let t = Instant::now();
-    let write = WriteOptions {
-        compression: options.compression,
-        display_window: Some(header.display_window),
-        deep_image_state: options.record_state.then_some(DeepImageState::Tidy),
-        volume_model: (out.model_under(&o) == Model::Linear).then_some(Model::Linear),
-        threads: o.threads,
-        tile_size: tile_size(options.layout, &header),
-        carried: Carried::from_header(&header),
-    };
+    let write = tidy_write(options, &o, &out, &header, header.display_window);
     report.stage(&format!("writing {}", output.display()))?;
     write_deep(output, &out, &write).map_err(in_file(&output.display().to_string()))?;
     Ok(Summary {
