@@ -2,15 +2,16 @@
 //! fog meeting a rectangle behind it inside pixels) and writes, as flat EXRs in a folder: the
 //! supersampled reference, the plain deep merge of the passes (coverage in alpha), the merge
 //! per subpixel of the passes with masks, and each merge's absolute error against the
-//! reference, scaled by 8 (for `scripts/pictures.sh`).
+//! reference, scaled by 8 (for `scripts/pictures.sh`); and the deep merge of the passes with
+//! masks as a deep EXR, `masked_merge.exr` (for `scripts/opendcx_compare.sh`).
 //!
 //!   cargo run --release --example subpixel_edges -- FOLDER [WIDTH HEIGHT]
 
 #[path = "../tests/common/edges.rs"]
 mod edges;
 
-use deepcut::exr::{write_flat, FlatType};
-use deepcut::{merge_flat, DeepImage, FlatImage, Options};
+use deepcut::exr::{write_deep, write_flat, FlatType, WriteOptions};
+use deepcut::{merge, merge_flat, DeepImage, FlatImage, Options};
 use std::path::Path;
 
 /// |a − reference| × 8 per colour, alpha 1.
@@ -57,6 +58,12 @@ fn main() -> deepcut::Result<()> {
     out("subpixel.exr", &sub_merge)?;
     out("plain_error.exr", &error_map(&plain_merge, &reference)?)?;
     out("subpixel_error.exr", &error_map(&sub_merge, &reference)?)?;
+    let deep = merge(&masked.iter().collect::<Vec<_>>(), &o)?;
+    write_deep(
+        dir.join("masked_merge.exr"),
+        &deep,
+        &WriteOptions::default(),
+    )?;
     let (pe, pp) = edges::edge_error(&plain_merge, &reference);
     let (se, sp) = edges::edge_error(&sub_merge, &reference);
     println!("plain deep merge: max error {pe:.4}, {pp} pixels above 1/256");

@@ -7,7 +7,16 @@
 // fixed slices; deepcut integrates exactly), an additive run whose alphas pass 1 (OpenDCX
 // scales the overshooting sample, so the result depends on sample order; deepcut scales the
 // run's sum), a matte with colour (OpenDCX's flattener without overlaps adds its colour).
+//
+// `compare FILE.exr` instead reads a deep file written by deepcut through OpenEXR and OpenDCX's
+// own reader (DeepImageInputTile: the mask and flags channels as OpenDCX finds them) and
+// flattens every pixel through both, printing the largest difference and the pixels above
+// 1e-5; the exit status says whether every pixel agrees within it.
+#include <DcxChannelContext.h>
+#include <DcxDeepImageTile.h>
 #include <DcxDeepPixel.h>
+#include <OpenEXR/ImfDeepImageIO.h>
+#include <OpenEXR/ImfHeader.h>
 #include <deepcut.hpp>
 
 #include <algorithm>
@@ -93,9 +102,51 @@ uint64_t hash(uint64_t x) {
   return x ^ (x >> 33);
 }
 
+/// Every pixel of the deep file at `path` flattened by OpenDCX (its reader, INTERP_AUTO) and by
+/// deepcut (default options); 0 when all agree within 1e-5.
+int compare_file(const char* path) {
+  Dcx::ChannelContext context;
+  Imf::Header header;
+  Imf::DeepImage image;
+  Imf::loadDeepScanLineImage(path, header, image);
+  Dcx::DeepImageInputTile tile(header, image, context, false /* y down, as OpenEXR's rows */);
+  DeepcutImage* read = nullptr;
+  deepcut::check(deepcut_read_exr(path, nullptr, -1, DEEPCUT_VALUES_REJECT, nullptr, &read));
+  const deepcut::Flat flat = deepcut::flatten(deepcut::Image(read));
+  const DeepcutWindow w = flat.window();
+  const char* names[4] = {"R", "G", "B", "A"};
+  std::vector<std::vector<float>> ours;
+  for (const char* n : names) ours.push_back(flat.read(n));
+  const Dcx::ChannelIdx chans[4] = {Dcx::Chan_R, Dcx::Chan_G, Dcx::Chan_B, Dcx::Chan_A};
+  double worst = 0;
+  std::size_t pixels = 0, above = 0, masked = 0;
+  Dcx::DeepPixel dp(Dcx::Mask_RGBA);
+  for (int y = w.y_min; y <= w.y_max; ++y) {
+    for (int x = w.x_min; x <= w.x_max; ++x) {
+      Dcx::Pixelf out(Dcx::Mask_RGBA);
+      out.erase(Dcx::Mask_RGBA);
+      if (tile.getDeepPixel(x, y, dp) && dp.size() > 0) {
+        dp.flatten(Dcx::Mask_RGBA, out, Dcx::DeepPixel::INTERP_AUTO);
+        masked += dp.allFullCoverage() ? 0 : 1;
+      }
+      const std::size_t i = std::size_t(y - w.y_min) * std::size_t(w.x_max - w.x_min + 1) +
+                            std::size_t(x - w.x_min);
+      double here = 0;
+      for (int c = 0; c < 4; ++c) here = std::max(here, std::fabs(double(out[chans[c]]) - ours[c][i]));
+      worst = std::max(worst, here);
+      above += here > 1e-5;
+      ++pixels;
+    }
+  }
+  std::printf("%s: %zu pixels (%zu with partial masks): largest difference %.2e, %zu above 1e-5\n",
+              path, pixels, masked, worst, above);
+  return above == 0 ? 0 : 1;
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc > 1) return compare_file(argv[1]);
   std::vector<Case> cases = {
       {"two opaque halves side by side",
        {{1, 1, 1, 1, 0, 0, kLeft, kLin}, {2, 2, 1, 0, 1, 0, ~kLeft, kLin}}, true},
