@@ -110,6 +110,16 @@ impl Window {
             self.y_max.max(other.y_max),
         )
     }
+
+    /// The pixels in both (empty when they do not meet).
+    pub fn intersection(&self, other: &Window) -> Window {
+        Window::new(
+            self.x_min.max(other.x_min),
+            self.y_min.max(other.y_min),
+            self.x_max.min(other.x_max),
+            self.y_max.min(other.y_max),
+        )
+    }
 }
 
 #[cfg(test)]
@@ -123,6 +133,14 @@ mod tests {
         assert_eq!(a.union(&b), Window::new(-3, 0, 9, 7));
         assert_eq!(a.union(&Window::EMPTY), a);
         assert_eq!(Window::EMPTY.union(&b), b);
+    }
+
+    #[test]
+    fn intersection_keeps_the_common_pixels() {
+        let a = Window::new(0, 0, 9, 4);
+        let b = Window::new(-3, 2, 5, 7);
+        assert_eq!(a.intersection(&b), Window::new(0, 2, 5, 4));
+        assert!(a.intersection(&Window::new(10, 0, 12, 4)).is_empty());
     }
 
     #[test]

@@ -182,13 +182,7 @@ pub(crate) fn refine_into(
         names: &names,
         ids: &[],
     };
-    let (a, b) = (masked.window(), target.window);
-    let window = Window::new(
-        a.x_min.max(b.x_min),
-        a.y_min.max(b.y_min),
-        a.x_max.min(b.x_max),
-        a.y_max.min(b.y_max),
-    );
+    let window = masked.window().intersection(&target.window);
     for (x, y, out) in special_pixels(&masked, window, filter, options, &layout)? {
         let values: Vec<f32> = out.values.iter().map(|v| *v as f32).collect();
         flat_out::put_pixel(target, x, y, &names, &values);
