@@ -29,9 +29,9 @@
 #define DEEPCUT_DEFAULT_MEMORY_LIMIT 8589934592
 
 /**
- * The default number of unpacked sample bytes a block aims to stay under (128 MiB).
+ * The default number of unpacked sample bytes a block aims to stay under (8 MiB).
  */
-#define DEEPCUT_DEFAULT_BLOCK_BYTES 134217728
+#define DEEPCUT_DEFAULT_BLOCK_BYTES 8388608
 
 /**
  * What a call did. 0 is success; the values are fixed forever.

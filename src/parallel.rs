@@ -142,10 +142,24 @@ where
     results.into_iter().collect()
 }
 
-/// Runs each job on a (scoped) thread of its own, or on this thread when the system starts no
-/// more threads (an address-space or process limit): the same results in the same order
-/// either way, where `std::thread::scope`'s `spawn` would panic.
-pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
+/// Runs the jobs at once on the pool of `threads` workers (see [`install`]), their own
+/// parallel loops sharing its workers: no thread is started per call, and no more threads run
+/// than the caller asked for. Without a pool (`threads` 0, or one that cannot be built) each
+/// job gets a scoped thread of its own, or this one when the system starts no more. The same
+/// results in the same order every way.
+pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(threads: usize, jobs: Vec<F>) -> Vec<T> {
+    if jobs.len() < 2 {
+        return jobs.into_iter().map(|job| job()).collect();
+    }
+    let pooled = install(threads, || match rayon::current_thread_index() {
+        Some(_) if threads > 0 => Ok(jobs.into_par_iter().map(|job| job()).collect()),
+        _ => Err(jobs),
+    });
+    pooled.unwrap_or_else(spread_on_threads)
+}
+
+/// [`spread`] without a pool: a scoped thread per job, or this one when none starts.
+fn spread_on_threads<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
     let slots: Vec<Mutex<Option<F>>> = jobs.into_iter().map(|j| Mutex::new(Some(j))).collect();
     fn take<F>(slot: &Mutex<Option<F>>) -> Option<F> {
         slot.lock().unwrap_or_else(|e| e.into_inner()).take()
@@ -174,8 +188,22 @@ pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
     })
 }
 
-/// Runs `a` and `b` at once when a thread can be started for `b`, else one after the other.
+/// Runs `a` and `b` at once on the pool of `threads` workers, as [`spread`] runs its jobs;
+/// without a pool, on a thread started for `b` when one starts, else one after the other.
 pub(crate) fn both<A: Send, B: Send>(
+    threads: usize,
+    a: impl FnOnce() -> A + Send,
+    b: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    let pooled = install(threads, || match rayon::current_thread_index() {
+        Some(_) if threads > 0 => Ok(rayon::join(a, b)),
+        _ => Err((a, b)),
+    });
+    pooled.unwrap_or_else(|(a, b)| both_on_threads(a, b))
+}
+
+/// [`both`] without a pool.
+fn both_on_threads<A: Send, B: Send>(
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
@@ -218,9 +246,11 @@ mod tests {
                 }
             })
             .collect();
-        let got = super::spread(jobs);
+        let got = super::spread(2, jobs);
         assert_eq!(got, (0..9).map(|k| k * k).collect::<Vec<_>>());
         assert_eq!(runs.into_inner(), 9);
-        assert_eq!(super::both(|| 1, || "two"), (1, "two"));
+        for threads in [0, 1, 2] {
+            assert_eq!(super::both(threads, || 1, || "two"), (1, "two"));
+        }
     }
 }

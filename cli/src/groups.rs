@@ -237,7 +237,7 @@ impl Apply for Reading {
 /// `--block-rows N`.
 #[derive(Args, Clone, Debug, Default)]
 pub struct Blocks {
-    /// Rows read, composited and written at a time [default: as many as hold about 128 MiB
+    /// Rows read, composited and written at a time [default: as many as hold about 8 MiB
     /// of input samples; 0: the whole image at once]; results do not depend on it
     #[arg(long, value_name = "N", value_parser = block_rows)]
     pub block_rows: Option<usize>,

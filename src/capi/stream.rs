@@ -19,9 +19,9 @@ use crate::window::Window;
 use std::ffi::c_char;
 use std::sync::{Mutex, MutexGuard};
 
-/// The default number of unpacked sample bytes a block aims to stay under (128 MiB).
+/// The default number of unpacked sample bytes a block aims to stay under (8 MiB).
 // A literal: cbindgen leaves out a constant defined by another; a test holds it to the library's.
-pub const DEEPCUT_DEFAULT_BLOCK_BYTES: u64 = 134_217_728;
+pub const DEEPCUT_DEFAULT_BLOCK_BYTES: u64 = 8_388_608;
 
 /// An open deep part of a file, read by rows.
 pub struct DeepcutReader(Mutex<DeepReader>);

@@ -13,8 +13,15 @@ use crate::window::Window;
 use std::ops::Range;
 
 /// Unpacked sample bytes of every input together that a block aims to stay under, unless one
-/// band of rows alone holds more.
-pub const DEFAULT_BLOCK_BYTES: u64 = 128 << 20;
+/// band of rows alone holds more: small enough that a block's buffers, freed, are reused by
+/// the next instead of new memory being touched (which costs more than a block's compositing
+/// on a large frame), large enough that its chunks keep every thread busy.
+pub const DEFAULT_BLOCK_BYTES: u64 = 8 << 20;
+
+/// Rows an automatic block of scanline inputs is cut at a multiple of (from the window's top):
+/// whole chunks of every flat compression (PIZ's 32 rows, ZIP's 16), so that no block leaves
+/// part of a flat chunk to the next.
+const OUTPUT_BAND: usize = 32;
 
 /// What a pixel costs in a block besides its samples (its offset and count, in and out).
 const PIXEL_BYTES: u64 = 24;
@@ -22,7 +29,8 @@ const PIXEL_BYTES: u64 = 24;
 /// Blocks of rows (absolute `y` ranges, top to bottom) covering `window`: `rows` rows each
 /// when given, else as many as keep the inputs' unpacked sample data (read from their chunk
 /// headers) and per-pixel bookkeeping under `budget` bytes, cut where the first tiled input's
-/// tile rows begin when one lies in the block.
+/// tile rows begin when one lies in the block, else at a multiple of 32 rows (whole chunks of
+/// every flat compression).
 pub fn plan_blocks(
     readers: &mut [&mut DeepReader],
     window: Window,
@@ -87,7 +95,7 @@ pub fn plan_costed_blocks(
         Some((top, band)) => {
             (window.y_min as i64 + r as i64 - top as i64).rem_euclid(band as i64) == 0
         }
-        None => true,
+        None => r % OUTPUT_BAND == 0,
     };
     let mut blocks = Vec::new();
     let (mut start, mut total) = (0usize, 0u64);

@@ -40,6 +40,7 @@ pub fn cutout<P: AsRef<Path>>(
         |images, o, _| {
             let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
             let (flat, deep) = concurrently(
+                o.threads,
                 || {
                     with_flat
                         .then(|| crate::ops::cutout(input, &by, o))

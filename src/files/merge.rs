@@ -37,6 +37,7 @@ pub fn merge<P: AsRef<Path>>(
         |images, o, _| {
             let images: Vec<&DeepImage> = images.iter().collect();
             let (deep, flat) = concurrently(
+                o.threads,
                 || with_deep.then(|| crate::ops::merge(&images, o)).transpose(),
                 || {
                     with_flat

@@ -162,7 +162,7 @@ pub(crate) fn run(
         let probe = sources
             .iter_mut()
             .map(|s| {
-                let r = read_block(&mut s.reader, below.clone(), fo.values, 1);
+                let r = read_block(&mut s.reader, below.clone(), fo.values, fo.options.threads);
                 r.map(|(img, _)| img).map_err(in_file(&s.name))
             })
             .collect::<Result<Vec<_>>>()?;
@@ -218,6 +218,7 @@ pub(crate) fn run(
             }
             // The two outputs encode and write side by side.
             let (wrote_deep, wrote_flat) = concurrently(
+                fo.options.threads,
                 || match (deep.as_mut(), d) {
                     (Some(w), Some(d)) => w.write_part_rows(k, &d).map_err(in_file(deep_name)),
                     _ => Ok(()),
@@ -542,7 +543,7 @@ pub(crate) fn each_block(
                 }
             })
             .collect();
-        let images = crate::parallel::spread(reads)
+        let images = crate::parallel::spread(threads, reads)
             .into_iter()
             .collect::<Result<Vec<_>>>()?;
         *read += t.elapsed();
@@ -616,12 +617,12 @@ pub(crate) fn commit_all(staged: Vec<PendingFile>) -> Result<()> {
     Ok(())
 }
 
-/// Runs `a` and `b` at once (each may be parallel inside), returning both results: outputs
-/// that do not depend on each other are computed side by side (one after the other when no
-/// thread can be started).
+/// Runs `a` and `b` at once on the pool of `threads` (each may be parallel inside), returning
+/// both results: outputs that do not depend on each other are computed side by side.
 pub(crate) fn concurrently<A: Send, B: Send>(
+    threads: usize,
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
-    crate::parallel::both(a, b)
+    crate::parallel::both(threads, a, b)
 }

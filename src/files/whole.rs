@@ -42,7 +42,7 @@ pub(crate) fn read_all(
     report: &mut Reporter,
 ) -> Result<Vec<Whole>> {
     let reads: Vec<_> = inputs.iter().map(|i| move || read_whole(i, fo)).collect();
-    let read = crate::parallel::spread(reads)
+    let read = crate::parallel::spread(fo.options.threads, reads)
         .into_iter()
         .collect::<Result<Vec<_>>>()?;
     let mut out = Vec::with_capacity(read.len());
