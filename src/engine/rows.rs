@@ -53,6 +53,16 @@ impl<'a> RowScan<'a> {
         !self.inputs.is_empty()
     }
 
+    /// The one input with samples on the row, when only one has: its index, its offsets along
+    /// the row (one per column plus one), the output column of its first, and its layered
+    /// flags with the flag index of that first column.
+    pub fn single(&self) -> Option<(u32, &'a [usize], usize, &'a Layered, usize)> {
+        match &self.inputs[..] {
+            [r] => Some((r.input, r.offsets, r.column, r.layered, r.base)),
+            _ => None,
+        }
+    }
+
     /// Calls `f(self, column, n)` for every column of the row where some input has samples,
     /// in order, with its inputs gathered into `active`: `n` is their sample count, or `None`
     /// when one of them is not layered there. One input alone on the row is followed by its

@@ -12,6 +12,7 @@ use crate::engine::rows::RowScan;
 use crate::engine::source::{Lane, Source};
 use crate::engine::sweep::Sweep;
 use crate::flat::NO_ID;
+use crate::image::Layered;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
 
@@ -19,8 +20,6 @@ use crate::options::DepthMode;
 #[derive(Default)]
 pub(super) struct Scratch<'a> {
     scan: RowScan<'a>,
-    /// The transmittance in front of each sample of the pixel, `L` lanes each.
-    weights: Vec<f64>,
 }
 
 /// The fast path, bound to a sweep's inputs.
@@ -50,21 +49,31 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             out.empty(columns.start, columns.end);
             return;
         }
+        if self.single_row(&s.scan, columns.clone(), out, &mut engine) {
+            return;
+        }
         // Empty pixels are written a run at a time, when the run ends.
         let mut run = columns.start;
-        let Scratch { scan, weights } = s;
+        let scan = &mut s.scan;
         scan.each_column_in(columns.clone(), |scan, px, n| {
             out.empty(run, px);
             run = px + 1;
             let (pixel, pixel_ids) = out.pixel(px);
             let done = match n {
-                Some(1) if plan.lanes == 1 => self.one::<1>(scan, pixel, pixel_ids),
-                Some(1) => self.one::<4>(scan, pixel, pixel_ids),
+                Some(1) => {
+                    let (input, range) = &scan.active[0];
+                    let src = &self.sweep.sources()[*input as usize];
+                    if plan.lanes == 1 {
+                        self.one::<1>(src, range.start, pixel, pixel_ids)
+                    } else {
+                        self.one::<4>(src, range.start, pixel, pixel_ids)
+                    }
+                }
                 Some(n) if n <= PLAIN_MAX && scan.merge(self.sweep) => {
                     if plan.lanes == 1 {
-                        self.over::<1>(scan, weights, pixel, pixel_ids)
+                        self.over::<1>(scan, pixel, pixel_ids)
                     } else {
-                        self.over::<4>(scan, weights, pixel, pixel_ids)
+                        self.over::<4>(scan, pixel, pixel_ids)
                     }
                 }
                 _ => false,
@@ -77,12 +86,98 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         out.empty(run, columns.end);
     }
 
+    /// A row where one input alone has samples, its alpha lanes channels of their own and its
+    /// colours no more than [`WIDE`]: [`FlatFast::row`] with each pixel's samples taken from
+    /// the input's offsets, through one [`FlatFast::over_input`] chosen for the whole row.
+    /// False (nothing written) for any other row.
+    fn single_row(
+        &self,
+        scan: &RowScan<'a>,
+        columns: std::ops::Range<usize>,
+        out: &mut impl RowOut,
+        engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
+    ) -> bool {
+        let Some(row) = scan.single() else {
+            return false;
+        };
+        let src = &self.sweep.sources()[row.0 as usize];
+        macro_rules! with_colours {
+            ($l:literal, $lanes:expr) => {
+                match self.sweep.plan.colour_names.len() {
+                    0 => self.single_row_of::<$l, 0>(src, $lanes, row, columns, out, engine),
+                    1 => self.single_row_of::<$l, 1>(src, $lanes, row, columns, out, engine),
+                    2 => self.single_row_of::<$l, 2>(src, $lanes, row, columns, out, engine),
+                    3 => self.single_row_of::<$l, 3>(src, $lanes, row, columns, out, engine),
+                    4 => self.single_row_of::<$l, 4>(src, $lanes, row, columns, out, engine),
+                    n if n <= WIDE => {
+                        self.single_row_of::<$l, WIDE>(src, $lanes, row, columns, out, engine)
+                    }
+                    _ => return false,
+                }
+            };
+        }
+        if self.sweep.plan.lanes == 1 {
+            let Some(lanes) = single_lanes::<1>(src) else {
+                return false;
+            };
+            with_colours!(1, lanes);
+        } else {
+            let Some(lanes) = single_lanes::<4>(src) else {
+                return false;
+            };
+            with_colours!(4, lanes);
+        }
+        true
+    }
+
+    /// [`FlatFast::single_row`] with `L` lanes and `N` colours.
+    fn single_row_of<const L: usize, const N: usize>(
+        &self,
+        src: &Source<'a>,
+        lanes: [&'a [f32]; L],
+        (_, offsets, column, layered, base): (u32, &'a [usize], usize, &'a Layered, usize),
+        columns: std::ops::Range<usize>,
+        out: &mut impl RowOut,
+        engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
+    ) {
+        let colours = Colours::<N>::of(src, &self.sweep.plan);
+        // The input's columns inside `columns`.
+        let from = columns.start.saturating_sub(column);
+        let to = columns.end.saturating_sub(column).min(offsets.len() - 1);
+        let mut run = columns.start;
+        for i in from..to.max(from) {
+            let (s0, s1) = (offsets[i], offsets[i + 1]);
+            if s0 == s1 {
+                continue;
+            }
+            let px = column + i;
+            out.empty(run, px);
+            run = px + 1;
+            let (pixel, pixel_ids) = out.pixel(px);
+            let layered = layered.at(base + i);
+            if s1 - s0 == 1 && layered {
+                self.one::<L>(src, s0, pixel, pixel_ids);
+            } else if s1 - s0 <= PLAIN_MAX && layered {
+                self.over_input::<L, N>(src, lanes, &colours, s0..s1, pixel, pixel_ids);
+            } else {
+                engine(self.sweep.plan.window.x_min + px as i32, pixel, pixel_ids);
+            }
+            out.done(px);
+        }
+        out.empty(run, columns.end);
+    }
+
     /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
     /// set-up. In front of it the transmittance is 1, which leaves every product and sum
     /// exact: the result is the sample's own values (a holdout's: nothing).
-    fn one<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32], ids: &mut [u32]) -> bool {
-        let (input, range) = &scan.active[0];
-        let (src, i) = (&self.sweep.sources()[*input as usize], range.start);
+    #[inline(always)]
+    fn one<const L: usize>(
+        &self,
+        src: &Source<'a>,
+        i: usize,
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> bool {
         let plan = &self.sweep.plan;
         let ncol = plan.colour_names.len();
         if src.holdout {
@@ -93,7 +188,10 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             return true;
         }
         if !ids.is_empty() {
-            first_seen(ids, std::iter::once((src, i, 1.0)));
+            ids.fill(NO_ID);
+            if seen(1.0, src.lanes[0].at(i)) {
+                write_ids(ids, src, i);
+            }
         }
         for (out, c) in pixel.iter_mut().zip(&src.colours) {
             *out = c.map_or(0.0, |c| (0.0 + f64::from(c[i])) as f32);
@@ -114,36 +212,69 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
     /// Front-to-back over of the gathered samples with `L` alpha lanes, written to `pixel`;
     /// false when the pixel turns out to be the engine's. Volumes are taken whole (what the
-    /// engine does with a layered pixel), unless holdout samples share the pixel. A first
-    /// pass finds the transmittance in front of each sample (and alpha and depth); then each
-    /// colour is a sum over the samples in the same order, as the engine adds them.
-    fn over<const L: usize>(
+    /// engine does with a layered pixel), unless holdout samples share the pixel.
+    fn over<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32], ids: &mut [u32]) -> bool {
+        // The colours a count known when compiling, so that their sums stay in registers;
+        // a pixel of more than `WIDE` is the engine's.
+        match self.sweep.plan.colour_names.len() {
+            0 => self.over_of::<L, 0>(scan, pixel, ids),
+            1 => self.over_of::<L, 1>(scan, pixel, ids),
+            2 => self.over_of::<L, 2>(scan, pixel, ids),
+            3 => self.over_of::<L, 3>(scan, pixel, ids),
+            4 => self.over_of::<L, 4>(scan, pixel, ids),
+            n if n <= WIDE => self.over_of::<L, WIDE>(scan, pixel, ids),
+            _ => false,
+        }
+    }
+
+    /// [`FlatFast::over`] with `N` colours: one input whose lanes are channels of their own
+    /// through [`FlatFast::over_input`], any other pixel through [`FlatFast::over_merged`].
+    fn over_of<const L: usize, const N: usize>(
         &self,
         scan: &RowScan<'a>,
-        weights: &mut Vec<f64>,
         pixel: &mut [f32],
         ids: &mut [u32],
     ) -> bool {
         if let [(input, range)] = &scan.active[..] {
             let src = &self.sweep.sources()[*input as usize];
             if let Some(lanes) = single_lanes::<L>(src) {
-                self.over_input(src, lanes, range.clone(), weights, pixel, ids);
+                let colours = Colours::of(src, &self.sweep.plan);
+                self.over_input::<L, N>(src, lanes, &colours, range.clone(), pixel, ids);
                 return true;
             }
         }
+        self.over_merged::<L, N>(scan, pixel, ids)
+    }
+
+    /// [`FlatFast::over`] of any gathered samples, in one pass in front-to-back order: each
+    /// colour's sum gets a sample's term (the transmittance in front of it times its colour)
+    /// before the transmittance moves on, the order and products the engine has. Holdout
+    /// samples dim what is behind them and add nothing.
+    fn over_merged<const L: usize, const N: usize>(
+        &self,
+        scan: &RowScan<'a>,
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> bool {
         let sources = self.sweep.sources();
         let plan = &self.sweep.plan;
         let holdouts = scan
             .active
             .iter()
             .any(|(k, _)| sources[*k as usize].holdout);
-        weights.clear();
+        let colour_lanes: [usize; N] =
+            std::array::from_fn(|ch| plan.colour_lanes.get(ch).copied().unwrap_or(0));
+        let mut sums = [0.0f64; N];
         let mut front = [1.0f64; L];
         let mut alpha = [0.0f64; L];
         let mut depth = Depth::new(self.mode);
         let mut engine = false;
+        // The ids are those of the first element sample seen.
+        let mut id_found = ids.is_empty();
+        if !id_found {
+            ids.fill(NO_ID);
+        }
         // Samples behind the first whose transmittance is 0 in every lane add nothing.
-        let mut seen = 0;
         scan.each(|input, i| {
             let src: &Source = &sources[input as usize];
             let (z, zb) = (src.z[i], src.zback_at(i));
@@ -155,8 +286,16 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             for (l, a) in a.iter_mut().enumerate() {
                 *a = src.lanes[l].at(i);
             }
-            weights.extend_from_slice(&front);
             if !src.holdout {
+                if !id_found && seen(front[0], a[0]) {
+                    write_ids(ids, src, i);
+                    id_found = true;
+                }
+                for ch in 0..N {
+                    if let Some(c) = src.colours.get(ch).copied().flatten() {
+                        sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[i]));
+                    }
+                }
                 for l in 0..L {
                     alpha[l] += front[l] * (0.0 + a[l]);
                 }
@@ -165,43 +304,13 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             for l in 0..L {
                 front[l] *= 1.0 - a[l];
             }
-            seen += 1;
             front.iter().any(|&f| f != 0.0)
         });
         if engine {
             return false;
         }
-        if !ids.is_empty() {
-            let fronts = weights.chunks_exact(L).map(|w| w[0]);
-            if let [(input, range)] = &scan.active[..] {
-                let src = &sources[*input as usize];
-                first_seen(ids, fronts.zip(range.clone()).map(|(f, i)| (src, i, f)));
-            } else {
-                let samples = scan.merged.iter().map(|&(k, i)| (&sources[k as usize], i));
-                first_seen(ids, samples.zip(fronts).map(|((s, i), f)| (s, i, f)));
-            }
-        }
         let (colours, rest) = pixel.split_at_mut(plan.colour_names.len());
-        for (ch, out) in colours.iter_mut().enumerate() {
-            let lane = plan.colour_lanes[ch];
-            let mut sum = 0.0f64;
-            if let [(input, range)] = &scan.active[..] {
-                let src = &sources[*input as usize];
-                if let (Some(c), false) = (src.colours[ch], src.holdout) {
-                    let w = weights.chunks_exact(L).map(|w| w[lane]);
-                    for (w, c) in w.zip(&c[range.start..range.start + seen]) {
-                        sum += w * (0.0 + f64::from(*c));
-                    }
-                }
-            } else {
-                let w = weights.chunks_exact(L).map(|w| w[lane]);
-                for (w, &(input, i)) in w.zip(&scan.merged) {
-                    let src = &sources[input as usize];
-                    if let (Some(c), false) = (src.colours[ch], src.holdout) {
-                        sum += w * (0.0 + f64::from(c[i]));
-                    }
-                }
-            }
+        for (out, sum) in colours.iter_mut().zip(sums) {
             *out = sum as f32;
         }
         for (o, a) in rest.iter_mut().zip(alpha) {
@@ -214,15 +323,17 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
 impl<'a> FlatFast<'_, 'a> {
     /// [`FlatFast::over`] of the samples `range` of one input whose `L` lanes are channels
-    /// of their own (`lanes`): the same operations in the same order, on slices, with nothing
-    /// looked up per sample. One input alone holds no holdout samples beside its own: a
-    /// holdout input leaves the pixel empty, and an element's volumes are taken whole.
-    fn over_input<const L: usize>(
+    /// of their own (`lanes`), with at most `N` colours: the same products and sums in the
+    /// same order, in one pass over the samples (each colour's sum gets the sample's term
+    /// before the transmittance moves on), with nothing looked up per sample. One input alone
+    /// holds no holdout samples beside its own: a holdout input leaves the pixel empty, and an
+    /// element's volumes are taken whole.
+    fn over_input<const L: usize, const N: usize>(
         &self,
         src: &Source<'a>,
         lanes: [&'a [f32]; L],
+        colours: &Colours<'a, N>,
         range: std::ops::Range<usize>,
-        weights: &mut Vec<f64>,
         pixel: &mut [f32],
         ids: &mut [u32],
     ) {
@@ -237,41 +348,47 @@ impl<'a> FlatFast<'_, 'a> {
         }
         let (z, zb) = (&src.z[range.clone()], &src.zback[range.clone()]);
         let lanes = lanes.map(|a| &a[range.clone()]);
-        weights.clear();
-        weights.resize(range.len() * L, 0.0);
+        let Colours {
+            colours,
+            lanes: colour_lanes,
+        } = colours;
+        let colours = colours.map(|c| c.map(|c| &c[range.clone()]));
+        let mut sums = [0.0f64; N];
         let mut front = [1.0f64; L];
         let mut alpha = [0.0f64; L];
         let mut depth = Depth::new(self.mode);
-        let mut seen = 0;
-        for (k, w) in weights.chunks_exact_mut(L).enumerate() {
-            w.copy_from_slice(&front);
+        // The ids are those of the first sample seen.
+        let mut id_found = ids.is_empty();
+        if !id_found {
+            ids.fill(NO_ID);
+        }
+        for k in 0..z.len() {
             let mut a = [0.0f64; L];
             for l in 0..L {
                 a[l] = f64::from(lanes[l][k]);
+            }
+            if !id_found && seen(front[0], a[0]) {
+                write_ids(ids, src, range.start + k);
+                id_found = true;
+            }
+            for ch in 0..N {
+                if let Some(c) = colours[ch] {
+                    sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[k]));
+                }
+            }
+            for l in 0..L {
                 alpha[l] += front[l] * (0.0 + a[l]);
             }
             depth.add(z[k], zb[k], front[0] * (0.0 + a[0]), alpha[0]);
             for l in 0..L {
                 front[l] *= 1.0 - a[l];
             }
-            seen = k + 1;
             if front.iter().all(|&f| f == 0.0) {
                 break;
             }
         }
-        if !ids.is_empty() {
-            let fronts = weights[..seen * L].chunks_exact(L).map(|w| w[0]);
-            first_seen(ids, fronts.zip(range.clone()).map(|(f, i)| (src, i, f)));
-        }
         let (colours, rest) = pixel.split_at_mut(ncol);
-        for ((out, c), &lane) in colours.iter_mut().zip(&src.colours).zip(&plan.colour_lanes) {
-            let mut sum = 0.0f64;
-            if let Some(c) = c {
-                let w = weights[..seen * L].chunks_exact(L).map(|w| w[lane]);
-                for (w, c) in w.zip(&c[range.clone()]) {
-                    sum += w * (0.0 + f64::from(*c));
-                }
-            }
+        for (out, sum) in colours.iter_mut().zip(sums) {
             *out = sum as f32;
         }
         for (o, a) in rest.iter_mut().zip(alpha) {
@@ -281,21 +398,39 @@ impl<'a> FlatFast<'_, 'a> {
     }
 }
 
-/// Writes to `ids` the ids of the first of `samples` (source, sample, transmittance in front,
-/// lane 0) that is seen: an element whose transmittance times alpha is positive, as the
-/// engine tests it; [`NO_ID`] when none is, and where the source lacks a channel.
-fn first_seen<'s, 'a: 's>(
-    ids: &mut [u32],
-    samples: impl Iterator<Item = (&'s Source<'a>, usize, f64)>,
-) {
-    ids.fill(NO_ID);
-    for (src, i, front) in samples {
-        if !src.holdout && front * (0.0 + src.lanes[0].at(i)) > 0.0 {
-            for (d, c) in ids.iter_mut().zip(&src.ids) {
-                *d = c.map_or(NO_ID, |c| c[i]);
-            }
-            return;
+/// The most colours [`FlatFast::over_input`] takes; a pixel of more is composited by the
+/// general path.
+const WIDE: usize = 16;
+
+/// An input's samples of the plan's first `N` colours (none where it lacks one, or past the
+/// plan's colours) and the alpha lane of each, looked up once for many pixels.
+struct Colours<'a, const N: usize> {
+    colours: [Option<&'a [f32]>; N],
+    lanes: [usize; N],
+}
+
+impl<'a, const N: usize> Colours<'a, N> {
+    fn of(src: &Source<'a>, plan: &crate::engine::plan::Plan) -> Self {
+        Colours {
+            colours: std::array::from_fn(|ch| src.colours.get(ch).copied().flatten()),
+            lanes: std::array::from_fn(|ch| plan.colour_lanes.get(ch).copied().unwrap_or(0)),
         }
+    }
+}
+
+/// Whether an element sample of alpha `a` (lane 0) behind the transmittance `front` is seen,
+/// as the engine tests it: a pixel's ids are those of its first sample seen ([`NO_ID`] when
+/// none is).
+#[inline]
+fn seen(front: f64, a: f64) -> bool {
+    front * (0.0 + a) > 0.0
+}
+
+/// Writes to `ids` those of sample `i` of `src` ([`NO_ID`] where it lacks a channel).
+#[inline]
+fn write_ids(ids: &mut [u32], src: &Source, i: usize) {
+    for (d, c) in ids.iter_mut().zip(&src.ids) {
+        *d = c.map_or(NO_ID, |c| c[i]);
     }
 }
 

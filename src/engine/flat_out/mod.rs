@@ -200,7 +200,7 @@ struct ImageRow<'r> {
 }
 
 impl RowOut for ImageRow<'_> {
-    #[inline]
+    #[inline(always)]
     fn empty(&mut self, from: usize, to: usize) {
         fast::empty(&mut self.values[from * self.nch..to * self.nch], self.nch);
         // (A fill of nothing still costs a call per pixel: skipped without ids.)
