@@ -48,6 +48,8 @@ oiiotool "$LOW/Trunks.exr" --attrib oiio:subimagename left "$LOW/Trunks.exr" \
 "$OLD" tidy "$LOW/Leaves.exr" --tiles 64x32 -o "$IN/tiled.exr" -q
 "$OLD" compress "$LOW/Balls.exr" --tolerance 0.02 -o "$IN/ramps.exr" -q
 "$OLD" flatten "$LOW/Trunks.exr" -o "$IN/trunks_flat.exr" -q
+"$OLD" flatten "$LOW/Leaves.exr" -o "$IN/leaves_flat.exr" --float -q
+"$OLD" demo --out "$IN/demo" --size 64 >/dev/null
 "$OLD" shadow "$LOW/Balls.exr" -o "$IN/shadow.exr" -q
 for f in 1 2 3; do
   ln -s "$LOW/$(sed -n "${f}p" <<<$'Balls.exr\nLeaves.exr\nTrunks.exr')" "$IN/shot.000$f.exr"
@@ -106,6 +108,15 @@ shot_flatten flatten @IN/shot.#.exr -o @OUT/f.#.exr --frames 1-3 --frame-jobs 1
 shot_cutout cutout @IN/shot.%04d.exr --by @IN/hold.#.exr -o @OUT/c.#.exr --deep @OUT/d.#.exr --frames 3-1
 shot_missing merge @IN/shot.#.exr $LOW/Trunks.exr -o @OUT/m.#.exr --frames 2-5 --skip-missing --frame-jobs 1
 demo demo --out @OUT/demo --size 48 --threads 2
+deepen deepen @IN/trunks_flat.exr -o @OUT/deep.exr
+deepen_volume deepen @IN/leaves_flat.exr -o @OUT/deep.exr --z 300 --thickness 300
+transform_whole transform $LOW/Balls.exr -o @OUT/deep.exr --translate 37,-21
+transform_sub transform $LOW/Balls.exr -o @OUT/deep.exr --translate 0.5,0.25 --filter gaussian
+transform_depth transform @IN/ramps.exr -o @OUT/deep.exr --depth-scale 2 --depth-offset 10 --model linear
+grade grade $LOW/Leaves.exr -o @OUT/deep.exr --near 350 --near-ramp 150 --saturation 0.2 --gain 0.35,0.45,0.8
+grade_masked grade $LOW/Leaves.exr -o @OUT/deep.exr --gain 2 --mask @IN/leaves_flat.exr:A --mix 0.5
+keymix keymix $LOW/Balls.exr $LOW/Leaves.exr --mask @IN/leaves_flat.exr:A -o @OUT/deep.exr
+points points @IN/demo/merge.exr -o @OUT/scene.ply
 usage_none merge $LOW/Balls.exr
 usage_bad flatten $LOW/Balls.exr -o @OUT/flat.exr --depth sideways
 fail_missing flatten @IN/none.exr -o @OUT/flat.exr
