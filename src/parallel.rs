@@ -62,6 +62,20 @@ pub(crate) fn first_index(
         .find_map_first(|k| scan(k * CHUNK..((k + 1) * CHUNK).min(len)))
 }
 
+/// A vector of `len` copies of `value` filled on the pool of `threads`, each worker writing
+/// (and so first touching) its own part: a large buffer's fresh pages are faulted in in
+/// parallel, where a serial fill pays for every one on one thread. An error if the memory
+/// cannot be had (see [`crate::alloc::filled`]).
+pub(crate) fn filled<T: Clone + Send + Sync>(
+    threads: usize,
+    len: usize,
+    value: T,
+) -> crate::error::Result<Vec<T>> {
+    let mut v = crate::alloc::with_capacity(len)?;
+    install(threads, || v.par_extend(rayon::iter::repeat_n(value, len)));
+    Ok(v)
+}
+
 /// Calls `f(scratch, row, chunk)` for every `row_len`-sized chunk of `out`, in parallel.
 pub(crate) fn for_each_row<T, S, I, F>(threads: usize, out: &mut [T], row_len: usize, init: I, f: F)
 where
@@ -148,9 +162,6 @@ where
 /// job gets a scoped thread of its own, or this one when the system starts no more. The same
 /// results in the same order every way.
 pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(threads: usize, jobs: Vec<F>) -> Vec<T> {
-    if jobs.len() < 2 {
-        return jobs.into_iter().map(|job| job()).collect();
-    }
     let pooled = install(threads, || match rayon::current_thread_index() {
         Some(_) if threads > 0 => Ok(jobs.into_par_iter().map(|job| job()).collect()),
         _ => Err(jobs),

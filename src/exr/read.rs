@@ -448,35 +448,59 @@ pub(crate) fn decode_bands(
         bytes_per_sample: types.iter().map(|c| type_size(c.sample_type)).sum(),
     };
 
-    // Pass 1: count tables, band by band, into one row-major count array.
-    let mut counts = filled(pixels, 0u32)?;
-    let items: Vec<_> = counts.chunks_mut(band_rows * width).zip(&bands).collect();
-    crate::parallel::try_map(threads, items, Scratch::default, |s, (counts, band)| {
-        for chunk in band {
-            decode_counts(&ctx, chunk, counts, width, s)?;
-        }
-        Ok::<(), Error>(())
-    })?;
-    let mut offsets = with_capacity(pixels + 1)?;
-    offsets.push(0usize);
+    // Pass 1: count tables, band by band, into one row-major count array, with each band's
+    // total; then the offsets, each band's from the totals before it (every buffer filled and
+    // summed in parallel: on a large sparse frame these are most of the reading).
+    let band_pixels = band_rows * width;
+    let mut counts = crate::parallel::filled(threads, pixels, 0u32)?;
+    let items: Vec<_> = counts.chunks_mut(band_pixels).zip(&bands).collect();
+    let totals =
+        crate::parallel::try_map(threads, items, Scratch::default, |s, (counts, band)| {
+            let mut total = 0u64;
+            for chunk in band {
+                total += decode_counts(&ctx, chunk, counts, width, s)?;
+            }
+            Ok::<u64, Error>(total)
+        })?;
+    let mut bases = Vec::with_capacity(totals.len());
     let mut total = 0usize;
-    for &n in &counts {
-        total = total
-            .checked_add(n as usize)
+    for t in totals {
+        bases.push(total);
+        total = usize::try_from(t)
+            .ok()
+            .and_then(|t| total.checked_add(t))
             .ok_or_else(|| Error::overflow("total sample count"))?;
-        offsets.push(total);
     }
+    let mut offsets = crate::parallel::filled(threads, pixels + 1, 0usize)?;
+    offsets[pixels] = total;
+    let items: Vec<_> = offsets[..pixels]
+        .chunks_mut(band_pixels)
+        .zip(counts.chunks(band_pixels))
+        .zip(bases)
+        .collect();
+    crate::parallel::try_map(
+        threads,
+        items,
+        || (),
+        |_, ((offsets, counts), base)| {
+            let mut at = base;
+            for (o, &n) in offsets.iter_mut().zip(counts) {
+                *o = at;
+                at += n as usize;
+            }
+            Ok::<(), Error>(())
+        },
+    )?;
     drop(counts);
 
     // Pass 2: sample data, each band writing its own slice of every channel.
     let mut data: Vec<ChannelData> = Vec::with_capacity(types.len());
     for c in &types {
         data.push(match c.sample_type {
-            SampleType::Uint => ChannelData::Uint(filled(total, 0u32)?),
-            _ => ChannelData::Float(filled(total, 0f32)?),
+            SampleType::Uint => ChannelData::Uint(crate::parallel::filled(threads, total, 0u32)?),
+            _ => ChannelData::Float(crate::parallel::filled(threads, total, 0f32)?),
         });
     }
-    let band_pixels = band_rows * width;
     let bounds: Vec<usize> = (0..=bands.len())
         .map(|b| offsets[(b * band_pixels).min(pixels)])
         .collect();
