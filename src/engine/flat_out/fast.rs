@@ -44,17 +44,50 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         s: &mut Scratch<'a>,
         mut engine: impl FnMut(i32, &mut [f32], &mut [u32]),
     ) {
-        let plan = &self.sweep.plan;
         if !s.scan.start(self.sweep, y) {
             out.empty(columns.start, columns.end);
             return;
         }
-        if self.single_row(&s.scan, columns.clone(), out, &mut engine) {
+        let scan = &mut s.scan;
+        // The lanes and the colours a count known when compiling, chosen once a row, so that
+        // the sums stay in registers; with more than `WIDE` colours every pixel is the
+        // engine's.
+        macro_rules! with_colours {
+            ($l:literal) => {
+                match self.sweep.plan.colour_names.len() {
+                    0 => self.row_of::<$l, 0>(scan, columns, out, &mut engine),
+                    1 => self.row_of::<$l, 1>(scan, columns, out, &mut engine),
+                    2 => self.row_of::<$l, 2>(scan, columns, out, &mut engine),
+                    3 => self.row_of::<$l, 3>(scan, columns, out, &mut engine),
+                    4 => self.row_of::<$l, 4>(scan, columns, out, &mut engine),
+                    n if n <= WIDE => self.row_of::<$l, WIDE>(scan, columns, out, &mut engine),
+                    _ => self.row_of::<$l, 0>(scan, columns, out, &mut engine),
+                }
+            };
+        }
+        if self.sweep.plan.lanes == 1 {
+            with_colours!(1)
+        } else {
+            with_colours!(4)
+        }
+    }
+
+    /// [`FlatFast::row`] with `L` lanes and at most `N` colours (fewer than the plan's: every
+    /// pixel to the engine).
+    fn row_of<const L: usize, const N: usize>(
+        &self,
+        scan: &mut RowScan<'a>,
+        columns: std::ops::Range<usize>,
+        out: &mut impl RowOut,
+        engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
+    ) {
+        let plan = &self.sweep.plan;
+        let fits = plan.colour_names.len() <= N;
+        if fits && self.single_row::<L, N>(scan, columns.clone(), out, engine) {
             return;
         }
         // Empty pixels are written a run at a time, when the run ends.
         let mut run = columns.start;
-        let scan = &mut s.scan;
         scan.each_column_in(columns.clone(), |scan, px, n| {
             out.empty(run, px);
             run = px + 1;
@@ -63,18 +96,11 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                 Some(1) => {
                     let (input, range) = &scan.active[0];
                     let src = &self.sweep.sources()[*input as usize];
-                    if plan.lanes == 1 {
-                        self.one::<1>(src, range.start, pixel, pixel_ids)
-                    } else {
-                        self.one::<4>(src, range.start, pixel, pixel_ids)
-                    }
+                    self.one::<L>(src, range.start, pixel, pixel_ids);
+                    true
                 }
-                Some(n) if n <= PLAIN_MAX && scan.merge(self.sweep) => {
-                    if plan.lanes == 1 {
-                        self.over::<1>(scan, pixel, pixel_ids)
-                    } else {
-                        self.over::<4>(scan, pixel, pixel_ids)
-                    }
+                Some(n) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
+                    self.over::<L, N>(scan, pixel, pixel_ids)
                 }
                 _ => false,
             };
@@ -86,11 +112,10 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         out.empty(run, columns.end);
     }
 
-    /// A row where one input alone has samples, its alpha lanes channels of their own and its
-    /// colours no more than [`WIDE`]: [`FlatFast::row`] with each pixel's samples taken from
-    /// the input's offsets, through one [`FlatFast::over_input`] chosen for the whole row.
-    /// False (nothing written) for any other row.
-    fn single_row(
+    /// A row where one input alone has samples and its alpha lanes are channels of their own:
+    /// [`FlatFast::row`] with each pixel's samples taken from the input's offsets, through
+    /// [`FlatFast::over_input`]. False (nothing written) for any other row.
+    fn single_row<const L: usize, const N: usize>(
         &self,
         scan: &RowScan<'a>,
         columns: std::ops::Range<usize>,
@@ -101,32 +126,10 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             return false;
         };
         let src = &self.sweep.sources()[row.0 as usize];
-        macro_rules! with_colours {
-            ($l:literal, $lanes:expr) => {
-                match self.sweep.plan.colour_names.len() {
-                    0 => self.single_row_of::<$l, 0>(src, $lanes, row, columns, out, engine),
-                    1 => self.single_row_of::<$l, 1>(src, $lanes, row, columns, out, engine),
-                    2 => self.single_row_of::<$l, 2>(src, $lanes, row, columns, out, engine),
-                    3 => self.single_row_of::<$l, 3>(src, $lanes, row, columns, out, engine),
-                    4 => self.single_row_of::<$l, 4>(src, $lanes, row, columns, out, engine),
-                    n if n <= WIDE => {
-                        self.single_row_of::<$l, WIDE>(src, $lanes, row, columns, out, engine)
-                    }
-                    _ => return false,
-                }
-            };
-        }
-        if self.sweep.plan.lanes == 1 {
-            let Some(lanes) = single_lanes::<1>(src) else {
-                return false;
-            };
-            with_colours!(1, lanes);
-        } else {
-            let Some(lanes) = single_lanes::<4>(src) else {
-                return false;
-            };
-            with_colours!(4, lanes);
-        }
+        let Some(lanes) = single_lanes::<L>(src) else {
+            return false;
+        };
+        self.single_row_of::<L, N>(src, lanes, row, columns, out, engine);
         true
     }
 
@@ -154,10 +157,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             out.empty(run, px);
             run = px + 1;
             let (pixel, pixel_ids) = out.pixel(px);
-            let layered = layered.at(base + i);
-            if s1 - s0 == 1 && layered {
-                self.one::<L>(src, s0, pixel, pixel_ids);
-            } else if s1 - s0 <= PLAIN_MAX && layered {
+            if s1 - s0 <= PLAIN_MAX && layered.at(base + i) {
                 self.over_input::<L, N>(src, lanes, &colours, s0..s1, pixel, pixel_ids);
             } else {
                 engine(self.sweep.plan.window.x_min + px as i32, pixel, pixel_ids);
@@ -167,69 +167,56 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         out.empty(run, columns.end);
     }
 
-    /// A pixel of one sample, with `L` alpha lanes: [`FlatFast::over`] of it, without its
-    /// set-up. In front of it the transmittance is 1, which leaves every product and sum
-    /// exact: the result is the sample's own values (a holdout's: nothing).
+    /// A pixel of sample `i` of `src` alone, with `L` alpha lanes (a holdout's: nothing).
+    fn one<const L: usize>(&self, src: &Source<'a>, i: usize, pixel: &mut [f32], ids: &mut [u32]) {
+        if src.holdout {
+            empty(pixel, self.sweep.plan.colour_names.len() + L + 1);
+            ids.fill(NO_ID);
+            return;
+        }
+        let colour = |ch: usize| src.colours[ch].map(|c| c[i]);
+        self.one_sample::<L>(src, i, colour, |l| src.lanes[l].at(i), pixel, ids);
+    }
+
+    /// The pixel of an element's sample `i` of `src` alone, its colours and alphas read by
+    /// `colour(channel)` and `alpha(lane)`: in front of it the transmittance is 1, which
+    /// leaves every product and sum of [`FlatFast::over`] exact, so the pixel is the
+    /// sample's own values.
     #[inline(always)]
-    fn one<const L: usize>(
+    fn one_sample<const L: usize>(
         &self,
         src: &Source<'a>,
         i: usize,
+        colour: impl Fn(usize) -> Option<f32>,
+        alpha: impl Fn(usize) -> f64,
         pixel: &mut [f32],
         ids: &mut [u32],
-    ) -> bool {
-        let plan = &self.sweep.plan;
-        let ncol = plan.colour_names.len();
-        if src.holdout {
-            empty(pixel, ncol + L + 1);
-            if !ids.is_empty() {
-                ids.fill(NO_ID);
-            }
-            return true;
-        }
+    ) {
+        let ncol = self.sweep.plan.colour_names.len();
         if !ids.is_empty() {
             ids.fill(NO_ID);
-            if seen(1.0, src.lanes[0].at(i)) {
+            if seen(1.0, alpha(0)) {
                 write_ids(ids, src, i);
             }
         }
-        for (out, c) in pixel.iter_mut().zip(&src.colours) {
-            *out = c.map_or(0.0, |c| (0.0 + f64::from(c[i])) as f32);
+        for (ch, out) in pixel[..ncol].iter_mut().enumerate() {
+            *out = colour(ch).map_or(0.0, |c| (0.0 + f64::from(c)) as f32);
         }
-        let mut a0 = 0.0;
+        let a0 = 0.0 + alpha(0);
         for l in 0..L {
-            let a = 0.0 + src.lanes[l].at(i);
-            pixel[ncol + l] = a as f32;
-            if l == 0 {
-                a0 = a;
-            }
+            pixel[ncol + l] = (0.0 + alpha(l)) as f32;
         }
         let mut depth = Depth::new(self.mode);
         depth.add(src.z[i], src.zback_at(i), a0, a0);
         pixel[ncol + L] = depth.value();
-        true
     }
 
-    /// Front-to-back over of the gathered samples with `L` alpha lanes, written to `pixel`;
-    /// false when the pixel turns out to be the engine's. Volumes are taken whole (what the
-    /// engine does with a layered pixel), unless holdout samples share the pixel.
-    fn over<const L: usize>(&self, scan: &RowScan<'a>, pixel: &mut [f32], ids: &mut [u32]) -> bool {
-        // The colours a count known when compiling, so that their sums stay in registers;
-        // a pixel of more than `WIDE` is the engine's.
-        match self.sweep.plan.colour_names.len() {
-            0 => self.over_of::<L, 0>(scan, pixel, ids),
-            1 => self.over_of::<L, 1>(scan, pixel, ids),
-            2 => self.over_of::<L, 2>(scan, pixel, ids),
-            3 => self.over_of::<L, 3>(scan, pixel, ids),
-            4 => self.over_of::<L, 4>(scan, pixel, ids),
-            n if n <= WIDE => self.over_of::<L, WIDE>(scan, pixel, ids),
-            _ => false,
-        }
-    }
-
-    /// [`FlatFast::over`] with `N` colours: one input whose lanes are channels of their own
-    /// through [`FlatFast::over_input`], any other pixel through [`FlatFast::over_merged`].
-    fn over_of<const L: usize, const N: usize>(
+    /// Front-to-back over of the gathered samples with `L` alpha lanes and `N` colours,
+    /// written to `pixel`; false when the pixel turns out to be the engine's. Volumes are
+    /// taken whole (what the engine does with a layered pixel), unless holdout samples share
+    /// the pixel. One input whose lanes are channels of their own goes through
+    /// [`FlatFast::over_input`], any other pixel through [`FlatFast::over_merged`].
+    fn over<const L: usize, const N: usize>(
         &self,
         scan: &RowScan<'a>,
         pixel: &mut [f32],
@@ -344,6 +331,12 @@ impl<'a> FlatFast<'_, 'a> {
             if !ids.is_empty() {
                 ids.fill(NO_ID);
             }
+            return;
+        }
+        if range.len() == 1 {
+            let i = range.start;
+            let colour = |ch: usize| colours.colours[ch].map(|c| c[i]);
+            self.one_sample::<L>(src, i, colour, |l| f64::from(lanes[l][i]), pixel, ids);
             return;
         }
         let (z, zb) = (&src.z[range.clone()], &src.zback[range.clone()]);

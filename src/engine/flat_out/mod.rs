@@ -191,7 +191,9 @@ trait RowOut {
     }
 }
 
-/// A row of a [`FlatImage`]: `nch` values and `nid` ids per pixel, interleaved.
+/// A row of a [`FlatImage`]: `nch` values and `nid` ids per pixel, interleaved, allocated as
+/// an empty pixel is but for its depth (values 0, ids [`NO_ID`]): each pixel is written once,
+/// by the fast path, the engine or (only its depth) as empty.
 struct ImageRow<'r> {
     values: &'r mut [f32],
     ids: &'r mut [u32],
@@ -202,10 +204,14 @@ struct ImageRow<'r> {
 impl RowOut for ImageRow<'_> {
     #[inline(always)]
     fn empty(&mut self, from: usize, to: usize) {
-        fast::empty(&mut self.values[from * self.nch..to * self.nch], self.nch);
-        // (A fill of nothing still costs a call per pixel: skipped without ids.)
-        if self.nid > 0 {
-            self.ids[from * self.nid..to * self.nid].fill(NO_ID);
+        // The rest of an empty pixel is as allocated: no colour, no alpha, no id.
+        let nch = self.nch;
+        for depth in self.values[from * nch..to * nch]
+            .iter_mut()
+            .skip(nch - 1)
+            .step_by(nch)
+        {
+            *depth = f32::INFINITY;
         }
     }
 
@@ -321,8 +327,9 @@ pub(crate) fn composite(
     let names = flat_channels(&sweep.plan);
     let id_names = sweep.plan.id_names.clone();
     let (nch, nid) = (names.len(), id_names.len());
-    let mut data = crate::alloc::filled(window.pixel_count()? * nch, 0.0f32)?;
-    let mut ids = crate::alloc::filled(window.pixel_count()? * nid, NO_ID)?;
+    // What an empty pixel holds but its depth, which `ImageRow` writes.
+    let mut data = parallel::filled(options.threads, window.pixel_count()? * nch, 0.0f32)?;
+    let mut ids = parallel::filled(options.threads, window.pixel_count()? * nid, NO_ID)?;
     let width = window.width();
     let rows = Rows::new(&sweep, options.depth, route);
     parallel::for_each_row2(
