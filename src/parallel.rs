@@ -247,21 +247,32 @@ mod tests {
 
     #[test]
     fn spread_jobs_give_their_results_in_order_each_run_once() {
-        let runs = std::sync::atomic::AtomicUsize::new(0);
-        let jobs: Vec<_> = (0..9)
-            .map(|k| {
-                let runs = &runs;
-                move || {
-                    runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    k * k
-                }
-            })
-            .collect();
-        let got = super::spread(2, jobs);
-        assert_eq!(got, (0..9).map(|k| k * k).collect::<Vec<_>>());
-        assert_eq!(runs.into_inner(), 9);
+        // 0: scoped threads (no pool of the caller's); 1 and 2: the pools.
         for threads in [0, 1, 2] {
+            let runs = std::sync::atomic::AtomicUsize::new(0);
+            let jobs: Vec<_> = (0..9)
+                .map(|k| {
+                    let runs = &runs;
+                    move || {
+                        runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        k * k
+                    }
+                })
+                .collect();
+            let got = super::spread(threads, jobs);
+            assert_eq!(got, (0..9).map(|k| k * k).collect::<Vec<_>>());
+            assert_eq!(runs.into_inner(), 9);
             assert_eq!(super::both(threads, || 1, || "two"), (1, "two"));
         }
+    }
+
+    #[test]
+    fn a_parallel_fill_is_the_value_everywhere() {
+        for threads in [0, 1, 2] {
+            let v = super::filled(threads, 100_003, 7u32).unwrap();
+            assert_eq!(v.len(), 100_003);
+            assert!(v.iter().all(|&x| x == 7));
+        }
+        assert!(super::filled(2, usize::MAX / 2, 0u64).is_err());
     }
 }
