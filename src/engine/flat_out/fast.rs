@@ -50,8 +50,8 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         }
         let scan = &mut s.scan;
         // The lanes and the colours a count known when compiling, chosen once a row, so that
-        // the sums stay in registers; with more than `WIDE` colours every pixel is the
-        // engine's.
+        // the sums stay in registers; with more than `WIDE` colours every pixel of several
+        // samples is the engine's.
         macro_rules! with_colours {
             ($l:literal) => {
                 match self.sweep.plan.colour_names.len() {
@@ -73,7 +73,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     }
 
     /// [`FlatFast::row`] with `L` lanes and at most `N` colours (fewer than the plan's: every
-    /// pixel to the engine).
+    /// pixel of several samples to the engine).
     fn row_of<const L: usize, const N: usize>(
         &self,
         scan: &mut RowScan<'a>,
