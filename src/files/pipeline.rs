@@ -450,7 +450,9 @@ fn within_memory(
     window: Window,
     rows: Option<usize>,
 ) -> Result<Vec<Range<i32>>> {
-    // A thread per input reads its share of a block, and one more writes a flat output.
+    // Room for a thread per input and one more, each with its malloc arena and stack: where no
+    // pool can be built, each input is read on a thread of its own and the flat output written
+    // on another (a pool's workers were started by the probe block, before this plan).
     let available = crate::alloc::memory_available_to(readers.len() + 1);
     // Inputs with subpixel masks or flags: a deep result's pixels composited per subpixel are
     // assembled into a second copy of it.
