@@ -17,13 +17,21 @@ pub(crate) fn max_threads() -> usize {
     })
 }
 
+/// The workers a pool of `threads` has (0: one per core; at most [`max_threads`]).
+pub(crate) fn workers(threads: usize) -> usize {
+    match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n.min(max_threads()),
+    }
+}
+
 /// Runs `f` on a pool of `threads` workers (0: rayon's global pool, one per core; more than
 /// [`max_threads`]: that many).
 pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
     if threads == 0 {
         return f();
     }
-    let threads = threads.min(max_threads());
+    let threads = workers(threads);
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
     let pool = {
         let mut pools = POOLS

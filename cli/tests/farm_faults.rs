@@ -318,4 +318,28 @@ fn a_memory_cap_below_the_job_is_an_out_of_memory_error_and_blocks_fit_under_it(
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(&out).unwrap() == std::fs::read(&free).unwrap());
     assert_eq!(temporaries(&t.0), Vec::<String>::new());
+    // Caps around what the process itself takes before its blocks (its threads' arenas and
+    // stacks): every run is done or an OutOfMemory error, never an allocation failing in a
+    // thread (an abort), whichever block size.
+    for cap_mib in (150..=400).step_by(10) {
+        for rows in ["0", "16"] {
+            let args = merge(&out, rows);
+            let o = capped(
+                cap_mib << 10,
+                &args.iter().map(String::as_str).collect::<Vec<_>>(),
+            );
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            match o.status.code() {
+                Some(0) => assert!(std::fs::read(&out).unwrap() == std::fs::read(&free).unwrap()),
+                Some(1) => assert!(
+                    ["needs about", "cannot allocate", "exceeds the memory limit"]
+                        .iter()
+                        .any(|m| stderr.contains(m)),
+                    "{cap_mib} MiB, {rows}: {stderr}"
+                ),
+                other => panic!("{cap_mib} MiB, --block-rows {rows}: {other:?}: {stderr}"),
+            }
+        }
+    }
+    assert_eq!(temporaries(&t.0), Vec::<String>::new());
 }

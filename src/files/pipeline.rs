@@ -157,16 +157,19 @@ pub(crate) fn run(
         let window = result_window(sources);
         let out_window = moved(window, targets.shift)?;
         let first = sources[0].header().clone();
-        // An empty block (below the window) gives the results' channels and nothing else.
+        // An empty block (below the window) gives the results' channels and nothing else. It
+        // is read and composited on one thread: the job's pool starts once its blocks are
+        // planned, within the memory left for its threads (see `within_memory`).
         let below = window.y_max.saturating_add(1)..window.y_max.saturating_add(2);
         let probe = sources
             .iter_mut()
             .map(|s| {
-                let r = read_block(&mut s.reader, below.clone(), fo.values, fo.options.threads);
+                let r = read_block(&mut s.reader, below.clone(), fo.values, 1);
                 r.map(|(img, _)| img).map_err(in_file(&s.name))
             })
             .collect::<Result<Vec<_>>>()?;
-        let (deep, flat) = op(&probe, &o, true)?;
+        let one = Options { threads: 1, ..o };
+        let (deep, flat) = op(&probe, &one, true)?;
         if let (Some(_), Some(d)) = (targets.deep, &deep) {
             let model = targets.model.unwrap_or(o.model);
             deep_specs.push(deep_spec(out_window, &first, d, model, fo));
@@ -449,11 +452,13 @@ fn within_memory(
     readers: &mut [&mut DeepReader],
     window: Window,
     rows: Option<usize>,
+    threads: usize,
 ) -> Result<Vec<Range<i32>>> {
-    // Room for a thread per input and one more, each with its malloc arena and stack: where no
-    // pool can be built, each input is read on a thread of its own and the flat output written
-    // on another (a pool's workers were started by the probe block, before this plan).
-    let available = crate::alloc::memory_available_to(readers.len() + 1);
+    // Room for the threads the blocks may start, each with its malloc arena and stack: the
+    // job's pool (it starts after this plan), or where no pool can be built a thread per input
+    // and one more for the flat output.
+    let available =
+        crate::alloc::memory_available_to(crate::parallel::workers(threads).max(readers.len() + 1));
     // Inputs with subpixel masks or flags: a deep result's pixels composited per subpixel are
     // assembled into a second copy of it.
     let masked = readers.iter().any(|r| {
@@ -514,7 +519,7 @@ pub(crate) fn each_block(
     };
     let blocks = {
         let mut readers: Vec<&mut DeepReader> = sources.iter_mut().map(|s| &mut s.reader).collect();
-        within_memory(&mut readers, window, rows)?
+        within_memory(&mut readers, window, rows, fo.options.threads)?
     };
     let (policy, threads) = (fo.values, fo.options.threads);
     let n = blocks.len();
