@@ -298,14 +298,7 @@ impl Compositor {
                 }
                 counts.push(n);
             }
-            let mut names = vec![
-                "Z".to_string(),
-                "A".into(),
-                "AR".into(),
-                "AG".into(),
-                "AB".into(),
-            ];
-            names.extend(self.colours.iter().cloned());
+            let names = self.sample_channels();
             let channels = names
                 .into_iter()
                 .zip(cols)
@@ -384,14 +377,7 @@ impl Compositor {
                     }
                 }
             }
-            let mut names = vec![
-                "Z".to_string(),
-                "A".into(),
-                "AR".into(),
-                "AG".into(),
-                "AB".into(),
-            ];
-            names.extend(self.colours.iter().cloned());
+            let names = self.sample_channels();
             let mut channels: Vec<Channel> = names
                 .into_iter()
                 .zip(cols)
@@ -402,6 +388,14 @@ impl Compositor {
             DeepImage::new(window, &counts, channels)
         };
         Ok((build(false)?, build(true)?))
+    }
+
+    /// The float channels of the recorded fragments as deep samples, in the order
+    /// `finish_deep` and `finish_deep_masked` fill them: depth, the alphas, then the colours.
+    fn sample_channels(&self) -> Vec<String> {
+        let mut names: Vec<String> = ["Z", "A", "AR", "AG", "AB"].map(String::from).into();
+        names.extend(self.colours.iter().cloned());
+        names
     }
 
     /// A fragment's values as bits: Z, A, AR, AG, AB, then its colours (0 for a holdout).
