@@ -96,7 +96,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                 Some(1) => {
                     let (input, range) = &scan.active[0];
                     let src = &self.sweep.sources()[*input as usize];
-                    self.one::<L>(src, range.start, pixel, pixel_ids);
+                    self.one::<L, N>(src, range.start, pixel, pixel_ids);
                     true
                 }
                 Some(n) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
@@ -154,7 +154,9 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                 continue;
             }
             let px = column + i;
-            out.empty(run, px);
+            if run < px {
+                out.empty(run, px);
+            }
             run = px + 1;
             let (pixel, pixel_ids) = out.pixel(px);
             if s1 - s0 <= PLAIN_MAX && layered.at(base + i) {
@@ -167,23 +169,31 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         out.empty(run, columns.end);
     }
 
-    /// A pixel of sample `i` of `src` alone, with `L` alpha lanes (a holdout's: nothing).
-    fn one<const L: usize>(&self, src: &Source<'a>, i: usize, pixel: &mut [f32], ids: &mut [u32]) {
+    /// A pixel of sample `i` of `src` alone, with `L` alpha lanes (a holdout's: nothing), in
+    /// a row of `N` colours.
+    #[inline(always)]
+    fn one<const L: usize, const N: usize>(
+        &self,
+        src: &Source<'a>,
+        i: usize,
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) {
         if src.holdout {
-            empty(pixel, self.sweep.plan.colour_names.len() + L + 1);
+            empty(pixel, self.colours::<N>() + L + 1);
             ids.fill(NO_ID);
             return;
         }
         let colour = |ch: usize| src.colours[ch].map(|c| c[i]);
-        self.one_sample::<L>(src, i, colour, |l| src.lanes[l].at(i), pixel, ids);
+        self.one_sample::<L, N>(src, i, colour, |l| src.lanes[l].at(i), pixel, ids);
     }
 
-    /// The pixel of an element's sample `i` of `src` alone, its colours and alphas read by
-    /// `colour(channel)` and `alpha(lane)`: in front of it the transmittance is 1, which
+    /// The pixel of an element's sample `i` of `src` alone in a row of `N` colours, its
+    /// colours and alphas read by `colour(channel)` and `alpha(lane)`: in front of it the transmittance is 1, which
     /// leaves every product and sum of [`FlatFast::over`] exact, so the pixel is the
     /// sample's own values.
     #[inline(always)]
-    fn one_sample<const L: usize>(
+    fn one_sample<const L: usize, const N: usize>(
         &self,
         src: &Source<'a>,
         i: usize,
@@ -192,7 +202,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         pixel: &mut [f32],
         ids: &mut [u32],
     ) {
-        let ncol = self.sweep.plan.colour_names.len();
+        let ncol = self.colours::<N>();
         if !ids.is_empty() {
             ids.fill(NO_ID);
             if seen(1.0, alpha(0)) {
@@ -309,12 +319,26 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 }
 
 impl<'a> FlatFast<'_, 'a> {
+    /// The colours of a row composited with `N` colours: `N` itself from 1 to 4 (see
+    /// [`FlatFast::row`]), a constant when compiling, else the plan's count.
+    #[inline(always)]
+    fn colours<const N: usize>(&self) -> usize {
+        let n = self.sweep.plan.colour_names.len();
+        if N > 0 && N < WIDE {
+            debug_assert_eq!(n, N);
+            N
+        } else {
+            n
+        }
+    }
+
     /// [`FlatFast::over`] of the samples `range` of one input whose `L` lanes are channels
     /// of their own (`lanes`), with at most `N` colours: the same products and sums in the
     /// same order, in one pass over the samples (each colour's sum gets the sample's term
     /// before the transmittance moves on), with nothing looked up per sample. One input alone
     /// holds no holdout samples beside its own: a holdout input leaves the pixel empty, and an
     /// element's volumes are taken whole.
+    #[inline(always)]
     fn over_input<const L: usize, const N: usize>(
         &self,
         src: &Source<'a>,
@@ -324,8 +348,7 @@ impl<'a> FlatFast<'_, 'a> {
         pixel: &mut [f32],
         ids: &mut [u32],
     ) {
-        let plan = &self.sweep.plan;
-        let ncol = plan.colour_names.len();
+        let ncol = self.colours::<N>();
         if src.holdout {
             empty(pixel, ncol + L + 1);
             if !ids.is_empty() {
@@ -336,16 +359,14 @@ impl<'a> FlatFast<'_, 'a> {
         if range.len() == 1 {
             let i = range.start;
             let colour = |ch: usize| colours.colours[ch].map(|c| c[i]);
-            self.one_sample::<L>(src, i, colour, |l| f64::from(lanes[l][i]), pixel, ids);
+            self.one_sample::<L, N>(src, i, colour, |l| f64::from(lanes[l][i]), pixel, ids);
             return;
         }
-        let (z, zb) = (&src.z[range.clone()], &src.zback[range.clone()]);
-        let lanes = lanes.map(|a| &a[range.clone()]);
+        let (z, zb) = (&src.z, &src.zback);
         let Colours {
             colours,
             lanes: colour_lanes,
         } = colours;
-        let colours = colours.map(|c| c.map(|c| &c[range.clone()]));
         let mut sums = [0.0f64; N];
         let mut front = [1.0f64; L];
         let mut alpha = [0.0f64; L];
@@ -355,13 +376,13 @@ impl<'a> FlatFast<'_, 'a> {
         if !id_found {
             ids.fill(NO_ID);
         }
-        for k in 0..z.len() {
+        for k in range {
             let mut a = [0.0f64; L];
             for l in 0..L {
                 a[l] = f64::from(lanes[l][k]);
             }
             if !id_found && seen(front[0], a[0]) {
-                write_ids(ids, src, range.start + k);
+                write_ids(ids, src, k);
                 id_found = true;
             }
             for ch in 0..N {

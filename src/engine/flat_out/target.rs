@@ -722,7 +722,7 @@ fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
 }
 
 /// Writes `values` (a composited pixel) to the slots of the pixel at `p` of `piece`.
-#[inline]
+#[inline(always)]
 fn put<T: Elem>(piece: &mut [T], p: isize, slots: &[Slot<T>], values: &[f32]) {
     for s in slots {
         piece[(p + s.offset) as usize] = T::of(values[s.from]);
@@ -747,7 +747,7 @@ impl<T: Elem> RowOut for TargetRow<'_, '_, T> {
         (&mut self.values[..nch], &mut [])
     }
 
-    #[inline]
+    #[inline(always)]
     fn done(&mut self, px: usize) {
         if self.direct.is_some() {
             return;
