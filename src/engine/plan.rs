@@ -164,6 +164,34 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Puts the colours `names` holds first, in its order (the rest after them as they
+    /// were): a flat target naming them in its order is then written in place. Each colour
+    /// is composited alone, so the order changes no value.
+    pub fn colours_first(&mut self, names: &[&str]) {
+        let mut order: Vec<usize> = names
+            .iter()
+            .filter_map(|n| self.colour_names.iter().position(|c| c == n))
+            .collect();
+        order.dedup();
+        let mut taken = vec![false; self.colour_names.len()];
+        order.retain(|&k| !std::mem::replace(&mut taken[k], true));
+        order.extend((0..taken.len()).filter(|&k| !taken[k]));
+        if order.iter().enumerate().all(|(i, &k)| i == k) {
+            return;
+        }
+        fn pick<T: Clone>(v: &[T], order: &[usize]) -> Vec<T> {
+            order.iter().map(|&k| v[k].clone()).collect()
+        }
+        self.colour_names = pick(&self.colour_names, &order);
+        self.colour_types = pick(&self.colour_types, &order);
+        self.colour_lanes = pick(&self.colour_lanes, &order);
+        for ip in &mut self.inputs {
+            ip.colours = pick(&ip.colours, &order);
+        }
+    }
+}
+
 fn input_plan(img: &DeepImage, colours: &[String], ids: &[String]) -> InputPlan {
     let l = img.layout();
     let mono = match (l.alpha, l.coloured_alpha) {

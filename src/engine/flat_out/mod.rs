@@ -363,12 +363,13 @@ pub(crate) fn composite_into(
 ) -> Result<()> {
     check_inputs(inputs)?;
     let layout = target::check(target)?;
-    let sweep = Sweep::routed_flat(inputs, options, route)?;
+    let names: Vec<&str> = target.channels.iter().map(|c| c.name.as_str()).collect();
+    // In the target's order, so that its pixels can be written in place.
+    let sweep = Sweep::routed_flat_ordered(inputs, options, route, &names)?;
     let Some(layout) = layout else {
         return Ok(());
     };
     let channels = flat_channels(&sweep.plan);
-    let names: Vec<&str> = target.channels.iter().map(|c| c.name.as_str()).collect();
     let rows = Rows::new(&sweep, options.depth, route);
     let threads = options.threads;
     match &mut target.data {

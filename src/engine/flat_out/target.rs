@@ -965,10 +965,18 @@ mod tests {
             );
             let names = super::super::channels(inputs).unwrap();
             let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            // The same channels with the colours in reverse: the composite follows the
+            // target's order (`Plan::colours_first`) and still writes in place.
+            // (The composite's colours come before its alpha `A`.)
+            let colours = names.iter().position(|n| *n == "A").unwrap();
+            let mut reversed: Vec<&str> = names[..colours].iter().rev().copied().collect();
+            reversed.extend(&names[colours..]);
+            assert_ne!(reversed, names, "{what}: no colours to reorder");
             for options in options() {
                 for route in [Route::Auto, Route::EngineOnly] {
                     let kind = Kind::Interleaved;
                     assert_into(inputs, &options, route, window, kind, &names, what);
+                    assert_into(inputs, &options, route, window, kind, &reversed, what);
                 }
             }
         }

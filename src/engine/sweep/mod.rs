@@ -146,8 +146,20 @@ impl<'a> Sweep<'a> {
         options: &Options,
         route: Route,
     ) -> Result<Self> {
+        Self::routed_flat_ordered(inputs, options, route, &[])
+    }
+
+    /// [`Sweep::routed_flat`] with the colours `first` names first, in its order (see
+    /// [`Plan::colours_first`]).
+    pub fn routed_flat_ordered(
+        inputs: &[(&'a DeepImage, Part)],
+        options: &Options,
+        route: Route,
+        first: &[&str],
+    ) -> Result<Self> {
         let mut plan = Plan::new(inputs)?;
         plan.drop_ids(crate::subpixel::is_meta_channel);
+        plan.colours_first(first);
         Self::planned(plan, inputs, options, route)
     }
 
