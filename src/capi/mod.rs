@@ -31,6 +31,8 @@ mod stream;
 mod transform;
 mod types;
 
+pub(crate) use status::clear_upper_vector_state;
+
 pub use compress::*;
 pub use deepen::*;
 pub use file_ops::*;

@@ -116,8 +116,26 @@ fn set_last_error(message: &str) {
     LAST_ERROR.with(|e| *e.borrow_mut() = c);
 }
 
+/// Clears the upper halves of the calling thread's vector registers where the CPU has them
+/// (`VZEROUPPER`), at every call and in every worker the library starts. A host's wide-vector
+/// code can leave them in use (OpenImageIO 3.2's file reading does); a thread inherits that
+/// state from its creator, and this library's 128-bit code then ran at about half speed in
+/// it for the thread's whole life (measured on AVX-512 hardware: a Balls flatten 0.85 ms
+/// instead of 0.47 ms). Here because it takes the one `unsafe` instruction.
+#[inline]
+pub(crate) fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX is present, checked above. VZEROUPPER changes only the upper halves of
+        // the vector registers, which no caller keeps across a call (System V and Windows
+        // x64 calling conventions), and the compiler knows the intrinsic's effect.
+        unsafe { std::arch::x86_64::_mm256_zeroupper() }
+    }
+}
+
 /// Runs `body`, turning its error or panic into a status and the thread's last-error message.
 pub(crate) fn guard(body: impl FnOnce() -> CResult<()>) -> DeepcutStatus {
+    clear_upper_vector_state();
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(Ok(())) => {
             set_last_error("");
