@@ -63,9 +63,17 @@ def prepare(a):
     return subprocess.run([str(python), str(Path(__file__).resolve()), *args], env=env, cwd=tempfile.gettempdir()).returncode
 
 
+WARM_UP_S = 0.25
+
+
 def best(runs, f):
-    """The best of `runs` timed calls of `f` (after one untimed), in ms."""
+    """The best of `runs` timed calls of `f`, in ms, after untimed calls for `WARM_UP_S`
+    (at least one): on this kind of machine the first tens of milliseconds of a burst of
+    calls run at up to half speed, which a short call's runs would fall entirely within."""
+    start = time.perf_counter()
     f()
+    while time.perf_counter() - start < WARM_UP_S:
+        f()
     times = []
     for _ in range(runs):
         t = time.perf_counter()
@@ -174,8 +182,8 @@ def measure(a):
     lines = [
         f"In process, OpenImageIO {oiio.VERSION_STRING} (wheel) against deepcut {deepcut.version()} "
         f"(revision {revision.stdout.strip() or 'unknown'}) "
-        f"into a preallocated float32 NumPy array; {a.threads} threads each, best of {a.runs} after one "
-        f"untimed call; load average (1 min) {load_before[0]:.2f} before, {load[0]:.2f} after, on "
+        f"into a preallocated float32 NumPy array; {a.threads} threads each, best of {a.runs} after "
+        f"{WARM_UP_S:g} s of untimed calls (at least one); load average (1 min) {load_before[0]:.2f} before, {load[0]:.2f} after, on "
         f"{os.cpu_count()} cores. "
         "Max |diff|: the largest difference between the two flat results over R, G, B, A.",
         "",
