@@ -7,6 +7,8 @@
 //! transmittance in front times alpha (lane 0) is positive, the same product the engine tests;
 //! without id channels nothing of that is done.
 
+mod meeting;
+
 use super::{Depth, RowOut};
 use crate::engine::rows::RowScan;
 use crate::engine::source::{Lane, Source};
@@ -86,20 +88,34 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         if fits && self.single_row::<L, N>(scan, columns.clone(), out, engine) {
             return;
         }
+        // Each input's channels, looked up once for the row's pixels.
+        let table = fits
+            .then(|| meeting::Table::<L, N>::of(self.sweep))
+            .flatten();
         // Empty pixels are written a run at a time, when the run ends.
         let mut run = columns.start;
         scan.each_column_in(columns.clone(), |scan, px, n| {
             out.empty(run, px);
             run = px + 1;
             let (pixel, pixel_ids) = out.pixel(px);
-            let done = match n {
-                Some(1) => {
+            let met = match (n, &table, &scan.active[..]) {
+                (Some(n), Some(t), [one]) if n <= PLAIN_MAX => {
+                    t.over_one(self, one, pixel, pixel_ids).then_some(true)
+                }
+                (Some(n), Some(t), several) if n <= PLAIN_MAX => {
+                    self.over_meeting(t, several, pixel, pixel_ids)
+                }
+                _ => None,
+            };
+            let done = match (met, n) {
+                (Some(done), _) => done,
+                (None, Some(1)) => {
                     let (input, range) = &scan.active[0];
                     let src = &self.sweep.sources()[*input as usize];
                     self.one::<L, N>(src, range.start, pixel, pixel_ids);
                     true
                 }
-                Some(n) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
+                (None, Some(n)) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
                     self.over::<L, N>(scan, pixel, pixel_ids)
                 }
                 _ => false,

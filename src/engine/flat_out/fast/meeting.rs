@@ -1,0 +1,169 @@
+//! The fast path's pixels where several inputs meet: their layered samples merged by depth
+//! as they are composited, each input's channels looked up once a row ([`Table`]) rather
+//! than once a sample. The samples go in the same order with the same products and sums, and
+//! a pixel is refused where merging first (`merge::merge_layered`) and compositing after
+//! (`FlatFast::over_merged`) would refuse it, so each pixel is theirs bit for bit.
+
+use super::{seen, single_lanes, write_ids, Colours, FlatFast};
+use crate::engine::flat_out::Depth;
+use crate::engine::merge::Active;
+use crate::engine::source::Source;
+use crate::engine::sweep::Sweep;
+use crate::flat::NO_ID;
+
+/// The most inputs a [`Table`] holds.
+const MAX_INPUTS: usize = 8;
+
+/// The most inputs meeting at a pixel that [`FlatFast::over_meeting`] takes.
+const MAX_MEETING: usize = 4;
+
+/// One input's channels as the over reads them.
+struct Resolved<'s, 'a, const L: usize, const N: usize> {
+    src: &'s Source<'a>,
+    lanes: [&'a [f32]; L],
+    colours: Colours<'a, N>,
+}
+
+/// Every input's [`Resolved`] channels by input index (none for an input whose alpha is a
+/// mean of its coloured alphas: its pixels go the general way).
+pub(super) struct Table<'s, 'a, const L: usize, const N: usize> {
+    inputs: [Option<Resolved<'s, 'a, L, N>>; MAX_INPUTS],
+}
+
+impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
+    /// The table of `sweep`'s inputs; none when they are more than [`MAX_INPUTS`].
+    pub fn of(sweep: &'s Sweep<'a>) -> Option<Self> {
+        let sources = sweep.sources();
+        if sources.len() > MAX_INPUTS {
+            return None;
+        }
+        let inputs = std::array::from_fn(|k| {
+            let src = sources.get(k)?;
+            Some(Resolved {
+                src,
+                lanes: single_lanes::<L>(src)?,
+                colours: Colours::of(src, &sweep.plan),
+            })
+        });
+        Some(Table { inputs })
+    }
+}
+
+impl<'s, const L: usize, const N: usize> Table<'s, '_, L, N> {
+    /// The pixel of samples `range` of input `input` alone (layered there), through the
+    /// table: false when the table lacks the input.
+    #[inline]
+    pub fn over_one(
+        &self,
+        fast: &FlatFast<'s, '_>,
+        (input, range): &Active,
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> bool {
+        let Some(Some(r)) = self.inputs.get(*input as usize) else {
+            return false;
+        };
+        fast.over_input::<L, N>(r.src, r.lanes, &r.colours, range.clone(), pixel, ids);
+        true
+    }
+}
+
+impl<'s, 'a> FlatFast<'s, 'a> {
+    /// The pixel of the several inputs gathered in `active` (each layered there) through
+    /// `table`, with `L` lanes and `N` colours: `Some(false)` when it is the engine's, `None`
+    /// when the table cannot take it (an input it lacks, or more than [`MAX_MEETING`]).
+    pub(super) fn over_meeting<const L: usize, const N: usize>(
+        &self,
+        table: &Table<'s, 'a, L, N>,
+        active: &[Active],
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> Option<bool> {
+        if active.len() > MAX_MEETING {
+            return None;
+        }
+        let mut ins: [Option<&Resolved<'s, 'a, L, N>>; MAX_MEETING] = [None; MAX_MEETING];
+        let (mut at, mut end) = ([0usize; MAX_MEETING], [0usize; MAX_MEETING]);
+        for (k, (input, range)) in active.iter().enumerate() {
+            ins[k] = Some(table.inputs.get(*input as usize)?.as_ref()?);
+            (at[k], end[k]) = (range.start, range.end);
+        }
+        let ins = &ins[..active.len()];
+        let holdouts = ins.iter().flatten().any(|r| r.src.holdout);
+        let colour_lanes = ins.iter().flatten().next()?.colours.lanes;
+        let mut sums = [0.0f64; N];
+        let mut front = [1.0f64; L];
+        let mut alpha = [0.0f64; L];
+        let mut depth = Depth::new(self.mode);
+        // The ids are those of the first element sample seen.
+        let mut id_found = ids.is_empty();
+        if !id_found {
+            ids.fill(NO_ID);
+        }
+        // Depths are never NaN, so `>=` and `>` are the negations of `<` and `<=`.
+        let mut last: Option<(f32, f32)> = None;
+        // Behind the first sample whose transmittance is 0 in every lane nothing is added,
+        // but every sample is still checked to be layered.
+        let mut adding = true;
+        loop {
+            // The input whose next sample is nearest; at equal depths the first (which the
+            // check against the last sample then refuses).
+            let mut best: Option<(usize, &Resolved<'s, 'a, L, N>, f32)> = None;
+            for (k, r) in ins.iter().enumerate() {
+                if let (Some(r), true) = (r, at[k] < end[k]) {
+                    let z = r.src.z[at[k]];
+                    if best.is_none_or(|(_, _, bz)| z < bz) {
+                        best = Some((k, r, z));
+                    }
+                }
+            }
+            let Some((k, r, z)) = best else {
+                break;
+            };
+            let i = at[k];
+            at[k] += 1;
+            let zb = r.src.zback[i];
+            if let Some((last_z, last_back)) = last {
+                if last_z >= z || last_back > z {
+                    return Some(false);
+                }
+            }
+            last = Some((z, zb));
+            if !adding {
+                continue;
+            }
+            if holdouts && zb > z {
+                return Some(false);
+            }
+            let a: [f64; L] = std::array::from_fn(|l| f64::from(r.lanes[l][i]));
+            if !r.src.holdout {
+                if !id_found && seen(front[0], a[0]) {
+                    write_ids(ids, r.src, i);
+                    id_found = true;
+                }
+                for ch in 0..N {
+                    if let Some(c) = r.colours.colours[ch] {
+                        sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[i]));
+                    }
+                }
+                for l in 0..L {
+                    alpha[l] += front[l] * (0.0 + a[l]);
+                }
+                depth.add(z, zb, front[0] * (0.0 + a[0]), alpha[0]);
+            }
+            for l in 0..L {
+                front[l] *= 1.0 - a[l];
+            }
+            adding = front.iter().any(|&f| f != 0.0);
+        }
+        let (colours, rest) = pixel.split_at_mut(self.colours::<N>());
+        for (out, sum) in colours.iter_mut().zip(sums) {
+            *out = sum as f32;
+        }
+        for (o, a) in rest.iter_mut().zip(alpha) {
+            *o = a as f32;
+        }
+        rest[L] = depth.value();
+        Some(true)
+    }
+}
