@@ -40,11 +40,7 @@ pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> 
             .unwrap_or_else(|e| e.into_inner());
         match pools.get(&threads) {
             Some(p) => Some(p.clone()),
-            None => match rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .start_handler(|_| crate::capi::clear_upper_vector_state())
-                .build()
-            {
+            None => match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
                 Ok(p) => {
                     let p = Arc::new(p);
                     pools.insert(threads, p.clone());

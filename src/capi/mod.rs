@@ -31,8 +31,6 @@ mod stream;
 mod transform;
 mod types;
 
-pub(crate) use status::clear_upper_vector_state;
-
 pub use compress::*;
 pub use deepen::*;
 pub use file_ops::*;

@@ -117,13 +117,13 @@ fn set_last_error(message: &str) {
 }
 
 /// Clears the upper halves of the calling thread's vector registers where the CPU has them
-/// (`VZEROUPPER`), at every call and in every worker the library starts. A host's wide-vector
-/// code can leave them in use (OpenImageIO 3.2's file reading does); a thread inherits that
-/// state from its creator, and this library's 128-bit code then ran at about half speed in
-/// it for the thread's whole life (measured on AVX-512 hardware: a Balls flatten 0.85 ms
-/// instead of 0.47 ms). Here because it takes the one `unsafe` instruction.
+/// (`VZEROUPPER`), at every call. A host's wide-vector code can leave them in use
+/// (OpenImageIO 3.2's file reading does); the worker threads a call starts inherit that state
+/// from the caller, and this library's 128-bit code then ran at about half speed in them for
+/// their whole life (measured on AVX-512 hardware: a Balls flatten 0.85 ms instead of
+/// 0.47 ms). Cleared here, the workers start clean.
 #[inline]
-pub(crate) fn clear_upper_vector_state() {
+fn clear_upper_vector_state() {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: AVX is present, checked above. VZEROUPPER changes only the upper halves of
