@@ -4,12 +4,10 @@
 //! a pixel is refused where merging first (`merge::merge_layered`) and compositing after
 //! (`FlatFast::over_merged`) would refuse it, so each pixel is theirs bit for bit.
 
-use super::{seen, single_lanes, write_ids, Colours, FlatFast};
-use crate::engine::flat_out::Depth;
+use super::{single_lanes, Colours, FlatFast, Over};
 use crate::engine::merge::Active;
 use crate::engine::source::Source;
 use crate::engine::sweep::Sweep;
-use crate::flat::NO_ID;
 
 /// The most inputs a [`Table`] holds.
 const MAX_INPUTS: usize = 8;
@@ -91,15 +89,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         let ins = &ins[..active.len()];
         let holdouts = ins.iter().flatten().any(|r| r.src.holdout);
         let colour_lanes = ins.iter().flatten().next()?.colours.lanes;
-        let mut sums = [0.0f64; N];
-        let mut front = [1.0f64; L];
-        let mut alpha = [0.0f64; L];
-        let mut depth = Depth::new(self.mode);
-        // The ids are those of the first element sample seen.
-        let mut id_found = ids.is_empty();
-        if !id_found {
-            ids.fill(NO_ID);
-        }
+        let mut over = Over::<L, N>::new(self.mode, ids);
         // Depths are never NaN, so `>=` and `>` are the negations of `<` and `<=`.
         let mut last: Option<(f32, f32)> = None;
         // Behind the first sample whose transmittance is 0 in every lane nothing is added,
@@ -137,33 +127,12 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             }
             let a: [f64; L] = std::array::from_fn(|l| f64::from(r.lanes[l][i]));
             if !r.src.holdout {
-                if !id_found && seen(front[0], a[0]) {
-                    write_ids(ids, r.src, i);
-                    id_found = true;
-                }
-                for ch in 0..N {
-                    if let Some(c) = r.colours.colours[ch] {
-                        sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[i]));
-                    }
-                }
-                for l in 0..L {
-                    alpha[l] += front[l] * (0.0 + a[l]);
-                }
-                depth.add(z, zb, front[0] * (0.0 + a[0]), alpha[0]);
+                let colour = |ch: usize| r.colours.colours[ch].map(|c| c[i]);
+                over.add(&a, colour, &colour_lanes, (z, zb), (r.src, i), ids);
             }
-            for l in 0..L {
-                front[l] *= 1.0 - a[l];
-            }
-            adding = front.iter().any(|&f| f != 0.0);
+            adding = over.dim(&a);
         }
-        let (colours, rest) = pixel.split_at_mut(self.colours::<N>());
-        for (out, sum) in colours.iter_mut().zip(sums) {
-            *out = sum as f32;
-        }
-        for (o, a) in rest.iter_mut().zip(alpha) {
-            *o = a as f32;
-        }
-        rest[L] = depth.value();
+        over.write(pixel, self.colours::<N>());
         Some(true)
     }
 }

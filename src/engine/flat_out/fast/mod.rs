@@ -8,6 +8,7 @@
 //! without id channels nothing of that is done.
 
 mod meeting;
+mod over;
 
 use super::{Depth, RowOut};
 use crate::engine::rows::RowScan;
@@ -17,6 +18,7 @@ use crate::flat::NO_ID;
 use crate::image::Layered;
 use crate::math::sum::PLAIN_MAX;
 use crate::options::DepthMode;
+use over::Over;
 
 /// Per-thread memory of the fast path, reused from row to row.
 #[derive(Default)]
@@ -277,16 +279,8 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             .any(|(k, _)| sources[*k as usize].holdout);
         let colour_lanes: [usize; N] =
             std::array::from_fn(|ch| plan.colour_lanes.get(ch).copied().unwrap_or(0));
-        let mut sums = [0.0f64; N];
-        let mut front = [1.0f64; L];
-        let mut alpha = [0.0f64; L];
-        let mut depth = Depth::new(self.mode);
+        let mut over = Over::<L, N>::new(self.mode, ids);
         let mut engine = false;
-        // The ids are those of the first element sample seen.
-        let mut id_found = ids.is_empty();
-        if !id_found {
-            ids.fill(NO_ID);
-        }
         // Samples behind the first whose transmittance is 0 in every lane add nothing.
         scan.each(|input, i| {
             let src: &Source = &sources[input as usize];
@@ -295,41 +289,17 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                 engine = true;
                 return false;
             }
-            let mut a = [0.0f64; L];
-            for (l, a) in a.iter_mut().enumerate() {
-                *a = src.lanes[l].at(i);
-            }
+            let a: [f64; L] = std::array::from_fn(|l| src.lanes[l].at(i));
             if !src.holdout {
-                if !id_found && seen(front[0], a[0]) {
-                    write_ids(ids, src, i);
-                    id_found = true;
-                }
-                for ch in 0..N {
-                    if let Some(c) = src.colours.get(ch).copied().flatten() {
-                        sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[i]));
-                    }
-                }
-                for l in 0..L {
-                    alpha[l] += front[l] * (0.0 + a[l]);
-                }
-                depth.add(z, zb, front[0] * (0.0 + a[0]), alpha[0]);
+                let colour = |ch: usize| src.colours.get(ch).copied().flatten().map(|c| c[i]);
+                over.add(&a, colour, &colour_lanes, (z, zb), (src, i), ids);
             }
-            for l in 0..L {
-                front[l] *= 1.0 - a[l];
-            }
-            front.iter().any(|&f| f != 0.0)
+            over.dim(&a)
         });
         if engine {
             return false;
         }
-        let (colours, rest) = pixel.split_at_mut(plan.colour_names.len());
-        for (out, sum) in colours.iter_mut().zip(sums) {
-            *out = sum as f32;
-        }
-        for (o, a) in rest.iter_mut().zip(alpha) {
-            *o = a as f32;
-        }
-        rest[L] = depth.value();
+        over.write(pixel, plan.colour_names.len());
         true
     }
 }
@@ -383,48 +353,16 @@ impl<'a> FlatFast<'_, 'a> {
             colours,
             lanes: colour_lanes,
         } = colours;
-        let mut sums = [0.0f64; N];
-        let mut front = [1.0f64; L];
-        let mut alpha = [0.0f64; L];
-        let mut depth = Depth::new(self.mode);
-        // The ids are those of the first sample seen.
-        let mut id_found = ids.is_empty();
-        if !id_found {
-            ids.fill(NO_ID);
-        }
+        let mut over = Over::<L, N>::new(self.mode, ids);
         for k in range {
-            let mut a = [0.0f64; L];
-            for l in 0..L {
-                a[l] = f64::from(lanes[l][k]);
-            }
-            if !id_found && seen(front[0], a[0]) {
-                write_ids(ids, src, k);
-                id_found = true;
-            }
-            for ch in 0..N {
-                if let Some(c) = colours[ch] {
-                    sums[ch] += front[colour_lanes[ch].min(L - 1)] * (0.0 + f64::from(c[k]));
-                }
-            }
-            for l in 0..L {
-                alpha[l] += front[l] * (0.0 + a[l]);
-            }
-            depth.add(z[k], zb[k], front[0] * (0.0 + a[0]), alpha[0]);
-            for l in 0..L {
-                front[l] *= 1.0 - a[l];
-            }
-            if front.iter().all(|&f| f == 0.0) {
+            let a: [f64; L] = std::array::from_fn(|l| f64::from(lanes[l][k]));
+            let colour = |ch: usize| colours[ch].map(|c| c[k]);
+            over.add(&a, colour, colour_lanes, (z[k], zb[k]), (src, k), ids);
+            if !over.dim(&a) {
                 break;
             }
         }
-        let (colours, rest) = pixel.split_at_mut(ncol);
-        for (out, sum) in colours.iter_mut().zip(sums) {
-            *out = sum as f32;
-        }
-        for (o, a) in rest.iter_mut().zip(alpha) {
-            *o = a as f32;
-        }
-        rest[L] = depth.value();
+        over.write(pixel, ncol);
     }
 }
 
