@@ -162,9 +162,7 @@ impl Plan {
             ip.ids.retain(|_| *k.next().expect("one flag per id"));
         }
     }
-}
 
-impl Plan {
     /// Puts the colours `names` holds first, in its order (the rest after them as they
     /// were): a flat target naming them in its order is then written in place. Each colour
     /// is composited alone, so the order changes no value.
@@ -173,7 +171,6 @@ impl Plan {
             .iter()
             .filter_map(|n| self.colour_names.iter().position(|c| c == n))
             .collect();
-        order.dedup();
         let mut taken = vec![false; self.colour_names.len()];
         order.retain(|&k| !std::mem::replace(&mut taken[k], true));
         order.extend((0..taken.len()).filter(|&k| !taken[k]));

@@ -207,9 +207,9 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     }
 
     /// The pixel of an element's sample `i` of `src` alone in a row of `N` colours, its
-    /// colours and alphas read by `colour(channel)` and `alpha(lane)`: in front of it the transmittance is 1, which
-    /// leaves every product and sum of [`FlatFast::over`] exact, so the pixel is the
-    /// sample's own values.
+    /// colours and alphas read by `colour(channel)` and `alpha(lane)`: in front of it the
+    /// transmittance is 1, which leaves every product and sum of [`FlatFast::over`] exact, so
+    /// the pixel is the sample's own values.
     #[inline(always)]
     fn one_sample<const L: usize, const N: usize>(
         &self,
