@@ -19,30 +19,57 @@ pub(crate) fn merge_layered(
     out: &mut Vec<(u32, usize)>,
 ) -> bool {
     out.clear();
-    // Depths are never NaN, so `>=` and `>` are the negations of `<` and `<=`.
-    let mut last: Option<(f32, f32)> = None;
+    let mut layering = Layering::default();
     loop {
-        let mut best: Option<(usize, f32)> = None;
-        for (k, (input, range)) in active.iter().enumerate() {
-            if let Some(i) = range.clone().next() {
-                let z = sources[*input as usize].z[i];
-                if best.is_none_or(|(_, bz)| z < bz) {
-                    best = Some((k, z));
-                }
-            }
-        }
-        let Some((k, z)) = best else {
+        let heads = active
+            .iter()
+            .map(|(input, range)| range.clone().next().map(|i| sources[*input as usize].z[i]));
+        let Some((k, z)) = nearest(heads) else {
             return true;
         };
         let (input, range) = &mut active[k];
         let i = range.start;
         range.start += 1;
-        if let Some((last_z, last_back)) = last {
+        if !layering.next(z, sources[*input as usize].zback_at(i)) {
+            return false;
+        }
+        out.push((*input, i));
+    }
+}
+
+/// Which input's next sample comes next: the index and depth of the nearest of `heads` (each
+/// input's next depth, none when it has no sample left), the first of equal ones.
+#[inline]
+pub(crate) fn nearest(heads: impl Iterator<Item = Option<f32>>) -> Option<(usize, f32)> {
+    let mut best: Option<(usize, f32)> = None;
+    for (k, z) in heads.enumerate() {
+        if let Some(z) = z {
+            if best.is_none_or(|(_, bz)| z < bz) {
+                best = Some((k, z));
+            }
+        }
+    }
+    best
+}
+
+/// The last sample of a merge in depth order, against which the next is checked.
+#[derive(Default)]
+pub(crate) struct Layering {
+    last: Option<(f32, f32)>,
+}
+
+impl Layering {
+    /// Takes the next sample, over [`z`, `zback`]: false when it shares the last one's depth
+    /// or begins before the last one ends (the pixel is then not layered).
+    #[inline]
+    pub fn next(&mut self, z: f32, zback: f32) -> bool {
+        // Depths are never NaN, so `>=` and `>` are the negations of `<` and `<=`.
+        if let Some((last_z, last_back)) = self.last {
             if last_z >= z || last_back > z {
                 return false;
             }
         }
-        last = Some((z, sources[*input as usize].zback_at(i)));
-        out.push((*input, i));
+        self.last = Some((z, zback));
+        true
     }
 }

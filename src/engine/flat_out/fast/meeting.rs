@@ -1,11 +1,12 @@
 //! The fast path's pixels where several inputs meet: their layered samples merged by depth
 //! as they are composited, each input's channels looked up once a row ([`Table`]) rather
 //! than once a sample. The samples go in the same order with the same products and sums, and
-//! a pixel is refused where merging first (`merge::merge_layered`) and compositing after
+//! a pixel is refused where merging first (`merge::merge_layered`, whose order and check,
+//! `merge::nearest` and `merge::Layering`, are the ones used here) and compositing after
 //! (`FlatFast::over_merged`) would refuse it, so each pixel is theirs bit for bit.
 
 use super::{single_lanes, Colours, FlatFast, Over};
-use crate::engine::merge::Active;
+use crate::engine::merge::{nearest, Active, Layering};
 use crate::engine::source::Source;
 use crate::engine::sweep::Sweep;
 
@@ -90,35 +91,25 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         let holdouts = ins.iter().flatten().any(|r| r.src.holdout);
         let colour_lanes = ins.iter().flatten().next()?.colours.lanes;
         let mut over = Over::<L, N>::new(self.mode, ids);
-        // Depths are never NaN, so `>=` and `>` are the negations of `<` and `<=`.
-        let mut last: Option<(f32, f32)> = None;
+        let mut layering = Layering::default();
         // Behind the first sample whose transmittance is 0 in every lane nothing is added,
         // but every sample is still checked to be layered.
         let mut adding = true;
         loop {
-            // The input whose next sample is nearest; at equal depths the first (which the
-            // check against the last sample then refuses).
-            let mut best: Option<(usize, &Resolved<'s, 'a, L, N>, f32)> = None;
-            for (k, r) in ins.iter().enumerate() {
-                if let (Some(r), true) = (r, at[k] < end[k]) {
-                    let z = r.src.z[at[k]];
-                    if best.is_none_or(|(_, _, bz)| z < bz) {
-                        best = Some((k, r, z));
-                    }
-                }
-            }
-            let Some((k, r, z)) = best else {
+            let heads = ins
+                .iter()
+                .enumerate()
+                .map(|(k, r)| r.filter(|_| at[k] < end[k]).map(|r| r.src.z[at[k]]));
+            let Some((k, z)) = nearest(heads) else {
                 break;
             };
+            let r = ins[k].expect("the nearest is an input's next sample");
             let i = at[k];
             at[k] += 1;
             let zb = r.src.zback[i];
-            if let Some((last_z, last_back)) = last {
-                if last_z >= z || last_back > z {
-                    return Some(false);
-                }
+            if !layering.next(z, zb) {
+                return Some(false);
             }
-            last = Some((z, zb));
             if !adding {
                 continue;
             }
