@@ -1,6 +1,6 @@
 //! The one module that names rayon: row-parallel loops on a pool of the caller's size.
 //! Work is split by rows and every pixel is computed alone, so results do not depend on the
-//! thread count.
+//! thread count. One thread is the calling thread itself: no pool is started for it.
 
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -65,6 +65,10 @@ pub(crate) fn first_index(
     scan: impl Fn(std::ops::Range<usize>) -> Option<usize> + Sync + Send,
 ) -> Option<usize> {
     const CHUNK: usize = 1 << 15;
+    // One range is one thread's work: no pool is asked for (nor the global one started).
+    if len <= CHUNK {
+        return scan(0..len);
+    }
     (0..len.div_ceil(CHUNK))
         .into_par_iter()
         .find_map_first(|k| scan(k * CHUNK..((k + 1) * CHUNK).min(len)))
@@ -79,6 +83,9 @@ pub(crate) fn filled<T: Clone + Send + Sync>(
     len: usize,
     value: T,
 ) -> crate::error::Result<Vec<T>> {
+    if threads == 1 {
+        return crate::alloc::filled(len, value);
+    }
     let mut v = crate::alloc::with_capacity(len)?;
     install(threads, || v.par_extend(rayon::iter::repeat_n(value, len)));
     Ok(v)
@@ -92,6 +99,13 @@ where
     F: Fn(&mut S, usize, &mut [T]) + Sync + Send,
 {
     if row_len == 0 {
+        return;
+    }
+    if threads == 1 {
+        let mut s = init();
+        for (row, chunk) in out.chunks_mut(row_len).enumerate() {
+            f(&mut s, row, chunk);
+        }
         return;
     }
     install(threads, || {
@@ -125,6 +139,14 @@ pub(crate) fn for_each_row2<T, U, S, I, F>(
     if row_len == 0 {
         return;
     }
+    if threads == 1 {
+        let mut s = init();
+        let rows = out.chunks_mut(row_len).zip(out2.chunks_mut(row_len2));
+        for (row, (chunk, chunk2)) in rows.enumerate() {
+            f(&mut s, row, chunk, chunk2);
+        }
+        return;
+    }
     install(threads, || {
         out.par_chunks_mut(row_len)
             .zip(out2.par_chunks_mut(row_len2))
@@ -140,6 +162,10 @@ where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, T) + Sync + Send,
 {
+    if threads == 1 {
+        let mut s = init();
+        return items.into_iter().for_each(|item| f(&mut s, item));
+    }
     install(threads, || items.into_par_iter().for_each_init(&init, f))
 }
 
@@ -158,6 +184,10 @@ where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, T) -> std::result::Result<R, E> + Sync + Send,
 {
+    if threads == 1 {
+        let mut s = init();
+        return items.into_iter().map(|item| f(&mut s, item)).collect();
+    }
     let results: Vec<std::result::Result<R, E>> = install(threads, || {
         items.into_par_iter().map_init(&init, &f).collect()
     });
@@ -167,9 +197,12 @@ where
 /// Runs the jobs at once on the pool of `threads` workers (see [`install`]), their own
 /// parallel loops sharing its workers: no thread is started per call, and no more threads run
 /// than the caller asked for. Without a pool (`threads` 0, or one that cannot be built) each
-/// job gets a scoped thread of its own, or this one when the system starts no more. The same
-/// results in the same order every way.
+/// job gets a scoped thread of its own, or this one when the system starts no more; with one
+/// thread, one after the other on this one. The same results in the same order every way.
 pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(threads: usize, jobs: Vec<F>) -> Vec<T> {
+    if threads == 1 {
+        return jobs.into_iter().map(|job| job()).collect();
+    }
     let pooled = install(threads, || match rayon::current_thread_index() {
         Some(_) if threads > 0 => Ok(jobs.into_par_iter().map(|job| job()).collect()),
         _ => Err(jobs),
@@ -208,12 +241,16 @@ fn spread_on_threads<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
 }
 
 /// Runs `a` and `b` at once on the pool of `threads` workers, as [`spread`] runs its jobs;
-/// without a pool, on a thread started for `b` when one starts, else one after the other.
+/// without a pool, on a thread started for `b` when one starts, else (and with one thread) one
+/// after the other.
 pub(crate) fn both<A: Send, B: Send>(
     threads: usize,
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
+    if threads == 1 {
+        return (a(), b());
+    }
     let pooled = install(threads, || match rayon::current_thread_index() {
         Some(_) if threads > 0 => Ok(rayon::join(a, b)),
         _ => Err((a, b)),
@@ -255,7 +292,7 @@ mod tests {
 
     #[test]
     fn spread_jobs_give_their_results_in_order_each_run_once() {
-        // 0: scoped threads (no pool of the caller's); 1 and 2: the pools.
+        // 0: scoped threads (no pool of the caller's); 1: this thread; 2: a pool.
         for threads in [0, 1, 2] {
             let runs = std::sync::atomic::AtomicUsize::new(0);
             let jobs: Vec<_> = (0..9)
@@ -282,5 +319,36 @@ mod tests {
             assert!(v.iter().all(|&x| x == 7));
         }
         assert!(super::filled(2, usize::MAX / 2, 0u64).is_err());
+    }
+
+    #[test]
+    fn one_thread_is_the_calling_thread() {
+        // Outside any pool, every helper given one thread runs its work here: no worker of a
+        // pool (rayon's global one included) ever sees it.
+        let here = std::thread::current().id();
+        let on_this =
+            || rayon::current_thread_index().is_none() && std::thread::current().id() == here;
+        let mut rows = vec![0u8; 64];
+        super::for_each_row(1, &mut rows, 8, || (), |_, _, _| assert!(on_this()));
+        let mut other = vec![0u8; 16];
+        super::for_each_row2(
+            1,
+            &mut rows,
+            8,
+            &mut other,
+            2,
+            || (),
+            |_, _, _, _| assert!(on_this()),
+        );
+        super::for_each(1, vec![1, 2, 3], || (), |_, _| assert!(on_this()));
+        let mapped: Result<Vec<bool>, ()> =
+            super::try_map(1, vec![1, 2], || (), |_, _| Ok(on_this()));
+        assert_eq!(mapped, Ok(vec![true, true]));
+        assert_eq!(super::spread(1, vec![on_this, on_this]), vec![true, true]);
+        assert_eq!(super::both(1, on_this, on_this), (true, true));
+        assert_eq!(
+            super::first_index(100, |r| r.clone().find(|_| on_this())),
+            Some(0)
+        );
     }
 }
