@@ -151,15 +151,7 @@ impl FlatImage {
     /// Sets channel `Z` to `depth` wherever it is +inf, the flattened depth of a pixel nothing
     /// is seen in (oiiotool writes 1e30 there); nothing changes without a `Z` channel.
     pub fn set_empty_depth(&mut self, depth: f32) {
-        let Some(c) = self.channel_index("Z") else {
-            return;
-        };
-        let n = self.channels.len();
-        for z in self.data.iter_mut().skip(c).step_by(n) {
-            if *z == f32::INFINITY {
-                *z = depth;
-            }
-        }
+        set_empty_depth(&mut self.data, &self.channels, depth);
     }
 
     /// The values of one pixel (empty outside the window).
@@ -168,6 +160,18 @@ impl FlatImage {
         match self.window.index(x, y) {
             Some(p) => &self.data[p * n..(p + 1) * n],
             None => &[],
+        }
+    }
+}
+
+/// [`FlatImage::set_empty_depth`] on pixels `data` of channels `names`, interleaved.
+pub(crate) fn set_empty_depth(data: &mut [f32], names: &[impl AsRef<str>], depth: f32) {
+    let Some(c) = names.iter().position(|n| n.as_ref() == "Z") else {
+        return;
+    };
+    for z in data.iter_mut().skip(c).step_by(names.len()) {
+        if *z == f32::INFINITY {
+            *z = depth;
         }
     }
 }

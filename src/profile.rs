@@ -17,7 +17,8 @@ pub enum Stage {
     Inflate,
     /// Chunks unpacked after inflating: predictor, interleaving, values widened (bytes: raw).
     Unpack,
-    /// The operation itself on the decoded images (bytes: 0).
+    /// The operation itself on the decoded images, and the rows of a flat output composited
+    /// as they are encoded (bytes: 0).
     Composite,
     /// Chunks packed before deflating: values narrowed, predictor, splitting (bytes: raw).
     Pack,

@@ -436,7 +436,9 @@ fn main() {
                 stage: "composite".into(),
                 ours: counted.time(Stage::Composite),
                 floor: None,
-                note: "the operation (wall time, its own threads); no floor".into(),
+                note: "the operation (wall time; a flat output composited as it is encoded: \
+                       its rows' time summed over threads); no floor"
+                    .into(),
             },
             Row {
                 stage: "pack".into(),

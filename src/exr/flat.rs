@@ -155,6 +155,10 @@ pub fn write_flat_to_vec_with(image: &FlatImage, options: &FlatWriteOptions) -> 
     Ok(out)
 }
 
+/// Composites the pixels of a window into a buffer of them, each pixel's float channels
+/// interleaved (see [`FlatLayout::encode_composed`]).
+pub(crate) type Compose<'a> = dyn Fn(Window, &mut [f32]) -> Result<()> + Sync + 'a;
+
 /// What every block of a flat file shares: the file's window, its channels' order and types,
 /// and the header's bytes.
 #[derive(Clone, Debug)]
@@ -303,6 +307,7 @@ impl FlatLayout {
         }
         let blocks: Vec<usize> = (0..w.height().div_ceil(lines)).collect();
         let piz = (self.compression == FlatCompression::Piz).then(|| self.piz_header());
+        let (n, nid) = (self.float_count, self.id_count);
         crate::parallel::try_map(
             threads,
             blocks,
@@ -310,13 +315,69 @@ impl FlatLayout {
             |b, block| {
                 let rows = block * lines..((block + 1) * lines).min(w.height());
                 let y = w.y_min + rows.start as i32;
-                b.fill(image, &self.order, &self.types, rows.clone());
-                match &piz {
-                    None => Ok(b.chunk(self.compression, y)),
-                    Some(h) => b.piz_chunk(h, w.x_min, y, width, rows.len()),
-                }
+                let values = &image.data()[rows.start * width * n..rows.end * width * n];
+                let ids = &image.ids()[rows.start * width * nid..rows.end * width * nid];
+                b.fill(values, ids, (n, nid), &self.order, &self.types, rows.len());
+                self.encode(b, &piz, y, rows.len())
             },
         )
+    }
+
+    /// The blocks of the rows `rows` (whole blocks of the file's window, the last may end
+    /// with it), each composited by `compose` into a buffer of its own (its window, and its
+    /// pixels' float channels interleaved in the layout's order) as it is encoded, on
+    /// `threads` workers: no image of all the rows is made. Only for layouts without id
+    /// channels.
+    pub(crate) fn encode_composed(
+        &self,
+        rows: Window,
+        threads: usize,
+        compose: &Compose,
+    ) -> Result<Vec<Vec<u8>>> {
+        let width = self.window.width();
+        let lines = self.lines();
+        let same = rows.x_min == self.window.x_min
+            && rows.x_max == self.window.x_max
+            && (rows.y_min - self.window.y_min) as usize % lines == 0
+            && self.id_count == 0;
+        if !same {
+            return Err(Error::invalid_argument(
+                "the rows do not match the flat file's window, blocks or channels",
+            ));
+        }
+        let blocks: Vec<usize> = (0..rows.height().div_ceil(lines)).collect();
+        let piz = (self.compression == FlatCompression::Piz).then(|| self.piz_header());
+        let n = self.float_count;
+        crate::parallel::try_map(
+            threads,
+            blocks,
+            || (Block::with_capacity(width, self.block_bytes), Vec::new()),
+            |(b, values), block| {
+                let y = rows.y_min + (block * lines) as i32;
+                let height = lines.min(rows.height() - block * lines);
+                let window = Window::new(rows.x_min, y, rows.x_max, y + height as i32 - 1);
+                // Grown, never shrunk: `compose` writes every value.
+                values.resize(height * width * n, 0.0);
+                compose(window, &mut values[..height * width * n])?;
+                let values = &values[..height * width * n];
+                b.fill(values, &[], (n, 0), &self.order, &self.types, height);
+                self.encode(b, &piz, y, height)
+            },
+        )
+    }
+
+    /// The chunk of the rows `b` holds, first line `y`, `height` lines.
+    fn encode(
+        &self,
+        b: &mut Block,
+        piz: &Option<exr::meta::header::Header>,
+        y: i32,
+        height: usize,
+    ) -> Result<Vec<u8>> {
+        match piz {
+            None => Ok(b.chunk(self.compression, y)),
+            Some(h) => b.piz_chunk(h, self.window.x_min, y, self.window.width(), height),
+        }
     }
 
     /// The `exr` crate's header of this layout's blocks, for its PIZ codec: the channels in
@@ -366,22 +427,24 @@ impl Block {
         }
     }
 
-    /// Fills the raw bytes of scanlines `rows` (from the window's top): per scanline every
+    /// Fills the raw bytes of the `rows` scanlines whose pixels `values` and `ids` hold (`n`
+    /// floats and `nid` ids a pixel, interleaved, rows one after the other): per scanline every
     /// channel's values in file order, little-endian. `order` indexes the float channels,
     /// then the id channels.
     fn fill(
         &mut self,
-        image: &FlatImage,
+        values: &[f32],
+        ids: &[u32],
+        (n, nid): (usize, usize),
         order: &[usize],
         types: &[SampleType],
-        rows: std::ops::Range<usize>,
+        rows: usize,
     ) {
         let width = self.line.len();
-        let (n, nid) = (image.channel_names().len(), image.id_names().len());
         self.raw.clear();
-        for row in rows {
-            let values = &image.data()[row * width * n..(row + 1) * width * n];
-            let ids = &image.ids()[row * width * nid..(row + 1) * width * nid];
+        for row in 0..rows {
+            let values = &values[row * width * n..(row + 1) * width * n];
+            let ids = &ids[row * width * nid..(row + 1) * width * nid];
             for (&c, &ty) in order.iter().zip(types) {
                 if c >= n {
                     for (v, px) in self.id_line.iter_mut().zip(ids.chunks_exact(nid)) {
@@ -477,6 +540,67 @@ mod tests {
                 assert_eq!(write_flat_to_vec_with(&img, &on(threads)).unwrap(), one);
             }
         }
+    }
+
+    /// A `compose` that copies `img`'s pixels of each window asked for.
+    fn copying(img: &FlatImage) -> impl Fn(Window, &mut [f32]) -> Result<()> + Sync + '_ {
+        move |w: Window, out: &mut [f32]| {
+            let n = img.channel_names().len();
+            assert_eq!(out.len(), w.pixel_count().unwrap() * n);
+            let pixels = (w.y_min..=w.y_max).flat_map(|y| (w.x_min..=w.x_max).map(move |x| (x, y)));
+            for (k, (x, y)) in pixels.enumerate() {
+                out[k * n..(k + 1) * n].copy_from_slice(img.pixel(x, y));
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn composed_blocks_are_the_images_blocks() {
+        // 70 rows: whole and partial blocks of 16 (ZIP) and 32 (PIZ) scanlines.
+        let window = Window::new(-3, 5, 60, 74);
+        let img = image(window, &["R", "G", "B", "A", "Z"], 9);
+        let compressions = [
+            FlatCompression::None,
+            FlatCompression::Rle,
+            FlatCompression::Zips,
+            FlatCompression::Zip,
+            FlatCompression::Piz,
+        ];
+        for compression in compressions {
+            for threads in [1, 2] {
+                let options = FlatWriteOptions {
+                    channel_types: vec![("Z".into(), FlatType::Float)],
+                    threads,
+                    compression,
+                    ..Default::default()
+                };
+                let layout = FlatLayout::new(window, img.channel_names(), &[], &options).unwrap();
+                let want = layout.encode_blocks(&img, threads).unwrap();
+                let got = layout
+                    .encode_composed(window, threads, &copying(&img))
+                    .unwrap();
+                assert_eq!(got, want, "{compression:?}, {threads} threads");
+                // From the second block on: the blocks after the first.
+                let lines = compression.lines() as i32;
+                let rest = Window::new(
+                    window.x_min,
+                    window.y_min + lines,
+                    window.x_max,
+                    window.y_max,
+                );
+                let got = layout
+                    .encode_composed(rest, threads, &copying(&img))
+                    .unwrap();
+                assert_eq!(got, want[1..], "{compression:?} from block 1");
+            }
+        }
+        // Rows that start inside a block, or other columns, are refused.
+        let zip = FlatLayout::new(window, img.channel_names(), &[], &Default::default()).unwrap();
+        let inside = Window::new(window.x_min, window.y_min + 3, window.x_max, window.y_max);
+        assert!(zip.encode_composed(inside, 1, &copying(&img)).is_err());
+        let narrow = Window::new(window.x_min + 1, window.y_min, window.x_max, window.y_max);
+        assert!(zip.encode_composed(narrow, 1, &copying(&img)).is_err());
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! file is a temporary one until [`PendingFile::commit`].
 
 use super::bytes::{put_i32, put_u64};
-use super::flat::{FlatLayout, FlatWriteOptions};
+use super::flat::{Compose, FlatLayout, FlatWriteOptions};
 use super::header::{
     write_multipart_header, write_single_part_header_at, ChannelInfo, DeepImageState, PartHeader,
     Storage,
@@ -459,6 +459,38 @@ impl FlatWriter {
         self.progress.append(part, &chunks)
     }
 
+    /// Takes the next rows of part `part`, `rows` (the part's columns, the rows after those
+    /// given so far), composited by `compose` block by block as they are encoded (see
+    /// [`FlatLayout::encode_composed`]): the same bytes as [`FlatWriter::write_part_rows`] of
+    /// the image `compose` gives, without that image; `names` are its channels. `false`, and
+    /// nothing taken, where the rows cannot go so (rows or channels that are not the part's
+    /// next, a part with id channels, rows waiting from an earlier call, rows that end inside
+    /// a block before the part's end): the caller then gives the image.
+    pub(crate) fn write_part_composed(
+        &mut self,
+        part: usize,
+        rows: Window,
+        names: &[String],
+        compose: &Compose,
+    ) -> Result<bool> {
+        let p = self.parts.get_mut(part).ok_or_else(|| {
+            Error::invalid_argument(format!("part {part} of a file of fewer parts"))
+        })?;
+        let w = p.layout.window;
+        let follows = rows.x_min == w.x_min
+            && rows.x_max == w.x_max
+            && rows.y_min as i64 == w.y_min as i64 + p.next_row as i64
+            && rows.height() <= p.rows_left();
+        let whole = rows.height() % p.layout.lines() == 0 || rows.height() == p.rows_left();
+        if !follows || !whole || p.carry.is_some() || !p.id_names.is_empty() || p.names != names {
+            return Ok(false);
+        }
+        let chunks = p.layout.encode_composed(rows, self.threads, compose)?;
+        p.next_row += rows.height();
+        self.progress.append(part, &chunks)?;
+        Ok(true)
+    }
+
     /// Fills in the offset tables and flushes the file, once every row is written.
     pub fn finish(self) -> Result<PendingFile> {
         for (i, p) in self.parts.iter().enumerate() {
@@ -558,4 +590,89 @@ fn split_rows(image: FlatImage, n: usize) -> (Option<FlatImage>, Option<FlatImag
         &image.ids()[cut * ni..],
     );
     (first, Some(rest))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exr::write_flat_to_vec_with;
+    use crate::test_rng::uniform;
+
+    fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
+        let mut rng = uniform(seed);
+        let n = window.width() * window.height() * names.len();
+        let data = (0..n).map(|_| rng() * 4.0 - 1.0).collect();
+        FlatImage::from_parts(window, names.iter().map(|s| s.to_string()).collect(), data)
+    }
+
+    /// The image's rows `ys` (absolute, inclusive).
+    fn rows(img: &FlatImage, y0: i32, y1: i32) -> FlatImage {
+        let w = img.window();
+        let n = img.channel_names().len() * w.width();
+        let (a, b) = ((y0 - w.y_min) as usize * n, (y1 + 1 - w.y_min) as usize * n);
+        let rows = Window::new(w.x_min, y0, w.x_max, y1);
+        FlatImage::from_parts(
+            rows,
+            img.channel_names().to_vec(),
+            img.data()[a..b].to_vec(),
+        )
+    }
+
+    #[test]
+    fn composed_rows_write_the_images_file_or_are_declined() {
+        let window = Window::new(2, -4, 40, 45); // 50 rows: ZIP blocks of 16
+        let img = image(window, &["R", "G", "B", "A", "Z"], 5);
+        let options = FlatWriteOptions {
+            threads: 2,
+            ..Default::default()
+        };
+        let want = write_flat_to_vec_with(&img, &options).unwrap();
+        let names = img.channel_names().to_vec();
+        let compose = |w: Window, out: &mut [f32]| {
+            let n = names.len();
+            let pixels = (w.y_min..=w.y_max).flat_map(|y| (w.x_min..=w.x_max).map(move |x| (x, y)));
+            for (k, (x, y)) in pixels.enumerate() {
+                out[k * n..(k + 1) * n].copy_from_slice(img.pixel(x, y));
+            }
+            Ok(())
+        };
+        let dir = std::env::temp_dir().join(format!("deepcut-composed-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("flat.exr");
+        let mut w = FlatWriter::create(&path, window, &names, &[], &options).unwrap();
+        let band = |y0: i32, y1: i32| Window::new(window.x_min, y0, window.x_max, y1);
+        // Rows that are not the next, other channels, and rows ending inside a block before
+        // the end are declined, and nothing is taken.
+        assert!(!w
+            .write_part_composed(0, band(12, 27), &names, &compose)
+            .unwrap());
+        let other = vec!["A".to_string(), "Z".to_string()];
+        assert!(!w
+            .write_part_composed(0, band(-4, 11), &other, &compose)
+            .unwrap());
+        assert!(!w
+            .write_part_composed(0, band(-4, 5), &names, &compose)
+            .unwrap());
+        assert!(w
+            .write_part_composed(0, band(-4, 11), &names, &compose)
+            .unwrap());
+        // Rows given as an image that leave some waiting: the next composed rows are declined.
+        w.write_rows(&rows(&img, 12, 20)).unwrap();
+        assert!(!w
+            .write_part_composed(0, band(21, 27), &names, &compose)
+            .unwrap());
+        w.write_rows(&rows(&img, 21, 27)).unwrap();
+        // The last rows end the part inside a block: taken.
+        assert!(w
+            .write_part_composed(0, band(28, 45), &names, &compose)
+            .unwrap());
+        w.finish().unwrap().commit().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), want);
+        // A part with id channels is always declined.
+        let ids = vec!["id".to_string()];
+        let mut w =
+            FlatWriter::create(dir.join("ids.exr"), window, &names, &ids, &options).unwrap();
+        assert!(!w.write_part_composed(0, window, &names, &compose).unwrap());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -1,5 +1,6 @@
 //! `counts`: the sample-count map of a deep file, as a flat file.
 
+use super::flat_result::Flat;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
@@ -33,10 +34,10 @@ pub fn counts(
             let counts = crate::ops::sample_counts(&images[0]);
             Ok((
                 None,
-                Some(match options.flat_type {
+                Some(Flat::Image(match options.flat_type {
                     Some(_) => as_floats(&counts),
                     None => counts,
-                }),
+                })),
             ))
         },
     )

@@ -1,5 +1,6 @@
 //! `cutout`: a deep file cut out by holdout files (seed eq. 1), flat, deep, or both.
 
+use super::flat_result::{Composite, Flat};
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
@@ -39,20 +40,18 @@ pub fn cutout<P: AsRef<Path>>(
         &mut report,
         |images, o, _| {
             let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
-            let (flat, deep) = concurrently(
+            let flat = Composite::new(crate::ops::cut(input, &by), o);
+            if !with_deep {
+                // Composited as the flat output encodes it.
+                return Ok((None, with_flat.then_some(Flat::Composite(flat))));
+            }
+            // The flat composite fills the time the deep one leaves the threads idle.
+            let (deep, flat) = concurrently(
                 o.threads,
-                || {
-                    with_flat
-                        .then(|| crate::ops::cutout(input, &by, o))
-                        .transpose()
-                },
-                || {
-                    with_deep
-                        .then(|| crate::ops::cutout_deep(input, &by, o))
-                        .transpose()
-                },
+                || crate::ops::cutout_deep(input, &by, o),
+                || with_flat.then(|| flat.image()).transpose(),
             );
-            Ok((deep?, flat?))
+            Ok((Some(deep?), flat?.map(Flat::Image)))
         },
     )
 }

@@ -1,5 +1,6 @@
 //! `flatten`: a deep file composited to a flat one.
 
+use super::flat_result::{Composite, Flat};
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
@@ -26,6 +27,9 @@ pub fn flatten(
         None,
         options,
         &mut report,
-        |images, o, _| Ok((None, Some(crate::ops::flatten(&images[0], o)?))),
+        |images, o, _| {
+            let flat = Composite::new(vec![(&images[0], crate::engine::Part::Element)], o);
+            Ok((None, Some(Flat::Composite(flat))))
+        },
     )
 }

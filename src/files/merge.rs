@@ -1,5 +1,6 @@
 //! `merge`: deep files merged (seed eq. 2) into a tidy deep file, a flat one, or both.
 
+use super::flat_result::{Composite, Flat};
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
@@ -36,16 +37,18 @@ pub fn merge<P: AsRef<Path>>(
         &mut report,
         |images, o, _| {
             let images: Vec<&DeepImage> = images.iter().collect();
+            let flat = Composite::new(crate::ops::elements(&images), o);
+            if !with_deep {
+                // Composited as the flat output encodes it.
+                return Ok((None, with_flat.then_some(Flat::Composite(flat))));
+            }
+            // The flat composite fills the time the deep one leaves the threads idle.
             let (deep, flat) = concurrently(
                 o.threads,
-                || with_deep.then(|| crate::ops::merge(&images, o)).transpose(),
-                || {
-                    with_flat
-                        .then(|| crate::ops::merge_flat(&images, o))
-                        .transpose()
-                },
+                || crate::ops::merge(&images, o),
+                || with_flat.then(|| flat.image()).transpose(),
             );
-            Ok((deep?, flat?))
+            Ok((Some(deep?), flat?.map(Flat::Image)))
         },
     )
 }

@@ -31,6 +31,7 @@ mod crop;
 mod cutout;
 mod deepen;
 mod describe;
+mod flat_result;
 mod flatten;
 mod grade;
 mod keymix;

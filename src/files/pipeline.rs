@@ -2,6 +2,7 @@
 //! from an empty block, then every block of rows read (all inputs at once), handed to the
 //! operation and appended to the outputs, and the outputs renamed into place together.
 
+use super::flat_result::Flat;
 use super::monitor::Reporter;
 use super::options::{FileOptions, Layout};
 use super::parts::{self, in_file, Named, Source};
@@ -86,12 +87,13 @@ pub struct Timings {
     pub read: Duration,
     /// The operation.
     pub composite: Duration,
-    /// Encoding, writing and renaming the outputs.
+    /// Encoding, writing and renaming the outputs (with the compositing of a flat output
+    /// made as it is encoded: flatten, and merge and cutout without a deep output).
     pub write: Duration,
 }
 
 /// What one block of inputs gives: a deep result, a flat result, or both.
-pub(crate) type Results = (Option<DeepImage>, Option<FlatImage>);
+pub(crate) type Results<'a> = (Option<DeepImage>, Option<Flat<'a>>);
 
 /// The outputs of a run: the deep and flat paths, and the model the deep one records
 /// (`None`: the one the inputs call for).
@@ -131,7 +133,7 @@ pub(crate) fn run(
     window: Option<Window>,
     fo: &FileOptions,
     report: &mut Reporter,
-    mut op: impl FnMut(&[DeepImage], &Options, bool) -> Result<Results>,
+    mut op: impl for<'i> FnMut(&'i [DeepImage], &Options, bool) -> Result<Results<'i>>,
 ) -> Result<Summary> {
     let result_window = |sources: &[Source]| window.unwrap_or_else(|| union(sources));
     let started = Instant::now();
@@ -170,6 +172,7 @@ pub(crate) fn run(
             .collect::<Result<Vec<_>>>()?;
         let one = Options { threads: 1, ..o };
         let (deep, flat) = op(&probe, &one, true)?;
+        let flat = flat.map(Flat::image).transpose()?;
         if let (Some(_), Some(d)) = (targets.deep, &deep) {
             let model = targets.model.unwrap_or(o.model);
             deep_specs.push(deep_spec(out_window, &first, d, model, fo));
@@ -227,12 +230,9 @@ pub(crate) fn run(
                     _ => Ok(()),
                 },
                 || match (flat.as_mut(), f) {
-                    (Some(w), Some(mut f)) => {
-                        if let Some(z) = fo.empty_depth {
-                            f.set_empty_depth(z);
-                        }
-                        w.write_part_rows(k, &f).map_err(in_file(flat_name))
-                    }
+                    (Some(w), Some(f)) => w
+                        .write_part(k, f, fo.empty_depth)
+                        .map_err(in_file(flat_name)),
                     _ => Ok(()),
                 },
             );
@@ -422,10 +422,33 @@ impl FlatSink {
         }))
     }
 
-    fn write_part_rows(&mut self, part: usize, rows: &FlatImage) -> Result<()> {
+    /// Writes the next rows of part `part`, `Z` set to `empty_depth` (when given) where
+    /// nothing is seen: a composite straight from its encoding where the file takes it so,
+    /// else made whole first.
+    fn write_part(&mut self, part: usize, flat: Flat, empty_depth: Option<f32>) -> Result<()> {
+        if let (FlatSink::Exr(w), Flat::Composite(c)) = (&mut *self, &flat) {
+            let names = c.channels()?;
+            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+            let compose = |window: Window, out: &mut [f32]| {
+                let t = Instant::now();
+                c.fill(window, &refs, out)?;
+                if let Some(z) = empty_depth {
+                    crate::flat::set_empty_depth(out, &refs, z);
+                }
+                crate::profile::add(crate::profile::Stage::Composite, t.elapsed(), 0);
+                Ok(())
+            };
+            if w.write_part_composed(part, c.window(), &names, &compose)? {
+                return Ok(());
+            }
+        }
+        let mut image = flat.image()?;
+        if let Some(z) = empty_depth {
+            image.set_empty_depth(z);
+        }
         match self {
-            FlatSink::Exr(w) => w.write_part_rows(part, rows),
-            FlatSink::Png(w) => w.write_rows(rows),
+            FlatSink::Exr(w) => w.write_part_rows(part, &image),
+            FlatSink::Png(w) => w.write_rows(&image),
         }
     }
 

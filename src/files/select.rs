@@ -1,6 +1,7 @@
 //! `select`: the matte of objects by id (or by the names of the file's manifests), cut out by
 //! every other sample and by holdout files, flat and deep.
 
+use super::flat_result::Flat;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{self, in_file, named, Named};
@@ -129,7 +130,7 @@ pub fn select<P: AsRef<Path>>(
             let deep = with_deep
                 .then(|| crate::ops::cutout_deep(&chosen, &all, o))
                 .transpose()?;
-            Ok((deep, flat))
+            Ok((deep, flat.map(Flat::Image)))
         },
     )?;
     Ok(SelectSummary {

@@ -1,5 +1,6 @@
 //! `slice`: what of a deep file lies in a depth range, deep and optionally flat.
 
+use super::flat_result::Flat;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
@@ -41,7 +42,7 @@ pub fn slice(
             let flat = with_flat
                 .then(|| crate::ops::flatten(&kept, o))
                 .transpose()?;
-            Ok((Some(kept), flat))
+            Ok((Some(kept), flat.map(Flat::Image)))
         },
     )
 }

@@ -9,7 +9,10 @@ use crate::image::DeepImage;
 use crate::options::Options;
 
 /// `image` the element, every one of `holdouts` a holdout.
-fn cut<'a>(image: &'a DeepImage, holdouts: &[&'a DeepImage]) -> Vec<(&'a DeepImage, Part)> {
+pub(crate) fn cut<'a>(
+    image: &'a DeepImage,
+    holdouts: &[&'a DeepImage],
+) -> Vec<(&'a DeepImage, Part)> {
     std::iter::once((image, Part::Element))
         .chain(holdouts.iter().map(|h| (*h, Part::Holdout)))
         .collect()

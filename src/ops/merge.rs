@@ -9,7 +9,7 @@ use crate::image::DeepImage;
 use crate::options::Options;
 
 /// Every image an element.
-fn elements<'a>(images: &[&'a DeepImage]) -> Vec<(&'a DeepImage, Part)> {
+pub(crate) fn elements<'a>(images: &[&'a DeepImage]) -> Vec<(&'a DeepImage, Part)> {
     images.iter().map(|i| (*i, Part::Element)).collect()
 }
 
