@@ -196,6 +196,9 @@ struct Job {
     outputs: Vec<PathBuf>,
     command: Vec<String>,
     call: Box<dyn Fn(&FileOptions) -> files::Timings>,
+    /// The flat output is composited as it is encoded, on the encoding workers (no deep
+    /// output beside it): its compositing counts as the CPU stages do.
+    composed: bool,
 }
 
 struct Row {
@@ -239,6 +242,7 @@ fn main() {
     let mut jobs = vec![
         Job {
             name: "merge of the LowRes set, deep and flat outputs",
+            composed: false,
             oiio: (&["--deepmerge", "--deepmerge"], ["-o", "--flatten -o"]),
             inputs: lowres.clone(),
             outputs: vec![deep.clone(), flat.clone()],
@@ -260,6 +264,7 @@ fn main() {
         },
         Job {
             name: "flatten of Balls",
+            composed: true,
             oiio: (&[], ["--flatten -o", ""]),
             inputs: vec![lowres[0].clone()],
             outputs: vec![tmp.join("balls_flat.exr")],
@@ -281,6 +286,7 @@ fn main() {
         },
         Job {
             name: "flatten of a sparse 1920×1080 frame (Trunks in its middle)",
+            composed: true,
             oiio: (&[], ["--flatten -o", ""]),
             inputs: vec![sparse.clone()],
             outputs: vec![tmp.join("sparse_flat.exr")],
@@ -404,6 +410,10 @@ fn main() {
         let th = a.threads.max(1) as u32;
         // CPU stages: deepcut's time summed over threads, shown per thread as the floor is.
         let per = |d: Duration| d / th;
+        let composite = match job.composed {
+            true => per(counted.time(Stage::Composite)),
+            false => counted.time(Stage::Composite),
+        };
         let rows = vec![
             Row {
                 stage: "start-up".into(),
@@ -434,11 +444,16 @@ fn main() {
             },
             Row {
                 stage: "composite".into(),
-                ours: counted.time(Stage::Composite),
+                ours: composite,
                 floor: None,
-                note: "the operation (wall time; a flat output composited as it is encoded: \
-                       its rows' time summed over threads); no floor"
-                    .into(),
+                note: match job.composed {
+                    true => {
+                        "the operation, composited as the output is encoded: its time \
+                             summed over threads ÷ threads; no floor"
+                    }
+                    false => "the operation (wall time, its own threads); no floor",
+                }
+                .into(),
             },
             Row {
                 stage: "pack".into(),
@@ -464,8 +479,7 @@ fn main() {
                 ),
             },
         ];
-        let floors: Duration =
-            rows.iter().filter_map(|r| r.floor).sum::<Duration>() + counted.time(Stage::Composite);
+        let floors: Duration = rows.iter().filter_map(|r| r.floor).sum::<Duration>() + composite;
         md += &format!("\n## {}\n\n", job.name);
         md += &format!(
             "Whole process: **{} ms** (median of {}); in process {} ms (wall: reading {} ms, \
