@@ -131,7 +131,7 @@ pub(crate) struct PartData<'a> {
 pub(crate) fn decode_counts(
     part: &PartData,
     chunk: &ChunkRef,
-    counts: &mut [u32],
+    counts: &mut [usize],
     row_stride: usize,
     s: &mut Scratch,
 ) -> Result<u64> {
@@ -164,7 +164,7 @@ pub(crate) fn decode_counts(
                     chunk.y0 + r
                 )));
             }
-            *o = (t - prev) as u32;
+            *o = (t - prev) as usize;
             prev = t;
         }
         total += prev as u64;

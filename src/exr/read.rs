@@ -448,12 +448,16 @@ pub(crate) fn decode_bands(
         bytes_per_sample: types.iter().map(|c| type_size(c.sample_type)).sum(),
     };
 
-    // Pass 1: count tables, band by band, into one row-major count array, with each band's
-    // total; then the offsets, each band's from the totals before it (every buffer filled and
-    // summed in parallel: on a large sparse frame these are most of the reading).
+    // Pass 1: count tables, band by band, into the offsets' array (row-major), with each
+    // band's total; then each band's counts made its offsets, in place, from the totals before
+    // it (the buffer filled and summed in parallel: on a large sparse frame these are most of
+    // the reading).
     let band_pixels = band_rows * width;
-    let mut counts = crate::parallel::filled(threads, pixels, 0u32)?;
-    let items: Vec<_> = counts.chunks_mut(band_pixels).zip(&bands).collect();
+    let mut offsets = crate::parallel::filled(threads, pixels + 1, 0usize)?;
+    let items: Vec<_> = offsets[..pixels]
+        .chunks_mut(band_pixels)
+        .zip(&bands)
+        .collect();
     let totals =
         crate::parallel::try_map(threads, items, Scratch::default, |s, (counts, band)| {
             let mut total = 0u64;
@@ -471,27 +475,25 @@ pub(crate) fn decode_bands(
             .and_then(|t| total.checked_add(t))
             .ok_or_else(|| Error::overflow("total sample count"))?;
     }
-    let mut offsets = crate::parallel::filled(threads, pixels + 1, 0usize)?;
     offsets[pixels] = total;
     let items: Vec<_> = offsets[..pixels]
         .chunks_mut(band_pixels)
-        .zip(counts.chunks(band_pixels))
         .zip(bases)
         .collect();
     crate::parallel::try_map(
         threads,
         items,
         || (),
-        |_, ((offsets, counts), base)| {
+        |_, (offsets, base)| {
             let mut at = base;
-            for (o, &n) in offsets.iter_mut().zip(counts) {
+            for o in offsets.iter_mut() {
+                let n = *o;
                 *o = at;
-                at += n as usize;
+                at += n;
             }
             Ok::<(), Error>(())
         },
     )?;
-    drop(counts);
 
     // Pass 2: sample data, each band writing its own slice of every channel.
     let mut data: Vec<ChannelData> = Vec::with_capacity(types.len());
