@@ -91,12 +91,17 @@ impl DeepReader {
             offsets.push(c.u64("offset table")?);
         }
         let whole = if len <= WHOLE_FILE_BYTES.min(crate::memory_limit()) {
-            let mut all = filled(len as usize, 0u8)?;
-            crate::profile::timed(crate::profile::Stage::Read, all.len(), || {
+            // Read into the reserved room, not zeroed first (the read is its first touch), in
+            // one call: the file's size is the read's hint.
+            let mut all = with_capacity(len as usize)?;
+            crate::profile::timed(crate::profile::Stage::Read, len as usize, || {
                 file.seek(SeekFrom::Start(0))?;
-                file.read_exact(&mut all)
+                file.read_to_end(&mut all)
             })
             .map_err(io)?;
+            if all.len() as u64 != len {
+                return Err(io(std::io::ErrorKind::UnexpectedEof.into()));
+            }
             Some(all)
         } else {
             None
