@@ -14,6 +14,7 @@ use crate::channel::SampleType;
 use crate::error::{Error, ErrorKind, Result};
 use crate::flat::FlatImage;
 use crate::window::Window;
+use std::cell::RefCell;
 use std::path::Path;
 
 /// The storage type of every channel of a flat file.
@@ -311,7 +312,7 @@ impl FlatLayout {
         crate::parallel::try_map(
             threads,
             blocks,
-            || Block::with_capacity(width, self.block_bytes),
+            || Kept::take(width, self.block_bytes),
             |b, block| {
                 let rows = block * lines..((block + 1) * lines).min(w.height());
                 let y = w.y_min + rows.start as i32;
@@ -351,16 +352,21 @@ impl FlatLayout {
         crate::parallel::try_map(
             threads,
             blocks,
-            || (Block::with_capacity(width, self.block_bytes), Vec::new()),
-            |(b, values), block| {
+            || Kept::take(width, self.block_bytes),
+            |b, block| {
                 let y = rows.y_min + (block * lines) as i32;
                 let height = lines.min(rows.height() - block * lines);
                 let window = Window::new(rows.x_min, y, rows.x_max, y + height as i32 - 1);
                 // Grown, never shrunk: `compose` writes every value.
-                values.resize(height * width * n, 0.0);
-                compose(window, &mut values[..height * width * n])?;
-                let values = &values[..height * width * n];
-                b.fill(values, &[], (n, 0), &self.order, &self.types, height);
+                let mut values = std::mem::take(&mut b.values);
+                values.resize(values.len().max(height * width * n), 0.0);
+                let composed = compose(window, &mut values[..height * width * n]);
+                let filled = composed.map(|()| {
+                    let values = &values[..height * width * n];
+                    b.fill(values, &[], (n, 0), &self.order, &self.types, height)
+                });
+                b.values = values;
+                filled?;
                 self.encode(b, &piz, y, height)
             },
         )
@@ -406,6 +412,7 @@ impl FlatLayout {
 }
 
 /// One worker's buffers for encoding blocks.
+#[derive(Default)]
 struct Block {
     raw: Vec<u8>,
     packed: Vec<u8>,
@@ -413,20 +420,56 @@ struct Block {
     line: Vec<f32>,
     id_line: Vec<u32>,
     bits: Vec<u16>,
+    /// The pixels a composed block is composited into.
+    values: Vec<f32>,
+}
+
+thread_local! {
+    /// The encoding buffers each thread keeps between jobs. A block's buffers are larger than
+    /// the allocator maps afresh for each allocation (128 KiB), and rayon makes a worker state
+    /// for every job it splits off (seven a call of two threads on Balls), so that made anew
+    /// each time they were first touched anew: on the flatten of Balls, a tenth of the page
+    /// faults. Kept, a thread holds one set (a few hundred KiB) for its life.
+    static KEPT: RefCell<Option<Block>> = const { RefCell::new(None) };
+}
+
+/// A worker's [`Block`], taken from its thread's store and put back when dropped.
+struct Kept(Block);
+
+impl Kept {
+    /// This thread's kept buffers, or new ones, ready for blocks of `bytes` raw bytes of
+    /// scanlines `width` pixels wide.
+    fn take(width: usize, bytes: usize) -> Kept {
+        let mut b = KEPT.with_borrow_mut(Option::take).unwrap_or_default();
+        b.raw.reserve(bytes);
+        b.line.resize(width, 0.0);
+        b.id_line.resize(width, 0);
+        b.bits.reserve(width);
+        Kept(b)
+    }
+}
+
+impl Drop for Kept {
+    fn drop(&mut self) {
+        let b = std::mem::take(&mut self.0);
+        KEPT.with_borrow_mut(|kept| *kept = Some(b));
+    }
+}
+
+impl std::ops::Deref for Kept {
+    type Target = Block;
+    fn deref(&self) -> &Block {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Kept {
+    fn deref_mut(&mut self) -> &mut Block {
+        &mut self.0
+    }
 }
 
 impl Block {
-    fn with_capacity(width: usize, bytes: usize) -> Self {
-        Block {
-            raw: Vec::with_capacity(bytes),
-            packed: Vec::new(),
-            scratch: Vec::new(),
-            line: vec![0.0; width],
-            id_line: vec![0; width],
-            bits: Vec::with_capacity(width),
-        }
-    }
-
     /// Fills the raw bytes of the `rows` scanlines whose pixels `values` and `ids` hold (`n`
     /// floats and `nid` ids a pixel, interleaved, rows one after the other): per scanline every
     /// channel's values in file order, little-endian. `order` indexes the float channels,
@@ -601,6 +644,40 @@ mod tests {
         assert!(zip.encode_composed(inside, 1, &copying(&img)).is_err());
         let narrow = Window::new(window.x_min + 1, window.y_min, window.x_max, window.y_max);
         assert!(zip.encode_composed(narrow, 1, &copying(&img)).is_err());
+    }
+
+    #[test]
+    fn kept_buffers_carry_nothing_from_one_file_to_the_next() {
+        // One thread: every file's blocks are encoded with this thread's kept buffers, grown
+        // for a wide file, then used for a narrow one and one of other channels.
+        let dir = std::env::temp_dir().join(format!("deepcut-kept-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let images = [
+            image(Window::new(0, 0, 199, 40), &["R", "G", "B", "A", "Z"], 1),
+            image(Window::new(-3, 2, 3, 30), &["A"], 2),
+            image(Window::new(5, 5, 54, 21), &["A", "B", "G", "R"], 3),
+        ];
+        for (k, img) in images.iter().enumerate() {
+            let path = dir.join(format!("{k}.exr"));
+            let options = FlatWriteOptions {
+                ty: FlatType::Float,
+                threads: 1,
+                ..Default::default()
+            };
+            write_flat_with(&path, img, &options).unwrap();
+            let back = crate::exr::read_flat(&path).unwrap();
+            assert_eq!(back.window(), img.window(), "file {k}");
+            for y in img.window().y_min..=img.window().y_max {
+                for x in img.window().x_min..=img.window().x_max {
+                    let want = img.pixel(x, y);
+                    for (c, name) in img.channel_names().iter().enumerate() {
+                        let i = back.channel_index(name).unwrap();
+                        assert_eq!(back.pixel(x, y)[i], want[c], "file {k} ({x}, {y}) {name}");
+                    }
+                }
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
