@@ -7,7 +7,8 @@
 //! libdeflate inflating the inputs' zlib streams and deflating the outputs' raw blocks at the
 //! level deepcut uses, copying the raw bytes (memory bandwidth, for unpacking and packing),
 //! each divided by the threads. oiiotool's whole processes on the same jobs join the table
-//! for every `--oiiotool PATH` given (its version asked of it).
+//! for every `--oiiotool PATH` given (its version asked of it); the bare start, the command
+//! and the oiiotools run in turn, so that their ratios hold on a machine whose speed drifts.
 //!
 //!     cargo bench -p deepcut-cli --bench stages -- [--runs N] [--threads N] [--out FILE.md]
 //!         [--oiiotool PATH ...]
@@ -63,9 +64,11 @@ fn data() -> Option<PathBuf> {
         .then_some(dir)
 }
 
-/// The median wall time of `runs` runs of `cmd` (after one untimed run).
-fn median_run(cmd: &[String], runs: usize) -> Duration {
-    let once = || {
+/// The median wall times of `runs` runs of each of `cmds` (after one untimed run of each),
+/// the commands run in turn, each round starting one further along: a machine whose speed
+/// drifts during the measurement slows every command alike, and their ratios hold.
+fn median_runs(cmds: &[Vec<String>], runs: usize) -> Vec<Duration> {
+    let once = |cmd: &[String]| {
         let t = Instant::now();
         let out = Command::new(&cmd[0])
             .args(&cmd[1..])
@@ -78,10 +81,23 @@ fn median_run(cmd: &[String], runs: usize) -> Duration {
         );
         t.elapsed()
     };
-    once();
-    let mut times: Vec<Duration> = (0..runs).map(|_| once()).collect();
-    times.sort();
-    times[runs / 2]
+    for cmd in cmds {
+        once(cmd);
+    }
+    let mut times = vec![Vec::with_capacity(runs); cmds.len()];
+    for round in 0..runs {
+        for k in 0..cmds.len() {
+            let c = (round + k) % cmds.len();
+            times[c].push(once(&cmds[c]));
+        }
+    }
+    times
+        .into_iter()
+        .map(|mut t| {
+            t.sort();
+            t[runs / 2]
+        })
+        .collect()
 }
 
 /// The best of `runs` timings of `f`.
@@ -314,13 +330,13 @@ fn main() {
     let mut md = String::new();
     md += &format!(
         "# Stages of the file commands against their floors\n\n{} threads, {} whole-process runs \
-         each (median), in-process stages from `deepcut::profile` (CPU time summed over threads; \
+         each (median; deepcut, its bare start and each oiiotool in turn), in-process stages from `deepcut::profile` (CPU time summed over threads; \
          best of 3 runs), floors on the same bytes in the same run. Revision: {}.\n",
         a.threads,
         a.runs,
         option_env!("DEEPCUT_REVISION").unwrap_or("this build")
     );
-    let start = median_run(&[BIN.into(), "--version".into()], a.runs);
+    let bare: Vec<String> = vec![BIN.into(), "--version".into()];
     let fo = FileOptions {
         options: deepcut::Options {
             threads: a.threads,
@@ -329,7 +345,11 @@ fn main() {
         ..FileOptions::default()
     };
     for job in &jobs {
-        let whole = median_run(&job.command, a.runs);
+        // The bare start, the command and every oiiotool, in alternation.
+        let mut cmds = vec![bare.clone(), job.command.clone()];
+        cmds.extend(a.oiiotools.iter().map(|t| oiiotool_line(t, job, a.threads)));
+        let medians = median_runs(&cmds, a.runs);
+        let (start, whole) = (medians[0], medians[1]);
         // In process: the best of 3 calls, with the counters of that call.
         let mut counted = profile::Profile::default();
         let mut wall = Duration::MAX;
@@ -515,12 +535,11 @@ fn main() {
                 r.note
             );
         }
-        for tool in &a.oiiotools {
+        for (tool, &theirs) in a.oiiotools.iter().zip(&medians[2..]) {
             let version = Command::new(tool).arg("--version").output().map_or_else(
                 |_| "?".into(),
                 |o| String::from_utf8_lossy(&o.stdout).trim().to_string(),
             );
-            let theirs = median_run(&oiiotool_line(tool, job, a.threads), a.runs);
             md += &format!(
                 "\noiiotool {version} ({tool}): {} ms whole process; deepcut **{:.1}×** faster\n",
                 ms(theirs),
