@@ -263,15 +263,14 @@ fn parse_error(def: &clap::Command, argv: &[OsString], e: clap::Error) -> Result
 
 /// The command of one frame of a shot, from its arguments.
 pub(crate) fn parse_frame(argv: &[OsString]) -> Result<Cmd, Failure> {
-    let def = definition();
+    let mut def = definition();
     let all = std::iter::once(OsString::from("deepcut")).chain(argv.iter().cloned());
-    let m =
-        def.clone()
-            .try_get_matches_from(all)
-            .map_err(|e| match parse_error(&def, argv, e) {
-                Err(f) => f,
-                Ok(_) => Failure::Usage("a frame's command line asked for help".into()),
-            })?;
+    let m = def
+        .try_get_matches_from_mut(all)
+        .map_err(|e| match parse_error(&def, argv, e) {
+            Err(f) => f,
+            Ok(_) => Failure::Usage("a frame's command line asked for help".into()),
+        })?;
     let cli = Cli::from_arg_matches(&m).map_err(|e| Failure::Usage(e.to_string()))?;
     Ok(cli.command)
 }
@@ -279,9 +278,10 @@ pub(crate) fn parse_frame(argv: &[OsString]) -> Result<Cmd, Failure> {
 /// Runs the command line; the exit status when the command ran (0, or a shot's count of
 /// failed frames).
 fn run(argv: &[OsString]) -> Result<u8, Failure> {
-    let def = definition();
+    let mut def = definition();
     let all = std::iter::once(OsString::from("deepcut")).chain(argv.iter().cloned());
-    let m = match def.clone().try_get_matches_from(all) {
+    // Parsed in place: the definition of every command is not copied first.
+    let m = match def.try_get_matches_from_mut(all) {
         Ok(m) => m,
         Err(e) => return parse_error(&def, argv, e),
     };
