@@ -556,11 +556,12 @@ fn framed(y: i32, packed: &[u8]) -> Vec<u8> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::test_rng::uniform;
 
-    fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
+    /// An image of random values of `names` over `window`.
+    pub(crate) fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
         let mut rng = uniform(seed);
         let n = window.width() * window.height() * names.len();
         let data = (0..n).map(|_| rng() * 4.0 - 1.0).collect();
@@ -586,7 +587,9 @@ mod tests {
     }
 
     /// A `compose` that copies `img`'s pixels of each window asked for.
-    fn copying(img: &FlatImage) -> impl Fn(Window, &mut [f32]) -> Result<()> + Sync + '_ {
+    pub(crate) fn copying(
+        img: &FlatImage,
+    ) -> impl Fn(Window, &mut [f32]) -> Result<()> + Sync + '_ {
         move |w: Window, out: &mut [f32]| {
             let n = img.channel_names().len();
             assert_eq!(out.len(), w.pixel_count().unwrap() * n);

@@ -594,16 +594,9 @@ fn split_rows(image: FlatImage, n: usize) -> (Option<FlatImage>, Option<FlatImag
 
 #[cfg(test)]
 mod tests {
+    use super::super::flat::tests::{copying, image};
     use super::*;
     use crate::exr::write_flat_to_vec_with;
-    use crate::test_rng::uniform;
-
-    fn image(window: Window, names: &[&str], seed: u64) -> FlatImage {
-        let mut rng = uniform(seed);
-        let n = window.width() * window.height() * names.len();
-        let data = (0..n).map(|_| rng() * 4.0 - 1.0).collect();
-        FlatImage::from_parts(window, names.iter().map(|s| s.to_string()).collect(), data)
-    }
 
     /// The image's rows `ys` (absolute, inclusive).
     fn rows(img: &FlatImage, y0: i32, y1: i32) -> FlatImage {
@@ -628,14 +621,7 @@ mod tests {
         };
         let want = write_flat_to_vec_with(&img, &options).unwrap();
         let names = img.channel_names().to_vec();
-        let compose = |w: Window, out: &mut [f32]| {
-            let n = names.len();
-            let pixels = (w.y_min..=w.y_max).flat_map(|y| (w.x_min..=w.x_max).map(move |x| (x, y)));
-            for (k, (x, y)) in pixels.enumerate() {
-                out[k * n..(k + 1) * n].copy_from_slice(img.pixel(x, y));
-            }
-            Ok(())
-        };
+        let compose = copying(&img);
         let dir = std::env::temp_dir().join(format!("deepcut-composed-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("flat.exr");
