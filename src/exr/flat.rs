@@ -426,10 +426,10 @@ struct Block {
 
 thread_local! {
     /// The encoding buffers each thread keeps between jobs. A block's buffers are larger than
-    /// the allocator maps afresh for each allocation (128 KiB), and rayon makes a worker state
-    /// for every job it splits off (seven a call of two threads on Balls), so that made anew
-    /// each time they were first touched anew: on the flatten of Balls, a tenth of the page
-    /// faults. Kept, a thread holds one set (a few hundred KiB) for its life.
+    /// what the allocator maps afresh for each allocation (128 KiB), and rayon makes a worker
+    /// state for every job it splits off (seven a call of two threads on Balls): made anew for
+    /// each, their pages were first touched anew each time. Kept, a thread holds one set (a
+    /// few hundred KiB) for its life.
     static KEPT: RefCell<Option<Block>> = const { RefCell::new(None) };
 }
 
@@ -452,7 +452,8 @@ impl Kept {
 impl Drop for Kept {
     fn drop(&mut self) {
         let b = std::mem::take(&mut self.0);
-        KEPT.with_borrow_mut(|kept| *kept = Some(b));
+        // A thread whose store is already gone (it is ending) frees the buffers instead.
+        let _ = KEPT.try_with(|kept| *kept.borrow_mut() = Some(b));
     }
 }
 
