@@ -184,7 +184,9 @@ mod tests {
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::test_images::{every_policy, real_files, varied, Channels};
+    use crate::test_images::{
+        every_policy, lowres_composites, mixed_composites, mixed_inputs, real_files,
+    };
     use crate::window::Window;
 
     /// How many non-empty pixels the fast path takes, and how many it leaves to the engine.
@@ -241,26 +243,13 @@ mod tests {
 
     #[test]
     fn merges_and_cutouts_are_the_engines_bit_for_bit() {
-        let w = Window::new(0, 0, 23, 17);
-        let a = varied(21, w, Channels::RGBA, false);
-        let b = varied(22, Window::new(-3, 2, 14, 20), Channels::VOLUMES, true);
-        let c = varied(23, Window::new(4, -2, 25, 9), Channels::COLOURED, true);
-        let d = varied(24, w, Channels::RGBA, false);
-        let (e, h) = (Part::Element, Part::Holdout);
-        for img in [&a, &b, &c] {
-            assert_same(&[(img, e)], true, "tidy");
+        let inputs = mixed_inputs(21, Window::new(0, 0, 23, 17));
+        for img in &inputs[..3] {
+            assert_same(&[(img, Part::Element)], true, "tidy");
         }
-        assert_same(&[(&a, e), (&d, e)], true, "merge of points");
-        assert_same(&[(&a, e), (&b, e), (&c, e)], true, "merge");
-        assert_same(&[(&a, e), (&d, h)], true, "cutout by points");
-        assert_same(&[(&b, e), (&a, h), (&c, h)], true, "cutout");
-        assert_same(&[(&a, h), (&c, e), (&d, h), (&b, e)], true, "composite");
-        // One input recording the linear model: mixed under the exponential options.
-        let bl = b
-            .clone()
-            .with_volume_model(Some(crate::options::Model::Linear));
-        assert_same(&[(&a, e), (&bl, e), (&c, e)], true, "merge of mixed models");
-        assert_same(&[(&c, e), (&bl, h)], true, "cutout of mixed models");
+        for (composite, what) in mixed_composites(&inputs) {
+            assert_same(&composite, true, what);
+        }
     }
 
     #[test]
@@ -268,12 +257,12 @@ mod tests {
         let Some((lowres, ids)) = real_files() else {
             return;
         };
-        let (e, h) = (Part::Element, Part::Holdout);
-        let [b, l, t] = [&lowres[0], &lowres[1], &lowres[2]];
+        let e = Part::Element;
         for img in ids.iter() {
             assert_same(&[(img, e)], false, "tidy of a deep-ID file");
         }
-        assert_same(&[(b, e), (l, e), (t, e)], true, "LowRes merge");
-        assert_same(&[(t, e), (b, h), (l, h)], true, "LowRes cutout of Trunks");
+        for (composite, what) in lowres_composites(&lowres) {
+            assert_same(&composite, true, what);
+        }
     }
 }

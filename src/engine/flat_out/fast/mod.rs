@@ -435,7 +435,9 @@ mod tests {
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::test_images::{real_files, varied, Channels};
+    use crate::test_images::{
+        lowres_composites, mixed_composites, mixed_inputs, real_files, varied, Channels,
+    };
     use crate::window::Window;
 
     /// How many pixels of `inputs` the fast path takes, and how many it leaves to the engine.
@@ -542,21 +544,10 @@ mod tests {
 
     #[test]
     fn merges_and_cutouts_are_the_engines_bit_for_bit() {
-        // Different windows, channel sets and shared depths across inputs.
-        let a = varied(11, Window::new(0, 0, 19, 15), Channels::RGBA, false);
-        let b = varied(12, Window::new(-3, 2, 14, 20), Channels::VOLUMES, true);
-        let c = varied(13, Window::new(4, -2, 25, 9), Channels::COLOURED, true);
-        let d = varied(14, Window::new(0, 0, 19, 15), Channels::RGBA, false);
-        let (e, h) = (Part::Element, Part::Holdout);
-        assert_same(&[(&a, e), (&d, e)], true, "merge of points");
-        assert_same(&[(&a, e), (&b, e), (&c, e)], true, "merge");
-        assert_same(&[(&a, e), (&d, h)], true, "cutout by points");
-        assert_same(&[(&b, e), (&a, h), (&c, h)], true, "cutout");
-        assert_same(&[(&a, h), (&c, e), (&d, h), (&b, e)], true, "composite");
-        // One input recording the linear model: mixed under the exponential options.
-        let bl = b.clone().with_volume_model(Some(Model::Linear));
-        assert_same(&[(&a, e), (&bl, e), (&c, e)], true, "merge of mixed models");
-        assert_same(&[(&c, e), (&bl, h)], true, "cutout of mixed models");
+        let inputs = mixed_inputs(11, Window::new(0, 0, 19, 15));
+        for (composite, what) in mixed_composites(&inputs) {
+            assert_same(&composite, true, what);
+        }
     }
 
     #[test]
@@ -564,13 +555,12 @@ mod tests {
         let Some((lowres, ids)) = real_files() else {
             return;
         };
-        let (e, h) = (Part::Element, Part::Holdout);
-        let [b, l, t] = [&lowres[0], &lowres[1], &lowres[2]];
+        let e = Part::Element;
         for img in lowres.iter().chain(&ids) {
             assert_same(&[(img, e)], false, "flatten of a real file");
         }
-        assert_same(&[(b, e), (l, e), (t, e)], false, "LowRes merge");
-        assert_same(&[(t, e), (b, h), (l, h)], false, "LowRes cutout of Trunks");
-        assert_same(&[(b, e), (l, h), (t, h)], false, "LowRes cutout of Balls");
+        for (composite, what) in lowres_composites(&lowres) {
+            assert_same(&composite, false, what);
+        }
     }
 }
