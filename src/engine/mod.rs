@@ -19,6 +19,8 @@ mod rows;
 mod samples;
 mod source;
 mod sweep;
+#[cfg(test)]
+mod test_cases;
 
 pub use plan::Part;
 pub(crate) use route::Route;

@@ -181,12 +181,11 @@ mod tests {
     use crate::engine::plan::Part;
     use crate::engine::rows::RowScan;
     use crate::engine::sweep::Sweep;
+    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs};
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
-    use crate::test_images::{
-        every_policy, lowres_composites, mixed_composites, mixed_inputs, real_files,
-    };
+    use crate::test_images::{every_policy, real_files};
     use crate::window::Window;
 
     /// How many non-empty pixels the fast path takes, and how many it leaves to the engine.

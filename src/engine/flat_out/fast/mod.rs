@@ -432,12 +432,11 @@ mod tests {
     use super::{FlatFast, Scratch};
     use crate::engine::plan::Part;
     use crate::engine::sweep::Sweep;
+    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs};
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::test_images::{
-        lowres_composites, mixed_composites, mixed_inputs, real_files, varied, Channels,
-    };
+    use crate::test_images::{real_files, varied, Channels};
     use crate::window::Window;
 
     /// How many pixels of `inputs` the fast path takes, and how many it leaves to the engine.
