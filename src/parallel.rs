@@ -1,6 +1,7 @@
 //! The one module that names rayon: row-parallel loops on a pool of the caller's size.
 //! Work is split by rows and every pixel is computed alone, so results do not depend on the
-//! thread count. One thread is the calling thread itself: no pool is started for it.
+//! thread count. One thread, or one piece of work, is the calling thread itself: no pool is
+//! started (nor rayon's global one woken) for it.
 
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -57,6 +58,12 @@ pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> 
     }
 }
 
+/// Whether `pieces` pieces of work on `threads` run on the calling thread: with one thread,
+/// and where there is one piece or none (nothing to share, and no pool to start for it).
+fn here(threads: usize, pieces: usize) -> bool {
+    threads == 1 || pieces <= 1
+}
+
 /// The first index in `0..len` that `scan` finds, with `scan(range)` searching one range of
 /// `0..len` serially (a tight loop) and the ranges searched in parallel on every core: the
 /// same index whatever the threads.
@@ -101,7 +108,7 @@ where
     if row_len == 0 {
         return;
     }
-    if threads == 1 {
+    if here(threads, out.len().div_ceil(row_len)) {
         let mut s = init();
         for (row, chunk) in out.chunks_mut(row_len).enumerate() {
             f(&mut s, row, chunk);
@@ -139,7 +146,7 @@ pub(crate) fn for_each_row2<T, U, S, I, F>(
     if row_len == 0 {
         return;
     }
-    if threads == 1 {
+    if here(threads, out.len().div_ceil(row_len)) {
         let mut s = init();
         let rows = out.chunks_mut(row_len).zip(out2.chunks_mut(row_len2));
         for (row, (chunk, chunk2)) in rows.enumerate() {
@@ -162,7 +169,7 @@ where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, T) + Sync + Send,
 {
-    if threads == 1 {
+    if here(threads, items.len()) {
         let mut s = init();
         return items.into_iter().for_each(|item| f(&mut s, item));
     }
@@ -184,7 +191,7 @@ where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, T) -> std::result::Result<R, E> + Sync + Send,
 {
-    if threads == 1 {
+    if here(threads, items.len()) {
         let mut s = init();
         return items.into_iter().map(|item| f(&mut s, item)).collect();
     }
@@ -350,5 +357,24 @@ mod tests {
             super::first_index(100, |r| r.clone().find(|_| on_this())),
             Some(0)
         );
+        // One piece of work (or none) is done here whatever the threads asked for.
+        for threads in [0, 2] {
+            super::for_each_row(threads, &mut rows, 64, || (), |_, _, _| assert!(on_this()));
+            super::for_each_row(threads, &mut [0u8; 0], 8, || (), |_, _, _| unreachable!());
+            let (one, two) = rows.split_at_mut(8);
+            super::for_each_row2(
+                threads,
+                one,
+                8,
+                two,
+                56,
+                || (),
+                |_, _, _, _| assert!(on_this()),
+            );
+            super::for_each(threads, vec![1], || (), |_, _| assert!(on_this()));
+            let mapped: Result<Vec<bool>, ()> =
+                super::try_map(threads, vec![1], || (), |_, _| Ok(on_this()));
+            assert_eq!(mapped, Ok(vec![true]));
+        }
     }
 }
