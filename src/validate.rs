@@ -53,6 +53,34 @@ fn locate(window: &Window, offsets: &[usize], s: usize) -> (i64, i64, usize) {
     )
 }
 
+/// Whether no float channel holds a value bad for its role, in one parallel pass over the
+/// samples (each range of samples checked in every channel while it is at hand).
+fn all_clean(channels: &[Channel], roles: &[Role]) -> bool {
+    let checked: Vec<(&[f32], Role)> = channels
+        .iter()
+        .zip(roles)
+        .filter(|(_, role)| **role != Role::Id)
+        .filter_map(|(c, role)| Some((c.data.as_float()?, *role)))
+        .collect();
+    let len = checked.first().map_or(0, |(d, _)| d.len());
+    // No short cut inside a range: a fold over it is a vectorised loop.
+    let bad_in = |d: &[f32], role: Role| match role {
+        Role::Z | Role::ZBack => d.iter().fold(false, |b, v| b | v.is_nan()),
+        Role::Alpha | Role::ColouredAlpha(_) => {
+            d.iter().fold(false, |b, v| b | !(0.0..=1.0).contains(v))
+        }
+        Role::Colour => d.iter().fold(false, |b, v| b | !v.is_finite()),
+        Role::Id => false,
+    };
+    let bad = parallel::first_index(len, |r| {
+        let bad = checked
+            .iter()
+            .any(|(d, role)| d.get(r.clone()).is_none_or(|d| bad_in(d, *role)));
+        bad.then_some(r.start)
+    });
+    bad.is_none()
+}
+
 /// Checks (and under `Sanitise` repairs) every value; returns the repairs and whether any
 /// sample is a volume (`Z < ZBack`).
 pub(crate) fn check_values(
@@ -71,13 +99,15 @@ pub(crate) fn check_values(
             "channel {name}: pixel ({x}, {y}) sample {i}: {what} ({v})"
         ))
     };
-    for (c, role) in channels.iter_mut().zip(roles) {
+    // Clean data, the usual case, is found clean by one parallel pass over every channel; the
+    // searches and repairs below run only when some value is bad.
+    let clean = all_clean(channels, roles);
+    for (c, role) in channels.iter_mut().zip(roles).filter(|_| !clean) {
         let name = c.name.clone();
         let ChannelData::Float(data) = &mut c.data else {
             continue;
         };
-        // Clean data, the usual case, is found clean by a parallel search; the serial loops
-        // below start at the first bad value.
+        // The first bad value found by a parallel search; the serial loops below start there.
         let found = {
             let data = &data[..];
             let first = |bad: fn(&f32) -> bool| {
