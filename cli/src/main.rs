@@ -43,8 +43,10 @@ struct Cli {
     command: Cmd,
 }
 
-/// The commands, in the order the help lists them.
+/// The commands, in the order the help lists them; each one's options are made when it is
+/// built (see [`definition_for`]).
 #[derive(Subcommand, Debug)]
+#[command(defer = true)]
 enum Cmd {
     Info(info::Info),
     Flatten(commands::Flatten),
@@ -170,8 +172,35 @@ const COMMAND_HELP: &str = "usage: {usage}\n\n{about-with-newline}\n{all-args}{a
 
 /// The command line's definition: the derived commands, with the settings they share. Option
 /// values may start with '-' (`--cull -0.1` is a bad alpha, not an unknown option, and
-/// `--frames -5--1` a list); a later value of an option replaces an earlier one.
+/// `--frames -5--1` a list); a later value of an option replaces an earlier one. Every command
+/// is built (help, manual pages, completions, errors).
 pub(crate) fn definition() -> clap::Command {
+    let mut def = outline();
+    def.build();
+    def.mut_subcommands(hyphen_values)
+}
+
+/// [`definition`] for parsing `argv`: when its first word names a command, only that command's
+/// options are made (making every other command's cost 0.4 ms at each start); else every
+/// command.
+fn definition_for(argv: &[OsString]) -> clap::Command {
+    let def = outline();
+    let named = argv
+        .first()
+        .and_then(|a| a.to_str())
+        .and_then(|word| def.find_subcommand(word))
+        .map(|c| c.get_name().to_string());
+    match named {
+        Some(name) => def.mut_subcommand(name, |mut c| {
+            c.build();
+            hyphen_values(c)
+        }),
+        None => definition(),
+    }
+}
+
+/// The derived commands with their shared settings, each command's options not made yet.
+fn outline() -> clap::Command {
     Cli::command()
         .help_template("{about-with-newline}\nusage: {usage}\n\n{all-args}{after-help}")
         .after_help(
@@ -179,17 +208,18 @@ pub(crate) fn definition() -> clap::Command {
              shot.%04d.exr) with --frames 1-240.\n`deepcut COMMAND --help` describes a \
              command and every option it takes.",
         )
-        .mut_subcommands(|c| {
-            c.help_template(COMMAND_HELP)
-                .args_override_self(true)
-                .mut_args(|a| {
-                    if a.get_action().takes_values() && !a.is_positional() {
-                        a.allow_hyphen_values(true)
-                    } else {
-                        a
-                    }
-                })
-        })
+        .mut_subcommands(|c| c.help_template(COMMAND_HELP).args_override_self(true))
+}
+
+/// Options of a built command whose values may start with '-'.
+fn hyphen_values(c: clap::Command) -> clap::Command {
+    c.mut_args(|a| {
+        if a.get_action().takes_values() && !a.is_positional() {
+            a.allow_hyphen_values(true)
+        } else {
+            a
+        }
+    })
 }
 
 /// Whether `spelling` (`--flat`, `-o`) is an option of any command.
@@ -278,12 +308,13 @@ pub(crate) fn parse_frame(argv: &[OsString]) -> Result<Cmd, Failure> {
 /// Runs the command line; the exit status when the command ran (0, or a shot's count of
 /// failed frames).
 fn run(argv: &[OsString]) -> Result<u8, Failure> {
-    let mut def = definition();
+    let mut def = definition_for(argv);
     let all = std::iter::once(OsString::from("deepcut")).chain(argv.iter().cloned());
     // Parsed in place: the definition of every command is not copied first.
     let m = match def.try_get_matches_from_mut(all) {
         Ok(m) => m,
-        Err(e) => return parse_error(&def, argv, e),
+        // Its words are checked against every command's options.
+        Err(e) => return parse_error(&definition(), argv, e),
     };
     let cli = Cli::from_arg_matches(&m).map_err(|e| Failure::Usage(e.to_string()))?;
     let Some((name, sub)) = m.subcommand() else {
@@ -342,6 +373,58 @@ mod tests {
     #[test]
     fn the_definitions_are_consistent() {
         definition().debug_assert();
+    }
+
+    /// A command made alone for its command line is the command every help and error sees:
+    /// the same options, each with the same settings (values starting with '-' included).
+    #[test]
+    fn a_command_made_alone_is_the_whole_definitions() {
+        let all = definition();
+        let describe = |c: &clap::Command| -> Vec<String> {
+            c.get_arguments()
+                .map(|a| {
+                    format!(
+                        "{} {:?} {:?} {:?} hyphens {} positional {} {:?} {:?}",
+                        a.get_id(),
+                        a.get_long(),
+                        a.get_short(),
+                        a.get_action(),
+                        a.is_allow_hyphen_values_set(),
+                        a.is_positional(),
+                        a.get_num_args(),
+                        a.get_help().map(|h| h.to_string()),
+                    )
+                })
+                .collect()
+        };
+        let mut count = 0;
+        for sub in all.get_subcommands().filter(|s| s.get_name() != "help") {
+            let name = sub.get_name();
+            let alone = definition_for(&[OsString::from(name)]);
+            let made = alone.find_subcommand(name).expect("the command is defined");
+            assert!(
+                made.get_arguments().next().is_some(),
+                "{name} has no options"
+            );
+            assert_eq!(describe(made), describe(sub), "{name}");
+            assert_eq!(
+                made.get_about().map(|a| a.to_string()),
+                sub.get_about().map(|a| a.to_string())
+            );
+            // The others are left unmade.
+            let other = all
+                .get_subcommands()
+                .find(|c| c.get_name() != name)
+                .unwrap();
+            let unmade = alone.find_subcommand(other.get_name()).unwrap();
+            assert!(
+                unmade.get_arguments().next().is_none(),
+                "{} was made",
+                other.get_name()
+            );
+            count += 1;
+        }
+        assert!(count > 20, "{count} commands");
     }
 
     /// Every option that names a file is typed as one (an input or an output), so shots give

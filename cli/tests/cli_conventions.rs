@@ -429,10 +429,9 @@ fn a_long_run_shows_the_share_done_and_the_time_left_on_a_terminal() {
         return;
     }
     let t = Tmp::new("conv-progress");
-    // 4M samples, tidied a row at a time on one thread: about 0.4 s here, so that the line,
-    // redrawn every 200 ms, is drawn with rows done (2M, at 0.2 s, was drawn in some runs
-    // only).
-    let (w, h, k) = (512, 1024, 8usize);
+    // 8M samples, tidied a row at a time on one thread: about 0.4 s here, so that the line,
+    // redrawn every 200 ms, is drawn with rows done (at 0.2 s it was drawn in some runs only).
+    let (w, h, k) = (512, 2048, 8usize);
     let pixels: Vec<Vec<common::S>> = (0..w * h)
         .map(|i| {
             (0..k)
