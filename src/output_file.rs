@@ -20,7 +20,7 @@ use crate::error::{Error, ErrorKind, Result};
 use crate::profile::{self, Stage};
 use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
-use std::io::{Seek, SeekFrom, Write};
+use std::io::{IoSlice, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
@@ -116,6 +116,27 @@ impl StagedFile {
     /// Appends `bytes` at the current end.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<()> {
         let r = profile::timed(Stage::Write, bytes.len(), || self.file.write_all(bytes));
+        r.map_err(|e| self.fail(e))
+    }
+
+    /// Appends every piece of `pieces` in order, in as few system calls as the system takes
+    /// (a block of many chunks is one call, where a call each costs more than its copy).
+    pub fn write_all_pieces(&mut self, pieces: &[&[u8]]) -> Result<()> {
+        let total = pieces.iter().map(|p| p.len()).sum();
+        let mut slices: Vec<IoSlice> = pieces.iter().map(|p| IoSlice::new(p)).collect();
+        let file = &mut self.file;
+        let r = profile::timed(Stage::Write, total, || {
+            let mut left = &mut slices[..];
+            while !left.is_empty() {
+                match file.write_vectored(left) {
+                    Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+                    Ok(n) => IoSlice::advance_slices(&mut left, n),
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            Ok(())
+        });
         r.map_err(|e| self.fail(e))
     }
 
@@ -337,6 +358,36 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn pieces_are_written_whole_and_in_order() {
+        // More pieces than one system call takes (Linux's IOV_MAX is 1024), empty ones among
+        // them, and a large one: every call that writes part is followed by the rest.
+        let d = folder("pieces");
+        let p = d.join("out.exr");
+        let pieces: Vec<Vec<u8>> = (0..3000u32)
+            .map(|k| match k {
+                1500 => vec![7; 3 << 20],
+                _ if k % 7 == 0 => Vec::new(),
+                _ => k.to_le_bytes()[..1 + k as usize % 4].to_vec(),
+            })
+            .collect();
+        let mut f = create(&p).unwrap();
+        f.write_all(b"head").unwrap();
+        let refs: Vec<&[u8]> = pieces.iter().map(|v| &v[..]).collect();
+        f.write_all_pieces(&refs).unwrap();
+        f.write_all(b"tail").unwrap();
+        f.finish().unwrap().commit().unwrap();
+        let want: Vec<u8> = [&b"head"[..]]
+            .into_iter()
+            .chain(refs.iter().copied())
+            .chain([&b"tail"[..]])
+            .flatten()
+            .copied()
+            .collect();
+        assert_eq!(fs::read(&p).unwrap(), want);
+        fs::remove_dir_all(&d).unwrap();
     }
 
     #[test]

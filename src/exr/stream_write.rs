@@ -55,9 +55,10 @@ impl Progress {
         if self.numbered {
             put_i32(&mut number, part as i32);
         }
+        let pieces: Vec<&[u8]> = chunks.iter().flat_map(|c| [&number[..], &c[..]]).collect();
+        // The block's chunks in one write.
+        self.out.write_all_pieces(&pieces)?;
         for c in chunks {
-            self.out.write_all(&number)?;
-            self.out.write_all(c)?;
             self.tables[part].1.push(self.at);
             self.at += (number.len() + c.len()) as u64;
         }
