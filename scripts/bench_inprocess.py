@@ -36,7 +36,8 @@ TARGETS = {"merge": 100, "flatten": 20, "sparse": 20}
 
 def prepare(a):
     """Makes or checks the venv, installs deepcut into it, and runs the measurement there."""
-    venv = Path(a.venv or os.environ.get("DEEPCUT_PEERS_VENV") or ROOT / "build" / "peers-venv")
+    # Paths resolved here: the measurement runs from another folder.
+    venv = Path(a.venv or os.environ.get("DEEPCUT_PEERS_VENV") or ROOT / "build" / "peers-venv").resolve()
     python = venv / "bin" / "python"
     def has(modules):
         return python.exists() and not subprocess.run([str(python), "-c", f"import {modules}"], capture_output=True).returncode
@@ -58,7 +59,8 @@ def prepare(a):
         stdout=sys.stderr,
     )
     env.pop("DEEPCUT_LIBRARY")  # the installed package's own copy
-    args = ["--measure", "--data", str(a.data), "--threads", str(a.threads), "--runs", str(a.runs), "--out", str(a.out)]
+    args = ["--measure", "--data", str(Path(a.data).resolve()), "--threads", str(a.threads), "--runs", str(a.runs),
+            "--out", str(Path(a.out).resolve())]
     # From outside the checkout, so that the installed package is the one imported.
     return subprocess.run([str(python), str(Path(__file__).resolve()), *args], env=env, cwd=tempfile.gettempdir()).returncode
 
