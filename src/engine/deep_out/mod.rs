@@ -83,10 +83,12 @@ pub(crate) fn composite(
     let pixels = window.pixel_count()?;
 
     let path = DeepFast::new(&sweep);
-    let mut counts = crate::alloc::filled(pixels, 0usize)?;
+    // Each pixel's count goes where its end offset will be, made offsets in place after: one
+    // buffer, first touched in parallel (as the channels below).
+    let mut offsets = parallel::filled(options.threads, pixels + 1, 0usize)?;
     parallel::for_each_row(
         options.threads,
-        &mut counts,
+        &mut offsets[1..],
         width,
         <(RowScan, Scratch)>::default,
         |(scan, scratch), row, out| {
@@ -101,24 +103,21 @@ pub(crate) fn composite(
             }
         },
     );
-    let mut offsets = crate::alloc::with_capacity(pixels + 1)?;
-    offsets.push(0usize);
     let mut total = 0usize;
-    for n in &counts {
-        total += n;
-        offsets.push(total);
+    for o in &mut offsets[1..] {
+        total += *o;
+        *o = total;
     }
-    drop(counts);
 
     let fnames = float_channels(plan);
     let mut floats = fnames
         .iter()
-        .map(|_| crate::alloc::filled(total, 0.0f32))
+        .map(|_| parallel::filled(options.threads, total, 0.0f32))
         .collect::<Result<Vec<_>>>()?;
     let mut uints = plan
         .id_names
         .iter()
-        .map(|_| crate::alloc::filled(total, 0u32))
+        .map(|_| parallel::filled(options.threads, total, 0u32))
         .collect::<Result<Vec<_>>>()?;
 
     let row_ends: Vec<usize> = (1..=window.height()).map(|r| offsets[r * width]).collect();
