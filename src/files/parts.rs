@@ -98,12 +98,20 @@ pub(crate) fn part_plan(inputs: &[Named], part: &PartSelector) -> Result<Vec<Vec
     Ok(plan)
 }
 
-/// Opens the parts `selectors` of `inputs` (headers and offset tables only).
-pub(crate) fn open(inputs: &[Named], selectors: &[PartSelector]) -> Result<Vec<Source>> {
-    inputs
-        .iter()
-        .zip(selectors)
-        .map(|(input, selector)| {
+/// Opens the parts `selectors` of `inputs` (headers and offset tables, and a small file's
+/// bytes whole), the inputs side by side on `threads`; an error is the first input's that
+/// fails, in input order.
+pub(crate) fn open(
+    inputs: &[Named],
+    selectors: &[PartSelector],
+    threads: usize,
+) -> Result<Vec<Source>> {
+    let items: Vec<_> = inputs.iter().zip(selectors).collect();
+    crate::parallel::try_map(
+        threads,
+        items,
+        || (),
+        |_, (input, selector)| {
             let reader = DeepReader::open(&input.path, selector).map_err(in_file(&input.name))?;
             Ok(Source {
                 reader,
@@ -111,8 +119,8 @@ pub(crate) fn open(inputs: &[Named], selectors: &[PartSelector]) -> Result<Vec<S
                 report: Report::default(),
                 samples: 0,
             })
-        })
-        .collect()
+        },
+    )
 }
 
 /// The header of the part of `input` that `selector` names (the first deep one by default).
@@ -126,4 +134,45 @@ pub(crate) fn part_header(input: &Named, selector: &PartSelector) -> Result<Part
     found
         .cloned()
         .ok_or_else(|| Error::invalid_argument(format!("{}: no such deep part", input.name)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{named, open};
+    use crate::exr::{write_deep, PartSelector, WriteOptions};
+    use crate::test_images::{varied, Channels};
+    use crate::window::Window;
+
+    #[test]
+    fn inputs_opened_side_by_side_keep_their_order_and_the_first_error() {
+        let dir = std::env::temp_dir().join(format!("deepcut-parts-open-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let files: Vec<_> = (0..4)
+            .map(|k| {
+                let p = dir.join(format!("in{k}.exr"));
+                let window = Window::new(k, 0, 8 + 2 * k, 5);
+                let image = varied(k as u64, window, Channels::RGBA, false);
+                write_deep(&p, &image, &WriteOptions::default()).unwrap();
+                p
+            })
+            .collect();
+        let inputs = named(&files);
+        let selectors = vec![PartSelector::default(); inputs.len()];
+        for threads in [1, 2, 3] {
+            let sources = open(&inputs, &selectors, threads).unwrap();
+            let windows: Vec<_> = sources.iter().map(|s| s.header().data_window).collect();
+            let want: Vec<_> = (0..4).map(|k| Window::new(k, 0, 8 + 2 * k, 5)).collect();
+            assert_eq!(windows, want, "{threads} threads");
+            // Two inputs missing: the error is the first one's, whatever the threads.
+            let mut missing = files.clone();
+            missing[1] = dir.join("none1.exr");
+            missing[3] = dir.join("none3.exr");
+            let err = open(&named(&missing), &selectors, threads).err().unwrap();
+            assert!(
+                err.to_string().contains("none1.exr"),
+                "{threads} threads: {err}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

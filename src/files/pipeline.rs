@@ -140,7 +140,7 @@ pub(crate) fn run(
     let plan = parts::part_plan(inputs, &fo.part)?;
     let mut parts: Vec<Vec<Source>> = Vec::with_capacity(plan.len());
     for selectors in &plan {
-        parts.push(parts::open(inputs, selectors)?);
+        parts.push(parts::open(inputs, selectors, fo.options.threads)?);
     }
     let all = parts
         .iter()

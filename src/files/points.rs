@@ -50,6 +50,7 @@ pub fn points(
     let mut sources = parts::open(
         std::slice::from_ref(&input),
         std::slice::from_ref(&options.part),
+        1,
     )?;
     let header = sources[0].header().clone();
     let from_header = camera.is_none();
