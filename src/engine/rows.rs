@@ -63,6 +63,18 @@ impl<'a> RowScan<'a> {
         }
     }
 
+    /// How many inputs have samples on the row.
+    pub fn on_row(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// The `k`th input with samples on the row, as [`RowScan::single`] gives the one.
+    #[inline]
+    pub fn input_on_row(&self, k: usize) -> (u32, &'a [usize], usize, &'a Layered, usize) {
+        let r = &self.inputs[k];
+        (r.input, r.offsets, r.column, r.layered, r.base)
+    }
+
     /// Calls `f(self, column, n)` for every column of the row where some input has samples,
     /// in order, with its inputs gathered into `active`: `n` is their sample count, or `None`
     /// when one of them is not layered there. One input alone on the row is followed by its
@@ -115,7 +127,7 @@ impl<'a> RowScan<'a> {
     /// Collects the inputs with samples at column `c` of the row into `active` and returns
     /// their sample count, or `None` when one of them is not layered there.
     #[inline]
-    fn gather(&mut self, c: usize) -> Option<usize> {
+    pub fn gather(&mut self, c: usize) -> Option<usize> {
         self.active.clear();
         self.merged.clear();
         let mut n = 0;

@@ -17,10 +17,10 @@ const MAX_INPUTS: usize = 8;
 const MAX_MEETING: usize = 4;
 
 /// One input's channels as the over reads them.
-struct Resolved<'s, 'a, const L: usize, const N: usize> {
-    src: &'s Source<'a>,
-    lanes: [&'a [f32]; L],
-    colours: Colours<'a, N>,
+pub(super) struct Resolved<'s, 'a, const L: usize, const N: usize> {
+    pub src: &'s Source<'a>,
+    pub lanes: [&'a [f32]; L],
+    pub colours: Colours<'a, N>,
 }
 
 /// Every input's [`Resolved`] channels by input index (none for an input whose alpha is a
@@ -48,13 +48,19 @@ impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
     }
 }
 
-impl<'s, const L: usize, const N: usize> Table<'s, '_, L, N> {
+impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
+    /// Input `input`'s channels, when the table has them.
+    #[inline]
+    pub fn get(&self, input: u32) -> Option<&Resolved<'s, 'a, L, N>> {
+        self.inputs.get(input as usize)?.as_ref()
+    }
+
     /// The pixel of samples `range` of input `input` alone (layered there), through the
     /// table: false when the table lacks the input.
     #[inline]
     pub fn over_one(
         &self,
-        fast: &FlatFast<'s, '_>,
+        fast: &FlatFast<'s, 'a>,
         (input, range): &Active,
         pixel: &mut [f32],
         ids: &mut [u32],
@@ -78,18 +84,35 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         pixel: &mut [f32],
         ids: &mut [u32],
     ) -> Option<bool> {
-        if active.len() > MAX_MEETING {
+        // The count of inputs known when compiling, so that the search for the nearest is
+        // unrolled.
+        match active.len() {
+            2 => self.meet::<L, N, 2>(table, active, pixel, ids),
+            3 => self.meet::<L, N, 3>(table, active, pixel, ids),
+            4 => self.meet::<L, N, MAX_MEETING>(table, active, pixel, ids),
+            _ => None,
+        }
+    }
+
+    /// [`FlatFast::over_meeting`] of `M` inputs.
+    #[inline(always)]
+    fn meet<const L: usize, const N: usize, const M: usize>(
+        &self,
+        table: &Table<'s, 'a, L, N>,
+        active: &[Active],
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> Option<bool> {
+        let found: [Option<&Resolved<'s, 'a, L, N>>; M] =
+            std::array::from_fn(|k| table.get(active[k].0));
+        if found.iter().any(Option::is_none) {
             return None;
         }
-        let mut ins: [Option<&Resolved<'s, 'a, L, N>>; MAX_MEETING] = [None; MAX_MEETING];
-        let (mut at, mut end) = ([0usize; MAX_MEETING], [0usize; MAX_MEETING]);
-        for (k, (input, range)) in active.iter().enumerate() {
-            ins[k] = Some(table.inputs.get(*input as usize)?.as_ref()?);
-            (at[k], end[k]) = (range.start, range.end);
-        }
-        let ins = &ins[..active.len()];
-        let holdouts = ins.iter().flatten().any(|r| r.src.holdout);
-        let colour_lanes = ins.iter().flatten().next()?.colours.lanes;
+        let ins = found.map(|r| r.expect("every input is found"));
+        let mut at: [usize; M] = std::array::from_fn(|k| active[k].1.start);
+        let end: [usize; M] = std::array::from_fn(|k| active[k].1.end);
+        let holdouts = ins.iter().any(|r| r.src.holdout);
+        let colour_lanes = ins[0].colours.lanes;
         let mut over = Over::<L, N>::new(self.mode, ids);
         let mut layering = Layering::default();
         // Behind the first sample whose transmittance is 0 in every lane nothing is added,
@@ -99,11 +122,11 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             let heads = ins
                 .iter()
                 .enumerate()
-                .map(|(k, r)| r.filter(|_| at[k] < end[k]).map(|r| r.src.z[at[k]]));
+                .map(|(k, r)| (at[k] < end[k]).then(|| r.src.z[at[k]]));
             let Some((k, z)) = nearest(heads) else {
                 break;
             };
-            let r = ins[k].expect("the nearest is an input's next sample");
+            let r = ins[k];
             let i = at[k];
             at[k] += 1;
             let zb = r.src.zback[i];

@@ -9,6 +9,7 @@
 
 mod meeting;
 mod over;
+mod sorted;
 
 use super::{Depth, RowOut};
 use crate::engine::rows::RowScan;
@@ -24,6 +25,7 @@ use over::Over;
 #[derive(Default)]
 pub(super) struct Scratch<'a> {
     scan: RowScan<'a>,
+    lists: sorted::Lists,
 }
 
 /// The fast path, bound to a sweep's inputs.
@@ -52,20 +54,22 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             out.empty(columns.start, columns.end);
             return;
         }
-        let scan = &mut s.scan;
+        let (scan, lists) = (&mut s.scan, &mut s.lists);
         // The lanes and the colours a count known when compiling, chosen once a row, so that
         // the sums stay in registers; with more than `WIDE` colours every pixel of several
         // samples is the engine's.
         macro_rules! with_colours {
             ($l:literal) => {
                 match self.sweep.plan.colour_names.len() {
-                    0 => self.row_of::<$l, 0>(scan, columns, out, &mut engine),
-                    1 => self.row_of::<$l, 1>(scan, columns, out, &mut engine),
-                    2 => self.row_of::<$l, 2>(scan, columns, out, &mut engine),
-                    3 => self.row_of::<$l, 3>(scan, columns, out, &mut engine),
-                    4 => self.row_of::<$l, 4>(scan, columns, out, &mut engine),
-                    n if n <= WIDE => self.row_of::<$l, WIDE>(scan, columns, out, &mut engine),
-                    _ => self.row_of::<$l, 0>(scan, columns, out, &mut engine),
+                    0 => self.row_of::<$l, 0>(scan, lists, columns, out, &mut engine),
+                    1 => self.row_of::<$l, 1>(scan, lists, columns, out, &mut engine),
+                    2 => self.row_of::<$l, 2>(scan, lists, columns, out, &mut engine),
+                    3 => self.row_of::<$l, 3>(scan, lists, columns, out, &mut engine),
+                    4 => self.row_of::<$l, 4>(scan, lists, columns, out, &mut engine),
+                    n if n <= WIDE => {
+                        self.row_of::<$l, WIDE>(scan, lists, columns, out, &mut engine)
+                    }
+                    _ => self.row_of::<$l, 0>(scan, lists, columns, out, &mut engine),
                 }
             };
         }
@@ -81,6 +85,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     fn row_of<const L: usize, const N: usize>(
         &self,
         scan: &mut RowScan<'a>,
+        lists: &mut sorted::Lists,
         columns: std::ops::Range<usize>,
         out: &mut impl RowOut,
         engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
@@ -94,40 +99,61 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         let table = fits
             .then(|| meeting::Table::<L, N>::of(self.sweep))
             .flatten();
+        if let Some(t) = &table {
+            if self.sorted_row(scan, lists, t, columns.clone(), out, engine) {
+                return;
+            }
+        }
         // Empty pixels are written a run at a time, when the run ends.
         let mut run = columns.start;
         scan.each_column_in(columns.clone(), |scan, px, n| {
             out.empty(run, px);
             run = px + 1;
-            let (pixel, pixel_ids) = out.pixel(px);
-            let met = match (n, &table, &scan.active[..]) {
-                (Some(n), Some(t), [one]) if n <= PLAIN_MAX => {
-                    t.over_one(self, one, pixel, pixel_ids).then_some(true)
-                }
-                (Some(n), Some(t), several) if n <= PLAIN_MAX => {
-                    self.over_meeting(t, several, pixel, pixel_ids)
-                }
-                _ => None,
-            };
-            let done = match (met, n) {
-                (Some(done), _) => done,
-                (None, Some(1)) => {
-                    let (input, range) = &scan.active[0];
-                    let src = &self.sweep.sources()[*input as usize];
-                    self.one::<L, N>(src, range.start, pixel, pixel_ids);
-                    true
-                }
-                (None, Some(n)) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
-                    self.over::<L, N>(scan, pixel, pixel_ids)
-                }
-                _ => false,
-            };
-            if !done {
-                engine(plan.window.x_min + px as i32, pixel, pixel_ids);
-            }
-            out.done(px);
+            self.column::<L, N>(scan, table.as_ref(), px, n, out, engine);
         });
         out.empty(run, columns.end);
+    }
+
+    /// Pixel `px` of a row, its inputs gathered in `scan` (`n` as [`RowScan::each_column`]
+    /// gives it), through `table` where it can, else the general way or the engine.
+    #[inline(always)]
+    fn column<const L: usize, const N: usize>(
+        &self,
+        scan: &mut RowScan<'a>,
+        table: Option<&meeting::Table<'s, 'a, L, N>>,
+        px: usize,
+        n: Option<usize>,
+        out: &mut impl RowOut,
+        engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
+    ) {
+        let fits = self.sweep.plan.colour_names.len() <= N;
+        let (pixel, pixel_ids) = out.pixel(px);
+        let met = match (n, table, &scan.active[..]) {
+            (Some(n), Some(t), [one]) if n <= PLAIN_MAX => {
+                t.over_one(self, one, pixel, pixel_ids).then_some(true)
+            }
+            (Some(n), Some(t), several) if n <= PLAIN_MAX => {
+                self.over_meeting(t, several, pixel, pixel_ids)
+            }
+            _ => None,
+        };
+        let done = match (met, n) {
+            (Some(done), _) => done,
+            (None, Some(1)) => {
+                let (input, range) = &scan.active[0];
+                let src = &self.sweep.sources()[*input as usize];
+                self.one::<L, N>(src, range.start, pixel, pixel_ids);
+                true
+            }
+            (None, Some(n)) if fits && n <= PLAIN_MAX && scan.merge(self.sweep) => {
+                self.over::<L, N>(scan, pixel, pixel_ids)
+            }
+            _ => false,
+        };
+        if !done {
+            engine(self.sweep.plan.window.x_min + px as i32, pixel, pixel_ids);
+        }
+        out.done(px);
     }
 
     /// A row where one input alone has samples and its alpha lanes are channels of their own:
@@ -372,7 +398,7 @@ const WIDE: usize = 16;
 
 /// An input's samples of the plan's first `N` colours (none where it lacks one, or past the
 /// plan's colours) and the alpha lane of each, looked up once for many pixels.
-struct Colours<'a, const N: usize> {
+pub(super) struct Colours<'a, const N: usize> {
     colours: [Option<&'a [f32]>; N],
     lanes: [usize; N],
 }
