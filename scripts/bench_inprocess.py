@@ -155,7 +155,8 @@ def measure(a):
     out = array_for(window)
     t_into = best(a.runs, lambda: deepcut.merge_flat_into(ours, out, channels=names, window=window, options=options))
     t_alloc = best(a.runs, lambda: deepcut.merge_flat(ours, options))
-    row("merge", "LowRes merge+flatten (3 files, 518,400 px)", TARGETS["merge"], t_oiio, "deep_merge ×2 + flatten", t_into, t_alloc, diff_of(oiio_merge(), out))
+    pixels = (window[2] - window[0] + 1) * (window[3] - window[1] + 1)
+    row("merge", f"LowRes merge+flatten (3 files, {pixels:,} px)", TARGETS["merge"], t_oiio, "deep_merge ×2 + flatten", t_into, t_alloc, diff_of(oiio_merge(), out))
 
     # Flatten of Balls.
     t_oiio, how, flat_buf = oiio_flatten(theirs[0])
