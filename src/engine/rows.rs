@@ -57,10 +57,7 @@ impl<'a> RowScan<'a> {
     /// the row (one per column plus one), the output column of its first, and its layered
     /// flags with the flag index of that first column.
     pub fn single(&self) -> Option<(u32, &'a [usize], usize, &'a Layered, usize)> {
-        match &self.inputs[..] {
-            [r] => Some((r.input, r.offsets, r.column, r.layered, r.base)),
-            _ => None,
-        }
+        (self.inputs.len() == 1).then(|| self.input_on_row(0))
     }
 
     /// How many inputs have samples on the row.

@@ -65,7 +65,7 @@ impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
         pixel: &mut [f32],
         ids: &mut [u32],
     ) -> bool {
-        let Some(Some(r)) = self.inputs.get(*input as usize) else {
+        let Some(r) = self.get(*input) else {
             return false;
         };
         fast.over_input::<L, N>(r.src, r.lanes, &r.colours, range.clone(), pixel, ids);
@@ -76,7 +76,8 @@ impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
 impl<'s, 'a> FlatFast<'s, 'a> {
     /// The pixel of the several inputs gathered in `active` (each layered there) through
     /// `table`, with `L` lanes and `N` colours: `Some(false)` when it is the engine's, `None`
-    /// when the table cannot take it (an input it lacks, or more than [`MAX_MEETING`]).
+    /// when the table cannot take it (an input it lacks, or more than [`MAX_MEETING`]
+    /// inputs).
     pub(super) fn over_meeting<const L: usize, const N: usize>(
         &self,
         table: &Table<'s, 'a, L, N>,
