@@ -19,6 +19,17 @@ pub(crate) fn merge_layered(
     out: &mut Vec<(u32, usize)>,
 ) -> bool {
     out.clear();
+    if let [(a, ra), (b, rb)] = active {
+        return merge_two(
+            &sources[*a as usize],
+            *a,
+            ra,
+            &sources[*b as usize],
+            *b,
+            rb,
+            out,
+        );
+    }
     let mut layering = Layering::default();
     loop {
         let heads = active
@@ -34,6 +45,34 @@ pub(crate) fn merge_layered(
             return false;
         }
         out.push((*input, i));
+    }
+}
+
+/// [`merge_layered`] of two inputs' samples, `ra` of input `a` and `rb` of input `b`, by
+/// a walk of both lists at once (the nearest first, `a`'s of equal depths).
+fn merge_two(
+    sa: &Source,
+    a: u32,
+    ra: &mut Range<usize>,
+    sb: &Source,
+    b: u32,
+    rb: &mut Range<usize>,
+    out: &mut Vec<(u32, usize)>,
+) -> bool {
+    let mut layering = Layering::default();
+    loop {
+        let (src, input, range) = match (ra.clone().next(), rb.clone().next()) {
+            (None, None) => return true,
+            (Some(i), Some(j)) if sb.z[j] < sa.z[i] => (sb, b, &mut *rb),
+            (Some(_), _) => (sa, a, &mut *ra),
+            (None, Some(_)) => (sb, b, &mut *rb),
+        };
+        let i = range.start;
+        range.start += 1;
+        if !layering.next(src.z[i], src.zback_at(i)) {
+            return false;
+        }
+        out.push((input, i));
     }
 }
 

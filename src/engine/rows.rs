@@ -27,6 +27,9 @@ pub(crate) struct RowScan<'a> {
     pub merged: Vec<(u32, usize)>,
 }
 
+/// The most inputs on a row that [`RowScan::occupy`] takes: a bit each in a `u8`.
+pub(crate) const MAX_OCCUPIED: usize = 8;
+
 impl<'a> RowScan<'a> {
     /// Starts row `y` of `sweep`'s output window; false when no input has a sample on it.
     pub fn start(&mut self, sweep: &Sweep<'a>, y: i32) -> bool {
@@ -70,6 +73,35 @@ impl<'a> RowScan<'a> {
     pub fn input_on_row(&self, k: usize) -> (u32, &'a [usize], usize, &'a Layered, usize) {
         let r = &self.inputs[k];
         (r.input, r.offsets, r.column, r.layered, r.base)
+    }
+
+    /// Sets `occupied[j]`'s bit `k` when the row's `k`th input has samples at column
+    /// `columns.start + j`, found an input at a time (a comparison of neighbouring offsets,
+    /// which the compiler vectorises); false for a row of more than [`MAX_OCCUPIED`] inputs.
+    pub fn occupy(&self, columns: std::ops::Range<usize>, occupied: &mut Vec<u8>) -> bool {
+        if self.inputs.len() > MAX_OCCUPIED {
+            return false;
+        }
+        occupied.clear();
+        occupied.resize(columns.len(), 0);
+        for (k, r) in self.inputs.iter().enumerate() {
+            let (offsets, column) = (r.offsets, r.column);
+            let from = columns.start.max(column);
+            let to = columns.end.min(column + offsets.len() - 1);
+            if from >= to {
+                continue;
+            }
+            // Slices of one length, so that the compiler vectorises the comparison.
+            let n = to - from;
+            let starts = &offsets[from - column..][..n];
+            let ends = &offsets[from - column + 1..][..n];
+            let slots = &mut occupied[from - columns.start..][..n];
+            let bit = 1u8 << k;
+            for ((slot, a), b) in slots.iter_mut().zip(starts).zip(ends) {
+                *slot |= if a != b { bit } else { 0 };
+            }
+        }
+        true
     }
 
     /// Calls `f(self, column, n)` for every column of the row where some input has samples,

@@ -33,8 +33,9 @@ pub(crate) fn mixed_inputs(seed: u64, window: Window) -> [DeepImage; 5] {
 
 /// The merges and cutouts of 2–4 of `inputs` ([`mixed_inputs`]) every fast path of a composite
 /// is held to the engine on: different windows, channel sets and shared depths across inputs,
-/// holdouts among the elements, and one input recording the linear model (mixed under the
-/// exponential options), each with its name.
+/// holdouts among the elements, one input recording the linear model (mixed under the
+/// exponential options), and rows of more inputs than the fast paths sort by a bit each
+/// ([`crate::engine::rows::MAX_OCCUPIED`]), each with its name.
 pub(crate) fn mixed_composites(inputs: &[DeepImage; 5]) -> Vec<(Vec<(&DeepImage, Part)>, &str)> {
     let [a, b, c, d, bl] = inputs;
     let (e, h) = (Part::Element, Part::Holdout);
@@ -46,6 +47,10 @@ pub(crate) fn mixed_composites(inputs: &[DeepImage; 5]) -> Vec<(Vec<(&DeepImage,
         (vec![(a, h), (c, e), (d, h), (b, e)], "composite"),
         (vec![(a, e), (bl, e), (c, e)], "merge of mixed models"),
         (vec![(c, e), (bl, h)], "cutout of mixed models"),
+        (
+            [a, b, c, d, bl, a, b, d, bl].map(|i| (i, e)).to_vec(),
+            "merge of nine",
+        ),
     ]
 }
 

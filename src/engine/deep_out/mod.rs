@@ -90,12 +90,12 @@ pub(crate) fn composite(
         options.threads,
         &mut offsets[1..],
         width,
-        <(RowScan, Scratch)>::default,
-        |(scan, scratch), row, out| {
+        <(RowScan, Scratch, Vec<u8>)>::default,
+        |(scan, scratch, occupied), row, out| {
             let y = window.y_min + row as i32;
             let engine = |x: i32| sweep.count(x, y, scratch);
             if fast {
-                path.count_row(y, out, scan, engine);
+                path.count_row(y, out, scan, occupied, engine);
             } else {
                 for (px, n) in out.iter_mut().enumerate() {
                     *n = sweep.count(window.x_min + px as i32, y, scratch);
@@ -171,11 +171,13 @@ pub(crate) fn composite(
     parallel::for_each(
         options.threads,
         rows,
-        <(RowScan, Scratch)>::default,
-        |(scan, scratch), mut out| {
+        <(RowScan, Scratch, Vec<u8>)>::default,
+        |(scan, scratch, occupied), mut out| {
             let y = window.y_min + out.row as i32;
             if fast {
-                path.fill_row(y, &mut out, scan, |x, out, s| engine(scratch, x, y, out, s));
+                path.fill_row(y, &mut out, scan, occupied, |x, out, s| {
+                    engine(scratch, x, y, out, s)
+                });
             } else {
                 let mut s = 0usize;
                 for px in 0..width {

@@ -9,16 +9,13 @@
 
 use super::meeting::Table;
 use super::{FlatFast, RowOut};
-use crate::engine::rows::RowScan;
+use crate::engine::rows::{RowScan, MAX_OCCUPIED};
 use crate::math::sum::PLAIN_MAX;
-
-/// The most inputs on a row that [`FlatFast::sorted_row`] takes: a bit each in a `u8`.
-const MAX_ON_ROW: usize = 8;
 
 /// Per-thread memory of the sorted rows, reused from row to row.
 #[derive(Default)]
 pub(super) struct Lists {
-    /// Per column, bit `k` set when the row's `k`th input has samples there.
+    /// Per column, which inputs have samples there (see [`RowScan::occupy`]).
     occupied: Vec<u8>,
     /// The lists of columns, `width` slots each: one per input alone, the meeting columns,
     /// the empty ones.
@@ -28,7 +25,7 @@ pub(super) struct Lists {
 impl<'s, 'a> FlatFast<'s, 'a> {
     /// Composites `columns` of the row started in `scan` (two or more inputs on it) into `out`
     /// through `table`, the pixels sorted by their work; false (nothing written) for a row of
-    /// one input or of more than [`MAX_ON_ROW`].
+    /// one input or of more than [`MAX_OCCUPIED`].
     pub(super) fn sorted_row<const L: usize, const N: usize>(
         &self,
         scan: &mut RowScan<'a>,
@@ -39,28 +36,12 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
     ) -> bool {
         let inputs = scan.on_row();
-        if !(2..=MAX_ON_ROW).contains(&inputs) {
+        if inputs < 2 {
             return false;
         }
         let width = columns.len();
-        lists.occupied.clear();
-        lists.occupied.resize(width, 0);
-        for k in 0..inputs {
-            let (_, offsets, column, _, _) = scan.input_on_row(k);
-            let from = columns.start.max(column);
-            let to = columns.end.min(column + offsets.len() - 1);
-            if from >= to {
-                continue;
-            }
-            // Slices of one length, so that the compiler vectorises the comparison.
-            let n = to - from;
-            let starts = &offsets[from - column..][..n];
-            let ends = &offsets[from - column + 1..][..n];
-            let slots = &mut lists.occupied[from - columns.start..][..n];
-            let bit = 1u8 << k;
-            for ((slot, a), b) in slots.iter_mut().zip(starts).zip(ends) {
-                *slot |= if a != b { bit } else { 0 };
-            }
+        if !scan.occupy(columns.clone(), &mut lists.occupied) {
+            return false;
         }
         // List `k` holds the columns of input `k` alone, list `inputs` the meeting ones, list
         // `inputs + 1` the empty ones. Every slot read is written first: the lists need no
@@ -69,7 +50,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         if lists.columns.len() < (empty + 1) * width {
             lists.columns.resize((empty + 1) * width, 0);
         }
-        let mut len = [0usize; MAX_ON_ROW + 2];
+        let mut len = [0usize; MAX_OCCUPIED + 2];
         for (j, &m) in lists.occupied.iter().enumerate() {
             let list = if m == 0 {
                 empty

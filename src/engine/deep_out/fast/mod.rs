@@ -5,6 +5,8 @@
 //! and no subdivision of lone volumes). Every other pixel is the engine's, and the result is
 //! the engine's bit for bit (tests below).
 
+mod copies;
+
 use super::RowOut;
 use crate::channel::LANES;
 use crate::engine::rows::RowScan;
@@ -16,6 +18,8 @@ pub(super) struct DeepFast<'s, 'a> {
     sweep: &'s Sweep<'a>,
     /// Per input, the colours it has: (output channel, samples).
     colours: Vec<Vec<(usize, &'a [f32])>>,
+    /// No holdouts and no subdivision: every output sample is an input's, copied.
+    copies: bool,
 }
 
 impl<'s, 'a> DeepFast<'s, 'a> {
@@ -23,6 +27,7 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         DeepFast {
             sweep,
             colours: present_colours(sweep),
+            copies: !sweep.plan.holdouts && !sweep.subdivides(),
         }
     }
 
@@ -52,16 +57,19 @@ impl<'s, 'a> DeepFast<'s, 'a> {
     }
 
     /// The output sample counts of row `y` into `counts`, asking `engine(x)` for the pixels
-    /// the fast path cannot take.
+    /// the fast path cannot take (`occupied`: the thread's memory for [`RowScan::occupy`]).
     pub fn count_row(
         &self,
         y: i32,
         counts: &mut [usize],
         scan: &mut RowScan<'a>,
+        occupied: &mut Vec<u8>,
         mut engine: impl FnMut(i32) -> usize,
     ) {
         counts.fill(0);
-        if !scan.start(self.sweep, y) {
+        if !scan.start(self.sweep, y)
+            || self.copies && self.count_copies(scan, occupied, counts, &mut engine)
+        {
             return;
         }
         let sources = self.sweep.sources();
@@ -87,9 +95,12 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         y: i32,
         out: &mut RowOut,
         scan: &mut RowScan<'a>,
+        occupied: &mut Vec<u8>,
         mut engine: impl FnMut(i32, &mut RowOut, &mut usize),
     ) {
-        if !scan.start(self.sweep, y) {
+        if !scan.start(self.sweep, y)
+            || self.copies && self.fill_copies(scan, occupied, out, &mut engine)
+        {
             return;
         }
         let x0 = self.sweep.plan.window.x_min;
@@ -109,8 +120,11 @@ impl<'s, 'a> DeepFast<'s, 'a> {
     /// it is, or with holdouts in the composite, its visible alpha and colour re-expressed
     /// against what the output itself has accumulated (`own`).
     fn samples<const L: usize>(&self, scan: &RowScan, out: &mut RowOut, at: &mut usize) {
-        let sources = self.sweep.sources();
         let plan = &self.sweep.plan;
+        if !plan.holdouts {
+            return self.copies(scan, out, at);
+        }
+        let sources = self.sweep.sources();
         let alpha0 = 1 + usize::from(plan.has_zback);
         let colour0 = alpha0 + L;
         let mut front = [1.0f64; L];
@@ -125,17 +139,15 @@ impl<'s, 'a> DeepFast<'s, 'a> {
                 let s = *at;
                 *at += 1;
                 let mut rescale = [1.0f64; L];
-                if plan.holdouts {
-                    for l in 0..L {
-                        rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
-                    }
+                for l in 0..L {
+                    rescale[l] = if own[l] > 0.0 { front[l] / own[l] } else { 0.0 };
                 }
                 out.floats[0][s] = src.z[i];
                 if plan.has_zback {
                     out.floats[1][s] = src.zback_at(i);
                 }
                 for l in 0..L {
-                    let v = (rescale[l] * (0.0 + a[l])).clamp(0.0, 1.0);
+                    let v = alpha(rescale[l], a[l]);
                     own[l] *= 1.0 - v;
                     out.floats[alpha0 + l][s] = v as f32;
                 }
@@ -143,8 +155,7 @@ impl<'s, 'a> DeepFast<'s, 'a> {
                     out.floats[colour0 + ch][s] = 0.0;
                 }
                 for &(ch, c) in &self.colours[input as usize] {
-                    let v = rescale[plan.colour_lanes[ch]] * (0.0 + f64::from(c[i]));
-                    out.floats[colour0 + ch][s] = v as f32;
+                    out.floats[colour0 + ch][s] = colour(rescale[plan.colour_lanes[ch]], c[i]);
                 }
                 for (o, id) in out.uints.iter_mut().zip(&src.ids) {
                     o[s] = id.map_or(0, |id| id[i]);
@@ -156,6 +167,18 @@ impl<'s, 'a> DeepFast<'s, 'a> {
             true
         });
     }
+}
+
+/// An output sample's alpha: the input's `a` rescaled, clamped to [0, 1] (-0 made +0).
+#[inline]
+pub(super) fn alpha(rescale: f64, a: f64) -> f64 {
+    (rescale * (0.0 + a)).clamp(0.0, 1.0)
+}
+
+/// An output sample's colour: the input's `c` rescaled (-0 made +0).
+#[inline]
+pub(super) fn colour(rescale: f64, c: f32) -> f32 {
+    (rescale * (0.0 + f64::from(c))) as f32
 }
 
 /// Per input of `sweep`, the output colours it has: (output channel, its samples).
@@ -197,10 +220,16 @@ mod tests {
         let (mut counts, mut engine) = (vec![0; w.width()], 0);
         let mut busy = 0;
         for y in w.y_min..=w.y_max {
-            path.count_row(y, &mut counts, &mut RowScan::default(), |_| {
-                engine += 1;
-                0
-            });
+            path.count_row(
+                y,
+                &mut counts,
+                &mut RowScan::default(),
+                &mut Vec::new(),
+                |_| {
+                    engine += 1;
+                    0
+                },
+            );
             busy += (w.x_min..=w.x_max)
                 .filter(|&x| sweep.sample_count(x, y) > 0)
                 .count();
