@@ -27,8 +27,73 @@ pub(crate) struct RowScan<'a> {
     pub merged: Vec<(u32, usize)>,
 }
 
-/// The most inputs on a row that [`RowScan::occupy`] takes: a bit each in a `u8`.
-pub(crate) const MAX_OCCUPIED: usize = 8;
+/// A row's columns (from the start of the range classed) by who has samples there, a bit
+/// per column in words of 64: per input on the row, the columns where it alone has samples;
+/// the columns where inputs meet; the empty ones; the ones with samples.
+#[derive(Default)]
+pub(crate) struct Classes {
+    inputs: usize,
+    words: usize,
+    bits: Vec<u64>,
+}
+
+impl Classes {
+    /// The columns where the row's `k`th input alone has samples.
+    pub fn alone(&self, k: usize) -> &[u64] {
+        self.list(k)
+    }
+
+    /// The columns where two inputs or more have samples.
+    pub fn meeting(&self) -> &[u64] {
+        self.list(self.inputs)
+    }
+
+    /// The columns where no input has samples.
+    pub fn empty(&self) -> &[u64] {
+        self.list(self.inputs + 1)
+    }
+
+    /// The columns where some input has samples.
+    pub fn occupied(&self) -> &[u64] {
+        self.list(self.inputs + 2)
+    }
+
+    fn list(&self, l: usize) -> &[u64] {
+        &self.bits[l * self.words..(l + 1) * self.words]
+    }
+}
+
+/// Calls `f(j)` for every set bit `j` of `words`, in order.
+#[inline]
+pub(crate) fn each_bit(words: &[u64], mut f: impl FnMut(usize)) {
+    for (w, &word) in words.iter().enumerate() {
+        let mut word = word;
+        while word != 0 {
+            f(w * 64 + word.trailing_zeros() as usize);
+            word &= word - 1;
+        }
+    }
+}
+
+/// Whether bit `j` of `words` is set.
+#[inline]
+pub(crate) fn bit(words: &[u64], j: usize) -> bool {
+    words[j / 64] >> (j % 64) & 1 == 1
+}
+
+/// The first set bit of `words` at `j` or after.
+#[inline]
+pub(crate) fn next_bit(words: &[u64], j: usize) -> Option<usize> {
+    let mut w = j / 64;
+    let mut word = words.get(w)? & (u64::MAX << (j % 64));
+    loop {
+        if word != 0 {
+            return Some(w * 64 + word.trailing_zeros() as usize);
+        }
+        w += 1;
+        word = *words.get(w)?;
+    }
+}
 
 impl<'a> RowScan<'a> {
     /// Starts row `y` of `sweep`'s output window; false when no input has a sample on it.
@@ -75,33 +140,40 @@ impl<'a> RowScan<'a> {
         (r.input, r.offsets, r.column, r.layered, r.base)
     }
 
-    /// Sets `occupied[j]`'s bit `k` when the row's `k`th input has samples at column
-    /// `columns.start + j`, found an input at a time (a comparison of neighbouring offsets,
-    /// which the compiler vectorises); false for a row of more than [`MAX_OCCUPIED`] inputs.
-    pub fn occupy(&self, columns: std::ops::Range<usize>, occupied: &mut Vec<u8>) -> bool {
-        if self.inputs.len() > MAX_OCCUPIED {
-            return false;
-        }
-        occupied.clear();
-        occupied.resize(columns.len(), 0);
-        for (k, r) in self.inputs.iter().enumerate() {
-            let (offsets, column) = (r.offsets, r.column);
-            let from = columns.start.max(column);
-            let to = columns.end.min(column + offsets.len() - 1);
-            if from >= to {
-                continue;
+    /// Classes `columns` of the row into `classes` (see [`Classes`]), 64 columns a word from
+    /// the inputs' occupied flags.
+    pub fn classify(&self, columns: std::ops::Range<usize>, classes: &mut Classes) {
+        let inputs = self.inputs.len();
+        let words = columns.len().div_ceil(64);
+        classes.inputs = inputs;
+        classes.words = words;
+        classes.bits.clear();
+        classes.bits.resize((inputs + 3) * words, 0);
+        for j in 0..words {
+            let from = columns.start + 64 * j;
+            let n = (columns.end - from).min(64);
+            let (mut one, mut two) = (0u64, 0u64);
+            for (k, r) in self.inputs.iter().enumerate() {
+                // The input's columns among these.
+                let lo = from.max(r.column);
+                let hi = (from + n).min(r.column + r.offsets.len() - 1);
+                let b = if lo < hi {
+                    r.layered.occupied(r.base + lo - r.column, hi - lo) << (lo - from)
+                } else {
+                    0
+                };
+                two |= one & b;
+                one |= b;
+                classes.bits[k * words + j] = b;
             }
-            // Slices of one length, so that the compiler vectorises the comparison.
-            let n = to - from;
-            let starts = &offsets[from - column..][..n];
-            let ends = &offsets[from - column + 1..][..n];
-            let slots = &mut occupied[from - columns.start..][..n];
-            let bit = 1u8 << k;
-            for ((slot, a), b) in slots.iter_mut().zip(starts).zip(ends) {
-                *slot |= if a != b { bit } else { 0 };
+            for k in 0..inputs {
+                classes.bits[k * words + j] &= !two;
             }
+            let all = if n < 64 { (1u64 << n) - 1 } else { u64::MAX };
+            classes.bits[inputs * words + j] = two;
+            classes.bits[(inputs + 1) * words + j] = all & !one;
+            classes.bits[(inputs + 2) * words + j] = one;
         }
-        true
     }
 
     /// Calls `f(self, column, n)` for every column of the row where some input has samples,

@@ -34,8 +34,7 @@ pub(crate) fn mixed_inputs(seed: u64, window: Window) -> [DeepImage; 5] {
 /// The merges and cutouts of 2–4 of `inputs` ([`mixed_inputs`]) every fast path of a composite
 /// is held to the engine on: different windows, channel sets and shared depths across inputs,
 /// holdouts among the elements, one input recording the linear model (mixed under the
-/// exponential options), and rows of more inputs than the fast paths sort by a bit each
-/// ([`crate::engine::rows::MAX_OCCUPIED`]), each with its name.
+/// exponential options), and rows of nine inputs, each with its name.
 pub(crate) fn mixed_composites(inputs: &[DeepImage; 5]) -> Vec<(Vec<(&DeepImage, Part)>, &str)> {
     let [a, b, c, d, bl] = inputs;
     let (e, h) = (Part::Element, Part::Holdout);

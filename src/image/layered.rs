@@ -1,12 +1,15 @@
 //! Which pixels of an image are already separate layers in front-to-back order: depths
 //! strictly increasing, and every sample ending at or before the next one begins. Such a
 //! pixel needs no sort and no grouping: the engine would walk its samples one at a time,
-//! whole. Known once, when an image is made, so operations choose a path per pixel from a bit.
+//! whole. Known once, when an image is made, so operations choose a path per pixel from a bit;
+//! with them, which pixels hold samples at all, so that a row's columns are classed 64 at a
+//! time.
 
-/// One bit per pixel, row-major over the image's window.
+/// Two bits per pixel, row-major over the image's window: layered, and holding samples.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub(crate) struct Layered {
     bits: Vec<u64>,
+    occupied: Vec<u64>,
 }
 
 impl Layered {
@@ -14,19 +17,21 @@ impl Layered {
     /// depths `z` (and `zback`, when the image has it), found in parallel, 64 pixels a word.
     pub fn of(offsets: &[usize], z: &[f32], zback: Option<&[f32]>) -> Layered {
         let pixels = offsets.len().saturating_sub(1);
-        let mut bits = vec![0u64; pixels.div_ceil(64)];
+        // Each word's pair: (layered, occupied).
+        let mut words = vec![(0u64, 0u64); pixels.div_ceil(64)];
         const WORDS: usize = 256;
         crate::parallel::for_each_row(
             0,
-            &mut bits,
+            &mut words,
             WORDS,
             || (),
             |_, chunk, words| {
-                for (k, word) in words.iter_mut().enumerate() {
+                for (k, (word, full)) in words.iter_mut().enumerate() {
                     let first = (chunk * WORDS + k) * 64;
                     let last = (first + 64).min(pixels);
                     for p in first..last {
                         let samples = offsets[p]..offsets[p + 1];
+                        *full |= u64::from(!samples.is_empty()) << (p - first);
                         let layered = match zback {
                             None => z[samples].windows(2).all(|d| d[0] < d[1]),
                             Some(zb) => layered_volumes(&z[samples.clone()], &zb[samples]),
@@ -36,7 +41,23 @@ impl Layered {
                 }
             },
         );
-        Layered { bits }
+        let (bits, occupied) = words.into_iter().unzip();
+        Layered { bits, occupied }
+    }
+
+    /// Whether pixels `p..p + n` (`n` at most 64, all in the image) hold samples: bit `j` for
+    /// pixel `p + j`.
+    #[inline]
+    pub fn occupied(&self, p: usize, n: usize) -> u64 {
+        let (w, shift) = (p / 64, p % 64);
+        let mut v = self.occupied[w] >> shift;
+        if shift > 0 && shift + n > 64 {
+            v |= self.occupied[w + 1] << (64 - shift);
+        }
+        if n < 64 {
+            v &= (1u64 << n) - 1;
+        }
+        v
     }
 
     /// True when each of the first `pixels` pixels is layered.
@@ -76,6 +97,8 @@ mod tests {
         let f = Layered::of(&offsets, &z, None);
         let got: Vec<bool> = (0..5).map(|p| f.at(p)).collect();
         assert_eq!(got, [true, true, true, false, false]);
+        assert_eq!(f.occupied(0, 5), 0b11110);
+        assert_eq!(f.occupied(1, 3), 0b111);
         // -0 and +0 are one depth, and a volume reaching into the next sample overlaps it.
         let f = Layered::of(&[0, 2], &[-0.0, 0.0], None);
         assert!(!f.at(0));
@@ -103,6 +126,13 @@ mod tests {
         let f = Layered::of(&offsets, &z, None);
         for p in 0..70_000 {
             assert_eq!(f.at(p), p % 3 < 2 || p % 7 != 0, "pixel {p}");
+        }
+        // Occupied pixels read back at every alignment and length, across words.
+        for p in (0..70_000 - 64).step_by(97) {
+            for n in [1, 5, 63, 64] {
+                let want = (0..n).fold(0u64, |v, j| v | u64::from((p + j) % 3 != 0) << j);
+                assert_eq!(f.occupied(p, n), want, "pixels {p}..+{n}");
+            }
         }
     }
 }

@@ -5,7 +5,7 @@ mod fast;
 
 use super::plan::{check_inputs, Part, Plan};
 use super::route::Route;
-use super::rows::RowScan;
+use super::rows::{Classes, RowScan};
 use super::sweep::{Scratch, Sweep};
 use crate::channel::{Channel, SampleType, LANES};
 use crate::error::Result;
@@ -90,12 +90,12 @@ pub(crate) fn composite(
         options.threads,
         &mut offsets[1..],
         width,
-        <(RowScan, Scratch, Vec<u8>)>::default,
-        |(scan, scratch, occupied), row, out| {
+        <(RowScan, Scratch, Classes)>::default,
+        |(scan, scratch, classes), row, out| {
             let y = window.y_min + row as i32;
             let engine = |x: i32| sweep.count(x, y, scratch);
             if fast {
-                path.count_row(y, out, scan, occupied, engine);
+                path.count_row(y, out, scan, classes, engine);
             } else {
                 for (px, n) in out.iter_mut().enumerate() {
                     *n = sweep.count(window.x_min + px as i32, y, scratch);
@@ -171,11 +171,11 @@ pub(crate) fn composite(
     parallel::for_each(
         options.threads,
         rows,
-        <(RowScan, Scratch, Vec<u8>)>::default,
-        |(scan, scratch, occupied), mut out| {
+        <(RowScan, Scratch, Classes)>::default,
+        |(scan, scratch, classes), mut out| {
             let y = window.y_min + out.row as i32;
             if fast {
-                path.fill_row(y, &mut out, scan, occupied, |x, out, s| {
+                path.fill_row(y, &mut out, scan, classes, |x, out, s| {
                     engine(scratch, x, y, out, s)
                 });
             } else {

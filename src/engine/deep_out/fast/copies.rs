@@ -1,109 +1,93 @@
 //! The deep fast path's rows without holdouts and without subdivision, where every output
-//! sample is an input's sample copied (alpha clamped to [0, 1], -0 made +0): which inputs
-//! have samples at each column is found an input at a time ([`RowScan::occupy`]), and a
-//! stretch of columns where one input alone has layered pixels, empty columns between, is
-//! one run of that input's samples, the same run in the output, copied a channel at a time.
-//! A column where inputs meet is merged as in [`DeepFast::fill_row`]; every other is the
-//! engine's. The counts and samples are those of the column-by-column path (tests in
+//! sample is an input's sample copied (alpha clamped to [0, 1], -0 made +0): the row's
+//! columns are classed 64 at a time from the inputs' occupied flags ([`RowScan::classify`]),
+//! and a stretch of columns where one input alone has layered pixels, empty columns between,
+//! is one run of that input's samples, the same run in the output, copied a channel at a
+//! time. A column where inputs meet is merged as in [`DeepFast::fill_row`]; every other is
+//! the engine's. The counts and samples are those of the column-by-column path (tests in
 //! `mod.rs`).
 
 use super::{alpha, colour, DeepFast};
 use crate::engine::deep_out::RowOut;
-use crate::engine::rows::RowScan;
+use crate::engine::rows::{bit, each_bit, next_bit, Classes, RowScan};
 use crate::engine::source::{Lane, Source};
 use std::ops::Range;
 
 impl<'s, 'a> DeepFast<'s, 'a> {
-    /// [`DeepFast::count_row`] of the started row; false (nothing counted) for a row of more
-    /// than [`crate::engine::rows::MAX_OCCUPIED`] inputs.
+    /// [`DeepFast::count_row`] of the started row.
     pub(super) fn count_copies(
         &self,
         scan: &mut RowScan<'a>,
-        occupied: &mut Vec<u8>,
+        classes: &mut Classes,
         counts: &mut [usize],
         engine: &mut impl FnMut(i32) -> usize,
-    ) -> bool {
-        if !scan.occupy(0..counts.len(), occupied) {
-            return false;
-        }
+    ) {
+        scan.classify(0..counts.len(), classes);
         let x0 = self.sweep.plan.window.x_min;
-        for (px, &m) in occupied.iter().enumerate() {
-            if m == 0 {
-                continue;
-            }
-            counts[px] = if m & (m - 1) == 0 {
-                let (_, offsets, column, layered, base) =
-                    scan.input_on_row(m.trailing_zeros() as usize);
+        for k in 0..scan.on_row() {
+            let (_, offsets, column, layered, base) = scan.input_on_row(k);
+            each_bit(classes.alone(k), |px| {
                 let i = px - column;
-                if layered.at(base + i) {
+                counts[px] = if layered.at(base + i) {
                     offsets[i + 1] - offsets[i]
                 } else {
                     engine(x0 + px as i32)
-                }
-            } else {
-                match scan.gather(px) {
-                    Some(n) if self.take(scan, Some(n)) => n,
-                    _ => engine(x0 + px as i32),
-                }
-            };
+                };
+            });
         }
-        true
+        each_bit(classes.meeting(), |px| {
+            counts[px] = match scan.gather(px) {
+                Some(n) if self.take(scan, Some(n)) => n,
+                _ => engine(x0 + px as i32),
+            };
+        });
     }
 
-    /// [`DeepFast::fill_row`] of the started row; false (nothing written) for a row of more
-    /// than [`crate::engine::rows::MAX_OCCUPIED`] inputs.
+    /// [`DeepFast::fill_row`] of the started row.
     pub(super) fn fill_copies(
         &self,
         scan: &mut RowScan<'a>,
-        occupied: &mut Vec<u8>,
+        classes: &mut Classes,
         out: &mut RowOut,
         engine: &mut impl FnMut(i32, &mut RowOut, &mut usize),
-    ) -> bool {
-        let width = self.sweep.plan.window.width();
-        if !scan.occupy(0..width, occupied) {
-            return false;
-        }
+    ) {
+        scan.classify(0..self.sweep.plan.window.width(), classes);
         let x0 = self.sweep.plan.window.x_min;
+        let occupied = classes.occupied();
         let mut at = 0;
-        let mut px = 0;
-        while px < width {
-            let m = occupied[px];
-            if m == 0 {
-                px += 1;
-                continue;
-            }
-            if m & (m - 1) == 0 {
-                let (input, offsets, column, layered, base) =
-                    scan.input_on_row(m.trailing_zeros() as usize);
-                // The stretch from `px` to the last of its columns of this input alone and
-                // layered, with nothing else (but empty columns) between.
-                let mut end = px;
-                for (c, &here) in occupied.iter().enumerate().skip(px) {
-                    if here == m && layered.at(base + c - column) {
-                        end = c + 1;
-                    } else if here != 0 {
-                        break;
-                    }
-                }
-                if end == px {
-                    engine(x0 + px as i32, out, &mut at);
-                    px += 1;
+        let mut next = next_bit(occupied, 0);
+        while let Some(px) = next {
+            next = next_bit(occupied, px + 1);
+            if bit(classes.meeting(), px) {
+                let n = scan.gather(px);
+                if self.take(scan, n) {
+                    self.copies(scan, out, &mut at);
                 } else {
-                    let samples = offsets[px - column]..offsets[end - column];
-                    self.copy_run(input, samples, out, &mut at);
-                    px = end;
+                    engine(x0 + px as i32, out, &mut at);
                 }
                 continue;
             }
-            let n = scan.gather(px);
-            if self.take(scan, n) {
-                self.copies(scan, out, &mut at);
-            } else {
+            let k = (0..scan.on_row())
+                .find(|&k| bit(classes.alone(k), px))
+                .expect("an occupied column not met is one input's");
+            let (input, offsets, column, layered, base) = scan.input_on_row(k);
+            if !layered.at(base + px - column) {
                 engine(x0 + px as i32, out, &mut at);
+                continue;
             }
-            px += 1;
+            // The stretch: the next occupied columns while they are this input's alone and
+            // layered (the empty columns between hold none of its samples).
+            let mut end = px + 1;
+            while let Some(c) = next {
+                if !bit(classes.alone(k), c) || !layered.at(base + c - column) {
+                    break;
+                }
+                end = c + 1;
+                next = next_bit(occupied, end);
+            }
+            let samples = offsets[px - column]..offsets[end - column];
+            self.copy_run(input, samples, out, &mut at);
         }
-        true
     }
 
     /// [`DeepFast::samples`] without holdouts, where the rescale is exactly 1 and every

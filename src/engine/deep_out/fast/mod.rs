@@ -9,7 +9,7 @@ mod copies;
 
 use super::RowOut;
 use crate::channel::LANES;
-use crate::engine::rows::RowScan;
+use crate::engine::rows::{Classes, RowScan};
 use crate::engine::source::Source;
 use crate::engine::sweep::Sweep;
 
@@ -57,20 +57,21 @@ impl<'s, 'a> DeepFast<'s, 'a> {
     }
 
     /// The output sample counts of row `y` into `counts`, asking `engine(x)` for the pixels
-    /// the fast path cannot take (`occupied`: the thread's memory for [`RowScan::occupy`]).
+    /// the fast path cannot take (`classes`: the thread's memory for [`RowScan::classify`]).
     pub fn count_row(
         &self,
         y: i32,
         counts: &mut [usize],
         scan: &mut RowScan<'a>,
-        occupied: &mut Vec<u8>,
+        classes: &mut Classes,
         mut engine: impl FnMut(i32) -> usize,
     ) {
         counts.fill(0);
-        if !scan.start(self.sweep, y)
-            || self.copies && self.count_copies(scan, occupied, counts, &mut engine)
-        {
+        if !scan.start(self.sweep, y) {
             return;
+        }
+        if self.copies {
+            return self.count_copies(scan, classes, counts, &mut engine);
         }
         let sources = self.sweep.sources();
         let x0 = self.sweep.plan.window.x_min;
@@ -95,13 +96,14 @@ impl<'s, 'a> DeepFast<'s, 'a> {
         y: i32,
         out: &mut RowOut,
         scan: &mut RowScan<'a>,
-        occupied: &mut Vec<u8>,
+        classes: &mut Classes,
         mut engine: impl FnMut(i32, &mut RowOut, &mut usize),
     ) {
-        if !scan.start(self.sweep, y)
-            || self.copies && self.fill_copies(scan, occupied, out, &mut engine)
-        {
+        if !scan.start(self.sweep, y) {
             return;
+        }
+        if self.copies {
+            return self.fill_copies(scan, classes, out, &mut engine);
         }
         let x0 = self.sweep.plan.window.x_min;
         let mut at = 0;
@@ -202,7 +204,7 @@ mod tests {
     use super::DeepFast;
     use crate::channel::ChannelData;
     use crate::engine::plan::Part;
-    use crate::engine::rows::RowScan;
+    use crate::engine::rows::{Classes, RowScan};
     use crate::engine::sweep::Sweep;
     use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs};
     use crate::engine::Route;
@@ -224,7 +226,7 @@ mod tests {
                 y,
                 &mut counts,
                 &mut RowScan::default(),
-                &mut Vec::new(),
+                &mut Classes::default(),
                 |_| {
                     engine += 1;
                     0

@@ -12,7 +12,7 @@ mod over;
 mod sorted;
 
 use super::{Depth, RowOut};
-use crate::engine::rows::RowScan;
+use crate::engine::rows::{Classes, RowScan};
 use crate::engine::source::{Lane, Source};
 use crate::engine::sweep::Sweep;
 use crate::flat::NO_ID;
@@ -25,7 +25,7 @@ use over::Over;
 #[derive(Default)]
 pub(super) struct Scratch<'a> {
     scan: RowScan<'a>,
-    lists: sorted::Lists,
+    classes: Classes,
 }
 
 /// The fast path, bound to a sweep's inputs.
@@ -54,22 +54,22 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             out.empty(columns.start, columns.end);
             return;
         }
-        let (scan, lists) = (&mut s.scan, &mut s.lists);
+        let (scan, classes) = (&mut s.scan, &mut s.classes);
         // The lanes and the colours a count known when compiling, chosen once a row, so that
         // the sums stay in registers; with more than `WIDE` colours every pixel of several
         // samples is the engine's.
         macro_rules! with_colours {
             ($l:literal) => {
                 match self.sweep.plan.colour_names.len() {
-                    0 => self.row_of::<$l, 0>(scan, lists, columns, out, &mut engine),
-                    1 => self.row_of::<$l, 1>(scan, lists, columns, out, &mut engine),
-                    2 => self.row_of::<$l, 2>(scan, lists, columns, out, &mut engine),
-                    3 => self.row_of::<$l, 3>(scan, lists, columns, out, &mut engine),
-                    4 => self.row_of::<$l, 4>(scan, lists, columns, out, &mut engine),
+                    0 => self.row_of::<$l, 0>(scan, classes, columns, out, &mut engine),
+                    1 => self.row_of::<$l, 1>(scan, classes, columns, out, &mut engine),
+                    2 => self.row_of::<$l, 2>(scan, classes, columns, out, &mut engine),
+                    3 => self.row_of::<$l, 3>(scan, classes, columns, out, &mut engine),
+                    4 => self.row_of::<$l, 4>(scan, classes, columns, out, &mut engine),
                     n if n <= WIDE => {
-                        self.row_of::<$l, WIDE>(scan, lists, columns, out, &mut engine)
+                        self.row_of::<$l, WIDE>(scan, classes, columns, out, &mut engine)
                     }
-                    _ => self.row_of::<$l, 0>(scan, lists, columns, out, &mut engine),
+                    _ => self.row_of::<$l, 0>(scan, classes, columns, out, &mut engine),
                 }
             };
         }
@@ -85,7 +85,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
     fn row_of<const L: usize, const N: usize>(
         &self,
         scan: &mut RowScan<'a>,
-        lists: &mut sorted::Lists,
+        classes: &mut Classes,
         columns: std::ops::Range<usize>,
         out: &mut impl RowOut,
         engine: &mut impl FnMut(i32, &mut [f32], &mut [u32]),
@@ -100,7 +100,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             .then(|| meeting::Table::<L, N>::of(self.sweep))
             .flatten();
         if let Some(t) = &table {
-            if self.sorted_row(scan, lists, t, columns.clone(), out, engine) {
+            if self.sorted_row(scan, classes, t, columns.clone(), out, engine) {
                 return;
             }
         }
