@@ -321,7 +321,7 @@ fn a_memory_cap_below_the_job_is_an_out_of_memory_error_and_blocks_fit_under_it(
     // Caps around what the process itself takes before its blocks (its threads' arenas and
     // stacks): every run is done or an OutOfMemory error, never an allocation failing in a
     // thread (an abort), whichever block size.
-    for cap_mib in (150..=400).step_by(10) {
+    for cap_mib in (60..=400).step_by(10) {
         for rows in ["0", "16"] {
             let args = merge(&out, rows);
             let o = capped(

@@ -107,6 +107,21 @@ pub(crate) fn open(
     threads: usize,
 ) -> Result<Vec<Source>> {
     let items: Vec<_> = inputs.iter().zip(selectors).collect();
+    // Each file is read whole. Under a memory cap without room for the pool's threads (their
+    // malloc arenas and stacks) beside those bytes, the files are opened on the calling
+    // thread: an allocation failing in a worker would abort the process, where the calling
+    // thread's fail as errors and the block planner then says what fits.
+    let bytes: u64 = inputs
+        .iter()
+        .filter_map(|i| std::fs::metadata(&i.path).ok())
+        .map(|m| m.len())
+        .sum();
+    let room = crate::alloc::memory_available_to(crate::parallel::workers(threads));
+    let threads = if room.is_some_and(|r| r < bytes) {
+        1
+    } else {
+        threads
+    };
     crate::parallel::try_map(
         threads,
         items,
