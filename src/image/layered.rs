@@ -29,15 +29,29 @@ impl Layered {
                 for (k, (word, full)) in words.iter_mut().enumerate() {
                     let first = (chunk * WORDS + k) * 64;
                     let last = (first + 64).min(pixels);
-                    for p in first..last {
-                        let samples = offsets[p]..offsets[p + 1];
-                        *full |= u64::from(!samples.is_empty()) << (p - first);
+                    let o = &offsets[first..=last];
+                    // Pixels with samples, and those that need a look: two samples or more
+                    // (one, when volumes must have finite ends); the others are layered.
+                    let need = if zback.is_some() { 1 } else { 2 };
+                    let mut look = 0u64;
+                    for (j, w) in o.windows(2).enumerate() {
+                        let n = w[1] - w[0];
+                        *full |= u64::from(n > 0) << j;
+                        look |= u64::from(n >= need) << j;
+                    }
+                    let mut not = 0u64;
+                    while look != 0 {
+                        let j = look.trailing_zeros() as usize;
+                        look &= look - 1;
+                        let samples = o[j]..o[j + 1];
                         let layered = match zback {
                             None => z[samples].windows(2).all(|d| d[0] < d[1]),
                             Some(zb) => layered_volumes(&z[samples.clone()], &zb[samples]),
                         };
-                        *word |= u64::from(layered) << (p - first);
+                        not |= u64::from(!layered) << j;
                     }
+                    let n = last - first;
+                    *word = if n < 64 { (1u64 << n) - 1 } else { u64::MAX } & !not;
                 }
             },
         );
