@@ -396,6 +396,8 @@ struct Rowing<'l, T> {
     direct: Option<isize>,
     /// An empty pixel, when the slots fill a pixel's span (see [`TargetRow`]).
     pattern: Option<Vec<T>>,
+    /// See [`TargetRow`].
+    leading: Option<(isize, usize)>,
 }
 
 impl<'l, T: Elem> Rowing<'l, T> {
@@ -416,6 +418,7 @@ impl<'l, T: Elem> Rowing<'l, T> {
             keep_empty: layout.keep_empty,
             direct,
             pattern: pattern(slots, x_stride),
+            leading: leading(slots),
         }
     }
 
@@ -440,6 +443,7 @@ impl<'l, T: Elem> Rowing<'l, T> {
             values,
             keep_empty: self.keep_empty,
             direct: self.direct,
+            leading: self.leading,
         };
         // The composite's columns inside the target, in target columns.
         let c0 = i64::from(tw.x_min.max(cw.x_min)) - i64::from(tw.x_min);
@@ -668,6 +672,9 @@ struct TargetRow<'r, 'p, T> {
     values: &'r mut [f32],
     keep_empty: bool,
     direct: Option<isize>,
+    /// The slots take the composite's first `n` values, in order, to places side by side in
+    /// one piece from `offset` on: `(offset, n)` (an RGBA target of an RGBAZ composite).
+    leading: Option<(isize, usize)>,
 }
 
 impl<T: Elem> TargetRow<'_, '_, T> {
@@ -721,6 +728,16 @@ fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
     }
 }
 
+/// `(offset, n)` when `slots` take values `0..n` to places `offset..offset + n` of piece 0.
+fn leading<T>(slots: &[Slot<T>]) -> Option<(isize, usize)> {
+    let first = slots.first()?.offset;
+    let side_by_side = slots
+        .iter()
+        .enumerate()
+        .all(|(k, s)| s.piece == 0 && s.from == k && s.offset == first + k as isize);
+    side_by_side.then_some((first, slots.len()))
+}
+
 /// Writes `values` (a composited pixel) to the slots of the pixel at `p` of `piece`.
 #[inline(always)]
 fn put<T: Elem>(piece: &mut [T], p: isize, slots: &[Slot<T>], values: &[f32]) {
@@ -753,6 +770,22 @@ impl<T: Elem> RowOut for TargetRow<'_, '_, T> {
             return;
         }
         let p = self.place(px as isize + self.shift);
+        if let (Some((offset, n)), [piece]) = (self.leading, &mut *self.pieces) {
+            let at = (p + offset) as usize;
+            let (to, from) = (&mut piece[at..at + n], &self.values[..n]);
+            // Four values (RGBA) as one array, the usual case; any other count one by one.
+            if let (Ok(to), Ok(from)) = (
+                <&mut [T; 4]>::try_from(&mut *to),
+                <&[f32; 4]>::try_from(from),
+            ) {
+                *to = from.map(T::of);
+                return;
+            }
+            for (to, v) in to.iter_mut().zip(from) {
+                *to = T::of(*v);
+            }
+            return;
+        }
         if let [piece] = &mut *self.pieces {
             return put(piece, p, self.slots, self.values);
         }
@@ -972,11 +1005,19 @@ mod tests {
             let mut reversed: Vec<&str> = names[..colours].iter().rev().copied().collect();
             reversed.extend(&names[colours..]);
             assert_ne!(reversed, names, "{what}: no colours to reorder");
+            // The composite's first channels, in its order, and not all of them (no depth;
+            // three): stored side by side from the composited pixel, four values (RGBA) as
+            // one array, other counts one by one.
+            assert_eq!(names.last(), Some(&"Z"), "{what}: depth last");
+            let leading = &names[..names.len() - 1];
+            let three = &names[..3];
             for options in options() {
                 for route in [Route::Auto, Route::EngineOnly] {
                     let kind = Kind::Interleaved;
                     assert_into(inputs, &options, route, window, kind, &names, what);
                     assert_into(inputs, &options, route, window, kind, &reversed, what);
+                    assert_into(inputs, &options, route, window, kind, leading, what);
+                    assert_into(inputs, &options, route, window, kind, three, what);
                 }
             }
         }
