@@ -181,8 +181,8 @@ pub(crate) fn definition() -> clap::Command {
 }
 
 /// [`definition`] for parsing `argv`: when its first word names a command, only that command's
-/// options are made (making every other command's cost 0.4 ms at each start); else every
-/// command.
+/// options are made (making every other command's cost 0.4 ms at each start); for `--version`
+/// none; else every command.
 fn definition_for(argv: &[OsString]) -> clap::Command {
     let def = outline();
     let named = argv
@@ -195,6 +195,8 @@ fn definition_for(argv: &[OsString]) -> clap::Command {
             c.build();
             hyphen_values(c)
         }),
+        // The version takes no command's options.
+        None if matches!(argv, [v] if v == "--version" || v == "-V") => def,
         None => definition(),
     }
 }
@@ -313,7 +315,11 @@ fn run(argv: &[OsString]) -> Result<u8, Failure> {
     // Parsed in place: the definition of every command is not copied first.
     let m = match def.try_get_matches_from_mut(all) {
         Ok(m) => m,
-        // Its words are checked against every command's options.
+        // Help and the version are printed as they are.
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            return parse_error(&def, argv, e)
+        }
+        // Other words are checked against every command's options.
         Err(e) => return parse_error(&definition(), argv, e),
     };
     let cli = Cli::from_arg_matches(&m).map_err(|e| Failure::Usage(e.to_string()))?;

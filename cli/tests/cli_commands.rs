@@ -494,6 +494,7 @@ fn version_and_suggestions_for_misspellings() {
         ok(&["--version"]),
         format!("deepcut {}\n", env!("CARGO_PKG_VERSION"))
     );
+    assert_eq!(ok(&["-V"]), ok(&["--version"]));
     let err = refused(&["flatten", "a.exr", "-o", "b.exr", "--flot"], 2);
     assert!(err.contains("did you mean --float?"), "{err}");
     let err = refused(&["flaten", "a.exr"], 2);
