@@ -330,13 +330,15 @@ fn main() {
     let mut md = String::new();
     md += &format!(
         "# Stages of the file commands against their floors\n\n{} threads, {} whole-process runs \
-         each (median; deepcut, its bare start and each oiiotool in turn), in-process stages from `deepcut::profile` (CPU time summed over threads; \
+         each (median; a bare process start, deepcut's start, the command and each oiiotool in turn), in-process stages from `deepcut::profile` (CPU time summed over threads; \
          best of 3 runs), floors on the same bytes in the same run. Revision: {}.\n",
         a.threads,
         a.runs,
         option_env!("DEEPCUT_REVISION").unwrap_or("this build")
     );
-    let bare: Vec<String> = vec![BIN.into(), "--version".into()];
+    // A bare process start (coreutils' `true`) is the floor of deepcut's own start.
+    let bare: Vec<String> = vec!["true".into()];
+    let version: Vec<String> = vec![BIN.into(), "--version".into()];
     let fo = FileOptions {
         options: deepcut::Options {
             threads: a.threads,
@@ -345,11 +347,11 @@ fn main() {
         ..FileOptions::default()
     };
     for job in &jobs {
-        // The bare start, the command and every oiiotool, in alternation.
-        let mut cmds = vec![bare.clone(), job.command.clone()];
+        // The bare start, deepcut's start, the command and every oiiotool, in alternation.
+        let mut cmds = vec![bare.clone(), version.clone(), job.command.clone()];
         cmds.extend(a.oiiotools.iter().map(|t| oiiotool_line(t, job, a.threads)));
         let medians = median_runs(&cmds, a.runs);
-        let (start, whole) = (medians[0], medians[1]);
+        let (bare_start, start, whole) = (medians[0], medians[1], medians[2]);
         // In process: the best of 3 calls, with the counters of that call.
         let mut counted = profile::Profile::default();
         let mut wall = Duration::MAX;
@@ -438,8 +440,16 @@ fn main() {
             Row {
                 stage: "start-up".into(),
                 ours: start,
-                floor: Some(start),
-                note: "a bare start of the same binary (`--version`) is the floor".into(),
+                floor: Some(bare_start),
+                note: "`deepcut --version`; floor: a bare process start (`true`)".into(),
+            },
+            Row {
+                stage: "the rest".into(),
+                ours: whole.saturating_sub(start + wall),
+                floor: None,
+                note: "the whole process less its start and the call in process: first \
+                       touches of fresh memory, the end of the process"
+                    .into(),
             },
             Row {
                 stage: "read".into(),
@@ -494,7 +504,7 @@ fn main() {
                 ours: counted.time(Stage::Write),
                 floor: Some(write_floor),
                 note: format!(
-                    "{} output bytes; floor: writing them (no flush)",
+                    "{} output bytes; floor: writing them over the last run's files (no fsync)",
                     out_bytes.iter().map(Vec::len).sum::<usize>()
                 ),
             },
@@ -535,7 +545,7 @@ fn main() {
                 r.note
             );
         }
-        for (tool, &theirs) in a.oiiotools.iter().zip(&medians[2..]) {
+        for (tool, &theirs) in a.oiiotools.iter().zip(&medians[3..]) {
             let version = Command::new(tool).arg("--version").output().map_or_else(
                 |_| "?".into(),
                 |o| String::from_utf8_lossy(&o.stdout).trim().to_string(),
