@@ -20,6 +20,10 @@ option(DEEPCUT_BUILD_TESTS "Build the C++ tests (needs GoogleTest, OpenEXR, Open
        ${PROJECT_IS_TOP_LEVEL})
 option(DEEPCUT_BUILD_EXAMPLES "Build examples/ (those whose peer library is installed)"
        ${DEEPCUT_BUILD_TESTS})
+# The command beside the library, in the same cargo run: built alone after the library, cargo
+# compiles the library a second time (the command's crates turn on features of shared ones).
+option(DEEPCUT_BUILD_COMMAND "Also build the deepcut command (cli/) into DEEPCUT_CARGO_TARGET_DIR"
+       OFF)
 set(DEEPCUT_CARGO_TARGET_DIR "${PROJECT_BINARY_DIR}/cargo" CACHE PATH
     "Where cargo builds the library (point it at <source>/target to share cargo's own builds)")
 
@@ -32,6 +36,10 @@ find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{CARGO_HOME}/bin" "$ENV{HOME}/.ca
 
 set(_deepcut_profile_dir "${DEEPCUT_CARGO_TARGET_DIR}/release")
 set(_deepcut_target_args "")
+set(_deepcut_packages -p deepcut --lib)
+if(DEEPCUT_BUILD_COMMAND)
+  set(_deepcut_packages -p deepcut -p deepcut-cli)
+endif()
 if(DEEPCUT_RUST_TARGET)
   set(_deepcut_profile_dir "${DEEPCUT_CARGO_TARGET_DIR}/${DEEPCUT_RUST_TARGET}/release")
   set(_deepcut_target_args --target "${DEEPCUT_RUST_TARGET}")
@@ -48,7 +56,7 @@ set(DEEPCUT_STATIC_LIB
 # cargo knows better than CMake whether the Rust sources changed, and is quick when nothing did.
 add_custom_target(deepcut_cargo ALL
   COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}"
-          ${CARGO_EXECUTABLE} build --release --locked -p deepcut --lib ${_deepcut_target_args}
+          ${CARGO_EXECUTABLE} build --release --locked ${_deepcut_packages} ${_deepcut_target_args}
           --manifest-path "${CMAKE_CURRENT_SOURCE_DIR}/Cargo.toml"
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${DEEPCUT_CARGO_LIB}" "${DEEPCUT_STATIC_LIB}"
   WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"

@@ -187,7 +187,8 @@ set_tests_properties(installed_header.c99 installed_header.cxx17 installed_wrapp
 # --- the install as a user makes it: no tests, `all`, then install -------------------------
 # A fresh build tree of this source with DEEPCUT_BUILD_TESTS=OFF, built with the default target
 # and installed; the consumers below are built against that install only. cargo's folder is
-# shared so the Rust library is not compiled twice, but the build tree gets its library only
+# shared so the Rust library is not compiled twice (hence the same DEEPCUT_BUILD_COMMAND: the
+# command's crates change the library's features), but the build tree gets its library only
 # if `all` runs cargo (the install takes it from the build tree).
 set(DEEPCUT_PLAIN_BUILD "${PROJECT_BINARY_DIR}/plain-build")
 set(DEEPCUT_PLAIN_PREFIX "${PROJECT_BINARY_DIR}/plain-install")
@@ -196,6 +197,7 @@ add_test(NAME plain_install.clean
 add_test(NAME plain_install.configure
   COMMAND ${CMAKE_COMMAND} -S "${PROJECT_SOURCE_DIR}" -B "${DEEPCUT_PLAIN_BUILD}"
           -G "${CMAKE_GENERATOR}" -DDEEPCUT_BUILD_TESTS=OFF -DCMAKE_BUILD_TYPE=Release
+          "-DDEEPCUT_BUILD_COMMAND=${DEEPCUT_BUILD_COMMAND}"
           "-DDEEPCUT_CARGO_TARGET_DIR=${DEEPCUT_CARGO_TARGET_DIR}")
 add_test(NAME plain_install.build COMMAND ${CMAKE_COMMAND} --build "${DEEPCUT_PLAIN_BUILD}")
 add_test(NAME plain_install.install

@@ -70,7 +70,8 @@ step "cargo test"
 cargo test --locked
 
 step "CMake configure (Release) in $BUILD_DIR"
-cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release \
+# The command is built in the library's cargo run: alone, it would compile the library again.
+cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DDEEPCUT_BUILD_COMMAND=ON \
   "-DDEEPCUT_CARGO_TARGET_DIR=$CARGO_TARGET_DIR"
 
 step "CMake build (-j$JOBS)"
@@ -85,9 +86,12 @@ step "Python package: pip install ./python into a venv, pytest"
 PYTHON="${DEEPCUT_PYTHON:-$(command -v /usr/bin/python3 || command -v python3)}"
 VENV="$BUILD_DIR/venv"
 "$PYTHON" -m venv --system-site-packages "$VENV"
-# Offline: the build uses the system's setuptools; cargo finds the library CMake just built.
-"$VENV/bin/python" -m pip install -q --no-build-isolation --force-reinstall --no-deps "$ROOT/python"
-cargo build --release --locked -p deepcut-cli
+# Offline: the build uses the system's setuptools, and installs the library CMake's cargo run
+# just built (cargo run again for the library alone would compile it again, without the
+# command's features, over the same file).
+DEEPCUT_LIBRARY="$CARGO_TARGET_DIR/release/libdeepcut.so" \
+  "$VENV/bin/python" -m pip install -q --no-build-isolation --force-reinstall --no-deps "$ROOT/python"
+cargo build --release --locked -p deepcut-cli   # built by CMake's run: cargo finds it fresh
 export DEEPCUT_CLI="$CARGO_TARGET_DIR/release/deepcut"
 export DEEPCUT_OPENEXR_ADAPTOR="$BUILD_DIR/cpp_tests/deepcut_openexr_adaptor"
 # The venvs of the tools some tests run from PyPI (the farm engines', today's OpenImageIO and
