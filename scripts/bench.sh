@@ -49,11 +49,13 @@ need() {
 }
 
 # Configure every time (quick when nothing changed): a build folder made before the
-# benchmark's sources existed does not know its target otherwise.
+# benchmark's sources existed does not know its target otherwise. The command is built in the
+# library's cargo run, so that the library, the command and the Python benches' libdeepcut.so
+# below are one compile (apart, the command's crates change the library's features).
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DDEEPCUT_BUILD_COMMAND=ON
 else
-  cmake -S "$ROOT" -B "$BUILD_DIR"
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DDEEPCUT_BUILD_COMMAND=ON
 fi
 cmake --build "$BUILD_DIR" --target bench_composite -j "$JOBS"
 
@@ -90,7 +92,8 @@ CARGO_TARGET_DIR="$CARGO_DIR" cargo bench --locked -p deepcut-cli --bench stages
   --manifest-path "$ROOT/Cargo.toml" -- --threads "$THREADS" --runs "$WHOLE_RUNS" \
   --oiiotool "$(command -v oiiotool)" --oiiotool "$PEERS/bin/oiiotool" --out "$OUT/stages.md" > /dev/null
 # Reading the same deep files in process: OpenEXR 3.5's and OpenImageIO 3.x's Python modules.
-CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked -p deepcut --manifest-path "$ROOT/Cargo.toml"
+CARGO_TARGET_DIR="$CARGO_DIR" cargo build --release --locked -p deepcut -p deepcut-cli \
+  --manifest-path "$ROOT/Cargo.toml"
 "$PEERS/bin/python" "$ROOT/scripts/bench_readers.py" --library "$CARGO_DIR/release/libdeepcut.so" \
   --data "$DATA" --threads "$THREADS" --out "$OUT/readers.md" > /dev/null
 # Into the output the caller already has: OpenImageIO 3.x against deepcut's *_into calls
