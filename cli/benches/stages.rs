@@ -212,8 +212,9 @@ struct Job {
     outputs: Vec<PathBuf>,
     command: Vec<String>,
     call: Box<dyn Fn(&FileOptions) -> files::Timings>,
-    /// The flat output is composited as it is encoded, on the encoding workers (no deep
-    /// output beside it): its compositing counts as the CPU stages do.
+    /// The flat output is composited as it is encoded, on the encoding workers, with no deep
+    /// output beside it (the merge's deep result is made as it is written, beside the flat
+    /// output's encoding).
     composed: bool,
 }
 
@@ -432,10 +433,10 @@ fn main() {
         let th = a.threads.max(1) as u32;
         // CPU stages: deepcut's time summed over threads, shown per thread as the floor is.
         let per = |d: Duration| d / th;
-        let composite = match job.composed {
-            true => per(counted.time(Stage::Composite)),
-            false => counted.time(Stage::Composite),
-        };
+        // The operation's wall time (the call's own, and a deep result's made where it is
+        // written), and what the encoding workers composited, summed over them.
+        let op_wall = stages.composite;
+        let composite = op_wall + per(counted.time(Stage::Composite).saturating_sub(op_wall));
         let rows = vec![
             Row {
                 stage: "start-up".into(),
@@ -481,7 +482,11 @@ fn main() {
                         "the operation, composited as the output is encoded: its time \
                              summed over threads ÷ threads; no floor"
                     }
-                    false => "the operation (wall time, its own threads); no floor",
+                    false => {
+                        "the operation: the deep result's wall time (its own threads, beside \
+                             the flat output's encoding) and the flat output composited as it \
+                             is encoded (summed over threads ÷ threads); no floor"
+                    }
                 }
                 .into(),
             },

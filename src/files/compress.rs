@@ -3,7 +3,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use crate::options::Model;
 use crate::reduction::Reduction;
@@ -37,7 +37,7 @@ pub fn compress(
             exponential_volumes |= o.model == Model::Exponential && images[0].has_volumes();
             let (small, block) = crate::compress(&images[0], tolerance, o)?;
             add_reduction(&mut total, &block);
-            Ok((Some(small), None))
+            Ok((Some(Deep::Image(small)), None))
         },
     )?;
     if total.samples_out > total.samples_in {

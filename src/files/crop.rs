@@ -3,7 +3,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use crate::window::Window;
 use std::path::Path;
@@ -34,7 +34,10 @@ pub fn crop(
         |images, _, _| {
             let rows = images[0].window();
             let block = Window::new(window.x_min, rows.y_min, window.x_max, rows.y_max);
-            Ok((Some(crate::ops::crop(&images[0], block)?), None))
+            Ok((
+                Some(Deep::Image(crate::ops::crop(&images[0], block)?)),
+                None,
+            ))
         },
     )
 }

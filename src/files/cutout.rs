@@ -4,7 +4,7 @@ use super::flat_result::{Composite, Flat};
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, concurrently, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -40,18 +40,15 @@ pub fn cutout<P: AsRef<Path>>(
         &mut report,
         |images, o, _| {
             let (input, by) = (&images[0], images[1..].iter().collect::<Vec<_>>());
+            // Composited as the flat output encodes it; the deep cutout is made as the deep
+            // output is written, beside it.
             let flat = Composite::new(crate::ops::cut(input, &by), o);
-            if !with_deep {
-                // Composited as the flat output encodes it.
-                return Ok((None, with_flat.then_some(Flat::Composite(flat))));
-            }
-            // The flat composite fills the time the deep one leaves the threads idle.
-            let (deep, flat) = concurrently(
-                o.threads,
-                || crate::ops::cutout_deep(input, &by, o),
-                || with_flat.then(|| flat.image()).transpose(),
-            );
-            Ok((Some(deep?), flat?.map(Flat::Image)))
+            let o = *o;
+            let deep = move || crate::ops::cutout_deep(input, &by, &o);
+            Ok((
+                with_deep.then(|| Deep::Later(Box::new(deep))),
+                with_flat.then_some(Flat::Composite(flat)),
+            ))
         },
     )
 }

@@ -5,7 +5,7 @@ use super::mask::read_mask;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{named, part_header, Named};
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use crate::ops::{Grade, Mask};
 use std::path::Path;
@@ -53,7 +53,10 @@ pub fn grade(
                 (Some((image, channel)), false) => Some(Mask { image, channel }),
                 _ => None,
             };
-            Ok((Some(crate::ops::grade(&images[0], grade, m, o)?), None))
+            Ok((
+                Some(Deep::Image(crate::ops::grade(&images[0], grade, m, o)?)),
+                None,
+            ))
         },
     )
 }

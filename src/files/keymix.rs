@@ -5,7 +5,7 @@ use super::mask::read_mask;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{named, part_header, Named};
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use crate::flat::FlatImage;
 use crate::ops::Mask;
@@ -60,7 +60,10 @@ pub fn keymix(
                     channel,
                 }
             };
-            Ok((Some(crate::ops::keymix(&images[0], &images[1], m)?), None))
+            Ok((
+                Some(Deep::Image(crate::ops::keymix(&images[0], &images[1], m)?)),
+                None,
+            ))
         },
     )
 }

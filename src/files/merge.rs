@@ -4,7 +4,7 @@ use super::flat_result::{Composite, Flat};
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, concurrently, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use std::path::Path;
@@ -37,18 +37,15 @@ pub fn merge<P: AsRef<Path>>(
         &mut report,
         |images, o, _| {
             let images: Vec<&DeepImage> = images.iter().collect();
+            // Composited as the flat output encodes it; the deep merge is made as the deep
+            // output is written, beside it.
             let flat = Composite::new(crate::ops::elements(&images), o);
-            if !with_deep {
-                // Composited as the flat output encodes it.
-                return Ok((None, with_flat.then_some(Flat::Composite(flat))));
-            }
-            // The flat composite fills the time the deep one leaves the threads idle.
-            let (deep, flat) = concurrently(
-                o.threads,
-                || crate::ops::merge(&images, o),
-                || with_flat.then(|| flat.image()).transpose(),
-            );
-            Ok((Some(deep?), flat?.map(Flat::Image)))
+            let o = *o;
+            let deep = move || crate::ops::merge(&images, &o);
+            Ok((
+                with_deep.then(|| Deep::Later(Box::new(deep))),
+                with_flat.then_some(Flat::Composite(flat)),
+            ))
         },
     )
 }

@@ -80,20 +80,42 @@ pub struct Summary {
 }
 
 /// Where a file call's time went: reading and decoding the inputs, the operation itself,
-/// encoding and writing the outputs (the stages of a block overlap none of each other).
+/// encoding and writing the outputs (wall times; a block's reading overlaps neither).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Timings {
     /// Opening, reading and decoding the inputs.
     pub read: Duration,
-    /// The operation.
+    /// The operation, with the making of a deep result made where it is written (merge and
+    /// cutout), which `write` counts too.
     pub composite: Duration,
-    /// Encoding, writing and renaming the outputs (with the compositing of a flat output
-    /// made as it is encoded: flatten, and merge and cutout without a deep output).
+    /// Encoding, writing and renaming the outputs, with the compositing of a flat output
+    /// made as it is encoded (flatten, merge, cutout) and the deep result made beside it.
     pub write: Duration,
 }
 
 /// What one block of inputs gives: a deep result, a flat result, or both.
-pub(crate) type Results<'a> = (Option<DeepImage>, Option<Flat<'a>>);
+pub(crate) type Results<'a> = (Option<Deep<'a>>, Option<Flat<'a>>);
+
+/// A block's deep result: made by the operation, or made where it is written, while the flat
+/// output composites and encodes beside it (their threads fill each other's idle time, and
+/// the flat result is never a whole image).
+#[allow(clippy::large_enum_variant)] // one a block, moved once: boxing the image buys nothing
+pub(crate) enum Deep<'a> {
+    /// Made by the operation.
+    Image(DeepImage),
+    /// To be made where it is written.
+    Later(Box<dyn FnOnce() -> Result<DeepImage> + Send + 'a>),
+}
+
+impl Deep<'_> {
+    /// The result as an image.
+    fn made(self) -> Result<DeepImage> {
+        match self {
+            Deep::Image(image) => Ok(image),
+            Deep::Later(make) => make(),
+        }
+    }
+}
 
 /// The outputs of a run: the deep and flat paths, and the model the deep one records
 /// (`None`: the one the inputs call for).
@@ -172,6 +194,7 @@ pub(crate) fn run(
             .collect::<Result<Vec<_>>>()?;
         let one = Options { threads: 1, ..o };
         let (deep, flat) = op(&probe, &one, true)?;
+        let deep = deep.map(Deep::made).transpose()?;
         let flat = flat.map(Flat::image).transpose()?;
         if let (Some(_), Some(d)) = (targets.deep, &deep) {
             let model = targets.model.unwrap_or(o.model);
@@ -218,15 +241,20 @@ pub(crate) fn run(
             crate::profile::add(crate::profile::Stage::Composite, spent, 0);
             composite += spent;
             let t = Instant::now();
-            if let Some(d) = &d {
-                state = stats::both(state, stats::image_state(d));
-                output_samples += d.total_samples();
-            }
+            let mut made = Duration::ZERO;
             // The two outputs encode and write side by side.
             let (wrote_deep, wrote_flat) = concurrently(
                 fo.options.threads,
                 || match (deep.as_mut(), d) {
-                    (Some(w), Some(d)) => w.write_part_rows(k, &d).map_err(in_file(deep_name)),
+                    (Some(w), Some(d)) => {
+                        let t = Instant::now();
+                        let d = d.made()?;
+                        made = t.elapsed();
+                        crate::profile::add(crate::profile::Stage::Composite, made, 0);
+                        state = stats::both(state, stats::image_state(&d));
+                        output_samples += d.total_samples();
+                        w.write_part_rows(k, &d).map_err(in_file(deep_name))
+                    }
                     _ => Ok(()),
                 },
                 || match (flat.as_mut(), f) {
@@ -238,6 +266,7 @@ pub(crate) fn run(
             );
             wrote_deep?;
             wrote_flat?;
+            composite += made;
             write += t.elapsed();
             Ok(())
         })?;

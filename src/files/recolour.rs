@@ -3,7 +3,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use std::path::Path;
 
@@ -46,7 +46,7 @@ pub fn recolour(
             if !probe {
                 unmatched += r.unmatched;
             }
-            Ok((Some(r.image), None))
+            Ok((Some(Deep::Image(r.image)), None))
         },
     )?;
     Ok(RecolourSummary { summary, unmatched })

@@ -5,7 +5,7 @@ use super::compress::add_reduction;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::{Error, Result};
 use crate::image::DeepImage;
 use crate::reduction::Reduction;
@@ -83,7 +83,7 @@ pub fn reduce(
                 image = record(format!("consolidate {depth}:{alpha}"), r);
             }
             calls += 1;
-            Ok((Some(image), None))
+            Ok((Some(Deep::Image(image)), None))
         },
     )?;
     Ok(ReduceSummary {

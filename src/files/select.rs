@@ -5,7 +5,7 @@ use super::flat_result::Flat;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{self, in_file, named, Named};
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::{Error, Result};
 use crate::exr::PartHeader;
 use crate::ops::{manifest_ids, IdSet};
@@ -130,7 +130,7 @@ pub fn select<P: AsRef<Path>>(
             let deep = with_deep
                 .then(|| crate::ops::cutout_deep(&chosen, &all, o))
                 .transpose()?;
-            Ok((deep, flat.map(Flat::Image)))
+            Ok((deep.map(Deep::Image), flat.map(Flat::Image)))
         },
     )?;
     Ok(SelectSummary {

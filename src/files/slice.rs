@@ -4,7 +4,7 @@ use super::flat_result::Flat;
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -42,7 +42,7 @@ pub fn slice(
             let flat = with_flat
                 .then(|| crate::ops::flatten(&kept, o))
                 .transpose()?;
-            Ok((Some(kept), flat.map(Flat::Image)))
+            Ok((Some(Deep::Image(kept)), flat.map(Flat::Image)))
         },
     )
 }

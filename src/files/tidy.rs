@@ -3,7 +3,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::named;
-use super::pipeline::{self, Outputs, Summary, Targets};
+use super::pipeline::{self, Deep, Outputs, Summary, Targets};
 use crate::error::Result;
 use std::path::Path;
 
@@ -26,6 +26,6 @@ pub fn tidy(
         None,
         options,
         &mut report,
-        |images, o, _| Ok((Some(crate::ops::tidy(&images[0], o)?), None)),
+        |images, o, _| Ok((Some(Deep::Image(crate::ops::tidy(&images[0], o)?)), None)),
     )
 }

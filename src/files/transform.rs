@@ -6,7 +6,7 @@
 use super::monitor::{Monitor, Reporter};
 use super::options::FileOptions;
 use super::parts::{in_file, named, Named};
-use super::pipeline::{self, tidy_write, Outputs, Summary, Targets, Timings};
+use super::pipeline::{self, tidy_write, Deep, Outputs, Summary, Targets, Timings};
 use super::whole::read_whole;
 use crate::error::{Error, Result};
 use crate::exr::write_deep;
@@ -138,7 +138,7 @@ pub fn transform(
                 }
                 (false, _) => crate::ops::translate(img, dx, dy)?,
             };
-            Ok((Some(moved), None))
+            Ok((Some(Deep::Image(moved)), None))
         },
     )
 }
