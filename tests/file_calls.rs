@@ -1,7 +1,8 @@
 //! The file calls (`deepcut::files`) as a caller sees them: the same bytes in blocks of any
 //! size as in one, each part of a multipart input to the part of the same name, the monitor's
 //! events in order with rows counted to the total, and a stop (at any event) that fails with
-//! `Cancelled`, leaves no file and keeps an existing output as it was.
+//! `Cancelled`, leaves no file and keeps an existing output as it was; output samples counted
+//! only where a deep output is written.
 
 mod common;
 
@@ -122,6 +123,27 @@ fn blocks_of_any_size_give_the_bytes_of_one_block() {
             vec![scene(1).total_samples(), scene(2).total_samples()]
         );
     }
+}
+
+#[test]
+fn output_samples_count_the_deep_output_only() {
+    // A call whose operation makes a deep result counts its samples only where a deep output
+    // is written; the flat output is the same bytes either way.
+    let tmp = Tmp::new("calls-samples");
+    let a = file(&tmp, "a.exr", &scene(3));
+    let fo = FileOptions::default();
+    let (deep, flat, alone) = (tmp.file("d.exr"), tmp.file("f.exr"), tmp.file("g.exr"));
+    let both = Outputs::deep(&deep).with_flat(&flat);
+    let with_deep = files::slice(&a, 2.0, 6.0, &both, &fo, &mut files::quiet()).unwrap();
+    let written = read_deep_part(&deep, PartSelector::FirstDeep)
+        .unwrap()
+        .total_samples();
+    assert!(written > 0);
+    assert_eq!(with_deep.output_samples, written);
+    let flat_only = Outputs::flat(&alone);
+    let without = files::slice(&a, 2.0, 6.0, &flat_only, &fo, &mut files::quiet()).unwrap();
+    assert_eq!(without.output_samples, 0);
+    assert!(bytes(&alone) == bytes(&flat));
 }
 
 #[test]
