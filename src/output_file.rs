@@ -9,6 +9,13 @@
 //! the machines measured here, a tenth of a typical frame's whole run); as `cp` and OpenEXR
 //! do not flush, deepcut flushes only when told to, process-wide ([`set_durable`]).
 //!
+//! Renaming over an existing file makes ext4 and btrfs start writing the new file's data to
+//! the disk inside the rename (their guard against an empty file after a power cut), and the
+//! rename waits on the device: about 3.5 ms for a 5 MB output on the machines measured here.
+//! A process that never writes over its own inputs (the command refuses to) can swap the
+//! temporary file with the old one instead and then remove the old one ([`set_swap`]): the
+//! final name still changes in one step, and the file system writes the data back later.
+//!
 //! The temporary file is named `.NAME.deepcut-tmp.HOST.PID.N` next to `NAME` (see
 //! [`TEMP_MARKER`]). Only a killed process leaves one behind; on Linux the next write of the
 //! same `NAME` from the same host removes those whose process is gone. A program that ends on
@@ -42,6 +49,20 @@ pub fn set_durable(durable: bool) -> bool {
 /// Whether outputs are flushed to the disk (see [`set_durable`]).
 pub fn durable() -> bool {
     DURABLE.load(Ordering::Relaxed)
+}
+
+/// Whether a replaced output is swapped with its temporary file ([`set_swap`]).
+static SWAP: AtomicBool = AtomicBool::new(false);
+
+/// Makes every later output of this process that replaces a file swap places with it
+/// (Linux's `renameat2` with `RENAME_EXCHANGE`, where the file system has it) and remove the
+/// old file, when `swap`; returns the previous setting. The final name changes in one step
+/// either way; the swap skips the flush that ext4 and btrfs run in a rename over a file, and
+/// with it their guard against an empty file after a power cut, so it is for callers that
+/// never write over their own inputs (the command refuses to). [`durable`] outputs are
+/// flushed anyway and keep the rename.
+pub fn set_swap(swap: bool) -> bool {
+    SWAP.swap(swap, Ordering::Relaxed)
 }
 
 /// Counts the temporary files of this process, so concurrent writes never share a name.
@@ -242,7 +263,8 @@ impl PendingFile {
         let Some(temp) = self.temp.take() else {
             return Ok(());
         };
-        let renamed = profile::timed(Stage::Write, 0, || fs::rename(&temp, &self.target));
+        let swap = SWAP.load(Ordering::Relaxed) && !durable();
+        let renamed = profile::timed(Stage::Write, 0, || replace(&temp, &self.target, swap));
         forget(&temp);
         if let Err(e) = renamed {
             let _ = fs::remove_file(&temp);
@@ -276,6 +298,42 @@ impl Drop for PendingFile {
             forget(&temp);
         }
     }
+}
+
+/// Puts `temp` at `target`: by swapping the two when `swap` and `target` is a file, then
+/// removing the old file (now at `temp`); by a rename otherwise, or where the swap fails (a
+/// file system without it, a target gone meanwhile).
+fn replace(temp: &Path, target: &Path, swap: bool) -> std::io::Result<()> {
+    if swap && fs::symlink_metadata(target).is_ok_and(|m| m.is_file()) {
+        if let Some(done) = swap_with(temp, target) {
+            return done;
+        }
+    }
+    fs::rename(temp, target)
+}
+
+/// Swaps `temp` and `target` and removes what is then at `temp`; `None` where they could not
+/// be swapped. A folder that took the target's place since it was looked at is swapped back
+/// and refused.
+#[cfg(target_os = "linux")]
+fn swap_with(temp: &Path, target: &Path) -> Option<std::io::Result<()>> {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, temp, CWD, target, RenameFlags::EXCHANGE).ok()?;
+    if fs::symlink_metadata(temp).is_ok_and(|m| m.is_dir()) {
+        let back = renameat_with(CWD, temp, CWD, target, RenameFlags::EXCHANGE);
+        return Some(match back {
+            Ok(()) => Err(std::io::Error::other("is a folder, not a file")),
+            Err(e) => Err(e.into()),
+        });
+    }
+    // The old file; one left by a failure here goes with the next write's clean-up.
+    let _ = fs::remove_file(temp);
+    Some(Ok(()))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn swap_with(_temp: &Path, _target: &Path) -> Option<std::io::Result<()>> {
+    None
 }
 
 /// The file a write to `path` replaces: the target of a symbolic link, else `path`.
@@ -398,6 +456,44 @@ mod tests {
         write_atomically(&p, b"new").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"new");
         assert_eq!(names(&d), ["out.exr"]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_swapped_replacement_puts_the_new_file_in_place_and_refuses_a_folder() {
+        let d = folder("swap");
+        let (temp, target) = (d.join(".t"), d.join("out.exr"));
+        // No file to swap with: a rename.
+        fs::write(&temp, b"first").unwrap();
+        replace(&temp, &target, true).unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"first");
+        // A file: swapped where the system can, the old one removed; renamed over elsewhere.
+        fs::write(&temp, b"second").unwrap();
+        replace(&temp, &target, true).unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"second");
+        assert_eq!(names(&d), ["out.exr"]);
+        // A folder at the target is never swapped away.
+        fs::create_dir(d.join("dir")).unwrap();
+        fs::write(d.join("dir/inside"), b"kept").unwrap();
+        fs::write(&temp, b"third").unwrap();
+        assert!(replace(&temp, &d.join("dir"), true).is_err());
+        assert_eq!(fs::read(d.join("dir/inside")).unwrap(), b"kept");
+        assert_eq!(fs::read(&temp).unwrap(), b"third");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_folder_that_took_the_targets_place_is_swapped_back() {
+        // The race the check after the swap covers: the target was a file when looked at.
+        let d = folder("swap-back");
+        fs::create_dir(d.join("dir")).unwrap();
+        fs::write(d.join("dir/inside"), b"kept").unwrap();
+        fs::write(d.join(".t"), b"new").unwrap();
+        let done = swap_with(&d.join(".t"), &d.join("dir")).expect("ext4 and tmpfs swap");
+        assert!(done.unwrap_err().to_string().contains("folder"));
+        assert_eq!(fs::read(d.join("dir/inside")).unwrap(), b"kept");
+        assert_eq!(fs::read(d.join(".t")).unwrap(), b"new");
         fs::remove_dir_all(&d).unwrap();
     }
 

@@ -333,6 +333,9 @@ fn run(argv: &[OsString]) -> Result<u8, Failure> {
     };
     let files = paths::files(sub_def, sub);
     deepcut::output_file::set_durable(cli.command.sync());
+    // Outputs never replace inputs (`paths::check_distinct`): a replaced output is swapped
+    // with its new file rather than flushed by the file system inside a rename.
+    deepcut::output_file::set_swap(true);
     if let Some((shot, report)) = cli.command.shot() {
         if shot::applies(shot, &files) {
             let line = shot::ShotLine {
