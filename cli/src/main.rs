@@ -357,13 +357,6 @@ fn run(argv: &[OsString]) -> Result<u8, Failure> {
     cli.command.run().map(|()| 0)
 }
 
-/// mimalloc, for speed: its arenas, 2 MiB-aligned and marked for huge pages, are backed by
-/// them where the system grants them (transparent huge pages in `madvise` or `always` mode),
-/// so a file command's buffers cost a few hundred page faults instead of thousands.
-#[cfg(feature = "mimalloc")]
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn main() -> ExitCode {
     signals::remove_temporary_files_on_signals();
     let argv: Vec<OsString> = std::env::args_os().skip(1).collect();
