@@ -27,10 +27,14 @@ pub(crate) fn workers(threads: usize) -> usize {
 }
 
 /// Runs `f` on a pool of `threads` workers (0: rayon's global pool, one per core; more than
-/// [`max_threads`]: that many).
+/// [`max_threads`]: that many); where no pool's threads can start, on this thread alone.
 pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
     if threads == 0 {
-        return f();
+        return if in_a_pool() || global_usable() {
+            f()
+        } else {
+            alone(f)
+        };
     }
     let threads = workers(threads);
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
@@ -54,8 +58,43 @@ pub(crate) fn install<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> 
     match pool {
         Some(p) => p.install(f),
         // A pool that cannot be built (no threads left) still gives the right answer.
-        None => f(),
+        None => alone(f),
     }
+}
+
+/// Whether this thread is a worker of a rayon pool, where parallel loops run on that pool.
+fn in_a_pool() -> bool {
+    rayon::current_thread_index().is_some()
+}
+
+/// Whether rayon's global pool can run work: made on first need, as rayon would make it, or
+/// made before (by a host); not where its threads could not start, since rayon would then
+/// panic at the first parallel loop outside a pool.
+fn global_usable() -> bool {
+    static USABLE: OnceLock<bool> = OnceLock::new();
+    *USABLE.get_or_init(|| match rayon::ThreadPoolBuilder::new().build_global() {
+        Ok(()) => true,
+        // Already made: no cause. A thread that could not start: its I/O error.
+        Err(e) => std::error::Error::source(&e).is_none(),
+    })
+}
+
+/// Runs `f` where no thread can be started: on a pool whose one worker is this thread (it
+/// starts none), so that `f`'s parallel loops run here, in order, instead of asking rayon's
+/// global pool for threads it cannot have.
+fn alone<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    thread_local! {
+        static ALONE: Option<rayon::ThreadPool> = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .use_current_thread()
+            .build()
+            .ok();
+    }
+    ALONE.with(|pool| match pool {
+        Some(p) => p.install(f),
+        // This thread is a worker of a pool already: its loops run there.
+        None => f(),
+    })
 }
 
 /// Whether `pieces` pieces of work on `threads` run on the calling thread: with one thread,
@@ -76,9 +115,13 @@ pub(crate) fn first_index(
     if len <= CHUNK {
         return scan(0..len);
     }
+    let range = |k: usize| k * CHUNK..((k + 1) * CHUNK).min(len);
+    if !in_a_pool() && !global_usable() {
+        return (0..len.div_ceil(CHUNK)).find_map(|k| scan(range(k)));
+    }
     (0..len.div_ceil(CHUNK))
         .into_par_iter()
-        .find_map_first(|k| scan(k * CHUNK..((k + 1) * CHUNK).min(len)))
+        .find_map_first(|k| scan(range(k)))
 }
 
 /// A vector of `len` copies of `value` filled on the pool of `threads`, each worker writing
@@ -203,15 +246,18 @@ where
 
 /// Runs the jobs at once on the pool of `threads` workers (see [`install`]), their own
 /// parallel loops sharing its workers: no thread is started per call, and no more threads run
-/// than the caller asked for. Without a pool (`threads` 0, or one that cannot be built) each
-/// job gets a scoped thread of its own, or this one when the system starts no more; with one
-/// thread, one after the other on this one. The same results in the same order every way.
+/// than the caller asked for. With `threads` 0 each job gets a scoped thread of its own (or
+/// this one when the system starts no more); with one thread, or where no pool can be built,
+/// one after the other on this one. The same results in the same order every way.
 pub(crate) fn spread<T: Send, F: FnOnce() -> T + Send>(threads: usize, jobs: Vec<F>) -> Vec<T> {
-    if threads == 1 {
-        return jobs.into_iter().map(|job| job()).collect();
+    match threads {
+        1 => return jobs.into_iter().map(|job| job()).collect(),
+        // Threads of their own rather than rayon's global pool.
+        0 => return spread_on_threads(jobs),
+        _ => {}
     }
     let pooled = install(threads, || match rayon::current_thread_index() {
-        Some(_) if threads > 0 => Ok(jobs.into_par_iter().map(|job| job()).collect()),
+        Some(_) => Ok(jobs.into_par_iter().map(|job| job()).collect()),
         _ => Err(jobs),
     });
     pooled.unwrap_or_else(spread_on_threads)
@@ -248,18 +294,20 @@ fn spread_on_threads<T: Send, F: FnOnce() -> T + Send>(jobs: Vec<F>) -> Vec<T> {
 }
 
 /// Runs `a` and `b` at once on the pool of `threads` workers, as [`spread`] runs its jobs;
-/// without a pool, on a thread started for `b` when one starts, else (and with one thread) one
-/// after the other.
+/// with `threads` 0, on a thread started for `b` when one starts; else (one thread, or no pool
+/// to be had) one after the other.
 pub(crate) fn both<A: Send, B: Send>(
     threads: usize,
     a: impl FnOnce() -> A + Send,
     b: impl FnOnce() -> B + Send,
 ) -> (A, B) {
-    if threads == 1 {
-        return (a(), b());
+    match threads {
+        1 => return (a(), b()),
+        0 => return both_on_threads(a, b),
+        _ => {}
     }
     let pooled = install(threads, || match rayon::current_thread_index() {
-        Some(_) if threads > 0 => Ok(rayon::join(a, b)),
+        Some(_) => Ok(rayon::join(a, b)),
         _ => Err((a, b)),
     });
     pooled.unwrap_or_else(|(a, b)| both_on_threads(a, b))
@@ -295,6 +343,30 @@ mod tests {
         assert!(cap >= 16);
         assert_eq!(super::install(usize::MAX, rayon::current_num_threads), cap);
         assert_eq!(super::install(3, rayon::current_num_threads), 3);
+    }
+
+    #[test]
+    fn alone_runs_parallel_loops_on_this_thread_in_order() {
+        // Where no thread can start: the loops of `f` run here, with the same results.
+        std::thread::spawn(|| {
+            let here = std::thread::current().id();
+            let (sum, elsewhere) = super::alone(|| {
+                use rayon::prelude::*;
+                let sum: u64 = (0..100_000u64).into_par_iter().sum();
+                let elsewhere = (0..64)
+                    .into_par_iter()
+                    .filter(|_| std::thread::current().id() != here)
+                    .count();
+                (sum, elsewhere)
+            });
+            assert_eq!((sum, elsewhere), (4_999_950_000, 0));
+            assert_eq!(
+                super::first_index(1 << 20, |r| r.clone().find(|&i| i == 777_777)),
+                Some(777_777)
+            );
+        })
+        .join()
+        .unwrap();
     }
 
     #[test]

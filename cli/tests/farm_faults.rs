@@ -4,7 +4,8 @@
 //! two processes writing the same output leave one of their files whole, never a mix; an
 //! input truncated while it is read is an error, never a crash; a memory cap (`ulimit -v`)
 //! far below a whole-image job is an `OutOfMemory` error before anything is read, never an
-//! abort, while the same job in blocks runs under it. (A full disk: cli_crash_safety.rs.)
+//! abort, while the same job in blocks runs under it; where no worker thread can start, a
+//! job runs on its own thread to the same bytes. (A full disk: cli_crash_safety.rs.)
 #![cfg(unix)]
 
 #[path = "../../tests/common/mod.rs"]
@@ -339,6 +340,46 @@ fn a_memory_cap_below_the_job_is_an_out_of_memory_error_and_blocks_fit_under_it(
                 ),
                 other => panic!("{cap_mib} MiB, --block-rows {rows}: {other:?}: {stderr}"),
             }
+        }
+    }
+    assert_eq!(temporaries(&t.0), Vec::<String>::new());
+}
+
+#[test]
+fn where_no_worker_thread_starts_a_job_runs_on_its_own_thread_to_the_same_bytes() {
+    // RUST_MIN_STACK asks 1 TiB for every thread started with the default stack: no pool's
+    // worker (rayon's global one included) can start, as under a tight `ulimit -v` or a
+    // cgroup's pids limit. The job must not panic, and its outputs must be a normal run's.
+    let t = Tmp::new("farm-no-threads");
+    let inputs = scene(&t, 96);
+    for threads in [None, Some("2")] {
+        let job = |deep: &str, flat: &str| {
+            let mut a = vec!["merge", &inputs[0], &inputs[1], &inputs[2], "-o"];
+            a.extend([deep, "--flat", flat]);
+            a.extend(threads.map(|n| ["--threads", n]).into_iter().flatten());
+            a.into_iter().map(String::from).collect::<Vec<_>>()
+        };
+        let names = ["free.exr", "free_flat.exr", "alone.exr", "alone_flat.exr"].map(|n| t.file(n));
+        ok(&job(&names[0], &names[1])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>());
+        let o = Command::new(BIN)
+            .args(job(&names[2], &names[3]))
+            .env("RUST_MIN_STACK", (1u64 << 40).to_string())
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "threads {threads:?}: {:?} {}",
+            o.status,
+            String::from_utf8_lossy(&o.stderr)
+        );
+        for (free, alone) in [(&names[0], &names[2]), (&names[1], &names[3])] {
+            assert!(
+                std::fs::read(free).unwrap() == std::fs::read(alone).unwrap(),
+                "threads {threads:?}: {alone} differs from {free}"
+            );
         }
     }
     assert_eq!(temporaries(&t.0), Vec::<String>::new());
