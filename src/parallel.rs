@@ -115,13 +115,12 @@ pub(crate) fn first_index(
     if len <= CHUNK {
         return scan(0..len);
     }
-    let range = |k: usize| k * CHUNK..((k + 1) * CHUNK).min(len);
-    if !in_a_pool() && !global_usable() {
-        return (0..len.div_ceil(CHUNK)).find_map(|k| scan(range(k)));
-    }
-    (0..len.div_ceil(CHUNK))
-        .into_par_iter()
-        .find_map_first(|k| scan(range(k)))
+    // On the pool this thread works in, else rayon's global one, else this thread alone.
+    install(0, || {
+        (0..len.div_ceil(CHUNK))
+            .into_par_iter()
+            .find_map_first(|k| scan(k * CHUNK..((k + 1) * CHUNK).min(len)))
+    })
 }
 
 /// A vector of `len` copies of `value` filled on the pool of `threads`, each worker writing
