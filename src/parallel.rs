@@ -347,22 +347,23 @@ mod tests {
     #[test]
     fn alone_runs_parallel_loops_on_this_thread_in_order() {
         // Where no thread can start: the loops of `f` run here, with the same results.
+        // `first_index` (through `install(0, ..)`) stays on the same one-worker pool.
         std::thread::spawn(|| {
             let here = std::thread::current().id();
-            let (sum, elsewhere) = super::alone(|| {
+            let (sum, elsewhere, found) = super::alone(|| {
                 use rayon::prelude::*;
                 let sum: u64 = (0..100_000u64).into_par_iter().sum();
                 let elsewhere = (0..64)
                     .into_par_iter()
                     .filter(|_| std::thread::current().id() != here)
                     .count();
-                (sum, elsewhere)
+                let found = super::first_index(1 << 20, |r| {
+                    assert_eq!(std::thread::current().id(), here);
+                    r.clone().find(|&i| i == 777_777)
+                });
+                (sum, elsewhere, found)
             });
-            assert_eq!((sum, elsewhere), (4_999_950_000, 0));
-            assert_eq!(
-                super::first_index(1 << 20, |r| r.clone().find(|&i| i == 777_777)),
-                Some(777_777)
-            );
+            assert_eq!((sum, elsewhere, found), (4_999_950_000, 0, Some(777_777)));
         })
         .join()
         .unwrap();
