@@ -63,15 +63,14 @@ impl Layered {
     /// pixel `p + j`.
     #[inline]
     pub fn occupied(&self, p: usize, n: usize) -> u64 {
-        let (w, shift) = (p / 64, p % 64);
-        let mut v = self.occupied[w] >> shift;
-        if shift > 0 && shift + n > 64 {
-            v |= self.occupied[w + 1] << (64 - shift);
-        }
-        if n < 64 {
-            v &= (1u64 << n) - 1;
-        }
-        v
+        window(&self.occupied, p, n)
+    }
+
+    /// Pixels `p..p + n` (`n` at most 64, all in the image) as two words: which hold
+    /// samples ([`Layered::occupied`]) and which are layered, bit `j` for pixel `p + j`.
+    #[inline]
+    pub fn words(&self, p: usize, n: usize) -> (u64, u64) {
+        (self.occupied(p, n), window(&self.bits, p, n))
     }
 
     /// True when each of the first `pixels` pixels is layered.
@@ -87,6 +86,20 @@ impl Layered {
     pub fn at(&self, p: usize) -> bool {
         self.bits[p / 64] >> (p % 64) & 1 == 1
     }
+}
+
+/// Bits `p..p + n` of `words` (`n` at most 64), bit `j` for bit `p + j`.
+#[inline]
+fn window(words: &[u64], p: usize, n: usize) -> u64 {
+    let (w, shift) = (p / 64, p % 64);
+    let mut v = words[w] >> shift;
+    if shift > 0 && shift + n > 64 {
+        v |= words[w + 1] << (64 - shift);
+    }
+    if n < 64 {
+        v &= (1u64 << n) - 1;
+    }
+    v
 }
 
 /// True when samples with depths `z` and back depths `zb` are separate, in order, and every

@@ -192,23 +192,32 @@ impl<'s, 'a> FlatFast<'s, 'a> {
         let from = columns.start.saturating_sub(column);
         let to = columns.end.saturating_sub(column).min(offsets.len() - 1);
         let mut run = columns.start;
-        for i in from..to.max(from) {
-            let (s0, s1) = (offsets[i], offsets[i + 1]);
-            if s0 == s1 {
-                continue;
+        // The columns with samples, 64 at a time from the input's flags: no branch per empty
+        // column.
+        let mut word_at = from;
+        while word_at < to {
+            let n = (to - word_at).min(64);
+            let (full, flat) = layered.words(base + word_at, n);
+            let mut left = full;
+            while left != 0 {
+                let j = left.trailing_zeros() as usize;
+                left &= left - 1;
+                let i = word_at + j;
+                let (s0, s1) = (offsets[i], offsets[i + 1]);
+                let px = column + i;
+                if run < px {
+                    out.empty(run, px);
+                }
+                run = px + 1;
+                let (pixel, pixel_ids) = out.pixel(px);
+                if s1 - s0 <= PLAIN_MAX && flat >> j & 1 == 1 {
+                    self.over_input::<L, N>(src, lanes, &colours, s0..s1, pixel, pixel_ids);
+                } else {
+                    engine(self.sweep.plan.window.x_min + px as i32, pixel, pixel_ids);
+                }
+                out.done(px);
             }
-            let px = column + i;
-            if run < px {
-                out.empty(run, px);
-            }
-            run = px + 1;
-            let (pixel, pixel_ids) = out.pixel(px);
-            if s1 - s0 <= PLAIN_MAX && layered.at(base + i) {
-                self.over_input::<L, N>(src, lanes, &colours, s0..s1, pixel, pixel_ids);
-            } else {
-                engine(self.sweep.plan.window.x_min + px as i32, pixel, pixel_ids);
-            }
-            out.done(px);
+            word_at += n;
         }
         out.empty(run, columns.end);
     }
@@ -564,6 +573,63 @@ mod tests {
         ] {
             let img = varied(seed, w, ch, volumes);
             assert_same(&[(&img, Part::Element)], true, "flatten");
+        }
+    }
+
+    #[test]
+    fn rows_of_several_words_and_parts_of_rows_are_the_whole_rows() {
+        // 150 columns: a row's flags span three words, and from the second row on they start
+        // inside a word (150 is not a multiple of 64).
+        let w = Window::new(-5, 3, 144, 9);
+        let img = varied(6, w, Channels::RGBA, false);
+        assert_same(
+            &[(&img, Part::Element)],
+            true,
+            "flatten of rows of three words",
+        );
+        let sweep = Sweep::new(&[(&img, Part::Element)], &Options::default()).unwrap();
+        let path = FlatFast::new(&sweep, DepthMode::Front);
+        let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+        let width = w.width();
+        // Every pixel handed to the engine marked by its column, so that both runs agree on
+        // which pixels those are.
+        // A row as `ImageRow` expects it (an empty pixel's values but its depth), with NaN
+        // depths: a depth written by `empty`, the fast path or the engine is never NaN.
+        let row = |y: i32, columns: std::ops::Range<usize>| {
+            let mut values = vec![0.0; width * nch];
+            for depth in values.iter_mut().skip(nch - 1).step_by(nch) {
+                *depth = f32::NAN;
+            }
+            let mut out = ImageRow {
+                values: &mut values,
+                ids: &mut [],
+                nch,
+                nid: 0,
+            };
+            let engine = |x: i32, pixel: &mut [f32], _: &mut [u32]| pixel.fill(x as f32);
+            path.row(y, columns, &mut out, &mut Scratch::default(), engine);
+            values
+        };
+        for y in w.y_min..=w.y_max {
+            let whole = row(y, 0..width);
+            assert!(
+                whole.iter().all(|v| !v.is_nan()),
+                "row {y}: a pixel left unwritten"
+            );
+            let untouched = row(y, 0..0);
+            for columns in [0..1, 1..64, 63..65, 64..128, 70..149, 127..150, 149..150] {
+                let part = row(y, columns.clone());
+                for (px, p) in part.chunks(nch).enumerate() {
+                    let want = if columns.contains(&px) {
+                        &whole
+                    } else {
+                        &untouched
+                    };
+                    for (a, b) in p.iter().zip(&want[px * nch..(px + 1) * nch]) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "row {y}, {columns:?}, {px}");
+                    }
+                }
+            }
         }
     }
 
