@@ -58,6 +58,11 @@ impl Classes {
         self.list(self.inputs + 2)
     }
 
+    /// The columns where the row's `k`th input has samples, alone there or not.
+    pub fn has(&self, k: usize) -> &[u64] {
+        self.list(self.inputs + 3 + k)
+    }
+
     fn list(&self, l: usize) -> &[u64] {
         &self.bits[l * self.words..(l + 1) * self.words]
     }
@@ -148,7 +153,7 @@ impl<'a> RowScan<'a> {
         classes.inputs = inputs;
         classes.words = words;
         classes.bits.clear();
-        classes.bits.resize((inputs + 3) * words, 0);
+        classes.bits.resize((2 * inputs + 3) * words, 0);
         for j in 0..words {
             let from = columns.start + 64 * j;
             let n = (columns.end - from).min(64);
@@ -165,6 +170,7 @@ impl<'a> RowScan<'a> {
                 two |= one & b;
                 one |= b;
                 classes.bits[k * words + j] = b;
+                classes.bits[(inputs + 3 + k) * words + j] = b;
             }
             for k in 0..inputs {
                 classes.bits[k * words + j] &= !two;

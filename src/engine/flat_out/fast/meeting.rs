@@ -97,7 +97,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
     /// [`FlatFast::over_meeting`] of `M` inputs.
     #[inline(always)]
-    fn meet<const L: usize, const N: usize, const M: usize>(
+    pub(super) fn meet<const L: usize, const N: usize, const M: usize>(
         &self,
         table: &Table<'s, 'a, L, N>,
         active: &[Active],
