@@ -3,7 +3,7 @@
 (`flatten`, and `deep_merge` twice then `flatten` for the merge) against deepcut's
 `flatten_into` / `merge_flat_into` writing into a preallocated NumPy array, and deepcut's
 allocating `flatten` / `merge_flat` for reference, on the same deep files read by each, with
-the same threads, best of N calls; beside every speed the largest difference between the two
+the same threads, best of N rounds that call both sides in turn; beside every speed the largest difference between the two
 flat results (R, G, B, A). Cases: the LowRes merge+flatten (Balls, Leaves, Trunks), the flatten
 of Balls, and a sparse 1920x1080 frame (Trunks cropped to that window at -448,-252, written by
 deepcut.files.crop), into the array as it is (every pixel written) and with keep_empty (the
@@ -20,6 +20,7 @@ and writes it to --out (default bench/results/inprocess.md).
         [--threads 2] [--runs 15] [--out FILE]
 """
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -66,22 +67,39 @@ def prepare(a):
 
 
 WARM_UP_S = 0.25
+# A call shorter than this is made several times in a row in each round of `best`, at most
+# REPEATS times.
+ROUND_MS = 25
+REPEATS = 50
 
 
-def best(runs, f):
-    """The best of `runs` timed calls of `f`, in ms, after untimed calls for `WARM_UP_S`
-    (at least one): on this kind of machine the first tens of milliseconds of a burst of
-    calls run at up to half speed, which a short call's runs would fall entirely within."""
+def best(runs, *fs):
+    """The best of `runs` rounds of timed calls of each of `fs`, in ms, the rounds shared (each
+    round calls every one of `fs`, the order turned each round) so that all of them see the
+    same spells of a shared host's speed. In a round a call shorter than `ROUND_MS` is made
+    several times in a row (at most `REPEATS`), as a caller calling it in a loop would, so that
+    its best is taken with its own data in the caches rather than the call before's. Untimed
+    rounds for `WARM_UP_S` (at least one) come first: on this kind of machine the first tens of
+    milliseconds of a burst of calls run at up to half speed."""
     start = time.perf_counter()
-    f()
-    while time.perf_counter() - start < WARM_UP_S:
-        f()
-    times = []
-    for _ in range(runs):
+    first = []
+    for f in fs:
         t = time.perf_counter()
         f()
-        times.append(time.perf_counter() - t)
-    return min(times) * 1e3
+        first.append(time.perf_counter() - t)
+    repeats = [max(1, min(REPEATS, math.ceil(ROUND_MS / 1e3 / max(t, 1e-9)))) for t in first]
+    rounds = [(k, f, n) for k, (f, n) in enumerate(zip(fs, repeats))]
+    while time.perf_counter() - start < WARM_UP_S:
+        for f in fs:
+            f()
+    times = [[] for _ in fs]
+    for r in range(runs):
+        for k, f, n in rounds if r % 2 == 0 else rounds[::-1]:
+            for _ in range(n):
+                t = time.perf_counter()
+                f()
+                times[k].append(time.perf_counter() - t)
+    return [min(t) * 1e3 for t in times]
 
 
 def measure(a):
@@ -111,13 +129,15 @@ def measure(a):
         have = list(buf.spec().channelnames)
         return np.stack([px[..., have.index(n)] for n in compared], axis=-1)
 
-    def oiio_flatten(src):
-        """The faster of OpenImageIO's two flattens: into a new ImageBuf, or into a dst it has
-        already made (its pixels reused), with the result."""
-        fresh = best(a.runs, lambda: algo.flatten(src, nthreads=a.threads))
+    def oiio_flatten(src, *theirs):
+        """The faster of OpenImageIO's two flattens (into a new ImageBuf, or into a dst it has
+        already made, its pixels reused) with the result, and the best times of `theirs`, the
+        calls taken in turn with OpenImageIO's."""
         dst = algo.flatten(src, nthreads=a.threads)
-        reused = best(a.runs, lambda: algo.flatten(dst, src, nthreads=a.threads))
-        return min(fresh, reused), ("new" if fresh <= reused else "reused"), dst
+        fresh, reused, *rest = best(
+            a.runs, lambda: algo.flatten(src, nthreads=a.threads), lambda: algo.flatten(dst, src, nthreads=a.threads), *theirs
+        )
+        return min(fresh, reused), ("new" if fresh <= reused else "reused"), dst, rest
 
     load_before = os.getloadavg()
     data = Path(a.data)
@@ -150,33 +170,37 @@ def measure(a):
         m = algo.deep_merge(m, theirs[2], nthreads=a.threads)
         return algo.flatten(m, nthreads=a.threads)
 
-    t_oiio = best(a.runs, oiio_merge)
     window = deepcut.merge_flat(ours).window
     out = array_for(window)
-    t_into = best(a.runs, lambda: deepcut.merge_flat_into(ours, out, channels=names, window=window, options=options))
-    t_alloc = best(a.runs, lambda: deepcut.merge_flat(ours, options))
+    t_oiio, t_into, t_alloc = best(
+        a.runs,
+        oiio_merge,
+        lambda: deepcut.merge_flat_into(ours, out, channels=names, window=window, options=options),
+        lambda: deepcut.merge_flat(ours, options),
+    )
     pixels = (window[2] - window[0] + 1) * (window[3] - window[1] + 1)
     row("merge", f"LowRes merge+flatten (3 files, {pixels:,} px)", TARGETS["merge"], t_oiio, "deep_merge ×2 + flatten", t_into, t_alloc, diff_of(oiio_merge(), out))
 
     # Flatten of Balls.
-    t_oiio, how, flat_buf = oiio_flatten(theirs[0])
     window = ours[0].window
     out = array_for(window)
-    t_into = best(a.runs, lambda: deepcut.flatten_into(ours[0], out, channels=names, window=window, options=options))
-    t_alloc = best(a.runs, lambda: deepcut.flatten(ours[0], options))
+    t_oiio, how, flat_buf, (t_into, t_alloc) = oiio_flatten(
+        theirs[0],
+        lambda: deepcut.flatten_into(ours[0], out, channels=names, window=window, options=options),
+        lambda: deepcut.flatten(ours[0], options),
+    )
     row("flatten", "flatten of Balls (764×406)", TARGETS["flatten"], t_oiio, f"flatten ({how} dst)", t_into, t_alloc, diff_of(flat_buf, out))
 
     # The sparse frame: every pixel written, then only the non-empty ones.
-    t_oiio, how, flat_buf = oiio_flatten(sparse_oiio)
-    out = array_for(FRAME)
-    t_all = best(a.runs, lambda: deepcut.flatten_into(sparse, out, channels=names, window=FRAME, options=options))
-    d_all = diff_of(flat_buf, out)
-    out = array_for(FRAME)
-    t_keep = best(
-        a.runs, lambda: deepcut.flatten_into(sparse, out, channels=names, window=FRAME, keep_empty=True, options=options)
+    out_all, out_keep = array_for(FRAME), array_for(FRAME)
+    t_oiio, how, flat_buf, (t_all, t_keep, t_alloc) = oiio_flatten(
+        sparse_oiio,
+        lambda: deepcut.flatten_into(sparse, out_all, channels=names, window=FRAME, options=options),
+        lambda: deepcut.flatten_into(sparse, out_keep, channels=names, window=FRAME, keep_empty=True, options=options),
+        lambda: deepcut.flatten(sparse, options),
     )
-    t_alloc = best(a.runs, lambda: deepcut.flatten(sparse, options))
-    d_keep = diff_of(flat_buf, out)
+    d_all = diff_of(flat_buf, out_all)
+    d_keep = diff_of(flat_buf, out_keep)
     row("sparse", "sparse 1920×1080 flatten (Trunks), keep_empty", TARGETS["sparse"], t_oiio, f"flatten ({how} dst)", t_keep, t_alloc, d_keep, "array cleared once, only pixels with samples written")
     row("sparse", "sparse 1920×1080 flatten (Trunks), every pixel", None, t_oiio, f"flatten ({how} dst)", t_all, t_alloc, d_all, "the 41 MB array rewritten each call")
 
@@ -185,8 +209,8 @@ def measure(a):
     lines = [
         f"In process, OpenImageIO {oiio.VERSION_STRING} (wheel) against deepcut {deepcut.version()} "
         f"(revision {revision.stdout.strip() or 'unknown'}) "
-        f"into a preallocated float32 NumPy array; {a.threads} threads each, best of {a.runs} after "
-        f"{WARM_UP_S:g} s of untimed calls (at least one); load average (1 min) {load_before[0]:.2f} before, {load[0]:.2f} after, on "
+        f"into a preallocated float32 NumPy array; {a.threads} threads each, best of {a.runs} rounds shared by both sides "
+        f"(in each, a call under {ROUND_MS} ms made up to {REPEATS} times in a row) after {WARM_UP_S:g} s of untimed rounds; load average (1 min) {load_before[0]:.2f} before, {load[0]:.2f} after, on "
         f"{os.cpu_count()} cores. "
         "Max |diff|: the largest difference between the two flat results over R, G, B, A.",
         "",
