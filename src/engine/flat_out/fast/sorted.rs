@@ -127,13 +127,16 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                 word &= word - 1;
                 let mut layered = true;
                 let mut n = 0;
-                let active: [Active; M] = std::array::from_fn(|m| {
-                    let (input, offsets, column, flags, base) = rows[m];
+                // Filled in a plain loop: through `array::from_fn` the filling was a call of
+                // its own per pixel.
+                let mut active: [Active; M] = [const { (0, 0..0) }; M];
+                for (a, &(input, offsets, column, flags, base)) in active.iter_mut().zip(&rows) {
                     let i = px - column;
+                    let (s0, s1) = (offsets[i], offsets[i + 1]);
                     layered &= flags.at(base + i);
-                    n += offsets[i + 1] - offsets[i];
-                    (input, offsets[i]..offsets[i + 1])
-                });
+                    n += s1 - s0;
+                    *a = (input, s0..s1);
+                }
                 let met = if layered && n <= PLAIN_MAX {
                     let (pixel, pixel_ids) = out.pixel(px);
                     self.meet::<L, N, M>(table, &active, pixel, pixel_ids)
