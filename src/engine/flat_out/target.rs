@@ -708,11 +708,24 @@ impl<T: Elem> TargetRow<'_, '_, T> {
     }
 }
 
-/// Fills `run` with copies of `pattern`: element by element for a few, then by doubling the
-/// part already filled (a handful of block copies for a long run).
+/// Fills `run` with copies of `pattern`: a pixel at a time for a run of up to 64 (as stores of
+/// a size known when compiling, for pixels of 1 to 8 values), or element by element for a few
+/// pixels of another size; a longer run by doubling the part already filled (a handful of
+/// block copies).
 #[inline]
 fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
     let n = pattern.len();
+    if run.len() <= 64 * n {
+        macro_rules! by_pixel {
+            ($($k:literal)*) => {
+                match n {
+                    $($k => return fill_pixels::<T, $k>(run, pattern),)*
+                    _ => {}
+                }
+            };
+        }
+        by_pixel!(1 2 3 4 5 6 7 8);
+    }
     if run.len() <= 4 * n {
         for (v, p) in run.iter_mut().zip(pattern.iter().cycle()) {
             *v = *p;
@@ -725,6 +738,17 @@ fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
         let k = filled.min(run.len() - filled);
         run.copy_within(..k, filled);
         filled += k;
+    }
+}
+
+/// [`fill`] of pixels of `N` values (`pattern.len() == N`, `run` whole pixels).
+#[inline(always)]
+fn fill_pixels<T: Copy, const N: usize>(run: &mut [T], pattern: &[T]) {
+    let Ok(pixel) = <&[T; N]>::try_from(pattern) else {
+        return;
+    };
+    for to in run.chunks_exact_mut(N) {
+        to.copy_from_slice(pixel);
     }
 }
 
@@ -812,6 +836,21 @@ mod tests {
     use crate::test_images::{varied, Channels};
     use crate::window::Window;
     use half::f16;
+
+    #[test]
+    fn fill_repeats_the_pattern_over_any_run() {
+        // Pixel sizes on either side of the ones filled by fixed-size stores (1-8), runs on
+        // either side of 4 and 64 pixels, where `fill` changes how it copies.
+        for n in 1..=10usize {
+            let pattern: Vec<u32> = (0..n as u32).map(|v| v * 7 + 1).collect();
+            for pixels in [0, 1, 3, 4, 5, 63, 64, 65, 200] {
+                let mut run = vec![0u32; pixels * n];
+                super::fill(&mut run, &pattern);
+                let want: Vec<u32> = pattern.iter().copied().cycle().take(pixels * n).collect();
+                assert_eq!(run, want, "{n} values a pixel, {pixels} pixels");
+            }
+        }
+    }
 
     /// Where a test puts the target's pixels.
     #[derive(Clone, Copy, Debug)]
