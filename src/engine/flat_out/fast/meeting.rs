@@ -49,6 +49,22 @@ impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
 }
 
 impl<'s, 'a, const L: usize, const N: usize> Table<'s, 'a, L, N> {
+    /// The channels of `M` inputs, in the order given; none when the table lacks one.
+    #[inline]
+    pub fn resolve<const M: usize>(
+        &self,
+        inputs: impl Iterator<Item = u32>,
+    ) -> Option<[&Resolved<'s, 'a, L, N>; M]> {
+        let mut found: [Option<&Resolved<'s, 'a, L, N>>; M] = [None; M];
+        for (slot, input) in found.iter_mut().zip(inputs) {
+            *slot = Some(self.get(input)?);
+        }
+        if found.iter().any(Option::is_none) {
+            return None;
+        }
+        Some(found.map(|r| r.expect("every input is found")))
+    }
+
     /// Input `input`'s channels, when the table has them.
     #[inline]
     pub fn get(&self, input: u32) -> Option<&Resolved<'s, 'a, L, N>> {
@@ -97,19 +113,27 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
     /// [`FlatFast::over_meeting`] of `M` inputs.
     #[inline(always)]
-    pub(super) fn meet<const L: usize, const N: usize, const M: usize>(
+    fn meet<const L: usize, const N: usize, const M: usize>(
         &self,
         table: &Table<'s, 'a, L, N>,
         active: &[Active],
         pixel: &mut [f32],
         ids: &mut [u32],
     ) -> Option<bool> {
-        let found: [Option<&Resolved<'s, 'a, L, N>>; M] =
-            std::array::from_fn(|k| table.get(active[k].0));
-        if found.iter().any(Option::is_none) {
-            return None;
-        }
-        let ins = found.map(|r| r.expect("every input is found"));
+        let ins = table.resolve::<M>(active.iter().map(|a| a.0))?;
+        Some(self.meet_resolved(&ins, active, pixel, ids))
+    }
+
+    /// [`FlatFast::meet`] of inputs already found in the table (`ins`, in the order of
+    /// `active`): false when the pixel is the engine's.
+    #[inline(always)]
+    pub(super) fn meet_resolved<const L: usize, const N: usize, const M: usize>(
+        &self,
+        ins: &[&Resolved<'s, 'a, L, N>; M],
+        active: &[Active],
+        pixel: &mut [f32],
+        ids: &mut [u32],
+    ) -> bool {
         let mut at: [usize; M] = std::array::from_fn(|k| active[k].1.start);
         let end: [usize; M] = std::array::from_fn(|k| active[k].1.end);
         let holdouts = ins.iter().any(|r| r.src.holdout);
@@ -132,13 +156,13 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             at[k] += 1;
             let zb = r.src.zback[i];
             if !layering.next(z, zb) {
-                return Some(false);
+                return false;
             }
             if !adding {
                 continue;
             }
             if holdouts && zb > z {
-                return Some(false);
+                return false;
             }
             let a: [f64; L] = std::array::from_fn(|l| f64::from(r.lanes[l][i]));
             if !r.src.holdout {
@@ -148,6 +172,6 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             adding = over.dim(&a);
         }
         over.write(pixel, self.colours::<N>());
-        Some(true)
+        true
     }
 }

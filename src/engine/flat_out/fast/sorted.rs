@@ -5,7 +5,7 @@
 //! where a pixel's branches are those of its neighbours; the meeting columns a loop per set
 //! of inputs meeting there, so that a pixel finds its inputs without looking. Every pixel
 //! goes through the calls it would in column order ([`FlatFast::over_input`] for one input
-//! alone, [`FlatFast::meet`] or [`FlatFast::column`] for the others), so the row is the same
+//! alone, [`FlatFast::meet_resolved`] or [`FlatFast::column`] for the others), so the row is the same
 //! bit for bit; only the order its pixels are written in differs.
 
 use super::meeting::Table;
@@ -89,7 +89,7 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
     /// The columns of the row where exactly the row's inputs in `set` (bit `k` for the row's
     /// `k`th input; `M` of them) meet, composited as [`FlatFast::column`] would: each pixel
-    /// through [`FlatFast::meet`] when its inputs are layered there and its samples few
+    /// through [`FlatFast::meet_resolved`] when its inputs are layered there and its samples few
     /// enough, and the others through [`FlatFast::column`] itself. The inputs are known for the
     /// whole loop, so a pixel looks none up.
     #[allow(clippy::too_many_arguments)]
@@ -113,6 +113,8 @@ impl<'s, 'a> FlatFast<'s, 'a> {
             }
         }
         let rows = members.map(|k| scan.input_on_row(k));
+        // The set's channels, found once for all its columns.
+        let ins = table.resolve::<M>(rows.iter().map(|r| r.0));
         let x_min = self.sweep.plan.window.x_min;
         let meeting = classes.meeting();
         for (w, &word) in meeting.iter().enumerate() {
@@ -137,11 +139,12 @@ impl<'s, 'a> FlatFast<'s, 'a> {
                     n += s1 - s0;
                     *a = (input, s0..s1);
                 }
-                let met = if layered && n <= PLAIN_MAX {
-                    let (pixel, pixel_ids) = out.pixel(px);
-                    self.meet::<L, N, M>(table, &active, pixel, pixel_ids)
-                } else {
-                    None
+                let met = match &ins {
+                    Some(ins) if layered && n <= PLAIN_MAX => {
+                        let (pixel, pixel_ids) = out.pixel(px);
+                        Some(self.meet_resolved::<L, N, M>(ins, &active, pixel, pixel_ids))
+                    }
+                    _ => None,
                 };
                 match met {
                     Some(true) => out.done(px),
