@@ -591,8 +591,6 @@ mod tests {
         let path = FlatFast::new(&sweep, DepthMode::Front);
         let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
         let width = w.width();
-        // Every pixel handed to the engine marked by its column, so that both runs agree on
-        // which pixels those are.
         // A row as `ImageRow` expects it (an empty pixel's values but its depth), with NaN
         // depths: a depth written by `empty`, the fast path or the engine is never NaN.
         let row = |y: i32, columns: std::ops::Range<usize>| {
@@ -606,6 +604,8 @@ mod tests {
                 nch,
                 nid: 0,
             };
+            // Every pixel handed to the engine marked by its column, so that the whole row
+            // and its parts agree on which pixels those are.
             let engine = |x: i32, pixel: &mut [f32], _: &mut [u32]| pixel.fill(x as f32);
             path.row(y, columns, &mut out, &mut Scratch::default(), engine);
             values

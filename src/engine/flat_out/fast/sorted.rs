@@ -5,8 +5,8 @@
 //! where a pixel's branches are those of its neighbours; the meeting columns a loop per set
 //! of inputs meeting there, so that a pixel finds its inputs without looking. Every pixel
 //! goes through the calls it would in column order ([`FlatFast::over_input`] for one input
-//! alone, [`FlatFast::meet_resolved`] or [`FlatFast::column`] for the others), so the row is the same
-//! bit for bit; only the order its pixels are written in differs.
+//! alone, [`FlatFast::meet_resolved`] or [`FlatFast::column`] for the others), so the row is
+//! the same bit for bit; only the order its pixels are written in differs.
 
 use super::meeting::Table;
 use super::{FlatFast, RowOut};
@@ -89,9 +89,9 @@ impl<'s, 'a> FlatFast<'s, 'a> {
 
     /// The columns of the row where exactly the row's inputs in `set` (bit `k` for the row's
     /// `k`th input; `M` of them) meet, composited as [`FlatFast::column`] would: each pixel
-    /// through [`FlatFast::meet_resolved`] when its inputs are layered there and its samples few
-    /// enough, and the others through [`FlatFast::column`] itself. The inputs are known for the
-    /// whole loop, so a pixel looks none up.
+    /// through [`FlatFast::meet_resolved`] when its inputs are layered there and its samples
+    /// few enough, the others through [`FlatFast::column`] itself. The inputs are known for
+    /// the whole loop, so a pixel looks none up.
     #[allow(clippy::too_many_arguments)]
     fn meeting_set<const L: usize, const N: usize, const M: usize>(
         &self,
