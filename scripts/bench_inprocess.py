@@ -3,8 +3,8 @@
 (`flatten`, and `deep_merge` twice then `flatten` for the merge) against deepcut's
 `flatten_into` / `merge_flat_into` writing into a preallocated NumPy array, and deepcut's
 allocating `flatten` / `merge_flat` for reference, on the same deep files read by each, with
-the same threads, best of N rounds that call both sides in turn; beside every speed the largest difference between the two
-flat results (R, G, B, A). Cases: the LowRes merge+flatten (Balls, Leaves, Trunks), the flatten
+the same threads, best of N rounds that call both sides in turn; beside every speed the
+largest difference between the two flat results (R, G, B, A). Cases: the LowRes merge+flatten (Balls, Leaves, Trunks), the flatten
 of Balls, and a sparse 1920x1080 frame (Trunks cropped to that window at -448,-252, written by
 deepcut.files.crop), into the array as it is (every pixel written) and with keep_empty (the
 caller cleared it once: only pixels with samples are written).
