@@ -57,7 +57,23 @@ struct S {
 /// coarse grid (multiples of 0.25 in [0, 8)) so that images made from different seeds share
 /// depths too; `volumes` allows volume samples (it needs `channels.zback`).
 pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: bool) -> DeepImage {
+    sparse(seed, window, channels, volumes, 0.0)
+}
+
+/// [`varied`] with runs of empty pixels besides: from a pixel to the next, the run of empty
+/// or drawn pixels changes with probability `1 - stay` (0: [`varied`]'s image itself), so a
+/// row holds runs of every length, as sparse renders do, and inputs meet and part at random
+/// columns.
+pub(crate) fn sparse(
+    seed: u64,
+    window: Window,
+    channels: Channels,
+    volumes: bool,
+    stay: f32,
+) -> DeepImage {
     let mut next = uniform(seed);
+    let mut runs = uniform(seed ^ 0x0e3b_7c55_a1d2);
+    let mut in_empty_run = false;
     let grid = |n: &mut dyn FnMut() -> f32| (n() * 32.0).floor() * 0.25;
     let mut pixels: Vec<Vec<S>> = Vec::new();
     for _ in 0..window.width() * window.height() {
@@ -88,9 +104,13 @@ pub(crate) fn varied(seed: u64, window: Window, channels: Channels, volumes: boo
             }
         };
         let mut px: Vec<S> = Vec::new();
+        if stay > 0.0 && runs() >= stay {
+            in_empty_run = !in_empty_run;
+        }
         match kind {
             // Empty.
             0..=2 => {}
+            _ if in_empty_run => {}
             // Layered points.
             3..=5 => {
                 let mut z = grid(&mut next);

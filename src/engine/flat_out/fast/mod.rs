@@ -471,8 +471,9 @@ mod tests {
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::test_images::{real_files, varied, Channels};
+    use crate::test_images::{real_files, sparse, varied, Channels};
     use crate::window::Window;
+    use proptest::prelude::*;
 
     /// How many pixels of `inputs` the fast path takes, and how many it leaves to the engine.
     fn shares(inputs: &[(&DeepImage, Part)], options: &Options) -> (usize, usize) {
@@ -506,6 +507,12 @@ mod tests {
             fast > 0 && (engine > 0 || !mixed),
             "{what}: {fast} fast, {engine} engine"
         );
+        assert_bits(inputs, what);
+    }
+
+    /// The fast path's result and the engine's, bit for bit, under every option that reaches
+    /// the flat consumer, whatever share each takes.
+    fn assert_bits(inputs: &[(&DeepImage, Part)], what: &str) {
         for model in [Model::Exponential, Model::Linear] {
             for coincidence in [Coincidence::Symmetric, Coincidence::Ordered] {
                 for depth in [DepthMode::Front, DepthMode::Opaque, DepthMode::Weighted] {
@@ -652,6 +659,96 @@ mod tests {
         }
         for (composite, what) in lowres_composites(&lowres) {
             assert_same(&composite, false, what);
+        }
+    }
+
+    /// One row of `inputs` through the fast path over `columns` (the engine's pixels marked by
+    /// their column), every other value left as it was: NaN depths, which no path writes.
+    fn fast_row(
+        inputs: &[(&DeepImage, Part)],
+        y: i32,
+        columns: std::ops::Range<usize>,
+    ) -> Vec<f32> {
+        let sweep = Sweep::new(inputs, &Options::default()).unwrap();
+        let path = FlatFast::new(&sweep, DepthMode::Front);
+        let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+        let nid = sweep.plan.id_names.len();
+        let width = sweep.plan.window.width();
+        let mut values = vec![0.0; width * nch];
+        for depth in values.iter_mut().skip(nch - 1).step_by(nch) {
+            *depth = f32::NAN;
+        }
+        let mut ids = vec![0; width * nid];
+        let mut out = ImageRow {
+            values: &mut values,
+            ids: &mut ids,
+            nch,
+            nid,
+        };
+        let engine = |x: i32, pixel: &mut [f32], _: &mut [u32]| pixel.fill(x as f32);
+        path.row(y, columns, &mut out, &mut Scratch::default(), engine);
+        values
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Up to six inputs over windows of up to 200 columns at any offset (rows of several
+        /// flag words, unaligned), sparse or not, points, volumes, coloured alphas and ids
+        /// mixed, some of them holdouts: the fast path is the engine's bit for bit, and any
+        /// part of a row is that part of the whole row.
+        #[test]
+        fn random_windows_and_runs_are_the_engines_bit_for_bit(
+            seed in any::<u64>(),
+            specs in prop::collection::vec(
+                (-90i32..90, -3i32..3, 1usize..=200, 1usize..=4, 0u8..4, 0u8..4),
+                1..=6,
+            ),
+            holdouts in any::<u8>(),
+            cut in (0usize..400, 0usize..400),
+        ) {
+            let images: Vec<DeepImage> = specs
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, y, w, h, kind, runs))| {
+                    let window = Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
+                    let (channels, volumes) = match kind {
+                        0 => (Channels::RGBA, false),
+                        1 => (Channels::VOLUMES, true),
+                        2 => (Channels::COLOURED, true),
+                        _ => (Channels { extra: true, ..Channels::RGBA }, false),
+                    };
+                    let stay = [0.0, 0.7, 0.9, 0.98][runs as usize];
+                    sparse(seed.wrapping_add(i as u64), window, channels, volumes, stay)
+                })
+                .collect();
+            let inputs: Vec<(&DeepImage, Part)> = images
+                .iter()
+                .enumerate()
+                .map(|(i, img)| {
+                    let holdout = i > 0 && holdouts & (1 << i) != 0;
+                    (img, if holdout { Part::Holdout } else { Part::Element })
+                })
+                .collect();
+            assert_bits(&inputs, "random composite");
+            let sweep = Sweep::new(&inputs, &Options::default()).unwrap();
+            let w = sweep.plan.window;
+            let width = w.width();
+            let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+            let (a, b) = (cut.0 % (width + 1), cut.1 % (width + 1));
+            let columns = a.min(b)..a.max(b);
+            for y in w.y_min..=w.y_max {
+                let whole = fast_row(&inputs, y, 0..width);
+                prop_assert!(whole.iter().all(|v| !v.is_nan()), "row {}: a pixel left unwritten", y);
+                let untouched = fast_row(&inputs, y, 0..0);
+                let part = fast_row(&inputs, y, columns.clone());
+                for (px, p) in part.chunks(nch).enumerate() {
+                    let want = if columns.contains(&px) { &whole } else { &untouched };
+                    for (u, v) in p.iter().zip(&want[px * nch..(px + 1) * nch]) {
+                        prop_assert_eq!(u.to_bits(), v.to_bits(), "row {}, {:?}, pixel {}", y, columns, px);
+                    }
+                }
+            }
         }
     }
 }
