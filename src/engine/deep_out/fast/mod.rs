@@ -206,12 +206,15 @@ mod tests {
     use crate::engine::plan::Part;
     use crate::engine::rows::{Classes, RowScan};
     use crate::engine::sweep::Sweep;
-    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs};
+    use crate::engine::test_cases::{
+        lowres_composites, mixed_composites, mixed_inputs, random_inputs, random_parts, specs,
+    };
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
     use crate::test_images::{every_policy, real_files};
     use crate::window::Window;
+    use proptest::prelude::*;
 
     /// How many non-empty pixels the fast path takes, and how many it leaves to the engine.
     fn shares(inputs: &[(&DeepImage, Part)], options: &Options) -> (usize, usize) {
@@ -249,6 +252,12 @@ mod tests {
             fast > 0 && (engine > 0 || !mixed),
             "{what}: {fast} fast, {engine} engine"
         );
+        assert_bits(inputs, what);
+    }
+
+    /// The fast path's deep result and the engine's, bit for bit, under every policy, whatever
+    /// share each takes.
+    fn assert_bits(inputs: &[(&DeepImage, Part)], what: &str) {
         for options in every_policy() {
             let (fast, fb) = composite(inputs, &options, Route::Auto).unwrap();
             let (engine, eb) = composite(inputs, &options, Route::EngineOnly).unwrap();
@@ -293,6 +302,21 @@ mod tests {
         }
         for (composite, what) in lowres_composites(&lowres) {
             assert_same(&composite, true, what);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Random composites ([`specs`]): the fast path's deep result is the engine's.
+        #[test]
+        fn random_windows_and_runs_are_the_engines_bit_for_bit(
+            seed in any::<u64>(),
+            specs in specs(),
+            holdouts in any::<u8>(),
+        ) {
+            let images = random_inputs(seed, &specs);
+            assert_bits(&random_parts(&images, holdouts), "random composite");
         }
     }
 }

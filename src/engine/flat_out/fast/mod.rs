@@ -467,11 +467,13 @@ mod tests {
     use super::{FlatFast, Scratch};
     use crate::engine::plan::Part;
     use crate::engine::sweep::Sweep;
-    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs};
+    use crate::engine::test_cases::{
+        lowres_composites, mixed_composites, mixed_inputs, random_inputs, random_parts, specs,
+    };
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
-    use crate::test_images::{real_files, sparse, varied, Channels};
+    use crate::test_images::{real_files, varied, Channels};
     use crate::window::Window;
     use proptest::prelude::*;
 
@@ -700,36 +702,12 @@ mod tests {
         #[test]
         fn random_windows_and_runs_are_the_engines_bit_for_bit(
             seed in any::<u64>(),
-            specs in prop::collection::vec(
-                (-90i32..90, -3i32..3, 1usize..=200, 1usize..=4, 0u8..4, 0u8..4),
-                1..=6,
-            ),
+            specs in specs(),
             holdouts in any::<u8>(),
             cut in (0usize..400, 0usize..400),
         ) {
-            let images: Vec<DeepImage> = specs
-                .iter()
-                .enumerate()
-                .map(|(i, &(x, y, w, h, kind, runs))| {
-                    let window = Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
-                    let (channels, volumes) = match kind {
-                        0 => (Channels::RGBA, false),
-                        1 => (Channels::VOLUMES, true),
-                        2 => (Channels::COLOURED, true),
-                        _ => (Channels { extra: true, ..Channels::RGBA }, false),
-                    };
-                    let stay = [0.0, 0.7, 0.9, 0.98][runs as usize];
-                    sparse(seed.wrapping_add(i as u64), window, channels, volumes, stay)
-                })
-                .collect();
-            let inputs: Vec<(&DeepImage, Part)> = images
-                .iter()
-                .enumerate()
-                .map(|(i, img)| {
-                    let holdout = i > 0 && holdouts & (1 << i) != 0;
-                    (img, if holdout { Part::Holdout } else { Part::Element })
-                })
-                .collect();
+            let images = random_inputs(seed, &specs);
+            let inputs = random_parts(&images, holdouts);
             assert_bits(&inputs, "random composite");
             let sweep = Sweep::new(&inputs, &Options::default()).unwrap();
             let w = sweep.plan.window;
