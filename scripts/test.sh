@@ -60,6 +60,11 @@ cargo fmt --all -- --check
 step "No module imports one that imports it"
 python3 scripts/module_cycles.py src cli/src
 
+step "The fuzz crate's lock file is current"
+# fuzz/ is a workspace of its own (scripts/fuzz.sh builds it with --locked): a dependency of
+# the library added or dropped must be locked there too, or the fuzz runs stop building.
+cargo metadata --locked --format-version 1 --manifest-path fuzz/Cargo.toml >/dev/null
+
 step "cargo clippy -D warnings"
 cargo clippy --all-targets --locked -- -D warnings
 
