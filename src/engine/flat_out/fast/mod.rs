@@ -596,50 +596,8 @@ mod tests {
             true,
             "flatten of rows of three words",
         );
-        let sweep = Sweep::new(&[(&img, Part::Element)], &Options::default()).unwrap();
-        let path = FlatFast::new(&sweep, DepthMode::Front);
-        let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
-        let width = w.width();
-        // A row as `ImageRow` expects it (an empty pixel's values but its depth), with NaN
-        // depths: a depth written by `empty`, the fast path or the engine is never NaN.
-        let row = |y: i32, columns: std::ops::Range<usize>| {
-            let mut values = vec![0.0; width * nch];
-            for depth in values.iter_mut().skip(nch - 1).step_by(nch) {
-                *depth = f32::NAN;
-            }
-            let mut out = ImageRow {
-                values: &mut values,
-                ids: &mut [],
-                nch,
-                nid: 0,
-            };
-            // Every pixel handed to the engine marked by its column, so that the whole row
-            // and its parts agree on which pixels those are.
-            let engine = |x: i32, pixel: &mut [f32], _: &mut [u32]| pixel.fill(x as f32);
-            path.row(y, columns, &mut out, &mut Scratch::default(), engine);
-            values
-        };
-        for y in w.y_min..=w.y_max {
-            let whole = row(y, 0..width);
-            assert!(
-                whole.iter().all(|v| !v.is_nan()),
-                "row {y}: a pixel left unwritten"
-            );
-            let untouched = row(y, 0..0);
-            for columns in [0..1, 1..64, 63..65, 64..128, 70..149, 127..150, 149..150] {
-                let part = row(y, columns.clone());
-                for (px, p) in part.chunks(nch).enumerate() {
-                    let want = if columns.contains(&px) {
-                        &whole
-                    } else {
-                        &untouched
-                    };
-                    for (a, b) in p.iter().zip(&want[px * nch..(px + 1) * nch]) {
-                        assert_eq!(a.to_bits(), b.to_bits(), "row {y}, {columns:?}, {px}");
-                    }
-                }
-            }
-        }
+        let parts = [0..1, 1..64, 63..65, 64..128, 70..149, 127..150, 149..150];
+        assert_row_parts(&[(&img, Part::Element)], &parts);
     }
 
     #[test]
@@ -692,6 +650,35 @@ mod tests {
         values
     }
 
+    /// Every row of `inputs` through the fast path writes every pixel, and each of `parts` of
+    /// a row is that part of the whole row, the pixels outside it untouched.
+    fn assert_row_parts(inputs: &[(&DeepImage, Part)], parts: &[std::ops::Range<usize>]) {
+        let sweep = Sweep::new(inputs, &Options::default()).unwrap();
+        let w = sweep.plan.window;
+        let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+        for y in w.y_min..=w.y_max {
+            let whole = fast_row(inputs, y, 0..w.width());
+            assert!(
+                whole.iter().all(|v| !v.is_nan()),
+                "row {y}: a pixel left unwritten"
+            );
+            let untouched = fast_row(inputs, y, 0..0);
+            for columns in parts {
+                let part = fast_row(inputs, y, columns.clone());
+                for (px, p) in part.chunks(nch).enumerate() {
+                    let want = if columns.contains(&px) {
+                        &whole
+                    } else {
+                        &untouched
+                    };
+                    for (a, b) in p.iter().zip(&want[px * nch..(px + 1) * nch]) {
+                        assert_eq!(a.to_bits(), b.to_bits(), "row {y}, {columns:?}, {px}");
+                    }
+                }
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
@@ -709,24 +696,10 @@ mod tests {
             let images = random_inputs(seed, &specs);
             let inputs = random_parts(&images, holdouts);
             assert_bits(&inputs, "random composite");
-            let sweep = Sweep::new(&inputs, &Options::default()).unwrap();
-            let w = sweep.plan.window;
-            let width = w.width();
-            let nch = sweep.plan.colour_names.len() + sweep.plan.lanes + 1;
+            let width = Sweep::new(&inputs, &Options::default()).unwrap().plan.window.width();
             let (a, b) = (cut.0 % (width + 1), cut.1 % (width + 1));
-            let columns = a.min(b)..a.max(b);
-            for y in w.y_min..=w.y_max {
-                let whole = fast_row(&inputs, y, 0..width);
-                prop_assert!(whole.iter().all(|v| !v.is_nan()), "row {}: a pixel left unwritten", y);
-                let untouched = fast_row(&inputs, y, 0..0);
-                let part = fast_row(&inputs, y, columns.clone());
-                for (px, p) in part.chunks(nch).enumerate() {
-                    let want = if columns.contains(&px) { &whole } else { &untouched };
-                    for (u, v) in p.iter().zip(&want[px * nch..(px + 1) * nch]) {
-                        prop_assert_eq!(u.to_bits(), v.to_bits(), "row {}, {:?}, pixel {}", y, columns, px);
-                    }
-                }
-            }
+            let (a, b) = (a.min(b), a.max(b));
+            assert_row_parts(&inputs, &[a..b, b..width]);
         }
     }
 }
