@@ -70,58 +70,77 @@ pub(crate) fn lowres_composites(lowres: &[DeepImage]) -> Vec<(Vec<(&DeepImage, P
 /// One input of a random composite: its window's origin and size, its kind (0 points, 1
 /// volumes with ids, 2 volumes with coloured alphas, 3 points with ids) and how long its runs
 /// of empty pixels stay (0: none beyond [`varied`]'s, to 3: the longest).
-pub(crate) type Spec = (i32, i32, usize, usize, u8, u8);
+type Spec = (i32, i32, usize, usize, u8, u8);
 
-/// One to six inputs over windows of up to 200 columns and 4 rows at any offset: rows of
-/// several 64-column flag words, unaligned, and inputs meeting and parting anywhere.
-pub(crate) fn specs() -> impl Strategy<Value = Vec<Spec>> {
-    prop::collection::vec(
-        (
-            -90i32..90,
-            -3i32..3,
-            1usize..=200,
-            1usize..=4,
-            0u8..4,
-            0u8..4,
-        ),
-        1..=6,
+/// A random composite the fast paths are held to the engine on: one to six inputs over
+/// windows of up to 200 columns and 4 rows at any offset (rows of several 64-column flag
+/// words, unaligned, inputs meeting and parting anywhere), from seeds `seed..`, each one but
+/// the first a holdout where its bit of `holdouts` is set.
+#[derive(Clone, Debug)]
+pub(crate) struct Scene {
+    seed: u64,
+    specs: Vec<Spec>,
+    holdouts: u8,
+}
+
+/// Random [`Scene`]s.
+pub(crate) fn scenes() -> impl Strategy<Value = Scene> {
+    let spec = (
+        -90i32..90,
+        -3i32..3,
+        1usize..=200,
+        1usize..=4,
+        0u8..4,
+        0u8..4,
+    );
+    (
+        any::<u64>(),
+        prop::collection::vec(spec, 1..=6),
+        any::<u8>(),
     )
+        .prop_map(|(seed, specs, holdouts)| Scene {
+            seed,
+            specs,
+            holdouts,
+        })
 }
 
-/// The inputs `specs` describe, from seeds `seed..`.
-pub(crate) fn random_inputs(seed: u64, specs: &[Spec]) -> Vec<DeepImage> {
-    specs
-        .iter()
-        .enumerate()
-        .map(|(i, &(x, y, w, h, kind, runs))| {
-            let window = Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
-            let (channels, volumes) = match kind {
-                0 => (Channels::RGBA, false),
-                1 => (Channels::VOLUMES, true),
-                2 => (Channels::COLOURED, true),
-                _ => (
-                    Channels {
-                        extra: true,
-                        ..Channels::RGBA
-                    },
-                    false,
-                ),
-            };
-            let stay = [0.0, 0.7, 0.9, 0.98][usize::from(runs % 4)];
-            sparse(seed.wrapping_add(i as u64), window, channels, volumes, stay)
-        })
-        .collect()
-}
+impl Scene {
+    /// The scene's inputs.
+    pub(crate) fn images(&self) -> Vec<DeepImage> {
+        self.specs
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y, w, h, kind, runs))| {
+                let window = Window::new(x, y, x + w as i32 - 1, y + h as i32 - 1);
+                let (channels, volumes) = match kind {
+                    0 => (Channels::RGBA, false),
+                    1 => (Channels::VOLUMES, true),
+                    2 => (Channels::COLOURED, true),
+                    _ => (
+                        Channels {
+                            extra: true,
+                            ..Channels::RGBA
+                        },
+                        false,
+                    ),
+                };
+                let stay = [0.0, 0.7, 0.9, 0.98][usize::from(runs % 4)];
+                let seed = self.seed.wrapping_add(i as u64);
+                sparse(seed, window, channels, volumes, stay)
+            })
+            .collect()
+    }
 
-/// `images` as a composite: the first an element, each other one a holdout where its bit of
-/// `holdouts` is set.
-pub(crate) fn random_parts(images: &[DeepImage], holdouts: u8) -> Vec<(&DeepImage, Part)> {
-    images
-        .iter()
-        .enumerate()
-        .map(|(i, img)| match i > 0 && holdouts >> i & 1 == 1 {
-            true => (img, Part::Holdout),
-            false => (img, Part::Element),
-        })
-        .collect()
+    /// `images` (the scene's) as its composite.
+    pub(crate) fn parts<'a>(&self, images: &'a [DeepImage]) -> Vec<(&'a DeepImage, Part)> {
+        images
+            .iter()
+            .enumerate()
+            .map(|(i, img)| match i > 0 && self.holdouts >> i & 1 == 1 {
+                true => (img, Part::Holdout),
+                false => (img, Part::Element),
+            })
+            .collect()
+    }
 }

@@ -206,9 +206,7 @@ mod tests {
     use crate::engine::plan::Part;
     use crate::engine::rows::{Classes, RowScan};
     use crate::engine::sweep::Sweep;
-    use crate::engine::test_cases::{
-        lowres_composites, mixed_composites, mixed_inputs, random_inputs, random_parts, specs,
-    };
+    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs, scenes};
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::Options;
@@ -308,15 +306,13 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
-        /// Random composites ([`specs`]): the fast path's deep result is the engine's.
+        /// Random composites ([`scenes`]): the fast path's deep result is the engine's.
         #[test]
         fn random_windows_and_runs_are_the_engines_bit_for_bit(
-            seed in any::<u64>(),
-            specs in specs(),
-            holdouts in any::<u8>(),
+            scene in scenes(),
         ) {
-            let images = random_inputs(seed, &specs);
-            assert_bits(&random_parts(&images, holdouts), "random composite");
+            let images = scene.images();
+            assert_bits(&scene.parts(&images), "random composite");
         }
     }
 }

@@ -467,9 +467,7 @@ mod tests {
     use super::{FlatFast, Scratch};
     use crate::engine::plan::Part;
     use crate::engine::sweep::Sweep;
-    use crate::engine::test_cases::{
-        lowres_composites, mixed_composites, mixed_inputs, random_inputs, random_parts, specs,
-    };
+    use crate::engine::test_cases::{lowres_composites, mixed_composites, mixed_inputs, scenes};
     use crate::engine::Route;
     use crate::image::DeepImage;
     use crate::options::{Coincidence, DepthMode, Model, Options};
@@ -688,13 +686,11 @@ mod tests {
         /// part of a row is that part of the whole row.
         #[test]
         fn random_windows_and_runs_are_the_engines_bit_for_bit(
-            seed in any::<u64>(),
-            specs in specs(),
-            holdouts in any::<u8>(),
+            scene in scenes(),
             cut in (0usize..400, 0usize..400),
         ) {
-            let images = random_inputs(seed, &specs);
-            let inputs = random_parts(&images, holdouts);
+            let images = scene.images();
+            let inputs = scene.parts(&images);
             assert_bits(&inputs, "random composite");
             let width = Sweep::new(&inputs, &Options::default()).unwrap().plan.window.width();
             let (a, b) = (cut.0 % (width + 1), cut.1 % (width + 1));
