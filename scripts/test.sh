@@ -60,10 +60,11 @@ cargo fmt --all -- --check
 step "No module imports one that imports it"
 python3 scripts/module_cycles.py src cli/src
 
-step "The fuzz crate's lock file is current"
-# fuzz/ is a workspace of its own (scripts/fuzz.sh builds it with --locked): a dependency of
-# the library added or dropped must be locked there too, or the fuzz runs stop building.
-cargo metadata --locked --format-version 1 --manifest-path fuzz/Cargo.toml >/dev/null
+step "The fuzz targets build"
+# fuzz/ is a workspace of its own, built by scripts/fuzz.sh with --locked and sanitizer flags
+# outside this command: checked here so that a change to the library's API or dependencies
+# cannot leave the fuzz runs unbuildable (about 30 s).
+cargo check --locked --manifest-path fuzz/Cargo.toml --bins
 
 step "cargo clippy -D warnings"
 cargo clippy --all-targets --locked -- -D warnings

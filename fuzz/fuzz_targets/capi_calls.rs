@@ -98,6 +98,8 @@ fn options(u: &mut Unstructured) -> DeepcutOptions {
         depth: 0,
         threads: 0,
         tolerance: 0.0,
+        subpixel: 0,
+        subpixel_filter: 0,
     };
     unsafe { deepcut_options_default(&mut o) };
     if u.ratio(1, 3).unwrap_or(false) {
@@ -106,6 +108,8 @@ fn options(u: &mut Unstructured) -> DeepcutOptions {
         o.depth = pick(u, &[0, 1, 2, 9]);
         o.threads = pick(u, &[0, 1, 2, 3, 64, u32::MAX]);
         o.tolerance = pick(u, &[0.0, 1e-4, 0.5, -1.0, f64::NAN, f64::INFINITY, 1e-300]);
+        o.subpixel = pick(u, &[0, 1, 2, u32::MAX]);
+        o.subpixel_filter = pick(u, &[0, 1, 2, 3, 4, 5, 6, u32::MAX]);
     } else {
         o.threads = 1;
     }
