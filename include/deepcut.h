@@ -596,7 +596,8 @@ typedef struct DeepcutOptions {
   uint32_t threads;
   /**
    * Deep outputs: the largest error allowed inside a stored volume sample; spans are
-   * subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
+   * subdivided until a proven bound is below it, a pixel's spans into at most 65,536
+   * pieces in all (0: no subdivision). Default 1e-4.
    */
   double tolerance;
   /**

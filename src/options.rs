@@ -104,8 +104,9 @@ pub struct Options {
     /// Deep outputs only: the largest error allowed inside a stored volume sample (absolute,
     /// in alpha and premultiplied-colour units). Where the composite inside a span is not of
     /// the model's own shape (linear merges are quadratic; cutouts are re-expressed), the span
-    /// is subdivided until a proven bound is below this. 0 disables subdivision (the bound is
-    /// still reported). Values at stored breakpoints and flat results are exact regardless.
+    /// is subdivided until a proven bound is below this, a pixel's spans into at most 65,536
+    /// pieces in all. 0 disables subdivision (the bound is still reported). Values at stored
+    /// breakpoints and flat results are exact regardless.
     pub tolerance: f64,
     /// Subpixel masks and flags: composited per subpixel (the default) or ignored.
     pub subpixel: Subpixel,

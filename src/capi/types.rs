@@ -184,7 +184,8 @@ pub struct DeepcutOptions {
     /// Worker threads; 0 uses every core. Results do not depend on it.
     pub threads: u32,
     /// Deep outputs: the largest error allowed inside a stored volume sample; spans are
-    /// subdivided until a proven bound is below it (0: no subdivision). Default 1e-4.
+    /// subdivided until a proven bound is below it, a pixel's spans into at most 65,536
+    /// pieces in all (0: no subdivision). Default 1e-4.
     pub tolerance: f64,
     /// A `DeepcutSubpixel` value: subpixel masks composited per subpixel (default) or not.
     pub subpixel: u32,

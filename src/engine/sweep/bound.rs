@@ -9,6 +9,22 @@ use crate::options::Model;
 /// How many times a span may be halved for a deep output's tolerance (at most 4096 pieces).
 const MAX_HALVINGS: u32 = 12;
 
+/// The most pieces a pixel's spans are cut into in all: a pixel of n samples has fewer than 2n
+/// spans, each halved at most [`halvings`]`(n)` times, so its work and its output stay within
+/// this many pieces however small the tolerance (an unreachable one, 1e-300, would otherwise
+/// cut each of 400 spans into 4096 pieces, each piece bounded over every open volume).
+const PIXEL_PIECES: usize = 1 << 16;
+
+/// How many times each span of a pixel of `samples` samples may be halved: every span of a
+/// pixel of up to 8 samples [`MAX_HALVINGS`] times, fewer as the pixel's spans grow, none past
+/// [`PIXEL_PIECES`] / 2 samples. The bound achieved is still the one reported.
+fn halvings(samples: usize) -> u32 {
+    let spans = samples.saturating_mul(2).max(1);
+    (PIXEL_PIECES / spans)
+        .checked_ilog2()
+        .map_or(0, |h| h.min(MAX_HALVINGS))
+}
+
 /// Deep outputs' bounds on their spans, and room to find them.
 #[derive(Default)]
 pub(super) struct Bound {
@@ -38,28 +54,25 @@ impl Sweep<'_> {
             event(s, Event::Span(from, to));
             return;
         };
-        self.bounded_span(s, from, to, tolerance, 0, event);
+        let most = halvings(s.order.keys.len());
+        self.bounded_span(s, from, to, tolerance, most, event);
     }
 
     /// Emits [`from`, `to`] whole when its bound is within `tolerance` (or it cannot be cut
-    /// finer in f32, or it is cut deep enough), else its two halves, recursively.
+    /// finer in f32, or it may be halved no more: `left` times more at most), else its two
+    /// halves, recursively.
     fn bounded_span(
         &self,
         s: &mut Scratch,
         from: f32,
         to: f32,
         tolerance: f64,
-        depth: u32,
+        left: u32,
         event: &mut impl FnMut(&mut Scratch, Event),
     ) {
         let bound = self.span_bound(s, from, to);
         let mid = ((f64::from(from) + f64::from(to)) / 2.0) as f32;
-        if tolerance <= 0.0
-            || bound <= tolerance
-            || depth >= MAX_HALVINGS
-            || mid <= from
-            || mid >= to
-        {
+        if tolerance <= 0.0 || bound <= tolerance || left == 0 || mid <= from || mid >= to {
             s.bound.worst = s.bound.worst.max(bound);
             event(s, Event::Span(from, to));
             if self.mixed {
@@ -69,8 +82,8 @@ impl Sweep<'_> {
             }
             return;
         }
-        self.bounded_span(s, from, mid, tolerance, depth + 1, event);
-        self.bounded_span(s, mid, to, tolerance, depth + 1, event);
+        self.bounded_span(s, from, mid, tolerance, left - 1, event);
+        self.bounded_span(s, mid, to, tolerance, left - 1, event);
     }
 
     /// A bound on the interior error of [`from`, `to`] stored as one deep sample.
@@ -118,5 +131,81 @@ impl Sweep<'_> {
                 worst
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{halvings, MAX_HALVINGS, PIXEL_PIECES};
+    use crate::channel::Channel;
+    use crate::engine::Part;
+    use crate::image::DeepImage;
+    use crate::ops::composite_deep_bounded;
+    use crate::options::{Model, Options};
+    use crate::window::Window;
+
+    #[test]
+    fn a_pixels_spans_share_its_pieces() {
+        // Fewer than 2n spans, each in at most 2^halvings(n) pieces.
+        for n in (1..=70_000)
+            .step_by(7)
+            .chain([1, 8, 9, 32_768, 32_769, usize::MAX / 2])
+        {
+            let h = halvings(n);
+            assert!(h <= MAX_HALVINGS);
+            let pieces = n.saturating_mul(2).saturating_mul(1 << h);
+            assert!(
+                pieces <= PIXEL_PIECES.max(2 * n),
+                "{n} samples: {h} halvings"
+            );
+        }
+        assert_eq!(halvings(8), MAX_HALVINGS, "small pixels keep every halving");
+    }
+
+    /// One pixel of `n` overlapping volumes of alpha 0.05 (each starting 0.01 deeper, ending
+    /// 0.013 deeper, so every span between two breakpoints has many open).
+    fn overlapping(n: usize) -> DeepImage {
+        let z: Vec<f32> = (0..n).map(|i| i as f32 * 0.01).collect();
+        let zb: Vec<f32> = (0..n).map(|i| 1.0 + i as f32 * 0.013).collect();
+        let a = vec![0.05; n];
+        let channels = vec![
+            Channel::float("Z", z),
+            Channel::float("ZBack", zb),
+            Channel::float("A", a.clone()),
+            Channel::float("R", a),
+        ];
+        DeepImage::new(Window::new(0, 0, 0, 0), &[n as u32], channels).unwrap()
+    }
+
+    #[test]
+    fn an_unreachable_tolerance_stays_within_the_pixels_pieces() {
+        // A linear merge of 400 overlapping volumes (200 pairs) at 1e-300 cut each of its 399
+        // spans into 4096 pieces, each bounded over every open volume: 1.6 million samples,
+        // 36 s with the cutout of the same pixel. The pixel now holds at most its share of
+        // pieces (25,026 samples, under a second), and reports the bound it reached.
+        let img = overlapping(200);
+        let o = Options {
+            model: Model::Linear,
+            tolerance: 1e-300,
+            threads: 1,
+            ..Options::default()
+        };
+        let inputs = [(&img, Part::Element), (&img, Part::Element)];
+        let (tiny, bound) = composite_deep_bounded(&inputs, &o).unwrap();
+        assert!(
+            tiny.total_samples() <= PIXEL_PIECES,
+            "{}",
+            tiny.total_samples()
+        );
+        assert!(bound.is_finite() && bound > 0.0, "{bound}");
+        // At the default tolerance this pixel needs far fewer halvings than it may take, and
+        // reaches it.
+        let o = Options {
+            tolerance: 1e-4,
+            ..o
+        };
+        let (usual, bound) = composite_deep_bounded(&inputs, &o).unwrap();
+        assert!(bound <= 1e-4, "{bound}");
+        assert!(usual.total_samples() < tiny.total_samples());
     }
 }
