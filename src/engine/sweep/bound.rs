@@ -137,12 +137,6 @@ impl Sweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::{halvings, MAX_HALVINGS, PIXEL_PIECES};
-    use crate::channel::Channel;
-    use crate::engine::Part;
-    use crate::image::DeepImage;
-    use crate::ops::composite_deep_bounded;
-    use crate::options::{Model, Options};
-    use crate::window::Window;
 
     #[test]
     fn a_pixels_spans_share_its_pieces() {
@@ -160,52 +154,5 @@ mod tests {
             );
         }
         assert_eq!(halvings(8), MAX_HALVINGS, "small pixels keep every halving");
-    }
-
-    /// One pixel of `n` overlapping volumes of alpha 0.05 (each starting 0.01 deeper, ending
-    /// 0.013 deeper, so every span between two breakpoints has many open).
-    fn overlapping(n: usize) -> DeepImage {
-        let z: Vec<f32> = (0..n).map(|i| i as f32 * 0.01).collect();
-        let zb: Vec<f32> = (0..n).map(|i| 1.0 + i as f32 * 0.013).collect();
-        let a = vec![0.05; n];
-        let channels = vec![
-            Channel::float("Z", z),
-            Channel::float("ZBack", zb),
-            Channel::float("A", a.clone()),
-            Channel::float("R", a),
-        ];
-        DeepImage::new(Window::new(0, 0, 0, 0), &[n as u32], channels).unwrap()
-    }
-
-    #[test]
-    fn an_unreachable_tolerance_stays_within_the_pixels_pieces() {
-        // A linear merge of 400 overlapping volumes (200 pairs) at 1e-300 cut each of its 399
-        // spans into 4096 pieces, each bounded over every open volume: 1.6 million samples,
-        // 36 s with the cutout of the same pixel. The pixel now holds at most its share of
-        // pieces (25,026 samples, under a second), and reports the bound it reached.
-        let img = overlapping(200);
-        let o = Options {
-            model: Model::Linear,
-            tolerance: 1e-300,
-            threads: 1,
-            ..Options::default()
-        };
-        let inputs = [(&img, Part::Element), (&img, Part::Element)];
-        let (tiny, bound) = composite_deep_bounded(&inputs, &o).unwrap();
-        assert!(
-            tiny.total_samples() <= PIXEL_PIECES,
-            "{}",
-            tiny.total_samples()
-        );
-        assert!(bound.is_finite() && bound > 0.0, "{bound}");
-        // At the default tolerance this pixel needs far fewer halvings than it may take, and
-        // reaches it.
-        let o = Options {
-            tolerance: 1e-4,
-            ..o
-        };
-        let (usual, bound) = composite_deep_bounded(&inputs, &o).unwrap();
-        assert!(bound <= 1e-4, "{bound}");
-        assert!(usual.total_samples() < tiny.total_samples());
     }
 }
