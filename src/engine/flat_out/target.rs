@@ -719,7 +719,11 @@ fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
         macro_rules! by_pixel {
             ($($k:literal)*) => {
                 match n {
-                    $($k => return fill_pixels::<T, $k>(run, pattern),)*
+                    $($k => {
+                        if let Ok(pixel) = <&[T; $k]>::try_from(pattern) {
+                            return fill_pixels(run, pixel);
+                        }
+                    })*
                     _ => {}
                 }
             };
@@ -741,12 +745,9 @@ fn fill<T: Copy>(run: &mut [T], pattern: &[T]) {
     }
 }
 
-/// [`fill`] of pixels of `N` values (`pattern.len() == N`, `run` whole pixels).
+/// [`fill`] of pixels of `N` values (`run` whole pixels).
 #[inline(always)]
-fn fill_pixels<T: Copy, const N: usize>(run: &mut [T], pattern: &[T]) {
-    let Ok(pixel) = <&[T; N]>::try_from(pattern) else {
-        return;
-    };
+fn fill_pixels<T: Copy, const N: usize>(run: &mut [T], pixel: &[T; N]) {
     for to in run.chunks_exact_mut(N) {
         to.copy_from_slice(pixel);
     }
