@@ -12,7 +12,7 @@ const MAX_HALVINGS: u32 = 12;
 /// The most pieces a pixel's spans are cut into in all: a pixel of n samples has fewer than 2n
 /// spans, each halved at most [`halvings`]`(n)` times, so its work and its output stay within
 /// this many pieces however small the tolerance (an unreachable one, 1e-300, would otherwise
-/// cut each of 400 spans into 4096 pieces, each piece bounded over every open volume).
+/// cut each of the 399 spans of 400 overlapping volumes into 4096 pieces, each piece bounded over every open volume).
 const PIXEL_PIECES: usize = 1 << 16;
 
 /// How many times each span of a pixel of `samples` samples may be halved: every span of a
